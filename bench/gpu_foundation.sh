@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Renders the foundation's reference frames on a GPU and runs the GPU-side tests there.
+# Expects a portable build (cmake --preset gpu-portable) copied with its libraries into
+# .gpu/ (see docs/gpu.md); writes logs and images into $1 (default: ./gpu-out).
+#
+#   bash bench/gpu_foundation.sh "$OUT"
+set -uo pipefail
+out="${1:-gpu-out}"
+mkdir -p "$out"
+bin=.gpu/raymarch
+{
+  nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv 2>&1
+  "$bin" info --gpu
+  echo "== single frame, as the issue asks"
+  "$bin" render scenes/thesis.json -o "$out/thesis_gpu_1080.png" --size 1080x1080 --time 1 --bounces 2 --gpu
+  echo "== same frame, median of 50 after the first"
+  "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_1080_repeat.png --size 1080x1080 --time 1 --bounces 2 --gpu --repeat 50
+  echo "== 1920x1080 AA 2 bounces, median of 50"
+  "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_1920.png --size 1920x1080 --time 1 --bounces 2 --gpu --repeat 50
+  echo "== 3840x2160 AA 2 bounces, median of 20"
+  "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_4k.png --size 3840x2160 --time 1 --bounces 2 --gpu --repeat 20
+} 2>&1 | tee "$out/render.log"
+echo "== GPU-side tests (the CLI and glslang tests need the build tree and run on CI instead)"
+RAYMARCH_SOURCE_DIR=$PWD RAYMARCH_TEST_OUTPUT_DIR="$out/tests" .gpu/raymarch_tests \
+  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30

@@ -1,0 +1,102 @@
+// raymarch: render shapes defined by signed distance functions by sphere tracing.
+//
+//   raymarch render scenes/thesis.json -o thesis.png --size 1080x1080 --time 1 --bounces 2
+//   raymarch view scenes/thesis.json
+//   raymarch info
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+
+#include "app/commands.h"
+#include "scene/scene.h"
+#include "viewer/viewer.h"
+
+namespace {
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "raymarch: error: %s\n", message.c_str());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using raymarch::gpu::DevicePreference;
+  CLI::App app{"raymarch: sphere-traced signed distance function scenes on OpenGL 4.5 compute"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "raymarch 0.1.0");
+
+  raymarch::app::RenderOptions render;
+  std::string size = "1080x1080";
+  std::string aa;
+  int bounces = -1;
+  bool bouncesSet = false;
+  bool gpu = false, cpu = false;
+  CLI::App* renderCmd = app.add_subcommand("render", "Render a scene headless to a PNG");
+  renderCmd->add_option("scene", render.scenePath, "Scene file (.json)")->required();
+  renderCmd->add_option("-o,--output", render.outputPath, "Output PNG")->required();
+  renderCmd->add_option("--size", size, "Image size WIDTHxHEIGHT")->capture_default_str();
+  renderCmd->add_option("--time", render.timeSeconds, "Scene time t in seconds");
+  renderCmd->add_option("--aa", aa, "2x2 supersampling: on or off (default: the scene's)");
+  renderCmd->add_option("--bounces", bounces, "Reflection bounces, 0 to 5 (default: the scene's)")
+      ->each([&](const std::string&) { bouncesSet = true; });
+  renderCmd->add_option("--repeat", render.repeat, "Render N frames, report the median GPU time")
+      ->check(CLI::Range(1, 10000));
+  auto* gpuFlag = renderCmd->add_flag("--gpu", gpu, "Require a hardware GPU");
+  renderCmd->add_flag("--cpu", cpu, "Force Mesa's llvmpipe even where a GPU exists")->excludes(gpuFlag);
+
+  raymarch::viewer::ViewerOptions view;
+  std::string scenePath;
+  std::string viewSize = "1280x720";
+  CLI::App* viewCmd = app.add_subcommand("view", "Open a window with a fly camera");
+  viewCmd->add_option("scene", scenePath, "Scene file (.json)")->required();
+  viewCmd->add_option("--size", viewSize, "Window size WIDTHxHEIGHT")->capture_default_str();
+  viewCmd->add_option("--frames", view.frames, "Quit after N frames (0: run until closed)")
+      ->check(CLI::NonNegativeNumber);
+  viewCmd->add_flag("!--no-vsync", view.vsync, "Render as fast as possible");
+  viewCmd->add_flag("--gl-debug", view.debugOutput, "Print GL debug output");
+
+  bool infoGpu = false, infoCpu = false;
+  CLI::App* infoCmd = app.add_subcommand("info", "Print the GL vendor, renderer, version and compute limits");
+  auto* infoGpuFlag = infoCmd->add_flag("--gpu", infoGpu, "Require a hardware GPU");
+  infoCmd->add_flag("--cpu", infoCpu, "Use Mesa's llvmpipe")->excludes(infoGpuFlag);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return fail(std::string(e.what()) + " (see raymarch --help)");
+  }
+
+  try {
+    if (*renderCmd) {
+      raymarch::app::parseSize(size, render.width, render.height);
+      if (!aa.empty()) {
+        if (aa != "on" && aa != "off") return fail("--aa must be 'on' or 'off', got '" + aa + "'");
+        render.aa = aa == "on";
+      }
+      if (bouncesSet) {
+        if (bounces < 0 || bounces > 5)
+          return fail("--bounces must be 0 to 5, got " + std::to_string(bounces));
+        render.bounces = bounces;
+      }
+      render.device = gpu ? DevicePreference::Gpu : cpu ? DevicePreference::Cpu : DevicePreference::Any;
+      return raymarch::app::renderCommand(render);
+    }
+    if (*viewCmd) {
+      raymarch::app::parseSize(viewSize, view.width, view.height);
+      return raymarch::viewer::runViewer(raymarch::scene::loadScene(scenePath), view);
+    }
+    return raymarch::app::infoCommand(infoGpu   ? DevicePreference::Gpu
+                                      : infoCpu ? DevicePreference::Cpu
+                                                : DevicePreference::Any);
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+}

@@ -1,0 +1,152 @@
+#include "gpu/program.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstring>
+#include <utility>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace raymarch::gpu {
+namespace {
+
+std::atomic<std::uint64_t> gCompileCount{0};
+
+std::vector<std::string> splitLines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream stream(text);
+  for (std::string line; std::getline(stream, line);) lines.push_back(line);
+  return lines;
+}
+
+GLuint compileStage(GLenum stage, const std::string& name, const std::string& source,
+                    const std::string& compiled) {
+  ++gCompileCount;
+  GLuint shader = glCreateShader(stage);
+  const char* text = compiled.c_str();
+  glShaderSource(shader, 1, &text, nullptr);
+  glCompileShader(shader);
+  GLint ok = GL_FALSE;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok == GL_TRUE) return shader;
+  GLint length = 0;
+  glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
+  std::string log(static_cast<size_t>(std::max(length, 1)), '\0');
+  glGetShaderInfoLog(shader, length, nullptr, log.data());
+  glDeleteShader(shader);
+  log.resize(std::strlen(log.c_str()));
+  throw ShaderError(formatCompileError(name, source, log));
+}
+
+GLuint link(const std::string& name, std::initializer_list<GLuint> shaders) {
+  GLuint program = glCreateProgram();
+  for (GLuint shader : shaders) glAttachShader(program, shader);
+  glLinkProgram(program);
+  for (GLuint shader : shaders) glDeleteShader(shader);
+  GLint ok = GL_FALSE;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (ok == GL_TRUE) return program;
+  GLint length = 0;
+  glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
+  std::string log(static_cast<size_t>(std::max(length, 1)), '\0');
+  glGetProgramInfoLog(program, length, nullptr, log.data());
+  glDeleteProgram(program);
+  throw ShaderError(name + ": link failed:\n" + log);
+}
+
+}  // namespace
+
+std::string injectDefines(const std::string& source, const std::string& defines) {
+  if (defines.empty()) return source;
+  const size_t versionLine = source.find("#version");
+  if (versionLine == std::string::npos) return defines + "#line 1\n" + source;
+  const size_t end = source.find('\n', versionLine);
+  if (end == std::string::npos) return source + "\n" + defines;
+  const int nextLine =
+      1 + static_cast<int>(std::count(source.begin(), source.begin() + end + 1, '\n'));
+  return source.substr(0, end + 1) + defines + "#line " + std::to_string(nextLine) + "\n" +
+         source.substr(end + 1);
+}
+
+std::string formatCompileError(const std::string& name, const std::string& source,
+                               const std::string& log, int context) {
+  // Mesa writes "0:12(5): error: ...", NVIDIA "0(12) : error C1008: ...".
+  static const std::regex mesaLine(R"(^\s*\d+:(\d+)\(\d+\))");
+  static const std::regex nvidiaLine(R"(^\s*\d+\((\d+)\))");
+  static const std::regex glslangLine(R"(ERROR:\s*\d+:(\d+):)");
+  std::set<int> errorLines;
+  for (const std::string& line : splitLines(log)) {
+    std::smatch match;
+    if (std::regex_search(line, match, mesaLine) || std::regex_search(line, match, nvidiaLine) ||
+        std::regex_search(line, match, glslangLine))
+      errorLines.insert(std::stoi(match[1]));
+  }
+  std::ostringstream out;
+  out << "shader " << name << " failed to compile:\n" << log;
+  if (!log.empty() && log.back() != '\n') out << '\n';
+  const std::vector<std::string> lines = splitLines(source);
+  int printedUpTo = 0;
+  for (int errorLine : errorLines) {
+    const int first = std::max(1, errorLine - context);
+    const int last = std::min(static_cast<int>(lines.size()), errorLine + context);
+    if (first > printedUpTo + 1 && printedUpTo > 0) out << "   ...\n";
+    for (int n = std::max(first, printedUpTo + 1); n <= last; ++n) {
+      char prefix[24];
+      std::snprintf(prefix, sizeof prefix, "%c%5d | ", n == errorLine ? '>' : ' ', n);
+      out << prefix << lines[static_cast<size_t>(n - 1)] << '\n';
+    }
+    printedUpTo = std::max(printedUpTo, last);
+  }
+  return out.str();
+}
+
+Program Program::compute(const std::string& name, const std::string& source,
+                         const std::string& defines) {
+  GLuint shader = compileStage(GL_COMPUTE_SHADER, name, source, injectDefines(source, defines));
+  return Program(link(name, {shader}));
+}
+
+Program Program::graphics(const std::string& vertexName, const std::string& vertexSource,
+                          const std::string& fragmentName, const std::string& fragmentSource) {
+  GLuint vs = compileStage(GL_VERTEX_SHADER, vertexName, vertexSource, vertexSource);
+  GLuint fs = 0;
+  try {
+    fs = compileStage(GL_FRAGMENT_SHADER, fragmentName, fragmentSource, fragmentSource);
+  } catch (...) {
+    glDeleteShader(vs);
+    throw;
+  }
+  return Program(link(vertexName + " + " + fragmentName, {vs, fs}));
+}
+
+Program::~Program() {
+  if (id_ != 0) glDeleteProgram(id_);
+}
+
+Program::Program(Program&& other) noexcept
+    : id_(std::exchange(other.id_, 0)), uniforms_(std::move(other.uniforms_)) {}
+
+Program& Program::operator=(Program&& other) noexcept {
+  if (this != &other) {
+    if (id_ != 0) glDeleteProgram(id_);
+    id_ = std::exchange(other.id_, 0);
+    uniforms_ = std::move(other.uniforms_);
+  }
+  return *this;
+}
+
+int Program::uniform(const char* name) const {
+  auto it = uniforms_.find(name);
+  if (it != uniforms_.end()) return it->second;
+  const int location = glGetUniformLocation(id_, name);
+  uniforms_.emplace(name, location);
+  return location;
+}
+
+std::uint64_t Program::compileCount() { return gCompileCount.load(); }
+
+}  // namespace raymarch::gpu

@@ -1,0 +1,77 @@
+// The scene as the compute shader reads it: plain records for std430 storage buffers.
+//
+//   raymarch::render::GpuScene gpu = raymarch::render::flattenScene(scene, /*t=*/1.0);
+//   // gpu.nodes: the SDF tree in postfix order; the shader walks it with a small stack
+//   glNamedBufferData(nodeBuffer, gpu.nodes.size() * sizeof(GpuNode), gpu.nodes.data(), ...);
+//
+// The layout never depends on the numbers in the scene, only on its structure, so a new
+// time or parameter value re-uploads the buffers and never recompiles the shader.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <vector>
+
+#include "scene/scene.h"
+
+namespace raymarch::render {
+
+// Opcodes: keep in sync with shaders/raymarch.comp.glsl.
+enum GpuOp : std::uint32_t {
+  kOpSphere = 0,
+  kOpBox = 1,
+  kOpPlane = 2,
+  kOpTorus = 3,
+  kOpCapsule = 4,
+  kOpUnion = 100,
+  kOpMorph = 101,
+};
+
+inline constexpr std::uint32_t kGpuNoMaterial = 0xffffffffu;
+// Must match MAX_STACK in the shader.
+inline constexpr int kGpuMaxStack = 16;
+
+struct GpuNode {
+  glm::uvec4 header{0u};       // x: opcode, y: material
+  glm::vec4 p0{0.0f};
+  glm::vec4 p1{0.0f};
+  glm::vec4 objectFromWorld[3] = {glm::vec4(1, 0, 0, 0), glm::vec4(0, 1, 0, 0),
+                                  glm::vec4(0, 0, 1, 0)};
+  glm::vec4 extra{1.0f, 0.0f, 0.0f, 0.0f};  // x: distance scale
+};
+static_assert(sizeof(GpuNode) == 112);
+
+struct GpuMaterial {
+  glm::vec4 color{0.0f};    // a: reflective
+  glm::vec4 pattern{0.0f};  // x: pattern type, y: cell size
+  glm::vec4 colorB{0.0f};
+};
+static_assert(sizeof(GpuMaterial) == 48);
+
+struct GpuPointLight {
+  glm::vec4 position{0.0f};
+  glm::vec4 color{0.0f};  // a: diffuse strength
+  glm::vec4 ambient{0.0f};
+  glm::vec4 specular{0.0f};
+  glm::vec4 attenuation{0.0f};
+};
+static_assert(sizeof(GpuPointLight) == 80);
+
+struct GpuScene {
+  std::vector<GpuNode> nodes;
+  std::vector<GpuMaterial> materials;
+  std::vector<GpuPointLight> lights;
+  int maxStackDepth = 0;
+};
+
+// Flattens the scene tree at time t: transforms are composed down the tree into each
+// primitive's objectFromWorld, materials are inherited, n-ary unions become binary chains
+// (stack depth stays at tree depth + 1). Throws scene::SceneError if the tree is too deep.
+GpuScene flattenScene(const scene::Scene& scene, double timeSeconds);
+
+// worldFromObject of one node's own transform at time t (translate * rotate * scale).
+glm::mat4 nodeTransform(const scene::Scene& scene, const scene::Transform& transform,
+                        double timeSeconds, float& scaleOut);
+
+}  // namespace raymarch::render

@@ -1,0 +1,167 @@
+#include "render/renderer.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include "gpu/embedded_shaders.h"
+#include "gpu/gl_check.h"
+#include "render/gpu_scene.h"
+
+namespace raymarch::render {
+namespace {
+
+double nowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+constexpr const char* kShaderName = "raymarch.comp.glsl";
+
+template <typename T>
+void uploadBuffer(unsigned buffer, const std::vector<T>& records) {
+  // NOTE: a zero-sized storage buffer cannot be bound, so an empty list uploads one record.
+  const std::vector<T> one(1);
+  const std::vector<T>& data = records.empty() ? one : records;
+  GL_CHECK(glNamedBufferData(buffer, static_cast<GLsizeiptr>(data.size() * sizeof(T)), data.data(),
+                             GL_DYNAMIC_DRAW));
+}
+
+}  // namespace
+
+glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits) {
+  int side = 8;
+  while (side > 1 && (side * side > limits.maxWorkGroupInvocations ||
+                      side > limits.maxWorkGroupSize[0] || side > limits.maxWorkGroupSize[1]))
+    side /= 2;
+  return {side, side};
+}
+
+Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
+  workGroup_ = chooseWorkGroupSize(info.limits);
+  const std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
+                              "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
+  program_ = gpu::Program::compute(kShaderName, std::string(gpu::embeddedShader(kShaderName)),
+                                   defines);
+  glCreateBuffers(3, buffers_);
+  if (info.timerQueries) timer_ = std::make_unique<gpu::GpuTimer>();
+}
+
+Renderer::~Renderer() {
+  glDeleteBuffers(3, buffers_);
+  if (colorTexture_) glDeleteTextures(1, &colorTexture_);
+  if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
+}
+
+void Renderer::resize(int width, int height) {
+  const int limit = std::min(kMaxImageSide, info_.limits.maxTextureSize);
+  if (width < 1 || height < 1 || width > limit || height > limit)
+    throw std::invalid_argument("image size " + std::to_string(width) + "x" +
+                                std::to_string(height) + " is out of range: each side must be 1 to " +
+                                std::to_string(limit));
+  if (width == width_ && height == height_) return;
+  if (colorTexture_) glDeleteTextures(1, &colorTexture_);
+  if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
+  colorTexture_ = surfaceTexture_ = 0;
+  width_ = height_ = 0;
+  for (unsigned* texture : {&colorTexture_, &surfaceTexture_}) {
+    glCreateTextures(GL_TEXTURE_2D, 1, texture);
+    glTextureStorage2D(*texture, 1, GL_RGBA32F, width, height);
+    glTextureParameteri(*texture, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(*texture, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  }
+  if (glGetError() == GL_OUT_OF_MEMORY)
+    throw std::runtime_error("not enough GPU memory for a " + std::to_string(width) + "x" +
+                             std::to_string(height) + " image");
+  width_ = width;
+  height_ = height;
+}
+
+void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
+  const GpuScene gpu = flattenScene(scene, timeSeconds);
+  uploadBuffer(buffers_[0], gpu.nodes);
+  uploadBuffer(buffers_[1], gpu.materials);
+  uploadBuffer(buffers_[2], gpu.lights);
+  nodeCount_ = static_cast<int>(gpu.nodes.size());
+  lightCount_ = static_cast<int>(gpu.lights.size());
+}
+
+void Renderer::render(const FrameInput& frame) {
+  if (width_ == 0) throw std::logic_error("Renderer::render before resize");
+  const RenderSettings& s = frame.settings;
+  const scene::Camera& camera = frame.camera;
+  const glm::vec3 forward = glm::normalize(camera.forward);
+  const glm::vec3 right = glm::normalize(glm::cross(forward, camera.up));
+  const glm::vec3 up = glm::cross(right, forward);
+
+  const GLuint p = program_.id();
+  glUseProgram(p);
+  auto u = [&](const char* name) { return program_.uniform(name); };
+  glUniform2i(u("uResolution"), width_, height_);
+  glUniform1i(u("uNodeCount"), nodeCount_);
+  glUniform1i(u("uLightCount"), lightCount_);
+  glUniform3fv(u("uCameraPosition"), 1, &camera.position.x);
+  glUniform3fv(u("uCameraRight"), 1, &right.x);
+  glUniform3fv(u("uCameraUp"), 1, &up.x);
+  const glm::vec3 scaledForward = forward * camera.focalLength;
+  glUniform3fv(u("uCameraForward"), 1, &scaledForward.x);
+  glUniform3fv(u("uSkyColor"), 1, &frame.sky.color.x);
+  glUniform3fv(u("uSkyGradient"), 1, &frame.sky.gradient.x);
+  glUniform1i(u("uMaxSteps"), s.maxSteps);
+  glUniform1f(u("uHitEpsilon"), s.hitEpsilon);
+  glUniform1f(u("uMaxDistance"), s.maxDistance);
+  glUniform1i(u("uReflectionMaxSteps"), s.reflectionMaxSteps);
+  glUniform1f(u("uReflectionMaxDistance"), s.reflectionMaxDistance);
+  glUniform1i(u("uSoftShadows"), s.shadows == ShadowMode::Soft ? 1 : 0);
+  glUniform1f(u("uShadowK"), s.shadowK);
+  glUniform1i(u("uShadowMaxSteps"), s.shadowMaxSteps);
+  glUniform1f(u("uShadowOffset"), s.shadowOffset);
+  glUniform1f(u("uUmbra"), s.umbra);
+  glUniform1f(u("uNormalEpsilon"), s.normalEpsilon);
+  glUniform1i(u("uBounces"), std::clamp(s.bounces, 0, kMaxBounces));
+  glUniform1i(u("uSupersample"), s.supersample ? 1 : 0);
+  glUniform1f(u("uInvGamma"), 1.0f / s.gamma);
+
+  for (GLuint i = 0; i < 3; ++i) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, buffers_[i]);
+  glBindImageTexture(0, colorTexture_, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+  glBindImageTexture(1, surfaceTexture_, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+
+  const GLuint groupsX = static_cast<GLuint>((width_ + workGroup_.x - 1) / workGroup_.x);
+  const GLuint groupsY = static_cast<GLuint>((height_ + workGroup_.y - 1) / workGroup_.y);
+  renderStartSeconds_ = nowSeconds();
+  if (timer_) timer_->begin();
+  glDispatchCompute(groupsX, groupsY, 1);
+  if (timer_) timer_->end();
+  timed_ = timer_ != nullptr;
+  // Make the image visible to readback and to the present pass's sampler.
+  glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+  gpu::checkGlError("raymarch dispatch", __FILE__, __LINE__);
+}
+
+double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; }
+
+double Renderer::finishMs() const {
+  glFinish();
+  return (nowSeconds() - renderStartSeconds_) * 1000.0;
+}
+
+std::vector<float> Renderer::readTexture(unsigned texture) const {
+  std::vector<float> pixels(static_cast<size_t>(width_) * height_ * 4);
+  glGetTextureImage(texture, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(pixels.size() * sizeof(float)),
+                    pixels.data());
+  gpu::checkGlError("glGetTextureImage", __FILE__, __LINE__);
+  return pixels;
+}
+
+std::vector<float> Renderer::readColor() const { return readTexture(colorTexture_); }
+std::vector<float> Renderer::readSurface() const { return readTexture(surfaceTexture_); }
+
+void Renderer::fillOutputs(float value) {
+  const float rgba[4] = {value, value, value, value};
+  glClearTexImage(colorTexture_, 0, GL_RGBA, GL_FLOAT, rgba);
+  glClearTexImage(surfaceTexture_, 0, GL_RGBA, GL_FLOAT, rgba);
+}
+
+}  // namespace raymarch::render

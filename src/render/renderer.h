@@ -1,0 +1,91 @@
+// The renderer: one compute dispatch writes the frame into an RGBA32F image.
+//
+//   raymarch::render::Renderer renderer(context->info());
+//   renderer.resize(1080, 1080);
+//   renderer.uploadScene(scene, /*t=*/1.0);
+//   renderer.render({scene.camera, scene.sky, scene.settings});
+//   std::vector<float> rgba = renderer.readColor();  // bottom row first
+//
+// The same code serves the headless EGL path and the GLFW window.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <memory>
+#include <vector>
+
+#include "gpu/context.h"
+#include "gpu/program.h"
+#include "gpu/timer.h"
+#include "render/settings.h"
+#include "scene/scene.h"
+
+namespace raymarch::render {
+
+struct FrameInput {
+  scene::Camera camera;
+  scene::Sky sky;
+  RenderSettings settings;
+};
+
+// Largest image side the renderer accepts (further capped by GL_MAX_TEXTURE_SIZE).
+inline constexpr int kMaxImageSide = 8192;
+
+class Renderer {
+ public:
+  explicit Renderer(const gpu::ContextInfo& info);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // (Re)allocates the output images. Throws std::invalid_argument for a size out of range.
+  void resize(int width, int height);
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+  // Flattens the scene at time t into the storage buffers (no shader compile).
+  void uploadScene(const scene::Scene& scene, double timeSeconds);
+
+  // Renders one frame; the GPU time is measured with a timer query.
+  void render(const FrameInput& frame);
+  // GPU milliseconds of the last render() from the timer query (-1 without timer queries);
+  // waits for the GPU. NOTE: llvmpipe runs compute inside glDispatchCompute and its
+  // timer query reads about 0 for it; use finishMs() there.
+  double lastGpuMs() const;
+  // Waits for the GPU (glFinish) and returns wall milliseconds since the last render()
+  // began: the frame time as the CPU sees it, valid on every driver.
+  double finishMs() const;
+
+  unsigned colorTexture() const { return colorTexture_; }
+  // RGBA32F, gamma-encoded, rows bottom to top.
+  std::vector<float> readColor() const;
+  // Per pixel: xyz the world normal of the first hit, w its ray distance (-1 for a miss).
+  std::vector<float> readSurface() const;
+  // Fills both output images with `value` (tests poison them to prove every pixel is written).
+  void fillOutputs(float value);
+
+  glm::ivec2 workGroupSize() const { return workGroup_; }
+
+ private:
+  std::vector<float> readTexture(unsigned texture) const;
+
+  gpu::ContextInfo info_;
+  gpu::Program program_;
+  glm::ivec2 workGroup_{8, 8};
+  int width_ = 0;
+  int height_ = 0;
+  unsigned colorTexture_ = 0;
+  unsigned surfaceTexture_ = 0;
+  unsigned buffers_[3] = {0, 0, 0};  // nodes, materials, lights
+  int nodeCount_ = 0;
+  int lightCount_ = 0;
+  std::unique_ptr<gpu::GpuTimer> timer_;
+  bool timed_ = false;
+  double renderStartSeconds_ = 0.0;
+};
+
+// Picks the compute work-group size from the driver's limits: the largest square with a
+// power-of-two side up to 8 that fits GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS and _SIZE.
+glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits);
+
+}  // namespace raymarch::render

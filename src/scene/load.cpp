@@ -1,0 +1,516 @@
+// Scene file -> Scene. Every error names file:line:column and what was expected.
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+#include "scene/scene.h"
+#include "util/strings.h"
+
+namespace raymarch::scene {
+namespace {
+
+using json::SourcePos;
+using util::nearestName;
+using json::Value;
+
+struct FieldSpec {
+  const char* key;
+  int count;                       // 1, 2 or 3 numbers
+  std::array<float, 3> fallback;   // used when the key is absent and not required
+  bool required;
+  float minimum;                   // constants must be >= minimum ...
+  bool strictlyPositive;           // ... or > 0
+};
+
+struct TypeSpec {
+  NodeType type;
+  const char* name;
+  std::vector<FieldSpec> fields;
+  int minChildren;
+  int maxChildren;  // 0 for primitives
+};
+
+constexpr float kNoMin = -std::numeric_limits<float>::infinity();
+
+const std::vector<TypeSpec>& typeSpecs() {
+  static const std::vector<TypeSpec> specs = {
+      {NodeType::Sphere, "sphere", {{"radius", 1, {1, 0, 0}, true, 0, true}}, 0, 0},
+      {NodeType::Box, "box", {{"halfSize", 3, {1, 1, 1}, true, 0, false}}, 0, 0},
+      {NodeType::Plane,
+       "plane",
+       {{"normal", 3, {0, 1, 0}, false, kNoMin, false}, {"offset", 1, {0, 0, 0}, false, kNoMin, false}},
+       0,
+       0},
+      {NodeType::Torus,
+       "torus",
+       {{"majorRadius", 1, {1, 0, 0}, true, 0, false},
+        {"minorRadius", 1, {0.25f, 0, 0}, true, 0, true}},
+       0,
+       0},
+      {NodeType::Capsule,
+       "capsule",
+       {{"a", 3, {0, 0, 0}, true, kNoMin, false},
+        {"b", 3, {0, 1, 0}, true, kNoMin, false},
+        {"radius", 1, {1, 0, 0}, true, 0, true}},
+       0,
+       0},
+      {NodeType::Union, "union", {}, 1, std::numeric_limits<int>::max()},
+      {NodeType::Morph, "morph", {{"factor", 1, {0.5f, 0, 0}, true, kNoMin, false}}, 2, 2},
+  };
+  return specs;
+}
+
+const TypeSpec& specOf(NodeType type) {
+  for (const TypeSpec& spec : typeSpecs())
+    if (spec.type == type) return spec;
+  throw std::logic_error("unknown node type");
+}
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
+class Reader {
+ public:
+  Reader(Scene& scene) : scene_(scene) {}
+
+  [[noreturn]] void fail(SourcePos pos, const std::string& message) const {
+    throw SceneError(scene_.file, pos, message);
+  }
+
+  void checkKeys(const Value& object, const std::vector<std::string>& allowed,
+                 const std::string& context) const {
+    for (const Value::Member& member : object.members) {
+      bool known = false;
+      for (const std::string& key : allowed) known = known || key == member.key;
+      if (known) continue;
+      std::string message = "unknown key '" + member.key + "' in " + context;
+      const std::string nearest = nearestName(member.key, allowed);
+      if (!nearest.empty()) message += " (did you mean '" + nearest + "'?)";
+      message += "; expected one of: " + joinNames(allowed);
+      fail(member.keyPos, message);
+    }
+  }
+
+  const Value& expectObject(const Value& value, const std::string& what) const {
+    if (!value.isObject()) fail(value.pos, expected(what, "an object", value));
+    return value;
+  }
+
+  float number(const Value& value, const std::string& what) const {
+    if (!value.isNumber()) fail(value.pos, expected(what, "a number", value));
+    if (!std::isfinite(value.number)) fail(value.pos, what + " must be finite");
+    return static_cast<float>(value.number);
+  }
+
+  float numberInRange(const Value& value, const std::string& what, double lo, double hi) const {
+    const float x = number(value, what);
+    if (x < lo || x > hi)
+      fail(value.pos, what + " must be in [" + formatNumber(lo) + ", " + formatNumber(hi) +
+                          "], got " + formatNumber(x));
+    return x;
+  }
+
+  int integer(const Value& value, const std::string& what, int lo, int hi) const {
+    const float x = numberInRange(value, what, lo, hi);
+    if (std::floor(x) != x) fail(value.pos, what + " must be a whole number");
+    return static_cast<int>(x);
+  }
+
+  bool boolean(const Value& value, const std::string& what) const {
+    if (!value.isBool()) fail(value.pos, expected(what, "true or false", value));
+    return value.boolean;
+  }
+
+  const std::string& string(const Value& value, const std::string& what) const {
+    if (!value.isString()) fail(value.pos, expected(what, "a string", value));
+    return value.string;
+  }
+
+  glm::vec3 vec3(const Value& value, const std::string& what) const {
+    if (!value.isArray()) fail(value.pos, expected(what, "an array of 3 numbers", value));
+    if (value.items.size() != 3)
+      fail(value.pos, what + " must be an array of 3 numbers, got an array of " +
+                          std::to_string(value.items.size()));
+    return {number(value.items[0], what + "[0]"), number(value.items[1], what + "[1]"),
+            number(value.items[2], what + "[2]")};
+  }
+
+  glm::vec3 color(const Value& value, const std::string& what) const {
+    glm::vec3 c = vec3(value, what);
+    for (int i = 0; i < 3; ++i)
+      if (c[i] < 0.0f) fail(value.items[static_cast<size_t>(i)].pos, what + " must not be negative");
+    return c;
+  }
+
+  // A number or a string holding an expression of t.
+  Number scalar(const Value& value, const std::string& what) const {
+    if (value.isNumber()) return {number(value, what), -1};
+    if (!value.isString()) fail(value.pos, expected(what, "a number or an expression string", value));
+    try {
+      expr::Expression e = expr::Expression::parse(value.string, {"t"});
+      if (e.isConstant()) return {static_cast<float>(e.eval({})), -1};
+      scene_.expressions.push_back(std::move(e));
+      const int index = static_cast<int>(scene_.expressions.size()) - 1;
+      const double t0 = 0.0;
+      return {static_cast<float>(scene_.expressions.back().eval({&t0, 1})), index};
+    } catch (const expr::ExprError& error) {
+      // Columns inside the string: +1 for the opening quote.
+      fail({value.pos.line, value.pos.column + 1 + error.offset},
+           "in expression for " + what + ": " + error.message);
+    }
+  }
+
+  static std::string formatNumber(double x) {
+    std::ostringstream out;
+    out << x;
+    return out.str();
+  }
+
+ private:
+  static std::string expected(const std::string& what, const std::string& kind, const Value& got) {
+    return what + " must be " + kind + ", got " + Value::kindName(got.kind);
+  }
+
+  Scene& scene_;
+};
+
+class SceneLoader {
+ public:
+  SceneLoader(Scene& scene) : scene_(scene), read_(scene) {}
+
+  void load(const Value& top) {
+    read_.expectObject(top, "the scene file");
+    read_.checkKeys(top, {"scene", "materials", "lights", "camera", "sky", "render"},
+                    "the top level");
+    scene_.materials.push_back(Material{"default"});
+    if (const Value* v = top.find("materials")) readMaterials(*v);
+    if (const Value* v = top.find("lights")) readLights(*v);
+    if (const Value* v = top.find("camera")) readCamera(*v);
+    if (const Value* v = top.find("sky")) readSky(*v);
+    if (const Value* v = top.find("render")) readRender(*v);
+    const Value* root = top.find("scene");
+    if (root == nullptr)
+      read_.fail(top.pos, "missing key 'scene': the SDF tree to render, e.g. "
+                          "\"scene\": {\"type\": \"sphere\", \"radius\": 1}");
+    scene_.root = readNode(*root);
+  }
+
+ private:
+  void readMaterials(const Value& value) {
+    read_.expectObject(value, "'materials'");
+    for (const Value::Member& member : value.members) {
+      const Value& m = read_.expectObject(member.value, "material '" + member.key + "'");
+      read_.checkKeys(m, {"color", "reflective", "pattern"}, "material '" + member.key + "'");
+      Material material;
+      material.name = member.key;
+      if (const Value* v = m.find("color")) material.color = read_.color(*v, "color");
+      if (const Value* v = m.find("reflective")) material.reflective = read_.boolean(*v, "reflective");
+      if (const Value* v = m.find("pattern")) readPattern(*v, material);
+      scene_.materials.push_back(material);
+    }
+  }
+
+  void readPattern(const Value& value, Material& material) {
+    read_.expectObject(value, "'pattern'");
+    read_.checkKeys(value, {"type", "size", "colors"}, "'pattern'");
+    const Value* type = value.find("type");
+    if (type == nullptr) read_.fail(value.pos, "pattern needs a \"type\" (one of: checker)");
+    const std::string& name = read_.string(*type, "pattern type");
+    if (name != "checker") {
+      std::string message = "unknown pattern '" + name + "'";
+      if (!nearestName(name, {"checker"}).empty()) message += " (did you mean 'checker'?)";
+      read_.fail(type->pos, message + "; expected one of: checker");
+    }
+    material.pattern = PatternType::Checker;
+    if (const Value* v = value.find("size")) {
+      material.patternSize = read_.number(*v, "pattern size");
+      if (material.patternSize <= 0.0f) read_.fail(v->pos, "pattern size must be > 0");
+    }
+    if (const Value* v = value.find("colors")) {
+      if (!v->isArray() || v->items.size() != 2)
+        read_.fail(v->pos, "pattern colors must be an array of 2 colours");
+      material.color = read_.color(v->items[0], "colors[0]");
+      material.patternColor = read_.color(v->items[1], "colors[1]");
+    }
+  }
+
+  void readLights(const Value& value) {
+    if (!value.isArray()) read_.fail(value.pos, "'lights' must be an array of lights");
+    for (const Value& l : value.items) {
+      read_.expectObject(l, "a light");
+      read_.checkKeys(l, {"type", "position", "color", "diffuse", "ambient", "specular",
+                          "shininess", "attenuation"},
+                      "a light");
+      if (const Value* type = l.find("type")) {
+        const std::string& name = read_.string(*type, "light type");
+        if (name != "point")
+          read_.fail(type->pos, "unknown light type '" + name + "'; expected one of: point");
+      }
+      PointLight light;
+      if (const Value* v = l.find("position")) light.position = read_.vec3(*v, "position");
+      if (const Value* v = l.find("color")) light.color = read_.color(*v, "color");
+      if (const Value* v = l.find("diffuse")) light.diffuse = read_.numberInRange(*v, "diffuse", 0, 1e6);
+      if (const Value* v = l.find("ambient")) light.ambient = read_.color(*v, "ambient");
+      if (const Value* v = l.find("specular"))
+        light.specular = read_.numberInRange(*v, "specular", 0, 1e6);
+      if (const Value* v = l.find("shininess"))
+        light.shininess = read_.numberInRange(*v, "shininess", 0, 1e6);
+      if (const Value* v = l.find("attenuation")) {
+        light.attenuation = read_.vec3(*v, "attenuation");
+        if (light.attenuation.x <= 0 || light.attenuation.y < 0 || light.attenuation.z < 0)
+          read_.fail(v->pos, "attenuation [constant, linear, quadratic] needs constant > 0 and "
+                             "the others >= 0");
+      }
+      scene_.lights.push_back(light);
+    }
+  }
+
+  void readCamera(const Value& value) {
+    read_.expectObject(value, "'camera'");
+    read_.checkKeys(value, {"position", "lookAt", "forward", "up", "focalLength", "fovDegrees"},
+                    "'camera'");
+    Camera& camera = scene_.camera;
+    if (const Value* v = value.find("position")) camera.position = read_.vec3(*v, "position");
+    const Value* lookAt = value.find("lookAt");
+    const Value* forward = value.find("forward");
+    if (lookAt && forward) read_.fail(forward->pos, "give either 'lookAt' or 'forward', not both");
+    glm::vec3 dir = camera.forward;
+    if (lookAt) dir = read_.vec3(*lookAt, "lookAt") - camera.position;
+    if (forward) dir = read_.vec3(*forward, "forward");
+    if (glm::length(dir) < 1e-6f)
+      read_.fail((lookAt ? lookAt : forward)->pos, "the camera direction has zero length");
+    camera.forward = glm::normalize(dir);
+    if (const Value* v = value.find("up")) camera.up = read_.vec3(*v, "up");
+    if (glm::length(glm::cross(camera.forward, camera.up)) < 1e-6f)
+      read_.fail(value.pos, "camera 'up' must not be parallel to its viewing direction");
+    const Value* focal = value.find("focalLength");
+    const Value* fov = value.find("fovDegrees");
+    if (focal && fov) read_.fail(fov->pos, "give either 'focalLength' or 'fovDegrees', not both");
+    if (focal) camera.focalLength = read_.numberInRange(*focal, "focalLength", 1e-3, 1e3);
+    if (fov) {
+      const float degrees = read_.numberInRange(*fov, "fovDegrees", 1, 179);
+      camera.focalLength = 1.0f / std::tan(glm::radians(degrees) * 0.5f);
+    }
+  }
+
+  void readSky(const Value& value) {
+    read_.expectObject(value, "'sky'");
+    read_.checkKeys(value, {"color", "gradient"}, "'sky'");
+    if (const Value* v = value.find("color")) scene_.sky.color = read_.color(*v, "sky color");
+    if (const Value* v = value.find("gradient")) scene_.sky.gradient = read_.vec3(*v, "sky gradient");
+  }
+
+  void readRender(const Value& value) {
+    read_.expectObject(value, "'render'");
+    read_.checkKeys(value,
+                    {"maxSteps", "hitEpsilon", "maxDistance", "reflectionMaxSteps",
+                     "reflectionMaxDistance", "shadows", "shadowK", "shadowMaxSteps",
+                     "shadowOffset", "umbra", "normalEpsilon", "aa", "bounces", "gamma"},
+                    "'render'");
+    render::RenderSettings& s = scene_.settings;
+    if (const Value* v = value.find("maxSteps")) s.maxSteps = read_.integer(*v, "maxSteps", 1, 100000);
+    if (const Value* v = value.find("hitEpsilon")) s.hitEpsilon = read_.numberInRange(*v, "hitEpsilon", 0, 1);
+    if (const Value* v = value.find("maxDistance")) s.maxDistance = read_.numberInRange(*v, "maxDistance", 1e-3, 1e9);
+    if (const Value* v = value.find("reflectionMaxSteps"))
+      s.reflectionMaxSteps = read_.integer(*v, "reflectionMaxSteps", 1, 100000);
+    if (const Value* v = value.find("reflectionMaxDistance"))
+      s.reflectionMaxDistance = read_.numberInRange(*v, "reflectionMaxDistance", 1e-3, 1e9);
+    if (const Value* v = value.find("shadows")) {
+      const std::string& mode = read_.string(*v, "shadows");
+      if (mode == "soft") s.shadows = render::ShadowMode::Soft;
+      else if (mode == "hard") s.shadows = render::ShadowMode::Hard;
+      else read_.fail(v->pos, "shadows must be \"soft\" or \"hard\", got \"" + mode + "\"");
+    }
+    if (const Value* v = value.find("shadowK")) s.shadowK = read_.numberInRange(*v, "shadowK", 1e-3, 1e6);
+    if (const Value* v = value.find("shadowMaxSteps"))
+      s.shadowMaxSteps = read_.integer(*v, "shadowMaxSteps", 1, 100000);
+    if (const Value* v = value.find("shadowOffset")) s.shadowOffset = read_.numberInRange(*v, "shadowOffset", 0, 10);
+    if (const Value* v = value.find("umbra")) s.umbra = read_.numberInRange(*v, "umbra", 0, 1);
+    if (const Value* v = value.find("normalEpsilon"))
+      s.normalEpsilon = read_.numberInRange(*v, "normalEpsilon", 1e-7, 1);
+    if (const Value* v = value.find("aa")) s.supersample = read_.boolean(*v, "aa");
+    if (const Value* v = value.find("bounces")) s.bounces = read_.integer(*v, "bounces", 0, render::kMaxBounces);
+    if (const Value* v = value.find("gamma")) s.gamma = read_.numberInRange(*v, "gamma", 0.1, 10);
+  }
+
+  const TypeSpec& typeOf(const Value& node) {
+    const Value* type = node.find("type");
+    if (type == nullptr)
+      read_.fail(node.pos, "a node needs a \"type\": a primitive (sphere, box, plane, torus, "
+                           "capsule) or an operator (union, morph)");
+    const std::string& name = read_.string(*type, "type");
+    std::vector<std::string> names;
+    for (const TypeSpec& spec : typeSpecs()) {
+      if (name == spec.name) return spec;
+      names.push_back(spec.name);
+    }
+    std::string message = "unknown primitive or operator '" + name + "'";
+    const std::string nearest = nearestName(name, names);
+    if (!nearest.empty()) message += " (did you mean '" + nearest + "'?)";
+    read_.fail(type->pos, message + "; known: " + joinNames(names));
+  }
+
+  Node readNode(const Value& value) {
+    read_.expectObject(value, "a scene node");
+    const TypeSpec& spec = typeOf(value);
+    Node node;
+    node.type = spec.type;
+    node.pos = value.pos;
+    const std::string what = std::string(spec.name);
+
+    std::vector<std::string> allowed = {"type", "name", "material", "translate", "rotate", "scale"};
+    for (const FieldSpec& field : spec.fields) allowed.push_back(field.key);
+    if (spec.maxChildren > 0) allowed.push_back("children");
+    read_.checkKeys(value, allowed, what);
+
+    if (const Value* v = value.find("name")) node.name = read_.string(*v, "name");
+    for (const FieldSpec& field : spec.fields) readField(value, field, what, node.params);
+    readTransform(value, node.transform);
+    if (const Value* v = value.find("material")) node.material = materialIndex(*v);
+
+    if (spec.maxChildren > 0) {
+      const Value* children = value.find("children");
+      if (children == nullptr || !children->isArray())
+        read_.fail(children ? children->pos : value.pos,
+                   what + " needs \"children\": an array of nodes");
+      const int count = static_cast<int>(children->items.size());
+      if (count < spec.minChildren || count > spec.maxChildren) {
+        const std::string wanted = spec.minChildren == spec.maxChildren
+                                       ? "exactly " + std::to_string(spec.minChildren)
+                                       : "at least " + std::to_string(spec.minChildren);
+        read_.fail(children->pos,
+                   what + " takes " + wanted + " children, got " + std::to_string(count));
+      }
+      for (const Value& child : children->items) node.children.push_back(readNode(child));
+    }
+    return node;
+  }
+
+  void readField(const Value& object, const FieldSpec& field, const std::string& owner,
+                 std::vector<Number>& out) {
+    const Value* v = object.find(field.key);
+    const std::string what = owner + " " + field.key;
+    if (v == nullptr) {
+      if (field.required)
+        read_.fail(object.pos, owner + " needs \"" + field.key + "\" (" +
+                                   (field.count == 1 ? std::string("a number")
+                                                     : std::to_string(field.count) + " numbers") +
+                                   ")");
+      for (int i = 0; i < field.count; ++i) out.push_back({field.fallback[static_cast<size_t>(i)], -1});
+      return;
+    }
+    auto check = [&](const Value& item, const Number& n) {
+      if (n.expression >= 0) return;
+      if (field.strictlyPositive && n.value <= 0.0f)
+        read_.fail(item.pos, what + " must be > 0, got " + Reader::formatNumber(n.value));
+      if (n.value < field.minimum)
+        read_.fail(item.pos, what + " must be >= " + Reader::formatNumber(field.minimum) +
+                                 ", got " + Reader::formatNumber(n.value));
+    };
+    if (field.count == 1) {
+      Number n = read_.scalar(*v, what);
+      check(*v, n);
+      out.push_back(n);
+      return;
+    }
+    if (!v->isArray() || static_cast<int>(v->items.size()) != field.count)
+      read_.fail(v->pos, what + " must be an array of " + std::to_string(field.count) + " numbers");
+    for (const Value& item : v->items) {
+      Number n = read_.scalar(item, what);
+      check(item, n);
+      out.push_back(n);
+    }
+  }
+
+  void readTransform(const Value& object, Transform& transform) {
+    auto triple = [&](const char* key, std::array<Number, 3>& out) {
+      const Value* v = object.find(key);
+      if (v == nullptr) return;
+      if (!v->isArray() || v->items.size() != 3)
+        read_.fail(v->pos, std::string(key) + " must be an array of 3 numbers");
+      for (size_t i = 0; i < 3; ++i) out[i] = read_.scalar(v->items[i], key);
+    };
+    triple("translate", transform.translate);
+    triple("rotate", transform.rotateDegrees);
+    if (const Value* v = object.find("scale")) {
+      transform.scale = read_.scalar(*v, "scale");
+      if (transform.scale.expression < 0 && transform.scale.value <= 0.0f)
+        read_.fail(v->pos, "scale must be > 0");
+    }
+  }
+
+  int materialIndex(const Value& value) {
+    const std::string& name = read_.string(value, "material");
+    std::vector<std::string> names;
+    for (size_t i = 0; i < scene_.materials.size(); ++i) {
+      if (scene_.materials[i].name == name) return static_cast<int>(i);
+      names.push_back(scene_.materials[i].name);
+    }
+    std::string message = "undefined material '" + name + "'";
+    const std::string nearest = nearestName(name, names);
+    if (!nearest.empty()) message += " (did you mean '" + nearest + "'?)";
+    read_.fail(value.pos, message + "; defined: " + joinNames(names));
+  }
+
+  Scene& scene_;
+  Reader read_;
+};
+
+}  // namespace
+
+bool isPrimitive(NodeType type) { return type != NodeType::Union && type != NodeType::Morph; }
+
+const char* nodeTypeName(NodeType type) { return specOf(type).name; }
+
+SceneError::SceneError(const std::string& file_, json::SourcePos pos_, const std::string& message_)
+    : std::runtime_error(file_ + ":" + std::to_string(pos_.line) + ":" +
+                         std::to_string(pos_.column) + ": " + message_),
+      file(file_),
+      pos(pos_),
+      message(message_) {}
+
+float Scene::evaluate(const Number& number, double timeSeconds) const {
+  if (number.expression < 0) return number.value;
+  return static_cast<float>(
+      expressions[static_cast<size_t>(number.expression)].eval({&timeSeconds, 1}));
+}
+
+bool Scene::isAnimated() const {
+  for (const expr::Expression& e : expressions)
+    if (e.usesVariable(0)) return true;
+  return false;
+}
+
+Scene parseScene(const std::string& text, const std::string& fileName) {
+  Scene scene;
+  scene.file = fileName;
+  json::Value top;
+  try {
+    top = json::parse(text);
+  } catch (const json::ParseError& error) {
+    throw SceneError(fileName, error.pos, error.message);
+  }
+  SceneLoader(scene).load(top);
+  return scene;
+}
+
+Scene loadScene(const std::string& path) {
+  if (std::filesystem::is_directory(path))
+    throw std::runtime_error("cannot open scene file '" + path + "': it is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open scene file '" + path + "': " + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw std::runtime_error("cannot read scene file '" + path + "'");
+  return parseScene(text.str(), path);
+}
+
+}  // namespace raymarch::scene

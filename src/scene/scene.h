@@ -1,0 +1,126 @@
+// The scene model: what a scene file describes, independent of how it is rendered.
+//
+//   raymarch::scene::Scene scene = raymarch::scene::loadScene("scenes/thesis.json");
+//   const raymarch::scene::Node& root = scene.root;       // the SDF tree
+//   float f = scene.evaluate(root.children[2].params[0], /*timeSeconds=*/1.0);
+//
+// Every number of a node (shape parameters, operator parameters, transforms) is a Number:
+// a constant or an expression of the time t, evaluated on the CPU each frame.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "render/settings.h"
+#include "scene/expr.h"
+#include "scene/json.h"
+
+namespace raymarch::scene {
+
+// A scalar that is a constant or an expression of time (index into Scene::expressions).
+struct Number {
+  float value = 0.0f;
+  int expression = -1;
+};
+
+enum class NodeType {
+  // primitives
+  Sphere,
+  Box,
+  Plane,
+  Torus,
+  Capsule,
+  // operators
+  Union,
+  Morph,
+};
+
+bool isPrimitive(NodeType type);
+const char* nodeTypeName(NodeType type);
+
+struct Transform {
+  std::array<Number, 3> translate{};
+  std::array<Number, 3> rotateDegrees{};  // applied X, then Y, then Z
+  Number scale{1.0f, -1};                 // uniform; the distance is scaled back
+};
+
+inline constexpr int kNoMaterial = -1;
+
+struct Node {
+  NodeType type = NodeType::Union;
+  std::string name;                // optional, for messages
+  std::vector<Number> params;      // meaning per type: see docs/scene-format.md
+  std::vector<Node> children;      // operators only
+  Transform transform;
+  int material = kNoMaterial;      // index into Scene::materials; inherited by children
+  json::SourcePos pos;
+};
+
+enum class PatternType { None, Checker };
+
+struct Material {
+  std::string name;
+  glm::vec3 color{0.8f};
+  bool reflective = false;
+  PatternType pattern = PatternType::None;
+  float patternSize = 1.0f;
+  glm::vec3 patternColor{0.2f};  // the checker's second colour
+};
+
+struct PointLight {
+  glm::vec3 position{0.0f};
+  glm::vec3 color{1.0f};
+  float diffuse = 0.8f;
+  glm::vec3 ambient{0.03f, 0.04f, 0.1f};
+  float specular = 0.5f;
+  float shininess = 32.0f;
+  glm::vec3 attenuation{1.0f, 0.009f, 0.00032f};  // constant, linear, quadratic
+};
+
+struct Camera {
+  glm::vec3 position{0.0f};
+  glm::vec3 forward{0.0f, 0.0f, -1.0f};  // unit
+  glm::vec3 up{0.0f, 1.0f, 0.0f};
+  // Ray = normalize(uv.x*right + uv.y*up + forward*focalLength), uv in [-1,1] on the
+  // shorter image axis. The reference design used radians(45).
+  float focalLength = 0.785398163f;
+};
+
+struct Sky {
+  glm::vec3 color{0.30f, 0.36f, 0.60f};
+  glm::vec3 gradient{-0.2f};  // sky = color + gradient * dir.y
+};
+
+struct Scene {
+  std::string file;
+  Node root;
+  std::vector<Material> materials;  // [0] is the default material
+  std::vector<PointLight> lights;
+  Camera camera;
+  Sky sky;
+  render::RenderSettings settings;
+  std::vector<expr::Expression> expressions;
+
+  float evaluate(const Number& number, double timeSeconds) const;
+  // True if some number depends on time: the viewer re-uploads every frame only then.
+  bool isAnimated() const;
+};
+
+// An error in a scene file: what() is "file:line:column: message".
+class SceneError : public std::runtime_error {
+ public:
+  SceneError(const std::string& file, json::SourcePos pos, const std::string& message);
+  std::string file;
+  json::SourcePos pos;
+  std::string message;
+};
+
+// Reads and validates a scene file. Throws SceneError (bad content) or std::runtime_error
+// (unreadable file).
+Scene loadScene(const std::string& path);
+Scene parseScene(const std::string& text, const std::string& fileName);
+
+}  // namespace raymarch::scene

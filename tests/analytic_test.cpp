@@ -1,0 +1,82 @@
+// The one-sphere scene against the closed-form ray-sphere intersection: hit mask, depth
+// and normals, pixel by pixel.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "support/gl_test.h"
+
+namespace raymarch {
+namespace {
+
+struct Ray {
+  glm::vec3 origin;
+  glm::vec3 dir;
+};
+
+// The same camera model as the shader, in double precision.
+glm::dvec3 rayDirection(const scene::Camera& c, int width, int height, double px, double py) {
+  const glm::dvec3 forward = glm::normalize(glm::dvec3(c.forward));
+  const glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(c.up)));
+  const glm::dvec3 up = glm::cross(right, forward);
+  const double shorter = std::min(width, height);
+  const double u = (2.0 * px - width) / shorter;
+  const double v = (2.0 * py - height) / shorter;
+  return glm::normalize(u * right + v * up + forward * double(c.focalLength));
+}
+
+// Distance to the unit sphere at the origin, or -1 for a miss.
+double intersectUnitSphere(glm::dvec3 o, glm::dvec3 d, double radius) {
+  const double b = glm::dot(o, d);
+  const double c = glm::dot(o, o) - radius * radius;
+  const double disc = b * b - c;
+  if (disc < 0.0) return -1.0;
+  const double t = -b - std::sqrt(disc);
+  return t > 0.0 ? t : -1.0;
+}
+
+TEST(Analytic, SphereHitMaskDepthAndNormalsMatchClosedForm) {
+  scene::Scene scene = scene::loadScene(test::sourcePath("scenes/sphere.json"));
+  constexpr int kSize = 64;
+  const test::Frame frame = test::renderScene(scene, kSize, kSize, 0.0);
+  const double radius = scene.root.params[0].value;
+  const glm::dvec3 origin(scene.camera.position);
+
+  int compared = 0, hits = 0, silhouette = 0;
+  for (int y = 0; y < kSize; ++y) {
+    for (int x = 0; x < kSize; ++x) {
+      // A silhouette pixel is one whose corners disagree about hitting the sphere.
+      int cornerHits = 0;
+      for (int cy = 0; cy <= 1; ++cy)
+        for (int cx = 0; cx <= 1; ++cx)
+          cornerHits += intersectUnitSphere(origin, rayDirection(scene.camera, kSize, kSize, x + cx, y + cy),
+                                            radius) > 0.0;
+      if (cornerHits != 0 && cornerHits != 4) {
+        ++silhouette;
+        continue;
+      }
+      const glm::dvec3 dir = rayDirection(scene.camera, kSize, kSize, x + 0.5, y + 0.5);
+      const double expected = intersectUnitSphere(origin, dir, radius);
+      const float* s = &frame.surface[(static_cast<size_t>(y) * kSize + x) * 4];
+      ++compared;
+      if (expected < 0.0) {
+        EXPECT_LT(s[3], 0.0f) << "pixel " << x << "," << y << " should miss";
+        continue;
+      }
+      ++hits;
+      ASSERT_GT(s[3], 0.0f) << "pixel " << x << "," << y << " should hit";
+      EXPECT_NEAR(s[3], expected, 1e-3 * expected) << "depth at " << x << "," << y;
+      const glm::dvec3 expectedNormal = glm::normalize(origin + dir * expected);
+      const glm::dvec3 normal = glm::normalize(glm::dvec3(s[0], s[1], s[2]));
+      const double angle = glm::degrees(std::acos(std::clamp(glm::dot(normal, expectedNormal), -1.0, 1.0)));
+      EXPECT_LT(angle, 1.0) << "normal at " << x << "," << y;
+    }
+  }
+  // The sphere must cover a real share of the image, and silhouettes stay a thin ring.
+  EXPECT_GT(hits, kSize * kSize / 8);
+  EXPECT_LT(silhouette, kSize * 4);
+  EXPECT_EQ(compared + silhouette, kSize * kSize);
+}
+
+}  // namespace
+}  // namespace raymarch

@@ -1,0 +1,141 @@
+// The command line: bad input exits non-zero with a one-line error and leaves no output
+// file; a good render writes a PNG of the asked size.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "support/gl_test.h"
+#include "util/image.h"
+
+namespace raymarch {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int exitCode = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+RunResult runRaymarch(const std::string& args) {
+  const std::string out = test::outputPath("cli_stdout.txt");
+  const std::string err = test::outputPath("cli_stderr.txt");
+  const std::string command =
+      std::string(RAYMARCH_BINARY) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, readFile(out), readFile(err)};
+}
+
+std::string writeScene(const std::string& name, const std::string& text) {
+  const std::string path = test::outputPath(name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+int lineCount(const std::string& text) {
+  int lines = 0;
+  for (char c : text) lines += c == '\n';
+  return lines;
+}
+
+struct BadInput {
+  std::string label;
+  std::string args;      // OUT stands for the output path
+  std::string message;   // must appear in the one-line error
+};
+
+class CliBadInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(CliBadInput, ExitsNonZeroWithOneLineAndNoOutputFile) {
+  const BadInput& input = GetParam();
+  const std::string output = input.args.find("OUT") != std::string::npos
+                                 ? test::outputPath("bad_" + input.label + ".png")
+                                 : "";
+  if (!output.empty()) fs::remove(output);
+  std::string args = input.args;
+  if (const size_t at = args.find("OUT"); at != std::string::npos) args.replace(at, 3, output);
+  const RunResult result = runRaymarch(args);
+  EXPECT_NE(result.exitCode, 0) << result.err;
+  EXPECT_EQ(lineCount(result.err), 1) << result.err;
+  EXPECT_NE(result.err.find("raymarch: error: "), std::string::npos) << result.err;
+  EXPECT_NE(result.err.find(input.message), std::string::npos)
+      << "expected '" << input.message << "' in: " << result.err;
+  if (!output.empty()) {
+    EXPECT_FALSE(fs::exists(output)) << output;
+    for (const auto& entry : fs::directory_iterator(fs::path(output).parent_path()))
+      EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << entry.path();
+  }
+}
+
+std::vector<BadInput> badInputs() {
+  const std::string sphere = test::sourcePath("scenes/sphere.json");
+  const std::string badJson = writeScene("bad_json.json", "{\n  \"scene\": {\n    \"type\": \"sphere\" \"radius\": 1\n  }\n}\n");
+  const std::string unknown = writeScene("unknown_primitive.json",
+                                         "{\n  \"scene\": { \"type\": \"sphre\", \"radius\": 1 }\n}\n");
+  return {
+      {"missing_file", "render /nonexistent/scene.json -o OUT", "cannot open scene file '/nonexistent/scene.json'"},
+      {"bad_json", "render " + badJson + " -o OUT", badJson + ":3:22: expected ','"},
+      {"unknown_primitive", "render " + unknown + " -o OUT",
+       unknown + ":2:22: unknown primitive or operator 'sphre' (did you mean 'sphere'?)"},
+      {"size_zero", "render " + sphere + " -o OUT --size 0x0", "--size 0x0 is out of range"},
+      {"size_huge", "render " + sphere + " -o OUT --size 100000x100000", "--size 100000x100000 is out of range"},
+      {"size_garbage", "render " + sphere + " -o OUT --size big", "--size must be WIDTHxHEIGHT"},
+      {"no_such_directory", "render " + sphere + " -o /nonexistent/dir/out.png", "directory '/nonexistent/dir' does not exist"},
+      {"output_is_directory", "render " + sphere + " -o " + test::outputPath(""), "it is a directory"},
+      {"not_png", "render " + sphere + " -o " + test::outputPath("x.jpg"), "only PNG output"},
+      {"unwritable", "render " + sphere + " --size 8x8 -o /proc/raymarch_test.png", "cannot write '/proc/raymarch_test.png'"},
+      {"negative_bounces", "render " + sphere + " -o OUT --bounces -1", "--bounces must be 0 to 5, got -1"},
+      {"too_many_bounces", "render " + sphere + " -o OUT --bounces=6", "--bounces must be 0 to 5, got 6"},
+      {"bad_aa", "render " + sphere + " -o OUT --aa maybe", "--aa must be 'on' or 'off'"},
+      {"gpu_and_cpu", "render " + sphere + " -o OUT --gpu --cpu", "excludes"},
+      {"no_subcommand", "", "subcommand"},
+  };
+}
+
+INSTANTIATE_TEST_SUITE_P(Cli, CliBadInput, ::testing::ValuesIn(badInputs()),
+                         [](const auto& param) { return param.param.label; });
+
+TEST(Cli, RenderWritesAPngOfTheAskedSize) {
+  const std::string output = test::outputPath("cli_sphere.png");
+  fs::remove(output);
+  const RunResult result = runRaymarch("render " + test::sourcePath("scenes/sphere.json") +
+                                       " -o " + output + " --size 40x24 --aa off --bounces 1");
+  ASSERT_EQ(result.exitCode, 0) << result.err;
+  EXPECT_NE(result.out.find("renderer: "), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("gpu time: "), std::string::npos) << result.out;
+  const util::Image8 image = util::readPng(output);
+  EXPECT_EQ(image.width, 40);
+  EXPECT_EQ(image.height, 24);
+  // Centre pixel is the lit sphere, a corner the sky: they must differ.
+  const auto at = [&](int x, int y) { return image.rgba[(static_cast<size_t>(y) * 40 + x) * 4]; };
+  EXPECT_NE(at(20, 12), at(0, 0));
+}
+
+TEST(Cli, RenderCpuForcesLlvmpipe) {
+  const std::string output = test::outputPath("cli_cpu.png");
+  const RunResult result =
+      runRaymarch("render " + test::sourcePath("scenes/sphere.json") + " -o " + output + " --size 8x8 --cpu");
+  ASSERT_EQ(result.exitCode, 0) << result.err;
+  EXPECT_NE(result.out.find("llvmpipe"), std::string::npos) << result.out;
+}
+
+TEST(Cli, InfoPrintsRendererAndComputeLimits) {
+  const RunResult result = runRaymarch("info");
+  ASSERT_EQ(result.exitCode, 0) << result.err;
+  for (const char* key : {"vendor:", "renderer:", "version:", "compute work group invocations:"})
+    EXPECT_NE(result.out.find(key), std::string::npos) << key << " in " << result.out;
+}
+
+}  // namespace
+}  // namespace raymarch

@@ -1,0 +1,117 @@
+// Renderer mechanics: every pixel written, work groups within the driver's limits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "support/gl_test.h"
+
+namespace raymarch {
+namespace {
+
+TEST(Renderer, WritesEveryPixelOfAnOddSizedImage) {
+  scene::Scene scene = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  // Sizes that are not multiples of any work-group side, square and not.
+  for (auto [w, h] : {std::pair{37, 23}, std::pair{23, 41}, std::pair{1, 1}}) {
+    render::RenderSettings settings = scene.settings;
+    settings.supersample = false;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const test::Frame frame = test::renderScene(scene, w, h, 1.0, &settings, nan, true);
+    int unwritten = 0;
+    for (size_t i = 0; i < frame.color.size(); ++i) {
+      unwritten += std::isnan(frame.color[i]) ? 1 : 0;
+      unwritten += std::isnan(frame.surface[i]) ? 1 : 0;
+    }
+    EXPECT_EQ(unwritten, 0) << w << "x" << h;
+    for (size_t i = 3; i < frame.color.size(); i += 4) ASSERT_EQ(frame.color[i], 1.0f);
+  }
+}
+
+TEST(Renderer, ReportsNoGlErrorsThroughDebugOutput) {
+  scene::Scene scene = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  test::renderScene(scene, 16, 16, 0.5);
+  EXPECT_EQ(gpu::debugErrorCount(), 0);
+}
+
+TEST(Renderer, PoisonIsVisibleWithoutARender) {
+  // Guards the test above: the poison must survive when nothing overwrites it.
+  render::Renderer& r = test::renderer();
+  r.resize(9, 7);
+  r.fillOutputs(std::numeric_limits<float>::quiet_NaN());
+  for (float v : r.readColor()) ASSERT_TRUE(std::isnan(v));
+}
+
+TEST(Renderer, WorkGroupFitsTheDriverLimits) {
+  const gpu::ComputeLimits& limits = test::glContext().info().limits;
+  const glm::ivec2 group = test::renderer().workGroupSize();
+  EXPECT_LE(group.x * group.y, limits.maxWorkGroupInvocations);
+  EXPECT_LE(group.x, limits.maxWorkGroupSize[0]);
+  EXPECT_LE(group.y, limits.maxWorkGroupSize[1]);
+}
+
+TEST(Renderer, WorkGroupShrinksForSmallLimits) {
+  gpu::ComputeLimits limits;
+  limits.maxWorkGroupInvocations = 1024;
+  limits.maxWorkGroupSize[0] = limits.maxWorkGroupSize[1] = 1024;
+  EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(8, 8));
+  limits.maxWorkGroupInvocations = 32;
+  EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(4, 4));
+  limits.maxWorkGroupInvocations = 1024;
+  limits.maxWorkGroupSize[1] = 2;
+  EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(2, 2));
+}
+
+TEST(Renderer, RejectsSizesOutOfRange) {
+  render::Renderer& r = test::renderer();
+  EXPECT_THROW(r.resize(0, 0), std::invalid_argument);
+  EXPECT_THROW(r.resize(100000, 100000), std::invalid_argument);
+  EXPECT_THROW(r.resize(-3, 10), std::invalid_argument);
+}
+
+TEST(Renderer, ShadowOnTheFloorHasTheTrueWidth) {
+  // The morphing shape (nearly a sphere of radius 3 at t=1) hangs under the light at
+  // (-5,5,-10). The cone of rays from the light touching it has tan(a) = 3/4 (sin a = 3/5),
+  // so on the floor 10.5 units under the light the umbra edge is 7.9 units from the centre.
+  // The reference design's 16 unnormalised steps gave a far smaller shadow.
+  scene::Scene scene = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  const float height = 30.0f;
+  scene.camera.position = glm::vec3(-5, height, -10);
+  scene.camera.forward = glm::vec3(0, -1, 0);
+  scene.camera.up = glm::vec3(0, 0, -1);  // image +x is world +x
+  render::RenderSettings settings = scene.settings;
+  settings.supersample = false;
+  settings.bounces = 0;
+  constexpr int kSize = 128;
+  const float floorDistance = height + 5.5f;
+  const float pixelWidth = 2.0f / kSize / scene.camera.focalLength * floorDistance;
+
+  render::RenderSettings unshadowed = settings;
+  unshadowed.umbra = 1.0f;  // light factor never below 1: the same picture without shadows
+  const test::Frame lit = test::renderScene(scene, kSize, kSize, 1.0, &unshadowed);
+
+  // Outward along the centre row from under the shape, the first floor pixel that gets half
+  // the light or more marks the shadow's edge; returns its distance from the centre. Further
+  // out the green sphere at x=15 casts a shadow of its own, ~42 units from this one's centre.
+  auto edgeRadius = [&](render::ShadowMode mode) {
+    settings.shadows = mode;
+    const test::Frame frame = test::renderScene(scene, kSize, kSize, 1.0, &settings);
+    const int y = kSize / 2;
+    for (int x = kSize / 2; x < kSize; ++x) {
+      const size_t i = (static_cast<size_t>(y) * kSize + x) * 4;
+      if (frame.surface[i + 3] < floorDistance - 0.5f) continue;  // the shape, not the floor
+      const float ratio = std::pow(frame.color[i] / std::max(lit.color[i], 1e-6f), 2.2f);
+      const float u = (2.0f * (x + 0.5f) - kSize) / kSize;
+      if (ratio >= 0.5f) return u / scene.camera.focalLength * floorDistance;
+    }
+    return 0.0f;
+  };
+  const float hard = edgeRadius(render::ShadowMode::Hard);
+  EXPECT_NEAR(hard, 7.9f, 1.5f * pixelWidth);
+  // The soft shadow's half-light line lies in the penumbra, outside the umbra's edge.
+  const float soft = edgeRadius(render::ShadowMode::Soft);
+  EXPECT_GE(soft, hard);
+  EXPECT_LT(soft, hard + 3.0f);
+}
+
+}  // namespace
+}  // namespace raymarch
