@@ -84,10 +84,13 @@ int renderCommand(const RenderOptions& options) {
               settings.bounces, settings.bounces == 1 ? "" : "s",
               settings.shadows == render::ShadowMode::Soft ? "soft" : "hard");
   const std::string of = options.repeat > 1 ? " (median of " + std::to_string(options.repeat) + " frames)" : "";
-  if (gpuMs.front() >= 0.0)
-    std::printf("gpu time: %.3f ms%s (timer query)\n", median(gpuMs), of.c_str());
-  else
+  const bool llvmpipe = info.renderer.find("llvmpipe") != std::string::npos;
+  if (gpuMs.front() < 0.0)
     std::printf("gpu time: unavailable (the driver has no timer queries)\n");
+  else if (llvmpipe && median(gpuMs) < 0.001)
+    std::printf("gpu time: not measured on llvmpipe (its timer queries skip compute dispatches)\n");
+  else
+    std::printf("gpu time: %.3f ms%s (timer query)\n", median(gpuMs), of.c_str());
   std::printf("frame time: %.3f ms%s (dispatch to glFinish)\nwrote %s\n", median(frameMs),
               of.c_str(), options.outputPath.c_str());
   return 0;
