@@ -2,9 +2,15 @@
 // raymarch: sphere tracing of a flattened SDF scene tree, classic Phong shading.
 //
 // The scene arrives in storage buffers (see src/render/gpu_scene.h for the C++ side):
-// nodes[] is the scene tree in postfix order. Primitives push (distance, material) on a
-// small stack; operators pop their children and push the result. Changing a number in the
-// scene only rewrites the buffers; the shader never needs recompiling for it.
+// nodes[] is the scene tree in postfix order. Primitives push (distance, material and
+// record index) on a small stack; operators pop their children and push the result.
+// Changing a number in the scene only rewrites the buffers; the shader never needs
+// recompiling for it.
+//
+// Debug views (uDebugView) trace exactly the rays of the shaded picture and only replace the
+// colour written, linear and without gamma; src/render/settings.h documents each mapping.
+// Every invocation counts its camera-ray steps and scene evaluations into the frame
+// counters (binding 3) through one shared-memory sum per work group.
 
 #ifndef LOCAL_SIZE_X
 #define LOCAL_SIZE_X 8
@@ -14,6 +20,10 @@
 #endif
 #define MAX_STACK 16
 #define NO_MATERIAL 0xffffffffu
+// A stack entry packs the material index (low 16 bits; flattenScene enforces the limit) with
+// the node record index of the primitive that gave the distance (high 16 bits).
+#define MATERIAL_MASK 0xffffu
+#define OBJECT_SHIFT 16u
 
 layout(local_size_x = LOCAL_SIZE_X, local_size_y = LOCAL_SIZE_Y) in;
 
@@ -29,6 +39,15 @@ const uint OP_TORUS = 3u;
 const uint OP_CAPSULE = 4u;
 const uint OP_UNION = 100u;
 const uint OP_MORPH = 101u;
+
+// Debug views: keep in sync with render::DebugView in src/render/settings.h.
+const int VIEW_SHADED = 0;
+const int VIEW_NORMALS = 1;
+const int VIEW_DEPTH = 2;
+const int VIEW_STEPS = 3;
+const int VIEW_OBJECT_ID = 4;
+const int VIEW_SHADOW = 5;
+const int VIEW_COST = 6;
 
 struct Node {
   uvec4 header;              // x: opcode, y: material index (or NO_MATERIAL)
@@ -55,8 +74,13 @@ struct PointLight {
 layout(std430, binding = 0) readonly buffer Nodes { Node nodes[]; };
 layout(std430, binding = 1) readonly buffer Materials { Material materials[]; };
 layout(std430, binding = 2) readonly buffer Lights { PointLight lights[]; };
+// Frame counters as 64-bit (low, high) word pairs, zeroed by the renderer before each
+// dispatch: [0..1] camera-ray sphere-tracing steps, [2..3] scene evaluations.
+layout(std430, binding = 3) buffer FrameCounters { uint frameCounters[4]; };
 
 uniform ivec2 uResolution;
+uniform ivec2 uRegionOrigin;   // the pixels this dispatch writes: [origin, end)
+uniform ivec2 uRegionEnd;
 uniform int uNodeCount;
 uniform int uLightCount;
 uniform vec3 uCameraPosition;
@@ -79,6 +103,12 @@ uniform float uNormalEpsilon;
 uniform int uBounces;
 uniform int uSupersample;      // 1: 2x2 grid per pixel
 uniform float uInvGamma;
+uniform int uDebugView;          // VIEW_*
+uniform float uStepsFullScale;   // steps the Steps heat map shows as red
+uniform float uCostFullScale;    // scene evaluations the Cost heat map shows as red
+
+// Scene evaluations (sceneDistance calls) of this invocation's pixel so far.
+uint gEvaluations;
 
 // ---- distance functions (exact; see docs/reference-design.md) ----
 float sdSphere(vec3 p, float r) { return length(p) - r; }
@@ -115,17 +145,19 @@ float primitiveDistance(Node node, vec3 pWorld) {
   return d * node.extra.x;
 }
 
-// Scene distance at p; `material` receives the nearest surface's material index.
-float sceneDistance(vec3 p, out uint material) {
+// Scene distance at p; `material` receives the nearest surface's material index and
+// `object` the node record index (modulo 65536) of the primitive that gave the distance.
+float sceneDistance(vec3 p, out uint material, out uint object) {
+  ++gEvaluations;
   float stackD[MAX_STACK];
-  uint stackM[MAX_STACK];
+  uint stackM[MAX_STACK];  // material | object << OBJECT_SHIFT
   int top = 0;
   for (int i = 0; i < uNodeCount; ++i) {
     Node node = nodes[i];
     uint op = node.header.x;
     if (op < OP_UNION) {
       stackD[top] = primitiveDistance(node, p);
-      stackM[top] = node.header.y;
+      stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
       ++top;
     } else {
       float b = stackD[top - 1];
@@ -140,17 +172,22 @@ float sceneDistance(vec3 p, out uint material) {
       } else {  // OP_MORPH
         float f = node.p0.x;
         stackD[top - 1] = mix(a, b, f);
-        stackM[top - 1] = node.header.y != NO_MATERIAL ? node.header.y : (f < 0.5 ? ma : mb);
+        // The blend counts as the child whose material it takes without one of its own.
+        uint taken = f < 0.5 ? ma : mb;
+        stackM[top - 1] = node.header.y != NO_MATERIAL
+                              ? (taken & ~MATERIAL_MASK) | node.header.y
+                              : taken;
       }
     }
   }
-  material = stackM[0];
+  material = stackM[0] & MATERIAL_MASK;
+  object = stackM[0] >> OBJECT_SHIFT;
   return stackD[0];
 }
 
 float sceneDistance(vec3 p) {
-  uint unused;
-  return sceneDistance(p, unused);
+  uint unusedMaterial, unusedObject;
+  return sceneDistance(p, unusedMaterial, unusedObject);
 }
 
 vec3 sceneNormal(vec3 p) {
@@ -160,12 +197,17 @@ vec3 sceneNormal(vec3 p) {
                         sceneDistance(p + e.yyx) - sceneDistance(p - e.yyx)));
 }
 
-// Sphere tracing. Returns the distance t of the hit, or -1 when the ray misses.
-float march(vec3 origin, vec3 dir, int maxSteps, float maxDistance, out uint material) {
+// Sphere tracing. Returns the distance t of the hit, or -1 when the ray misses; `steps`
+// gets the number of scene evaluations it made.
+float march(vec3 origin, vec3 dir, int maxSteps, float maxDistance, out uint material,
+            out uint object, out int steps) {
   float t = 0.0;
   material = NO_MATERIAL;
+  object = 0u;
+  steps = 0;
   for (int i = 0; i < maxSteps; ++i) {
-    float d = sceneDistance(origin + dir * t, material);
+    float d = sceneDistance(origin + dir * t, material, object);
+    steps = i + 1;
     if (d < uHitEpsilon * t) return t;
     t += d;
     if (t > maxDistance) break;
@@ -195,9 +237,11 @@ vec3 albedo(Material m, vec3 p) {
   return m.color.rgb;
 }
 
-vec3 shade(vec3 p, vec3 n, vec3 viewDir, Material m) {
+// `firstShadow` gets the first light's shadow factor (1 without lights).
+vec3 shade(vec3 p, vec3 n, vec3 viewDir, Material m, out float firstShadow) {
   vec3 base = albedo(m, p);
   vec3 color = vec3(0.0);
+  firstShadow = 1.0;
   for (int i = 0; i < uLightCount; ++i) {
     PointLight light = lights[i];
     vec3 toLight = light.position.xyz - p;
@@ -206,6 +250,7 @@ vec3 shade(vec3 p, vec3 n, vec3 viewDir, Material m) {
     float attenuation =
         1.0 / (light.attenuation.x + light.attenuation.y * d + light.attenuation.z * d * d);
     float shadow = shadowFactor(p + n * uShadowOffset, l, d);
+    if (i == 0) firstShadow = shadow;
     float diffuse = light.color.a * max(dot(n, l), 0.0);
     float specular =
         light.specular.x * pow(max(dot(reflect(-l, n), -viewDir), 0.0), light.specular.y);
@@ -217,25 +262,37 @@ vec3 shade(vec3 p, vec3 n, vec3 viewDir, Material m) {
 
 vec3 sky(vec3 dir) { return uSkyColor + uSkyGradient * dir.y; }
 
-// One camera ray with its reflection chain; `surface` gets the first hit's normal and t.
-vec3 radiance(vec3 origin, vec3 dir, out vec4 surface) {
+// What the surface image and the debug views take from a camera ray's first hit.
+struct FirstHit {
+  vec4 surface;   // xyz: world normal, w: t (-1 where the ray missed)
+  uint object;    // node record index of the nearest primitive
+  float shadow;   // the first light's shadow factor
+  int steps;      // sphere-tracing steps of the camera ray, hit or miss
+};
+
+// One camera ray with its reflection chain; `first` gets what its first hit tells.
+vec3 radiance(vec3 origin, vec3 dir, out FirstHit first) {
   uint matIndex;
-  float t = march(origin, dir, uMaxSteps, uMaxDistance, matIndex);
+  float t = march(origin, dir, uMaxSteps, uMaxDistance, matIndex, first.object, first.steps);
+  first.shadow = 1.0;
   if (t < 0.0) {
-    surface = vec4(0.0, 0.0, 0.0, -1.0);
+    first.surface = vec4(0.0, 0.0, 0.0, -1.0);
     return sky(dir);
   }
   vec3 p = origin + dir * t;
   vec3 n = sceneNormal(p);
-  surface = vec4(n, t);
+  first.surface = vec4(n, t);
   Material m = materials[matIndex];
-  vec3 color = shade(p, n, dir, m);
+  vec3 color = shade(p, n, dir, m, first.shadow);
   vec3 previous = color;
   bool reflective = m.color.a > 0.5;
   for (int bounce = 1; bounce <= uBounces && reflective; ++bounce) {
     dir = reflect(dir, n);
     origin = p + n * uShadowOffset;
-    float tb = march(origin, dir, uReflectionMaxSteps, uReflectionMaxDistance, matIndex);
+    uint unusedObject;
+    int unusedSteps;
+    float tb = march(origin, dir, uReflectionMaxSteps, uReflectionMaxDistance, matIndex,
+                     unusedObject, unusedSteps);
     // NOTE: a miss ends the chain with the sky; the origin never moves backwards.
     if (tb < 0.0) {
       color += sky(dir) * previous / float(bounce);
@@ -244,7 +301,8 @@ vec3 radiance(vec3 origin, vec3 dir, out vec4 surface) {
     p = origin + dir * tb;
     n = sceneNormal(p);
     m = materials[matIndex];
-    vec3 hit = shade(p, n, dir, m);
+    float unusedShadow;
+    vec3 hit = shade(p, n, dir, m, unusedShadow);
     color += hit * previous / float(bounce);
     previous = hit;
     reflective = m.color.a > 0.5;
@@ -257,25 +315,98 @@ vec3 cameraRay(vec2 pixel) {
   return normalize(uv.x * uCameraRight + uv.y * uCameraUp + uCameraForward);
 }
 
+// The heat maps' ramp for x in [0, 1]: blue, cyan, green, yellow, red at equal spacing.
+vec3 heatmap(float x) {
+  const vec3 stops[5] = vec3[5](vec3(0.0, 0.0, 1.0), vec3(0.0, 1.0, 1.0), vec3(0.0, 1.0, 0.0),
+                                vec3(1.0, 1.0, 0.0), vec3(1.0, 0.0, 0.0));
+  float position = clamp(x, 0.0, 1.0) * 4.0;
+  int segment = min(int(position), 3);
+  return mix(stops[segment], stops[segment + 1], position - float(segment));
+}
+
+// lowbias32 (Chris Wellons), so that neighbouring records get unrelated colours; never black.
+vec3 objectIdColor(uint index) {
+  uint h = index;
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return 0.25 + 0.75 * vec3(h & 0xffu, (h >> 8) & 0xffu, (h >> 16) & 0xffu) / 255.0;
+}
+
+vec3 debugColor(FirstHit first, float meanSteps, uint evaluations) {
+  if (uDebugView == VIEW_STEPS) return heatmap(meanSteps / uStepsFullScale);
+  if (uDebugView == VIEW_COST) return heatmap(float(evaluations) / uCostFullScale);
+  float t = first.surface.w;
+  if (t < 0.0) return vec3(0.0);
+  if (uDebugView == VIEW_NORMALS) return first.surface.xyz * 0.5 + 0.5;
+  // Logarithmic, so that near detail keeps contrast while maxDistance is hundreds of units.
+  if (uDebugView == VIEW_DEPTH) return vec3(1.0 - log(1.0 + t) / log(1.0 + uMaxDistance));
+  if (uDebugView == VIEW_OBJECT_ID) return objectIdColor(first.object);
+  return vec3(first.shadow);
+}
+
+// This work group's counters, as frameCounters: summed here, added to the frame's once.
+shared uint sGroupCounters[4];
+
+// Adds to the 64-bit pair at [low], [low + 1]: the one add that wraps the low word carries.
+void addToGroup(int low, uint value) {
+  uint before = atomicAdd(sGroupCounters[low], value);
+  if (before > 0xffffffffu - value) atomicAdd(sGroupCounters[low + 1], 1u);
+}
+
+void addGroupToFrame(int low) {
+  uint value = sGroupCounters[low];
+  uint before = atomicAdd(frameCounters[low], value);
+  uint carry = sGroupCounters[low + 1] + (before > 0xffffffffu - value ? 1u : 0u);
+  if (carry != 0u) atomicAdd(frameCounters[low + 1], carry);
+}
+
 void main() {
-  ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-  if (pixel.x >= uResolution.x || pixel.y >= uResolution.y) return;
-  vec3 color = vec3(0.0);
-  vec4 surface;
-  if (uSupersample == 1) {
-    // A fixed 2x2 grid at quarter-pixel offsets; the first sample gives the surface data.
-    const vec2 offsets[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.25, 0.75),
-                                    vec2(0.75, 0.75));
-    for (int s = 0; s < 4; ++s) {
-      vec4 sampleSurface;
-      color += radiance(uCameraPosition, cameraRay(vec2(pixel) + offsets[s]), sampleSurface);
-      if (s == 0) surface = sampleSurface;
+  if (gl_LocalInvocationIndex == 0u)
+    for (int i = 0; i < 4; ++i) sGroupCounters[i] = 0u;
+  memoryBarrierShared();
+  barrier();
+
+  ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + uRegionOrigin;
+  // NOTE: no early return: every invocation of the group must reach the barriers.
+  if (pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y) {
+    gEvaluations = 0u;
+    vec3 color = vec3(0.0);
+    FirstHit first;
+    uint cameraSteps = 0u;
+    float cameraRays = 1.0;
+    if (uSupersample == 1) {
+      // A fixed 2x2 grid at quarter-pixel offsets; the first sample gives the surface data.
+      const vec2 offsets[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.25, 0.75),
+                                      vec2(0.75, 0.75));
+      for (int s = 0; s < 4; ++s) {
+        FirstHit sampleHit;
+        color += radiance(uCameraPosition, cameraRay(vec2(pixel) + offsets[s]), sampleHit);
+        cameraSteps += uint(sampleHit.steps);
+        if (s == 0) first = sampleHit;
+      }
+      color *= 0.25;
+      cameraRays = 4.0;
+    } else {
+      color = radiance(uCameraPosition, cameraRay(vec2(pixel) + 0.5), first);
+      cameraSteps = uint(first.steps);
     }
-    color *= 0.25;
-  } else {
-    color = radiance(uCameraPosition, cameraRay(vec2(pixel) + 0.5), surface);
+    if (uDebugView == VIEW_SHADED)
+      color = pow(max(color, vec3(0.0)), vec3(uInvGamma));
+    else
+      color = debugColor(first, float(cameraSteps) / cameraRays, gEvaluations);
+    imageStore(uColor, pixel, vec4(color, 1.0));
+    imageStore(uSurface, pixel, first.surface);
+    addToGroup(0, cameraSteps);
+    addToGroup(2, gEvaluations);
   }
-  color = pow(max(color, vec3(0.0)), vec3(uInvGamma));
-  imageStore(uColor, pixel, vec4(color, 1.0));
-  imageStore(uSurface, pixel, surface);
+
+  memoryBarrierShared();
+  barrier();
+  if (gl_LocalInvocationIndex == 0u) {
+    addGroupToFrame(0);
+    addGroupToFrame(2);
+  }
 }

@@ -98,6 +98,7 @@ std::vector<BadInput> badInputs() {
       {"negative_bounces", "render " + sphere + " -o OUT --bounces -1", "--bounces must be 0 to 5, got -1"},
       {"too_many_bounces", "render " + sphere + " -o OUT --bounces=6", "--bounces must be 0 to 5, got 6"},
       {"bad_aa", "render " + sphere + " -o OUT --aa maybe", "--aa must be 'on' or 'off'"},
+      {"bad_view", "render " + sphere + " -o OUT --view heat", "--view must be shaded, normals"},
       {"gpu_and_cpu", "render " + sphere + " -o OUT --gpu --cpu", "excludes"},
       {"no_subcommand", "", "subcommand"},
   };

@@ -33,6 +33,23 @@ TEST(Renderer, ReportsNoGlErrorsThroughDebugOutput) {
   EXPECT_EQ(gpu::debugErrorCount(), 0);
 }
 
+TEST(Renderer, BandsRenderTheSamePixelsAsOneDispatch) {
+  scene::Scene scene = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  render::RenderSettings settings = scene.settings;
+  settings.supersample = false;
+  const test::Frame whole = test::renderScene(scene, 30, 21, 1.0, &settings);
+  render::Renderer& r = test::renderer();
+  r.fillOutputs(std::numeric_limits<float>::quiet_NaN());
+  // One band only: the rest of the image stays poisoned.
+  r.render({scene.camera, scene.sky, settings}, {0, 7, 30, 7});
+  const std::vector<float> partial = r.readColor();
+  EXPECT_TRUE(std::isnan(partial[0]));                        // row 0: not in the band
+  EXPECT_EQ(partial[(8 * 30 + 3) * 4], whole.color[(8 * 30 + 3) * 4]);  // row 8: in it
+  r.render({scene.camera, scene.sky, settings}, {0, 0, 30, 7});
+  r.render({scene.camera, scene.sky, settings}, {0, 14, 30, 7});
+  EXPECT_EQ(r.readColor(), whole.color);
+}
+
 TEST(Renderer, PoisonIsVisibleWithoutARender) {
   // Guards the test above: the poison must survive when nothing overwrites it.
   render::Renderer& r = test::renderer();

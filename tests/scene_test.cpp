@@ -115,6 +115,40 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.json:1:31: color must be an array of 3 numbers, got an array of 2"}),
     [](const auto& param) { return std::string(param.param.label); });
 
+TEST(Scene, ParametersFeedExpressionsAndChangeWithoutReparsing) {
+  scene::Scene scene = scene::parseScene(R"({
+    "parameters": { "size": { "default": 2, "min": 0.5, "max": 4 } },
+    "scene": { "type": "sphere", "radius": "size * 0.5 + t" }
+  })", "p.json");
+  ASSERT_EQ(scene.parameters.size(), 1u);
+  const scene::Number& radius = scene.root.params[0];
+  EXPECT_FLOAT_EQ(scene.evaluate(radius, 0.0), 1.0f);
+  scene.parameters[0].value = 3.0f;
+  EXPECT_FLOAT_EQ(scene.evaluate(radius, 0.5), 2.0f);
+  EXPECT_EQ(render::flattenScene(scene, 0.5).nodes[0].p0.x, 2.0f);
+  EXPECT_EQ(scene.findParameter("size"), 0);
+  EXPECT_EQ(scene.findParameter("nope"), -1);
+}
+
+TEST(Scene, ParameterErrors) {
+  auto message = [](const std::string& text) {
+    try {
+      scene::parseScene(text, "p.json");
+    } catch (const scene::SceneError& error) {
+      return std::string(error.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message(R"({"parameters": {"r": {"default": 5, "min": 0, "max": 2}}, "scene": {"type": "sphere", "radius": 1}})"),
+            "p.json:1:34: parameter 'r' default must be in [0, 2], got 5");
+  EXPECT_EQ(message(R"({"parameters": {"t": {"default": 1, "min": 0, "max": 2}}, "scene": {"type": "sphere", "radius": 1}})"),
+            "p.json:1:17: 't' is reserved in expressions; choose another parameter name");
+  EXPECT_EQ(message(R"({"parameters": {"r": {"default": 1}}, "scene": {"type": "sphere", "radius": 1}})"),
+            "p.json:1:22: parameter 'r' needs \"default\", \"min\" and \"max\" (the slider's range)");
+  EXPECT_EQ(message(R"({"parameters": {"r": {"default": 1, "min": 0, "max": 2}}, "scene": {"type": "sphere", "radius": "q + 1"}})"),
+            "p.json:1:98: in expression for sphere radius: unknown variable 'q' (known: t, r)");
+}
+
 TEST(Scene, TooDeepATreeIsAnError) {
   std::string text = "{\"scene\": ";
   // Right-nested unions of two children: each level keeps one value on the stack.

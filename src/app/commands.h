@@ -8,6 +8,7 @@
 #include <string>
 
 #include "gpu/context.h"
+#include "render/settings.h"
 
 namespace raymarch::app {
 
@@ -21,6 +22,8 @@ struct RenderOptions {
   std::optional<int> bounces;
   gpu::DevicePreference device = gpu::DevicePreference::Any;
   int repeat = 1;                // frames rendered; the median GPU time is reported
+  std::string cameraJson;        // replaces the scene's camera when set
+  render::DebugView view = render::DebugView::Shaded;
 };
 
 int renderCommand(const RenderOptions& options);

@@ -9,6 +9,7 @@
 #include <exception>
 
 #include "app/commands.h"
+#include "scene/camera_io.h"
 #include "scene/scene.h"
 #include "viewer/viewer.h"
 
@@ -17,6 +18,12 @@ namespace {
 int fail(const std::string& message) {
   std::fprintf(stderr, "raymarch: error: %s\n", message.c_str());
   return 1;
+}
+
+raymarch::render::DebugView parseView(const std::string& name) {
+  if (auto view = raymarch::render::parseDebugView(name)) return *view;
+  throw std::invalid_argument("--view must be shaded, normals, depth, steps, object-id, shadow or cost, got '" +
+                              name + "'");
 }
 
 }  // namespace
@@ -43,10 +50,16 @@ int main(int argc, char** argv) {
       ->each([&](const std::string&) { bouncesSet = true; });
   renderCmd->add_option("--repeat", render.repeat, "Render N frames, report the median GPU time")
       ->check(CLI::Range(1, 10000));
+  renderCmd->add_option("--camera", render.cameraJson, "Camera as JSON, e.g. '{\"position\": [0, 2, 8], \"lookAt\": [0, 0, 0]}'");
+  std::string renderView = "shaded";
+  renderCmd->add_option("--view", renderView, "shaded, normals, depth, steps, object-id, shadow or cost");
   auto* gpuFlag = renderCmd->add_flag("--gpu", gpu, "Require a hardware GPU");
   renderCmd->add_flag("--cpu", cpu, "Force Mesa's llvmpipe even where a GPU exists")->excludes(gpuFlag);
 
   raymarch::viewer::ViewerOptions view;
+#ifndef NDEBUG
+  view.debugOutput = true;  // debug builds report GL errors through the debug-output callback
+#endif
   std::string scenePath;
   std::string viewSize = "1280x720";
   CLI::App* viewCmd = app.add_subcommand("view", "Open a window with a fly camera");
@@ -56,6 +69,16 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   viewCmd->add_flag("!--no-vsync", view.vsync, "Render as fast as possible");
   viewCmd->add_flag("--gl-debug", view.debugOutput, "Print GL debug output");
+  viewCmd->add_flag("!--no-panel", view.showPanel, "Start with the panel hidden (Tab shows it)");
+  viewCmd->add_option("--scale", view.resolutionScale, "Compute image size / framebuffer size")
+      ->check(CLI::Range(0.1f, 2.0f));
+  viewCmd->add_option("--screenshot", view.screenshotPath, "Write the last frame to this PNG on exit");
+  std::string viewCamera;
+  std::string viewView = "shaded";
+  viewCmd->add_option("--view", viewView, "Start in this view: shaded, normals, depth, steps, object-id, shadow or cost");
+  double viewTime = 0.0;
+  auto* viewTimeOption = viewCmd->add_option("--time", viewTime, "Start at scene time T, paused (Space resumes)");
+  viewCmd->add_option("--camera", viewCamera, "Start camera as JSON, e.g. '{\"position\": [0, 2, 8]}'");
 
   bool infoGpu = false, infoCpu = false;
   CLI::App* infoCmd = app.add_subcommand("info", "Print the GL vendor, renderer, version and compute limits");
@@ -86,12 +109,18 @@ int main(int argc, char** argv) {
           return fail("--bounces must be 0 to 5, got " + std::to_string(bounces));
         render.bounces = bounces;
       }
+      render.view = parseView(renderView);
       render.device = gpu ? DevicePreference::Gpu : cpu ? DevicePreference::Cpu : DevicePreference::Any;
       return raymarch::app::renderCommand(render);
     }
     if (*viewCmd) {
       raymarch::app::parseSize(viewSize, view.width, view.height);
-      return raymarch::viewer::runViewer(raymarch::scene::loadScene(scenePath), view);
+      if (!viewCamera.empty())
+        view.camera = raymarch::scene::parseCamera(viewCamera, raymarch::scene::loadScene(scenePath).camera);
+      if (*viewTimeOption) view.timeSeconds = viewTime;
+      view.view = parseView(viewView);
+      raymarch::viewer::Viewer viewer(scenePath, view);
+      return viewer.run();
     }
     return raymarch::app::infoCommand(infoGpu   ? DevicePreference::Gpu
                                       : infoCpu ? DevicePreference::Cpu

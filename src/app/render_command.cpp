@@ -9,6 +9,7 @@
 
 #include "app/commands.h"
 #include "render/renderer.h"
+#include "scene/camera_io.h"
 #include "scene/scene.h"
 #include "util/image.h"
 
@@ -57,10 +58,12 @@ void parseSize(const std::string& text, int& width, int& height) {
 
 int renderCommand(const RenderOptions& options) {
   scene::Scene scene = scene::loadScene(options.scenePath);
+  if (!options.cameraJson.empty()) scene.camera = scene::parseCamera(options.cameraJson, scene.camera);
   checkOutputPath(options.outputPath);
   render::RenderSettings settings = scene.settings;
   if (options.aa) settings.supersample = *options.aa;
   if (options.bounces) settings.bounces = *options.bounces;
+  settings.view = options.view;
 
   auto context = gpu::createHeadlessContext(options.device);
   const gpu::ContextInfo& info = context->info();
@@ -79,10 +82,14 @@ int renderCommand(const RenderOptions& options) {
   const std::vector<float> pixels = renderer.readColor();
   util::writePng(options.outputPath, util::toRgba8(pixels, options.width, options.height));
 
-  std::printf("frame: %dx%d, t=%g, AA %s, %d bounce%s, %s shadows\n", options.width,
+  const render::FrameStats stats = renderer.lastStats();
+  std::printf("frame: %dx%d, t=%g, AA %s, %d bounce%s, %s shadows, view %s\n", options.width,
               options.height, options.timeSeconds, settings.supersample ? "on" : "off",
               settings.bounces, settings.bounces == 1 ? "" : "s",
-              settings.shadows == render::ShadowMode::Soft ? "soft" : "hard");
+              settings.shadows == render::ShadowMode::Soft ? "soft" : "hard",
+              render::debugViewName(settings.view));
+  std::printf("work: %.1f steps and %.1f SDF evaluations per pixel\n", stats.meanStepsPerPixel,
+              stats.meanEvaluationsPerPixel);
   const std::string of = options.repeat > 1 ? " (median of " + std::to_string(options.repeat) + " frames)" : "";
   const bool llvmpipe = info.renderer.find("llvmpipe") != std::string::npos;
   if (gpuMs.front() < 0.0)

@@ -128,6 +128,11 @@ GpuScene flattenScene(const scene::Scene& scene, double timeSeconds) {
                             "the scene tree nests too deeply: the shader's stack holds " +
                                 std::to_string(kGpuMaxStack) + " values, this tree needs " +
                                 std::to_string(out.maxStackDepth));
+  if (scene.materials.size() > kGpuMaxMaterials)
+    throw scene::SceneError(scene.file, scene.root.pos,
+                            "the scene has " + std::to_string(scene.materials.size()) +
+                                " materials; the shader indexes at most " +
+                                std::to_string(kGpuMaxMaterials));
   for (const scene::Material& m : scene.materials) {
     GpuMaterial g;
     g.color = glm::vec4(m.color, m.reflective ? 1.0f : 0.0f);

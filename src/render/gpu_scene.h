@@ -10,6 +10,7 @@
 
 #include <glm/glm.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -31,6 +32,8 @@ enum GpuOp : std::uint32_t {
 inline constexpr std::uint32_t kGpuNoMaterial = 0xffffffffu;
 // Must match MAX_STACK in the shader.
 inline constexpr int kGpuMaxStack = 16;
+// The shader packs a material index into 16 bits beside the primitive's record index.
+inline constexpr std::size_t kGpuMaxMaterials = 65536;
 
 struct GpuNode {
   glm::uvec4 header{0u};       // x: opcode, y: material
@@ -67,7 +70,8 @@ struct GpuScene {
 
 // Flattens the scene tree at time t: transforms are composed down the tree into each
 // primitive's objectFromWorld, materials are inherited, n-ary unions become binary chains
-// (stack depth stays at tree depth + 1). Throws scene::SceneError if the tree is too deep.
+// (stack depth stays at tree depth + 1). Throws scene::SceneError if the tree is too deep
+// or the scene has more than kGpuMaxMaterials materials.
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds);
 
 // worldFromObject of one node's own transform at time t (translate * rotate * scale).

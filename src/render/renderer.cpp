@@ -9,6 +9,7 @@
 
 #include "gpu/embedded_shaders.h"
 #include "gpu/gl_check.h"
+#include "render/camera.h"
 #include "render/gpu_scene.h"
 
 namespace raymarch::render {
@@ -19,6 +20,10 @@ double nowSeconds() {
 }
 
 constexpr const char* kShaderName = "raymarch.comp.glsl";
+constexpr GLuint kBufferCount = 4;
+constexpr GLuint kCountersBuffer = 3;
+// Two 64-bit (low, high) pairs: camera-ray steps, scene evaluations.
+constexpr int kCounterWords = 4;
 
 template <typename T>
 void uploadBuffer(unsigned buffer, const std::vector<T>& records) {
@@ -45,12 +50,14 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
                               "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
   program_ = gpu::Program::compute(kShaderName, std::string(gpu::embeddedShader(kShaderName)),
                                    defines);
-  glCreateBuffers(3, buffers_);
+  glCreateBuffers(kBufferCount, buffers_);
+  glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
+                    GL_DYNAMIC_READ);
   if (info.timerQueries) timer_ = std::make_unique<gpu::GpuTimer>();
 }
 
 Renderer::~Renderer() {
-  glDeleteBuffers(3, buffers_);
+  glDeleteBuffers(kBufferCount, buffers_);
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
 }
@@ -88,18 +95,27 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   lightCount_ = static_cast<int>(gpu.lights.size());
 }
 
-void Renderer::render(const FrameInput& frame) {
+void Renderer::render(const FrameInput& frame) { render(frame, {0, 0, width_, height_}); }
+
+void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   if (width_ == 0) throw std::logic_error("Renderer::render before resize");
+  const glm::ivec2 origin = glm::clamp(glm::ivec2(region.x, region.y), glm::ivec2(0),
+                                       glm::ivec2(width_, height_));
+  const glm::ivec2 end = glm::clamp(origin + glm::ivec2(region.z, region.w), origin,
+                                    glm::ivec2(width_, height_));
   const RenderSettings& s = frame.settings;
   const scene::Camera& camera = frame.camera;
-  const glm::vec3 forward = glm::normalize(camera.forward);
-  const glm::vec3 right = glm::normalize(glm::cross(forward, camera.up));
-  const glm::vec3 up = glm::cross(right, forward);
+  const CameraBasis basis = cameraBasis(camera);
+  const glm::vec3& right = basis.right;
+  const glm::vec3& up = basis.up;
+  const glm::vec3& forward = basis.forward;
 
   const GLuint p = program_.id();
   glUseProgram(p);
   auto u = [&](const char* name) { return program_.uniform(name); };
   glUniform2i(u("uResolution"), width_, height_);
+  glUniform2i(u("uRegionOrigin"), origin.x, origin.y);
+  glUniform2i(u("uRegionEnd"), end.x, end.y);
   glUniform1i(u("uNodeCount"), nodeCount_);
   glUniform1i(u("uLightCount"), lightCount_);
   glUniform3fv(u("uCameraPosition"), 1, &camera.position.x);
@@ -123,21 +139,40 @@ void Renderer::render(const FrameInput& frame) {
   glUniform1i(u("uBounces"), std::clamp(s.bounces, 0, kMaxBounces));
   glUniform1i(u("uSupersample"), s.supersample ? 1 : 0);
   glUniform1f(u("uInvGamma"), 1.0f / s.gamma);
+  glUniform1i(u("uDebugView"), static_cast<int>(s.view));
+  glUniform1f(u("uStepsFullScale"), static_cast<float>(heatmapFullScale(s, DebugView::Steps)));
+  glUniform1f(u("uCostFullScale"), static_cast<float>(heatmapFullScale(s, DebugView::Cost)));
 
-  for (GLuint i = 0; i < 3; ++i) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, buffers_[i]);
+  const GLuint zero = 0;
+  glClearNamedBufferData(buffers_[kCountersBuffer], GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                         &zero);
+  statsPixels_ = (end.x - origin.x) * (end.y - origin.y);
+  for (GLuint i = 0; i < kBufferCount; ++i)
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, buffers_[i]);
   glBindImageTexture(0, colorTexture_, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   glBindImageTexture(1, surfaceTexture_, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
 
-  const GLuint groupsX = static_cast<GLuint>((width_ + workGroup_.x - 1) / workGroup_.x);
-  const GLuint groupsY = static_cast<GLuint>((height_ + workGroup_.y - 1) / workGroup_.y);
+  const GLuint groupsX = static_cast<GLuint>((end.x - origin.x + workGroup_.x - 1) / workGroup_.x);
+  const GLuint groupsY = static_cast<GLuint>((end.y - origin.y + workGroup_.y - 1) / workGroup_.y);
   renderStartSeconds_ = nowSeconds();
   if (timer_) timer_->begin();
   glDispatchCompute(groupsX, groupsY, 1);
   if (timer_) timer_->end();
   timed_ = timer_ != nullptr;
-  // Make the image visible to readback and to the present pass's sampler.
-  glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+  // Make the image visible to readback and to the present pass's sampler, the counters to
+  // lastStats().
+  glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |
+                  GL_BUFFER_UPDATE_BARRIER_BIT);
   gpu::checkGlError("raymarch dispatch", __FILE__, __LINE__);
+}
+
+FrameStats Renderer::lastStats() const {
+  if (statsPixels_ == 0) return {};
+  GLuint words[kCounterWords] = {0, 0, 0, 0};
+  glGetNamedBufferSubData(buffers_[kCountersBuffer], 0, sizeof(words), words);
+  gpu::checkGlError("glGetNamedBufferSubData", __FILE__, __LINE__);
+  auto wide = [&](int low) { return words[low] + words[low + 1] * 4294967296.0; };
+  return {wide(0) / statsPixels_, wide(2) / statsPixels_};
 }
 
 double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; }
@@ -157,6 +192,13 @@ std::vector<float> Renderer::readTexture(unsigned texture) const {
 
 std::vector<float> Renderer::readColor() const { return readTexture(colorTexture_); }
 std::vector<float> Renderer::readSurface() const { return readTexture(surfaceTexture_); }
+
+glm::vec4 Renderer::surfaceAt(int x, int y) const {
+  glm::vec4 value(0.0f, 0.0f, 0.0f, -1.0f);
+  if (x < 0 || y < 0 || x >= width_ || y >= height_) return value;
+  glGetTextureSubImage(surfaceTexture_, 0, x, y, 0, 1, 1, 1, GL_RGBA, GL_FLOAT, sizeof value, &value.x);
+  return value;
+}
 
 void Renderer::fillOutputs(float value) {
   const float rgba[4] = {value, value, value, value};

@@ -5,6 +5,7 @@
 //   renderer.uploadScene(scene, /*t=*/1.0);
 //   renderer.render({scene.camera, scene.sky, scene.settings});
 //   std::vector<float> rgba = renderer.readColor();  // bottom row first
+//   double steps = renderer.lastStats().meanStepsPerPixel;  // what made the frame slow
 //
 // The same code serves the headless EGL path and the GLFW window.
 #pragma once
@@ -28,6 +29,13 @@ struct FrameInput {
   RenderSettings settings;
 };
 
+// Work counted over one frame, as means over its pixels. A pixel's count is the sum over
+// all its rays: with 2x2 AA its 4 camera rays (divide by 4 for a mean per camera ray).
+struct FrameStats {
+  double meanStepsPerPixel = 0.0;        // sphere-tracing steps of the camera rays
+  double meanEvaluationsPerPixel = 0.0;  // scene-distance evaluations, all rays included
+};
+
 // Largest image side the renderer accepts (further capped by GL_MAX_TEXTURE_SIZE).
 inline constexpr int kMaxImageSide = 8192;
 
@@ -46,8 +54,14 @@ class Renderer {
   // Flattens the scene at time t into the storage buffers (no shader compile).
   void uploadScene(const scene::Scene& scene, double timeSeconds);
 
-  // Renders one frame; the GPU time is measured with a timer query.
+  // Renders one frame, in frame.settings.view; the GPU time is measured with a timer query.
   void render(const FrameInput& frame);
+  // Renders only the pixels of `region` (x, y from the bottom left, width, height) of the
+  // image: a still renders in bands, with progress between them.
+  void render(const FrameInput& frame, glm::ivec4 region);
+  // The counts of the last render() (zeros before the first); waits for the GPU. They do
+  // not depend on the view: every view traces the rays of the shaded picture.
+  FrameStats lastStats() const;
   // GPU milliseconds of the last render() from the timer query (-1 without timer queries);
   // waits for the GPU. NOTE: llvmpipe runs compute inside glDispatchCompute and its
   // timer query reads about 0 for it; use finishMs() there.
@@ -61,6 +75,8 @@ class Renderer {
   std::vector<float> readColor() const;
   // Per pixel: xyz the world normal of the first hit, w its ray distance (-1 for a miss).
   std::vector<float> readSurface() const;
+  // One pixel of the surface image (x from the left, y from the bottom): picking.
+  glm::vec4 surfaceAt(int x, int y) const;
   // Fills both output images with `value` (tests poison them to prove every pixel is written).
   void fillOutputs(float value);
 
@@ -76,7 +92,8 @@ class Renderer {
   int height_ = 0;
   unsigned colorTexture_ = 0;
   unsigned surfaceTexture_ = 0;
-  unsigned buffers_[3] = {0, 0, 0};  // nodes, materials, lights
+  unsigned buffers_[4] = {0, 0, 0, 0};  // nodes, materials, lights, frame counters
+  int statsPixels_ = 0;                  // pixels of the frame the counters belong to
   int nodeCount_ = 0;
   int lightCount_ = 0;
   std::unique_ptr<gpu::GpuTimer> timer_;

@@ -1,5 +1,6 @@
 // Scene file -> Scene. Every error names file:line:column and what was expected.
 #include <cerrno>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "scene/camera_io.h"
 #include "scene/scene.h"
 #include "util/strings.h"
 
@@ -155,12 +157,13 @@ class Reader {
     if (value.isNumber()) return {number(value, what), -1};
     if (!value.isString()) fail(value.pos, expected(what, "a number or an expression string", value));
     try {
-      expr::Expression e = expr::Expression::parse(value.string, {"t"});
+      std::vector<std::string> variables = {"t"};
+      for (const Parameter& p : scene_.parameters) variables.push_back(p.name);
+      expr::Expression e = expr::Expression::parse(value.string, variables);
       if (e.isConstant()) return {static_cast<float>(e.eval({})), -1};
       scene_.expressions.push_back(std::move(e));
       const int index = static_cast<int>(scene_.expressions.size()) - 1;
-      const double t0 = 0.0;
-      return {static_cast<float>(scene_.expressions.back().eval({&t0, 1})), index};
+      return {scene_.evaluate({0.0f, index}, 0.0), index};
     } catch (const expr::ExprError& error) {
       // Columns inside the string: +1 for the opening quote.
       fail({value.pos.line, value.pos.column + 1 + error.offset},
@@ -188,9 +191,11 @@ class SceneLoader {
 
   void load(const Value& top) {
     read_.expectObject(top, "the scene file");
-    read_.checkKeys(top, {"scene", "materials", "lights", "camera", "sky", "render"},
+    read_.checkKeys(top, {"scene", "parameters", "materials", "lights", "camera", "sky", "render"},
                     "the top level");
     scene_.materials.push_back(Material{"default"});
+    // Parameters first: expressions anywhere in the file may name them.
+    if (const Value* v = top.find("parameters")) readParameters(*v);
     if (const Value* v = top.find("materials")) readMaterials(*v);
     if (const Value* v = top.find("lights")) readLights(*v);
     if (const Value* v = top.find("camera")) readCamera(*v);
@@ -202,6 +207,8 @@ class SceneLoader {
                           "\"scene\": {\"type\": \"sphere\", \"radius\": 1}");
     scene_.root = readNode(*root);
   }
+
+  void camera(const Value& value) { readCamera(value); }
 
  private:
   void readMaterials(const Value& value) {
@@ -215,6 +222,40 @@ class SceneLoader {
       if (const Value* v = m.find("reflective")) material.reflective = read_.boolean(*v, "reflective");
       if (const Value* v = m.find("pattern")) readPattern(*v, material);
       scene_.materials.push_back(material);
+    }
+  }
+
+  void readParameters(const Value& value) {
+    read_.expectObject(value, "'parameters'");
+    static const std::vector<std::string> reserved = {"t", "pi", "tau", "e"};
+    for (const Value::Member& member : value.members) {
+      const std::string what = "parameter '" + member.key + "'";
+      bool identifier = !member.key.empty() && !std::isdigit(static_cast<unsigned char>(member.key[0]));
+      for (char c : member.key) identifier = identifier && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+      if (!identifier)
+        read_.fail(member.keyPos, "parameter names must be identifiers (letters, digits, _), got '" +
+                                      member.key + "'");
+      for (const std::string& name : reserved)
+        if (member.key == name)
+          read_.fail(member.keyPos, "'" + name + "' is reserved in expressions; choose another parameter name");
+      const Value& p = read_.expectObject(member.value, what);
+      read_.checkKeys(p, {"default", "min", "max"}, what);
+      const Value* def = p.find("default");
+      const Value* lo = p.find("min");
+      const Value* hi = p.find("max");
+      if (!def || !lo || !hi)
+        read_.fail(p.pos, what + " needs \"default\", \"min\" and \"max\" (the slider's range)");
+      Parameter parameter;
+      parameter.name = member.key;
+      parameter.pos = member.keyPos;
+      parameter.minimum = read_.number(*lo, what + " min");
+      parameter.maximum = read_.number(*hi, what + " max");
+      if (parameter.minimum > parameter.maximum)
+        read_.fail(hi->pos, what + " max must be >= min");
+      parameter.defaultValue = read_.numberInRange(*def, what + " default", parameter.minimum,
+                                                   parameter.maximum);
+      parameter.value = parameter.defaultValue;
+      scene_.parameters.push_back(parameter);
     }
   }
 
@@ -479,8 +520,16 @@ SceneError::SceneError(const std::string& file_, json::SourcePos pos_, const std
 
 float Scene::evaluate(const Number& number, double timeSeconds) const {
   if (number.expression < 0) return number.value;
-  return static_cast<float>(
-      expressions[static_cast<size_t>(number.expression)].eval({&timeSeconds, 1}));
+  variables_.resize(1 + parameters.size());
+  variables_[0] = timeSeconds;
+  for (size_t i = 0; i < parameters.size(); ++i) variables_[i + 1] = parameters[i].value;
+  return static_cast<float>(expressions[static_cast<size_t>(number.expression)].eval(variables_));
+}
+
+int Scene::findParameter(const std::string& name) const {
+  for (size_t i = 0; i < parameters.size(); ++i)
+    if (parameters[i].name == name) return static_cast<int>(i);
+  return -1;
 }
 
 bool Scene::isAnimated() const {
@@ -500,6 +549,20 @@ Scene parseScene(const std::string& text, const std::string& fileName) {
   }
   SceneLoader(scene).load(top);
   return scene;
+}
+
+Camera parseCamera(const std::string& json, const Camera& base, const std::string& sourceName) {
+  Scene scene;
+  scene.file = sourceName;
+  scene.camera = base;
+  json::Value value;
+  try {
+    value = json::parse(json);
+  } catch (const json::ParseError& error) {
+    throw SceneError(sourceName, error.pos, error.message);
+  }
+  SceneLoader(scene).camera(value);
+  return scene.camera;
 }
 
 Scene loadScene(const std::string& path) {

@@ -5,7 +5,8 @@
 //   float f = scene.evaluate(root.children[2].params[0], /*timeSeconds=*/1.0);
 //
 // Every number of a node (shape parameters, operator parameters, transforms) is a Number:
-// a constant or an expression of the time t, evaluated on the CPU each frame.
+// a constant or an expression of the time t and the scene's named parameters, evaluated
+// on the CPU each frame. Changing a parameter's value never changes the tree's structure.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -20,7 +21,8 @@
 
 namespace raymarch::scene {
 
-// A scalar that is a constant or an expression of time (index into Scene::expressions).
+// A scalar that is a constant or an expression of t and parameters (index into
+// Scene::expressions).
 struct Number {
   float value = 0.0f;
   int expression = -1;
@@ -94,6 +96,16 @@ struct Sky {
   glm::vec3 gradient{-0.2f};  // sky = color + gradient * dir.y
 };
 
+// A named number with a range: a slider in the viewer, a variable in expressions.
+struct Parameter {
+  std::string name;
+  float value = 0.0f;
+  float defaultValue = 0.0f;
+  float minimum = 0.0f;
+  float maximum = 1.0f;
+  json::SourcePos pos;
+};
+
 struct Scene {
   std::string file;
   Node root;
@@ -102,11 +114,18 @@ struct Scene {
   Camera camera;
   Sky sky;
   render::RenderSettings settings;
-  std::vector<expr::Expression> expressions;
+  std::vector<Parameter> parameters;
+  std::vector<expr::Expression> expressions;  // variables: t, then parameters in order
 
+  // NOTE: not thread-safe (fills a scratch list of variable values).
   float evaluate(const Number& number, double timeSeconds) const;
+  // Index into `parameters`, or -1.
+  int findParameter(const std::string& name) const;
   // True if some number depends on time: the viewer re-uploads every frame only then.
   bool isAnimated() const;
+
+ private:
+  mutable std::vector<double> variables_;
 };
 
 // An error in a scene file: what() is "file:line:column: message".
