@@ -19,7 +19,9 @@ bin=.gpu/raymarch
   "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_1920.png --size 1920x1080 --time 1 --bounces 2 --gpu --repeat 50
   echo "== 3840x2160 AA 2 bounces, median of 20"
   "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_4k.png --size 3840x2160 --time 1 --bounces 2 --gpu --repeat 20
+  echo "== cost view (work per pixel), 1080x1080"
+  "$bin" render scenes/thesis.json -o "$out/thesis_gpu_cost.png" --size 1080x1080 --time 1 --bounces 2 --gpu --view cost
 } 2>&1 | tee "$out/render.log"
 echo "== GPU-side tests (the CLI and glslang tests need the build tree and run on CI instead)"
 RAYMARCH_SOURCE_DIR=$PWD RAYMARCH_TEST_OUTPUT_DIR="$out/tests" .gpu/raymarch_tests \
-  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30
+  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:DebugView*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30

@@ -379,6 +379,7 @@ bool Viewer::writeCameraToSceneFile() { return state_->writeCameraToScene(); }
 const std::string& Viewer::lastError() const { return state_->error; }
 int Viewer::reloadCount() const { return state_->reloads; }
 int Viewer::frameCount() const { return state_->frames; }
+glm::ivec2 Viewer::imageSize() const { return {state_->renderer->width(), state_->renderer->height()}; }
 const scene::Scene& Viewer::scene() const { return state_->scene; }
 scene::Camera Viewer::camera() const { return state_->camera(); }
 

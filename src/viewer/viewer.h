@@ -7,6 +7,8 @@
 //   return viewer.run();  // until ESC, the window closes, or options.frames
 #pragma once
 
+#include <glm/glm.hpp>
+
 #include <deque>
 #include <memory>
 #include <optional>
@@ -66,6 +68,8 @@ class Viewer {
   const std::string& lastError() const;
   int reloadCount() const;
   int frameCount() const;
+  // Size of the compute image: the framebuffer size times the resolution scale.
+  glm::ivec2 imageSize() const;
   const scene::Scene& scene() const;
   scene::Camera camera() const;
 

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <GLFW/glfw3.h>
+
 #include "gpu/context.h"
 #include "support/gl_test.h"
 #include "util/image.h"
@@ -150,6 +152,21 @@ TEST(Viewer, NormalsViewShowsTheSphereFacingTheCamera) {
   EXPECT_NEAR(centre[1], 128, 6);
   EXPECT_GE(centre[2], 250);
   EXPECT_EQ(image.rgba[0], 0);  // a sky corner is black
+}
+
+TEST(Viewer, ImageFollowsTheFramebufferTimesTheScale) {
+  viewer::ViewerOptions options = smallWindow();
+  options.resolutionScale = 0.5f;
+  viewer::Viewer viewer(test::sourcePath("scenes/sphere.json"), options);
+  ASSERT_TRUE(viewer.frame());
+  int fbWidth = 0, fbHeight = 0;
+  GLFWwindow* window = glfwGetCurrentContext();
+  glfwGetFramebufferSize(window, &fbWidth, &fbHeight);
+  EXPECT_EQ(viewer.imageSize(), glm::ivec2(fbWidth / 2, fbHeight / 2));
+  // A resize reaches the compute image within a few frames (the X server answers async).
+  glfwSetWindowSize(window, 100, 80);
+  for (int i = 0; i < 50 && viewer.imageSize() != glm::ivec2(50, 40); ++i) ASSERT_TRUE(viewer.frame());
+  EXPECT_EQ(viewer.imageSize(), glm::ivec2(50, 40));
 }
 
 TEST(Viewer, DebugOutputReportsNoGlErrors) {
