@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "render/gpu_scene.h"
 #include "scene/scene.h"
@@ -158,6 +159,18 @@ TEST(Scene, TooDeepATreeIsAnError) {
   text += "}";
   const scene::Scene scene = scene::parseScene(text, "deep.json");
   EXPECT_THROW(render::flattenScene(scene, 0.0), scene::SceneError);
+}
+
+TEST(Scene, EveryExampleSceneLoadsAndFlattens) {
+  int scenes = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(test::sourcePath("scenes"))) {
+    if (entry.path().extension() != ".json") continue;
+    SCOPED_TRACE(entry.path().string());
+    const scene::Scene scene = scene::loadScene(entry.path().string());
+    EXPECT_FALSE(render::flattenScene(scene, 1.0).nodes.empty());
+    ++scenes;
+  }
+  EXPECT_GE(scenes, 3);
 }
 
 TEST(Scene, MissingFileNamesThePath) {
