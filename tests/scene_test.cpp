@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "render/gpu_scene.h"
+#include "scene/camera_io.h"
 #include "scene/scene.h"
 #include "support/gl_test.h"
 
@@ -171,6 +172,34 @@ TEST(Scene, EveryExampleSceneLoadsAndFlattens) {
     ++scenes;
   }
   EXPECT_GE(scenes, 3);
+}
+
+TEST(Scene, CameraJsonRoundTripsAndReplacesOnlyTheCamera) {
+  scene::Camera camera;
+  camera.position = glm::vec3(1.5f, -2, 3);
+  camera.forward = glm::normalize(glm::vec3(0.2f, -0.1f, -1));
+  camera.focalLength = 1.25f;
+  const scene::Camera back = scene::parseCamera(scene::cameraToJson(camera), scene::Camera{});
+  EXPECT_NEAR(glm::length(back.position - camera.position), 0.0f, 1e-5f);
+  EXPECT_NEAR(glm::dot(back.forward, camera.forward), 1.0f, 1e-6f);
+  EXPECT_FLOAT_EQ(back.focalLength, 1.25f);
+
+  const std::string text = "// keep me\n{\n  \"camera\": { \"position\": [0, 0, 0] }, // and me\n"
+                           "  \"scene\": {\"type\": \"sphere\", \"radius\": 1}\n}\n";
+  const std::string edited = scene::replaceCamera(text, "c.json", camera);
+  EXPECT_NE(edited.find("// keep me"), std::string::npos);
+  EXPECT_NE(edited.find("// and me"), std::string::npos);
+  EXPECT_NEAR(scene::parseScene(edited, "c.json").camera.position.x, 1.5f, 1e-5f);
+  // A file with no camera gets one.
+  const std::string inserted = scene::replaceCamera("{\"scene\": {\"type\": \"sphere\", \"radius\": 1}}", "c.json", camera);
+  EXPECT_NEAR(scene::parseScene(inserted, "c.json").camera.position.z, 3.0f, 1e-5f);
+  // A bad --camera names where.
+  try {
+    scene::parseCamera("{\"position\": [1, 2]}", scene::Camera{});
+    FAIL();
+  } catch (const scene::SceneError& error) {
+    EXPECT_STREQ(error.what(), "--camera:1:14: position must be an array of 3 numbers, got an array of 2");
+  }
 }
 
 TEST(Scene, MissingFileNamesThePath) {

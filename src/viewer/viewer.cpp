@@ -91,24 +91,7 @@ void onMouseButton(GLFWwindow* window, int button, int action, int) {
   if (button == GLFW_MOUSE_BUTTON_LEFT) {
     const double now = glfwGetTime();
     if (now - s.lastClickTime < kDoubleClickSeconds) {
-      // Double-click: the surface under the cursor becomes the orbit target.
-      int windowW = 0, windowH = 0;
-      glfwGetWindowSize(window, &windowW, &windowH);
-      const float u = static_cast<float>(s.cursorX / std::max(windowW, 1));
-      const float v = 1.0f - static_cast<float>(s.cursorY / std::max(windowH, 1));
-      const glm::vec4 surface = s.renderer->surfaceAt(
-          std::clamp(static_cast<int>(u * s.renderer->width()), 0, s.renderer->width() - 1),
-          std::clamp(static_cast<int>(v * s.renderer->height()), 0, s.renderer->height() - 1));
-      if (surface.w > 0.0f) {
-        const scene::Camera c = s.camera();
-        const glm::vec3 dir = render::cameraRayDirection(c, s.renderer->width(), s.renderer->height(),
-                                                         u * s.renderer->width(), v * s.renderer->height());
-        const glm::vec3 hit = c.position + dir * surface.w;
-        s.mode = CameraMode::Orbit;
-        s.orbit = OrbitCamera(c, glm::length(hit - c.position));
-        s.orbit.setTarget(hit);
-        s.statusLine = "orbit target set";
-      }
+      s.pickOrbitTarget(s.cursorX, s.cursorY);
       s.lastClickTime = -1.0;
     } else {
       s.lastClickTime = now;
@@ -197,6 +180,26 @@ void Viewer::State::continueStill() {
   }
   std::fprintf(stderr, "raymarch: %s\n", statusLine.c_str());
   still.reset();
+}
+
+bool Viewer::State::pickOrbitTarget(double windowX, double windowY) {
+  int windowW = 0, windowH = 0;
+  glfwGetWindowSize(context->window(), &windowW, &windowH);
+  // Window coordinates run top-down; the image's rows bottom-up.
+  const float px = static_cast<float>(windowX / std::max(windowW, 1)) * renderer->width();
+  const float py = (1.0f - static_cast<float>(windowY / std::max(windowH, 1))) * renderer->height();
+  const glm::vec4 surface =
+      renderer->surfaceAt(std::clamp(static_cast<int>(px), 0, renderer->width() - 1),
+                          std::clamp(static_cast<int>(py), 0, renderer->height() - 1));
+  if (surface.w <= 0.0f) return false;  // the sky
+  const scene::Camera c = camera();
+  const glm::vec3 hit = c.position +
+                        render::cameraRayDirection(c, renderer->width(), renderer->height(), px, py) * surface.w;
+  mode = CameraMode::Orbit;
+  orbit = OrbitCamera(c, glm::length(hit - c.position));
+  orbit.setTarget(hit);
+  statusLine = "orbit target set";
+  return true;
 }
 
 void Viewer::State::setCamera(const scene::Camera& c) {
@@ -373,6 +376,24 @@ void Viewer::renderStill(int width, int height, bool supersample, const std::str
 float Viewer::stillProgress() const { return state_->still ? state_->still->progress() : -1.0f; }
 
 void Viewer::setDebugView(render::DebugView view) { state_->settings.view = view; }
+
+bool Viewer::pickOrbitTarget(double windowX, double windowY) {
+  return state_->pickOrbitTarget(windowX, windowY);
+}
+
+glm::vec3 Viewer::orbitTarget() const { return state_->orbit.target(); }
+
+CameraMode Viewer::cameraMode() const { return state_->mode; }
+
+bool Viewer::setParameter(const std::string& name, float value) {
+  scene::Scene& scene = state_->scene;
+  const int index = scene.findParameter(name);
+  if (index < 0) return false;
+  scene::Parameter& p = scene.parameters[static_cast<size_t>(index)];
+  p.value = std::clamp(value, p.minimum, p.maximum);
+  state_->uploadNeeded = true;
+  return true;
+}
 
 bool Viewer::writeCameraToSceneFile() { return state_->writeCameraToScene(); }
 

@@ -59,6 +59,13 @@ class Viewer {
   // Progress of the still in [0, 1), or -1 when none is rendering.
   float stillProgress() const;
   void setDebugView(render::DebugView view);
+  // What a double-click does: the surface under the window point (screen coordinates from
+  // the top left) becomes the orbit target, and the camera switches to orbit. False on sky.
+  bool pickOrbitTarget(double windowX, double windowY);
+  glm::vec3 orbitTarget() const;
+  CameraMode cameraMode() const;
+  // What a slider does: sets a scene parameter (clamped to its range) for the next frame.
+  bool setParameter(const std::string& name, float value);
 
   // Writes the current camera into the scene file's "camera" (the rest of the text stays);
   // false, with the reason in the panel's status line, if it could not.

@@ -81,6 +81,8 @@ struct Viewer::State {
   // Writes the current frame to raymarch-YYYYmmdd-HHMMSS.png; the outcome goes to statusLine.
   void takeScreenshot();
   void startStill(const std::string& path = "");
+  // Double-click: the surface under the window point becomes the orbit target.
+  bool pickOrbitTarget(double windowX, double windowY);
   // Renders the next band of the still, and writes it once complete.
   void continueStill();
 };

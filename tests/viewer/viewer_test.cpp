@@ -12,6 +12,7 @@
 #include <GLFW/glfw3.h>
 
 #include "gpu/context.h"
+#include "gpu/program.h"
 #include "support/gl_test.h"
 #include "util/image.h"
 #include "viewer/viewer.h"
@@ -167,6 +168,35 @@ TEST(Viewer, ImageFollowsTheFramebufferTimesTheScale) {
   glfwSetWindowSize(window, 100, 80);
   for (int i = 0; i < 50 && viewer.imageSize() != glm::ivec2(50, 40); ++i) ASSERT_TRUE(viewer.frame());
   EXPECT_EQ(viewer.imageSize(), glm::ivec2(50, 40));
+}
+
+TEST(Viewer, ParameterSliderChangesThePictureWithoutACompile) {
+  viewer::Viewer viewer(test::sourcePath("scenes/parameters.json"), smallWindow());
+  ASSERT_TRUE(viewer.frame());
+  const std::string before = test::outputPath("param_before.png"), after = test::outputPath("param_after.png");
+  viewer.screenshot(before);
+  const std::uint64_t compiles = gpu::Program::compileCount();
+  ASSERT_TRUE(viewer.setParameter("radius", 2.0f));
+  EXPECT_FALSE(viewer.setParameter("nope", 1.0f));
+  ASSERT_TRUE(viewer.frame());
+  viewer.screenshot(after);
+  EXPECT_EQ(gpu::Program::compileCount(), compiles);
+  EXPECT_GT(difference(util::readPng(before), util::readPng(after), 16).second, 64 * 48 / 20);
+}
+
+TEST(Viewer, DoubleClickOnASurfaceMakesItTheOrbitTarget) {
+  // sphere.json: the camera at (0,0,5) looks at a unit sphere at the origin.
+  viewer::ViewerOptions options = smallWindow();
+  options.width = options.height = 64;
+  viewer::Viewer viewer(test::sourcePath("scenes/sphere.json"), options);
+  ASSERT_TRUE(viewer.frame());
+  EXPECT_FALSE(viewer.pickOrbitTarget(1, 1));  // a corner: the sky
+  EXPECT_EQ(viewer.cameraMode(), viewer::CameraMode::Fly);
+  ASSERT_TRUE(viewer.pickOrbitTarget(32, 32));
+  EXPECT_EQ(viewer.cameraMode(), viewer::CameraMode::Orbit);
+  EXPECT_NEAR(glm::length(viewer.orbitTarget()), 1.0f, 0.01f);  // on the sphere
+  EXPECT_GT(viewer.orbitTarget().z, 0.95f);                      // its front
+  EXPECT_NEAR(glm::length(viewer.camera().position - glm::vec3(0, 0, 5)), 0.0f, 0.05f);
 }
 
 TEST(Viewer, DebugOutputReportsNoGlErrors) {
