@@ -29,11 +29,12 @@ Viewer::State& stateOf(GLFWwindow* window) {
 bool uiWantsKeyboard() { return ImGui::GetCurrentContext() && ImGui::GetIO().WantCaptureKeyboard; }
 bool uiWantsMouse() { return ImGui::GetCurrentContext() && ImGui::GetIO().WantCaptureMouse; }
 
-std::string timestampedName() {
+// "<prefix>-YYYYmmdd-HHMMSS.png" in the working directory.
+std::string timestampedName(const char* prefix) {
   const std::time_t now = std::time(nullptr);
-  char name[64];
-  std::strftime(name, sizeof name, "raymarch-%Y%m%d-%H%M%S.png", std::localtime(&now));
-  return name;
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return std::string(prefix) + "-" + stamp + ".png";
 }
 
 void onKey(GLFWwindow* window, int key, int, int action, int) {
@@ -127,7 +128,7 @@ Viewer::State::State(std::string path, ViewerOptions opts, scene::Scene loaded)
       orbit(scene.camera, 10.0f) {}
 
 void Viewer::State::takeScreenshot() {
-  const std::string path = timestampedName();
+  const std::string path = timestampedName("raymarch");
   try {
     util::writePng(path, util::toRgba8(renderer->readColor(), renderer->width(), renderer->height()));
     statusLine = "wrote " + path;
@@ -165,13 +166,7 @@ void Viewer::State::continueStill() {
   job.renderer->finishMs();
   job.nextRow += rows;
   if (job.nextRow < job.height) return;
-  std::string name = job.path;
-  if (name.empty()) {
-    const std::time_t now = std::time(nullptr);
-    char stamp[80];
-    std::strftime(stamp, sizeof stamp, "raymarch-still-%Y%m%d-%H%M%S.png", std::localtime(&now));
-    name = stamp;
-  }
+  const std::string name = job.path.empty() ? timestampedName("raymarch-still") : job.path;
   try {
     util::writePng(name, util::toRgba8(job.renderer->readColor(), job.width, job.height));
     statusLine = "wrote " + name;
