@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 
 packages=(
   cmake ninja-build g++ pkg-config
-  libglfw3-dev libglm-dev libepoxy-dev libstb-dev nlohmann-json3-dev libcli11-dev libgtest-dev libimgui-dev
+  libglfw3-dev libglm-dev libepoxy-dev libstb-dev libcli11-dev libgtest-dev libimgui-dev
   libegl-dev libgl-dev glslang-tools
   # Mesa: llvmpipe through EGL's surfaceless platform on machines with no GPU
   libegl-mesa0 libgl1-mesa-dri
