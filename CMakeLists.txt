@@ -29,7 +29,7 @@ include(cmake/EmbedShaders.cmake)
 raymarch_embed_shaders(raymarch_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 
 file(GLOB RAYMARCH_CORE_SOURCES CONFIGURE_DEPENDS
-  src/scene/*.cpp src/gpu/*.cpp src/render/*.cpp src/util/*.cpp src/viewer/*.cpp)
+  src/scene/*.cpp src/sdf/*.cpp src/gpu/*.cpp src/render/*.cpp src/util/*.cpp src/viewer/*.cpp)
 add_library(raymarch_core STATIC ${RAYMARCH_CORE_SOURCES})
 target_include_directories(raymarch_core PUBLIC src)
 target_include_directories(raymarch_core SYSTEM PUBLIC ${STB_INCLUDE_DIR})

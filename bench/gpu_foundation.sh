@@ -13,12 +13,12 @@ bin=.gpu/raymarch
   "$bin" info --gpu
   echo "== single frame, as the issue asks"
   "$bin" render scenes/thesis.json -o "$out/thesis_gpu_1080.png" --size 1080x1080 --time 1 --bounces 2 --gpu
-  echo "== same frame, median of 50 after the first"
-  "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_1080_repeat.png --size 1080x1080 --time 1 --bounces 2 --gpu --repeat 50
-  echo "== 1920x1080 AA 2 bounces, median of 50"
-  "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_1920.png --size 1920x1080 --time 1 --bounces 2 --gpu --repeat 50
-  echo "== 3840x2160 AA 2 bounces, median of 20"
-  "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_4k.png --size 3840x2160 --time 1 --bounces 2 --gpu --repeat 20
+  echo "== same frame, median of 20 after the first"
+  "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_1080_repeat.png --size 1080x1080 --time 1 --bounces 2 --gpu --repeat 20
+  echo "== 1920x1080 AA 2 bounces, median of 20"
+  "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_1920.png --size 1920x1080 --time 1 --bounces 2 --gpu --repeat 20
+  echo "== 3840x2160 AA 2 bounces, median of 10"
+  "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_4k.png --size 3840x2160 --time 1 --bounces 2 --gpu --repeat 10
   echo "== cost view (work per pixel), 1080x1080"
   "$bin" render scenes/thesis.json -o "$out/thesis_gpu_cost.png" --size 1080x1080 --time 1 --bounces 2 --gpu --view cost
 } 2>&1 | tee "$out/render.log"

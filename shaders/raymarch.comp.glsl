@@ -2,9 +2,8 @@
 // raymarch: sphere tracing of a flattened SDF scene tree, classic Phong shading.
 //
 // The scene arrives in storage buffers (see src/render/gpu_scene.h for the C++ side):
-// nodes[] is the scene tree in postfix order. Primitives push (distance, material and
-// record index) on a small stack; operators pop their children and push the result.
-// Changing a number in the scene only rewrites the buffers; the shader never needs
+// nodes[] (binding 0, declared with the distance functions in sdf.lib.glsl) is the scene
+// tree in postfix order. Changing a number in the scene only rewrites the buffers; the shader never needs
 // recompiling for it.
 //
 // Debug views (uDebugView) trace exactly the rays of the shaded picture and only replace the
@@ -18,27 +17,12 @@
 #ifndef LOCAL_SIZE_Y
 #define LOCAL_SIZE_Y 8
 #endif
-#define MAX_STACK 16
-#define NO_MATERIAL 0xffffffffu
-// A stack entry packs the material index (low 16 bits; flattenScene enforces the limit) with
-// the node record index of the primitive that gave the distance (high 16 bits).
-#define MATERIAL_MASK 0xffffu
-#define OBJECT_SHIFT 16u
 
 layout(local_size_x = LOCAL_SIZE_X, local_size_y = LOCAL_SIZE_Y) in;
 
 layout(rgba32f, binding = 0) uniform writeonly image2D uColor;
 // xyz: world normal of the first hit, w: ray distance t (-1 where the ray missed).
 layout(rgba32f, binding = 1) uniform writeonly image2D uSurface;
-
-// Node opcodes: keep in sync with src/render/gpu_scene.h.
-const uint OP_SPHERE = 0u;
-const uint OP_BOX = 1u;
-const uint OP_PLANE = 2u;
-const uint OP_TORUS = 3u;
-const uint OP_CAPSULE = 4u;
-const uint OP_UNION = 100u;
-const uint OP_MORPH = 101u;
 
 // Debug views: keep in sync with render::DebugView in src/render/settings.h.
 const int VIEW_SHADED = 0;
@@ -48,14 +32,6 @@ const int VIEW_STEPS = 3;
 const int VIEW_OBJECT_ID = 4;
 const int VIEW_SHADOW = 5;
 const int VIEW_COST = 6;
-
-struct Node {
-  uvec4 header;              // x: opcode, y: material index (or NO_MATERIAL)
-  vec4 p0;                   // shape parameters / operator parameter
-  vec4 p1;
-  vec4 objectFromWorld[3];   // rows of an affine 3x4 matrix
-  vec4 extra;                // x: world-from-object distance scale
-};
 
 struct Material {
   vec4 color;     // rgb, a: 1 if reflective
@@ -71,7 +47,6 @@ struct PointLight {
   vec4 attenuation;   // x: constant, y: linear, z: quadratic
 };
 
-layout(std430, binding = 0) readonly buffer Nodes { Node nodes[]; };
 layout(std430, binding = 1) readonly buffer Materials { Material materials[]; };
 layout(std430, binding = 2) readonly buffer Lights { PointLight lights[]; };
 // Frame counters as 64-bit (low, high) word pairs, zeroed by the renderer before each
@@ -81,7 +56,6 @@ layout(std430, binding = 3) buffer FrameCounters { uint frameCounters[4]; };
 uniform ivec2 uResolution;
 uniform ivec2 uRegionOrigin;   // the pixels this dispatch writes: [origin, end)
 uniform ivec2 uRegionEnd;
-uniform int uNodeCount;
 uniform int uLightCount;
 uniform vec3 uCameraPosition;
 uniform vec3 uCameraRight;
@@ -110,80 +84,14 @@ uniform float uCostFullScale;    // scene evaluations the Cost heat map shows as
 // Scene evaluations (sceneDistance calls) of this invocation's pixel so far.
 uint gEvaluations;
 
-// ---- distance functions (exact; see docs/reference-design.md) ----
-float sdSphere(vec3 p, float r) { return length(p) - r; }
+#include "sdf.lib.glsl"
 
-float sdBox(vec3 p, vec3 halfSize) {
-  vec3 q = abs(p) - halfSize;
-  return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
-}
-
-float sdPlane(vec3 p, vec3 n, float offset) { return dot(p, n) - offset; }
-
-float sdTorus(vec3 p, vec2 radii) {
-  vec2 q = vec2(length(p.xz) - radii.x, p.y);
-  return length(q) - radii.y;
-}
-
-float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
-  vec3 pa = p - a, ba = b - a;
-  float h = clamp(dot(pa, ba) / dot(ba, ba), 0.0, 1.0);
-  return length(pa - ba * h) - r;
-}
-
-float primitiveDistance(Node node, vec3 pWorld) {
-  vec4 pw = vec4(pWorld, 1.0);
-  vec3 p = vec3(dot(node.objectFromWorld[0], pw), dot(node.objectFromWorld[1], pw),
-                dot(node.objectFromWorld[2], pw));
-  float d;
-  uint op = node.header.x;
-  if (op == OP_SPHERE) d = sdSphere(p, node.p0.x);
-  else if (op == OP_BOX) d = sdBox(p, node.p0.xyz);
-  else if (op == OP_PLANE) d = sdPlane(p, node.p0.xyz, node.p0.w);
-  else if (op == OP_TORUS) d = sdTorus(p, node.p0.xy);
-  else d = sdCapsule(p, node.p0.xyz, node.p1.xyz, node.p1.w);
-  return d * node.extra.x;
-}
-
-// Scene distance at p; `material` receives the nearest surface's material index and
-// `object` the node record index (modulo 65536) of the primitive that gave the distance.
+// The scene distance (sdf.lib.glsl), counted for the Cost view.
 float sceneDistance(vec3 p, out uint material, out uint object) {
   ++gEvaluations;
-  float stackD[MAX_STACK];
-  uint stackM[MAX_STACK];  // material | object << OBJECT_SHIFT
-  int top = 0;
-  for (int i = 0; i < uNodeCount; ++i) {
-    Node node = nodes[i];
-    uint op = node.header.x;
-    if (op < OP_UNION) {
-      stackD[top] = primitiveDistance(node, p);
-      stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
-      ++top;
-    } else {
-      float b = stackD[top - 1];
-      uint mb = stackM[top - 1];
-      float a = stackD[top - 2];
-      uint ma = stackM[top - 2];
-      --top;
-      if (op == OP_UNION) {
-        bool takeA = a <= b;
-        stackD[top - 1] = takeA ? a : b;
-        stackM[top - 1] = takeA ? ma : mb;
-      } else {  // OP_MORPH
-        float f = node.p0.x;
-        stackD[top - 1] = mix(a, b, f);
-        // The blend counts as the child whose material it takes without one of its own.
-        uint taken = f < 0.5 ? ma : mb;
-        stackM[top - 1] = node.header.y != NO_MATERIAL
-                              ? (taken & ~MATERIAL_MASK) | node.header.y
-                              : taken;
-      }
-    }
-  }
-  material = stackM[0] & MATERIAL_MASK;
-  object = stackM[0] >> OBJECT_SHIFT;
-  return stackD[0];
+  return sdfSceneDistance(p, material, object);
 }
+
 
 float sceneDistance(vec3 p) {
   uint unusedMaterial, unusedObject;

@@ -86,7 +86,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.json:2:29: trailing comma before '}'"},
         BadScene{"unknown_primitive", "{\"scene\": {\"type\": \"sphre\", \"radius\": 1}}",
                  "bad.json:1:20: unknown primitive or operator 'sphre' (did you mean 'sphere'?); "
-                 "known: sphere, box, plane, torus, capsule, union, morph"},
+                 "known: sphere, box, plane, torus, capsule, roundedBox, boxFrame, cappedTorus, link, "
+                 "cylinder, cappedCylinder, roundedCylinder, cappedCone, roundCone, ellipsoid, "
+                 "octahedron, pyramid, triangularPrism, hexagonalPrism, triangle, quad, segment, "
+                 "union, morph"},
         BadScene{"missing_scene", "{\"lights\": []}",
                  "bad.json:1:1: missing key 'scene': the SDF tree to render, e.g. \"scene\": "
                  "{\"type\": \"sphere\", \"radius\": 1}"},

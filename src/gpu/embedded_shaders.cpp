@@ -1,5 +1,6 @@
 #include "gpu/embedded_shaders.h"
 
+#include <sstream>
 #include <stdexcept>
 
 namespace raymarch::gpu {
@@ -9,6 +10,40 @@ std::string_view embeddedShader(const std::string& name) {
   auto it = table.find(name);
   if (it == table.end()) throw std::runtime_error("no embedded shader named " + name);
   return it->second;
+}
+
+std::string expandIncludes(const std::string& source,
+                           const std::function<std::string(const std::string&)>& load) {
+  std::istringstream in(source);
+  std::string out;
+  int lineNumber = 0;
+  int stringNumber = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++lineNumber;
+    if (line.rfind("#include", 0) != 0) {
+      out += line + "\n";
+      continue;
+    }
+    const size_t open = line.find('"');
+    const size_t close = open == std::string::npos ? open : line.find('"', open + 1);
+    if (close == std::string::npos)
+      throw std::runtime_error("line " + std::to_string(lineNumber) +
+                               ": expected #include \"file\", got: " + line);
+    const std::string name = line.substr(open + 1, close - open - 1);
+    std::string text = load(name);
+    if (!text.empty() && text.back() != '\n') text += '\n';
+    ++stringNumber;
+    // The marker comment keeps the file's line count and names the source string.
+    out += "// begin \"" + name + "\" as source string " + std::to_string(stringNumber) + "\n";
+    out += "#line 1 " + std::to_string(stringNumber) + "\n" + text;
+    out += "#line " + std::to_string(lineNumber + 1) + " 0\n";
+  }
+  return out;
+}
+
+std::string embeddedProgramSource(const std::string& name) {
+  return expandIncludes(std::string(embeddedShader(name)),
+                        [](const std::string& included) { return std::string(embeddedShader(included)); });
 }
 
 }  // namespace raymarch::gpu

@@ -5,6 +5,7 @@
 //   auto program = raymarch::gpu::Program::compute("raymarch.comp.glsl", std::string(src));
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
 #include <string_view>
@@ -16,5 +17,16 @@ const std::map<std::string, std::string_view>& embeddedShaders();
 
 // The source of one embedded shader; throws std::runtime_error naming the file if absent.
 std::string_view embeddedShader(const std::string& name);
+
+// `source` with each line `#include "name"` replaced by load(name), between #line directives
+// that give the included text its own source-string number (1, 2, ...) and restore the
+// including file's line numbers after it, so that a compile error names the right line of
+// the right file (formatCompileError reads them back). One level: included files do not
+// include. Throws std::runtime_error for a malformed #include.
+std::string expandIncludes(const std::string& source,
+                           const std::function<std::string(const std::string&)>& load);
+
+// An embedded shader with its includes expanded from the embedded table.
+std::string embeddedProgramSource(const std::string& name);
 
 }  // namespace raymarch::gpu

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <utility>
 #include <regex>
+#include <map>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -74,32 +75,56 @@ std::string injectDefines(const std::string& source, const std::string& defines)
 
 std::string formatCompileError(const std::string& name, const std::string& source,
                                const std::string& log, int context) {
-  // Mesa writes "0:12(5): error: ...", NVIDIA "0(12) : error C1008: ...".
-  static const std::regex mesaLine(R"(^\s*\d+:(\d+)\(\d+\))");
-  static const std::regex nvidiaLine(R"(^\s*\d+\((\d+)\))");
-  static const std::regex glslangLine(R"(ERROR:\s*\d+:(\d+):)");
-  std::set<int> errorLines;
+  // Mesa writes "0:12(5): error: ...", NVIDIA "0(12) : error C1008: ...": source string
+  // number, then line.
+  static const std::regex mesaLine(R"(^\s*(\d+):(\d+)\(\d+\))");
+  static const std::regex nvidiaLine(R"(^\s*(\d+)\((\d+)\))");
+  static const std::regex glslangLine(R"(ERROR:\s*(\d+):(\d+):)");
+  std::set<std::pair<int, int>> errorLines;  // (source string, line)
   for (const std::string& line : splitLines(log)) {
     std::smatch match;
     if (std::regex_search(line, match, mesaLine) || std::regex_search(line, match, nvidiaLine) ||
         std::regex_search(line, match, glslangLine))
-      errorLines.insert(std::stoi(match[1]));
+      errorLines.insert({std::stoi(match[1]), std::stoi(match[2])});
+  }
+  // Where each (source string, line) is in `source`: #line directives (expandIncludes)
+  // renumber what follows them.
+  static const std::regex lineDirective(R"(^\s*#line\s+(\d+)(?:\s+(\d+))?)");
+  static const std::regex beginMarker(R"re(^// begin "([^"]+)" as source string (\d+)$)re");
+  const std::vector<std::string> lines = splitLines(source);
+  std::map<std::pair<int, int>, int> indexOf;  // -> 1-based index into lines
+  std::map<int, std::string> stringNames;
+  int currentString = 0, currentLine = 1;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    std::smatch match;
+    if (std::regex_search(lines[i], match, lineDirective)) {
+      currentLine = std::stoi(match[1]);
+      if (match[2].matched) currentString = std::stoi(match[2]);
+      continue;
+    }
+    if (std::regex_search(lines[i], match, beginMarker)) stringNames[std::stoi(match[2])] = match[1];
+    indexOf[{currentString, currentLine}] = static_cast<int>(i) + 1;
+    ++currentLine;
   }
   std::ostringstream out;
   out << "shader " << name << " failed to compile:\n" << log;
   if (!log.empty() && log.back() != '\n') out << '\n';
-  const std::vector<std::string> lines = splitLines(source);
-  int printedUpTo = 0;
-  for (int errorLine : errorLines) {
-    const int first = std::max(1, errorLine - context);
-    const int last = std::min(static_cast<int>(lines.size()), errorLine + context);
-    if (first > printedUpTo + 1 && printedUpTo > 0) out << "   ...\n";
-    for (int n = std::max(first, printedUpTo + 1); n <= last; ++n) {
+  int lastString = 0;
+  for (const auto& [stringNumber, errorLine] : errorLines) {
+    if (stringNumber != lastString && stringNames.count(stringNumber))
+      out << "in " << stringNames[stringNumber] << " (source string " << stringNumber << "):\n";
+    lastString = stringNumber;
+    const int last = errorLine + context;
+    bool printedAny = false;
+    for (int n = std::max(1, errorLine - context); n <= last; ++n) {
+      auto it = indexOf.find({stringNumber, n});
+      if (it == indexOf.end()) continue;
       char prefix[24];
       std::snprintf(prefix, sizeof prefix, "%c%5d | ", n == errorLine ? '>' : ' ', n);
-      out << prefix << lines[static_cast<size_t>(n - 1)] << '\n';
+      out << prefix << lines[static_cast<size_t>(it->second - 1)] << '\n';
+      printedAny = true;
     }
-    printedUpTo = std::max(printedUpTo, last);
+    if (printedAny) out << "   ...\n";
   }
   return out.str();
 }

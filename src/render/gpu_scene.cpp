@@ -3,6 +3,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 namespace raymarch::render {
 namespace {
@@ -17,10 +19,53 @@ GpuOp opcodeOf(NodeType type) {
     case NodeType::Plane: return kOpPlane;
     case NodeType::Torus: return kOpTorus;
     case NodeType::Capsule: return kOpCapsule;
+    case NodeType::RoundedBox: return kOpRoundedBox;
+    case NodeType::BoxFrame: return kOpBoxFrame;
+    case NodeType::CappedTorus: return kOpCappedTorus;
+    case NodeType::Link: return kOpLink;
+    case NodeType::Cylinder: return kOpCylinder;
+    case NodeType::CappedCylinder: return kOpCappedCylinder;
+    case NodeType::RoundedCylinder: return kOpRoundedCylinder;
+    case NodeType::CappedCone: return kOpCappedCone;
+    case NodeType::RoundCone: return kOpRoundCone;
+    case NodeType::Ellipsoid: return kOpEllipsoid;
+    case NodeType::Octahedron: return kOpOctahedron;
+    case NodeType::Pyramid: return kOpPyramid;
+    case NodeType::TriangularPrism: return kOpTriangularPrism;
+    case NodeType::HexagonalPrism: return kOpHexagonalPrism;
+    case NodeType::Triangle: return kOpTriangle;
+    case NodeType::Quad: return kOpQuad;
+    case NodeType::Segment: return kOpCapsule;
     case NodeType::Union: return kOpUnion;
     case NodeType::Morph: return kOpMorph;
   }
   return kOpUnion;
+}
+
+// GLM is column-major: row r of the affine part is (m[0][r], m[1][r], m[2][r], m[3][r]).
+void setRows(GpuNode& record, const glm::mat4& objectFromWorld) {
+  for (int r = 0; r < 3; ++r)
+    record.objectFromWorld[r] = glm::vec4(objectFromWorld[0][r], objectFromWorld[1][r],
+                                          objectFromWorld[2][r], objectFromWorld[3][r]);
+}
+
+// The rigid frame with `a` at the origin, b - a along +x and the plane of a, b, c as z = 0
+// (frameFromObject). False if the three points are (nearly) collinear.
+bool planarFrame(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::mat4& frameFromObject) {
+  const glm::vec3 ab = b - a, ac = c - a;
+  const glm::vec3 n = glm::cross(ab, ac);
+  const float scale = glm::length(ab) * glm::length(ac);
+  if (!(glm::length(n) > 1e-7f * scale) || !(scale > 0.0f)) return false;
+  const glm::vec3 e1 = glm::normalize(ab), e3 = glm::normalize(n), e2 = glm::cross(e3, e1);
+  glm::mat4 m(1.0f);
+  for (int i = 0; i < 3; ++i) {  // rows e1, e2, e3
+    m[i][0] = e1[i];
+    m[i][1] = e2[i];
+    m[i][2] = e3[i];
+  }
+  m[3] = glm::vec4(-glm::dot(e1, a), -glm::dot(e2, a), -glm::dot(e3, a), 1.0f);
+  frameFromObject = m;
+  return true;
 }
 
 class Flattener {
@@ -41,12 +86,9 @@ class Flattener {
       GpuNode record;
       record.header = glm::uvec4(opcodeOf(node.type), static_cast<std::uint32_t>(material), 0, 0);
       const glm::mat4 objectFromWorld = glm::inverse(worldFromNode);
-      // GLM is column-major: row r of the affine part is (m[0][r], m[1][r], m[2][r], m[3][r]).
-      for (int r = 0; r < 3; ++r)
-        record.objectFromWorld[r] = glm::vec4(objectFromWorld[0][r], objectFromWorld[1][r],
-                                              objectFromWorld[2][r], objectFromWorld[3][r]);
+      setRows(record, objectFromWorld);
       record.extra.x = scale;
-      fillParams(node, record);
+      fillParams(node, record, objectFromWorld);
       out_.nodes.push_back(record);
       return;
     }
@@ -76,7 +118,15 @@ class Flattener {
 
   float value(const Node& node, size_t i) const { return scene_.evaluate(node.params[i], t_); }
 
-  void fillParams(const Node& node, GpuNode& record) const {
+  glm::vec3 vec3At(const Node& node, size_t i) const {
+    return glm::vec3(value(node, i), value(node, i + 1), value(node, i + 2));
+  }
+
+  [[noreturn]] void fail(const Node& node, const std::string& message) const {
+    throw scene::SceneError(scene_.file, node.pos, message);
+  }
+
+  void fillParams(const Node& node, GpuNode& record, const glm::mat4& objectFromWorld) const {
     switch (node.type) {
       case NodeType::Sphere: record.p0.x = value(node, 0); break;
       case NodeType::Box: record.p0 = glm::vec4(value(node, 0), value(node, 1), value(node, 2), 0); break;
@@ -93,6 +143,67 @@ class Flattener {
         record.p0 = glm::vec4(value(node, 0), value(node, 1), value(node, 2), 0);
         record.p1 = glm::vec4(value(node, 3), value(node, 4), value(node, 5), value(node, 6));
         break;
+      case NodeType::Segment:
+        record.p0 = glm::vec4(vec3At(node, 0), 0.0f);
+        record.p1 = glm::vec4(vec3At(node, 3), 0.0f);
+        break;
+      case NodeType::RoundedBox:
+      case NodeType::BoxFrame: {
+        // The rounding or the bar thickness cannot exceed the box; the frame's function
+        // takes half the thickness.
+        const glm::vec3 h = glm::max(vec3At(node, 0), 0.0f);
+        const float limit = std::min(h.x, std::min(h.y, h.z));
+        const float factor = node.type == NodeType::BoxFrame ? 0.5f : 1.0f;
+        record.p0 = glm::vec4(h, factor * std::clamp(value(node, 3), 0.0f, limit));
+        break;
+      }
+      case NodeType::CappedTorus: {
+        const float half = glm::radians(std::clamp(value(node, 0), 0.0f, 180.0f));
+        record.p0 = glm::vec4(std::sin(half), std::cos(half), value(node, 1), value(node, 2));
+        break;
+      }
+      case NodeType::Link:
+      case NodeType::CappedCone:
+      case NodeType::RoundCone:
+      case NodeType::Ellipsoid: record.p0 = glm::vec4(vec3At(node, 0), 0.0f); break;
+      case NodeType::RoundedCylinder: {
+        const float radius = value(node, 0), height = value(node, 2);
+        const float rounding = std::clamp(value(node, 1), 0.0f, std::min(radius, height));
+        record.p0 = glm::vec4(radius, rounding, height, 0.0f);
+        break;
+      }
+      case NodeType::Cylinder:
+      case NodeType::Octahedron:
+      case NodeType::Pyramid: record.p0.x = value(node, 0); break;
+      case NodeType::CappedCylinder:
+      case NodeType::TriangularPrism:
+      case NodeType::HexagonalPrism: record.p0 = glm::vec4(value(node, 0), value(node, 1), 0, 0); break;
+      case NodeType::Triangle: {
+        const glm::vec3 a = vec3At(node, 0), b = vec3At(node, 3), c = vec3At(node, 6);
+        glm::mat4 frame;
+        if (!planarFrame(a, b, c, frame))
+          fail(node, "triangle vertices a, b, c must not be collinear or coincide");
+        const glm::vec3 bl = glm::vec3(frame * glm::vec4(b, 1.0f));
+        const glm::vec3 cl = glm::vec3(frame * glm::vec4(c, 1.0f));
+        setRows(record, frame * objectFromWorld);
+        record.p0 = glm::vec4(bl.x, cl.x, cl.y, 0.0f);
+        break;
+      }
+      case NodeType::Quad: {
+        const glm::vec3 a = vec3At(node, 0), b = vec3At(node, 3), c = vec3At(node, 6),
+                        d = vec3At(node, 9);
+        glm::mat4 frame;
+        if (!planarFrame(a, b, d, frame) || glm::length(c - b) == 0.0f ||
+            glm::length(d - c) == 0.0f)
+          fail(node, "quad vertices must be distinct and a, b, d not collinear");
+        const glm::vec3 bl = glm::vec3(frame * glm::vec4(b, 1.0f));
+        const glm::vec3 cl = glm::vec3(frame * glm::vec4(c, 1.0f));
+        const glm::vec3 dl = glm::vec3(frame * glm::vec4(d, 1.0f));
+        setRows(record, frame * objectFromWorld);
+        record.p0 = glm::vec4(bl.x, dl.x, dl.y, cl.x);
+        record.p1 = glm::vec4(cl.y, cl.z, 0.0f, 0.0f);
+        break;
+      }
       default: break;
     }
   }

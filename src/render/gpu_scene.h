@@ -18,13 +18,31 @@
 
 namespace raymarch::render {
 
-// Opcodes: keep in sync with shaders/raymarch.comp.glsl.
+// Opcodes: keep in sync with shaders/sdf.lib.glsl (and the C++ twin, src/sdf/evaluate.cpp).
 enum GpuOp : std::uint32_t {
   kOpSphere = 0,
   kOpBox = 1,
   kOpPlane = 2,
   kOpTorus = 3,
-  kOpCapsule = 4,
+  kOpCapsule = 4,  // also the segment: radius 0
+  kOpRoundedBox = 5,
+  kOpBoxFrame = 6,
+  kOpCappedTorus = 7,
+  kOpLink = 8,
+  kOpCylinder = 9,
+  kOpCappedCylinder = 10,
+  kOpRoundedCylinder = 11,
+  kOpCappedCone = 12,
+  kOpRoundCone = 13,
+  kOpEllipsoid = 14,
+  kOpOctahedron = 15,
+  kOpPyramid = 16,
+  kOpTriangularPrism = 17,
+  kOpHexagonalPrism = 18,
+  // Triangle and quad: objectFromWorld includes a frame with a at the origin, b on +x and
+  // the plane of a, b and the next vertex as z = 0, so that their vertices fit p0 and p1.
+  kOpTriangle = 19,  // p0 = (b.x, c.x, c.y, -)
+  kOpQuad = 20,      // frame of a, b, d: p0 = (b.x, d.x, d.y, c.x), p1 = (c.y, c.z, -, -)
   kOpUnion = 100,
   kOpMorph = 101,
 };

@@ -48,7 +48,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   workGroup_ = chooseWorkGroupSize(info.limits);
   const std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
                               "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
-  program_ = gpu::Program::compute(kShaderName, std::string(gpu::embeddedShader(kShaderName)),
+  program_ = gpu::Program::compute(kShaderName, gpu::embeddedProgramSource(kShaderName),
                                    defines);
   glCreateBuffers(kBufferCount, buffers_);
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,

@@ -61,6 +61,91 @@ const std::vector<TypeSpec>& typeSpecs() {
         {"radius", 1, {1, 0, 0}, true, 0, true}},
        0,
        0},
+      {NodeType::RoundedBox,
+       "roundedBox",
+       {{"halfSize", 3, {1, 1, 1}, true, 0, false}, {"radius", 1, {0.1f, 0, 0}, true, 0, false}},
+       0,
+       0},
+      {NodeType::BoxFrame,
+       "boxFrame",
+       {{"halfSize", 3, {1, 1, 1}, true, 0, false},
+        {"thickness", 1, {0.1f, 0, 0}, true, 0, true}},
+       0,
+       0},
+      {NodeType::CappedTorus,
+       "cappedTorus",
+       {{"angleDegrees", 1, {90, 0, 0}, true, 0, true},
+        {"majorRadius", 1, {1, 0, 0}, true, 0, false},
+        {"minorRadius", 1, {0.25f, 0, 0}, true, 0, true}},
+       0,
+       0},
+      {NodeType::Link,
+       "link",
+       {{"length", 1, {1, 0, 0}, true, 0, false},
+        {"majorRadius", 1, {1, 0, 0}, true, 0, false},
+        {"minorRadius", 1, {0.25f, 0, 0}, true, 0, true}},
+       0,
+       0},
+      {NodeType::Cylinder, "cylinder", {{"radius", 1, {1, 0, 0}, true, 0, true}}, 0, 0},
+      {NodeType::CappedCylinder,
+       "cappedCylinder",
+       {{"height", 1, {1, 0, 0}, true, 0, true}, {"radius", 1, {1, 0, 0}, true, 0, true}},
+       0,
+       0},
+      {NodeType::RoundedCylinder,
+       "roundedCylinder",
+       {{"radius", 1, {1, 0, 0}, true, 0, true},
+        {"rounding", 1, {0.1f, 0, 0}, true, 0, false},
+        {"height", 1, {1, 0, 0}, true, 0, true}},
+       0,
+       0},
+      {NodeType::CappedCone,
+       "cappedCone",
+       {{"height", 1, {1, 0, 0}, true, 0, true},
+        {"radiusBottom", 1, {1, 0, 0}, true, 0, false},
+        {"radiusTop", 1, {0.5f, 0, 0}, true, 0, false}},
+       0,
+       0},
+      {NodeType::RoundCone,
+       "roundCone",
+       {{"radiusBottom", 1, {1, 0, 0}, true, 0, false},
+        {"radiusTop", 1, {0.5f, 0, 0}, true, 0, false},
+        {"height", 1, {1, 0, 0}, true, 0, true}},
+       0,
+       0},
+      {NodeType::Ellipsoid, "ellipsoid", {{"radii", 3, {1, 1, 1}, true, 0, true}}, 0, 0},
+      {NodeType::Octahedron, "octahedron", {{"size", 1, {1, 0, 0}, true, 0, true}}, 0, 0},
+      {NodeType::Pyramid, "pyramid", {{"height", 1, {1, 0, 0}, true, 0, true}}, 0, 0},
+      {NodeType::TriangularPrism,
+       "triangularPrism",
+       {{"halfSize", 2, {1, 1, 0}, true, 0, true}},
+       0,
+       0},
+      {NodeType::HexagonalPrism,
+       "hexagonalPrism",
+       {{"halfSize", 2, {1, 1, 0}, true, 0, true}},
+       0,
+       0},
+      {NodeType::Triangle,
+       "triangle",
+       {{"a", 3, {0, 0, 0}, true, kNoMin, false},
+        {"b", 3, {1, 0, 0}, true, kNoMin, false},
+        {"c", 3, {0, 1, 0}, true, kNoMin, false}},
+       0,
+       0},
+      {NodeType::Quad,
+       "quad",
+       {{"a", 3, {0, 0, 0}, true, kNoMin, false},
+        {"b", 3, {1, 0, 0}, true, kNoMin, false},
+        {"c", 3, {1, 1, 0}, true, kNoMin, false},
+        {"d", 3, {0, 1, 0}, true, kNoMin, false}},
+       0,
+       0},
+      {NodeType::Segment,
+       "segment",
+       {{"a", 3, {0, 0, 0}, true, kNoMin, false}, {"b", 3, {0, 1, 0}, true, kNoMin, false}},
+       0,
+       0},
       {NodeType::Union, "union", {}, 1, std::numeric_limits<int>::max()},
       {NodeType::Morph, "morph", {{"factor", 1, {0.5f, 0, 0}, true, kNoMin, false}}, 2, 2},
   };
@@ -77,6 +162,14 @@ std::string joinNames(const std::vector<std::string>& names) {
   std::string out;
   for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
   return out;
+}
+
+// "sphere, box, ...": every primitive's name, in table order.
+std::string primitiveNames() {
+  std::vector<std::string> names;
+  for (const TypeSpec& spec : typeSpecs())
+    if (spec.maxChildren == 0) names.push_back(spec.name);
+  return joinNames(names);
 }
 
 class Reader {
@@ -385,8 +478,8 @@ class SceneLoader {
   const TypeSpec& typeOf(const Value& node) {
     const Value* type = node.find("type");
     if (type == nullptr)
-      read_.fail(node.pos, "a node needs a \"type\": a primitive (sphere, box, plane, torus, "
-                           "capsule) or an operator (union, morph)");
+      read_.fail(node.pos, "a node needs a \"type\": a primitive (" + primitiveNames() +
+                               ") or an operator (union, morph)");
     const std::string& name = read_.string(*type, "type");
     std::vector<std::string> names;
     for (const TypeSpec& spec : typeSpecs()) {

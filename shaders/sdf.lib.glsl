@@ -1,0 +1,307 @@
+// raymarch SDF library: the scene's node records and its distance, shared by
+// raymarch.comp.glsl and evaluate.comp.glsl (each includes it; the C++ side pastes it in,
+// see gpu::expandIncludes). No #version: it is never compiled on its own.
+//
+// nodes[] is the scene tree in postfix order. Primitives push (distance, material and
+// record index) on a small stack; operators pop their children and push the result.
+// The C++ twin of everything here is src/sdf/ (evaluate.cpp, primitives.h): keep in step.
+
+#define MAX_STACK 16
+#define NO_MATERIAL 0xffffffffu
+// A stack entry packs the material index (low 16 bits; flattenScene enforces the limit) with
+// the node record index of the primitive that gave the distance (high 16 bits).
+#define MATERIAL_MASK 0xffffu
+#define OBJECT_SHIFT 16u
+
+// Node opcodes: keep in sync with src/render/gpu_scene.h.
+const uint OP_SPHERE = 0u;
+const uint OP_BOX = 1u;
+const uint OP_PLANE = 2u;
+const uint OP_TORUS = 3u;
+const uint OP_CAPSULE = 4u;
+const uint OP_ROUNDED_BOX = 5u;
+const uint OP_BOX_FRAME = 6u;
+const uint OP_CAPPED_TORUS = 7u;
+const uint OP_LINK = 8u;
+const uint OP_CYLINDER = 9u;
+const uint OP_CAPPED_CYLINDER = 10u;
+const uint OP_ROUNDED_CYLINDER = 11u;
+const uint OP_CAPPED_CONE = 12u;
+const uint OP_ROUND_CONE = 13u;
+const uint OP_ELLIPSOID = 14u;
+const uint OP_OCTAHEDRON = 15u;
+const uint OP_PYRAMID = 16u;
+const uint OP_TRIANGULAR_PRISM = 17u;
+const uint OP_HEXAGONAL_PRISM = 18u;
+const uint OP_TRIANGLE = 19u;
+const uint OP_QUAD = 20u;
+const uint OP_UNION = 100u;
+const uint OP_MORPH = 101u;
+
+struct Node {
+  uvec4 header;              // x: opcode, y: material index (or NO_MATERIAL)
+  vec4 p0;                   // shape parameters / operator parameter
+  vec4 p1;
+  vec4 objectFromWorld[3];   // rows of an affine 3x4 matrix
+  vec4 extra;                // x: world-from-object distance scale
+};
+
+layout(std430, binding = 0) readonly buffer Nodes { Node nodes[]; };
+uniform int uNodeCount;
+
+// ---- distance functions (exact unless noted; after Inigo Quilez's catalogue) ----
+float dot2(vec2 v) { return dot(v, v); }
+float dot2(vec3 v) { return dot(v, v); }
+
+float sdSphere(vec3 p, float r) { return length(p) - r; }
+
+float sdBox(vec3 p, vec3 halfSize) {
+  vec3 q = abs(p) - halfSize;
+  return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
+}
+
+float sdPlane(vec3 p, vec3 n, float offset) { return dot(p, n) - offset; }
+
+float sdTorus(vec3 p, vec2 radii) {
+  vec2 q = vec2(length(p.xz) - radii.x, p.y);
+  return length(q) - radii.y;
+}
+
+float sdCapsule(vec3 p, vec3 a, vec3 b, float r) {
+  vec3 pa = p - a, ba = b - a;
+  float h = clamp(dot(pa, ba) / dot(ba, ba), 0.0, 1.0);
+  return length(pa - ba * h) - r;
+}
+
+// halfSize is the outer box; r <= min(halfSize) rounds its edges.
+float sdRoundedBox(vec3 p, vec3 halfSize, float r) {
+  vec3 q = abs(p) - halfSize + r;
+  return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0) - r;
+}
+
+// Bars of thickness 2e along the edges of the box halfSize.
+float sdBoxFrame(vec3 p, vec3 halfSize, float e) {
+  p = abs(p) - halfSize;
+  vec3 q = abs(p + e) - e;
+  float a = length(max(vec3(p.x, q.y, q.z), 0.0)) + min(max(p.x, max(q.y, q.z)), 0.0);
+  float b = length(max(vec3(q.x, p.y, q.z), 0.0)) + min(max(q.x, max(p.y, q.z)), 0.0);
+  float c = length(max(vec3(q.x, q.y, p.z), 0.0)) + min(max(q.x, max(q.y, p.z)), 0.0);
+  return min(min(a, b), c);
+}
+
+// An arc of the torus in the xy plane, sc = (sin, cos) of its half-angle from +y.
+float sdCappedTorus(vec3 p, vec2 sc, float ra, float rb) {
+  p.x = abs(p.x);
+  float k = (sc.y * p.x > sc.x * p.y) ? dot(p.xy, sc) : length(p.xy);
+  return sqrt(max(dot(p, p) + ra * ra - 2.0 * ra * k, 0.0)) - rb;
+}
+
+float sdLink(vec3 p, float le, float r1, float r2) {
+  vec3 q = vec3(p.x, max(abs(p.y) - le, 0.0), p.z);
+  return length(vec2(length(q.xy) - r1, q.z)) - r2;
+}
+
+float sdCylinder(vec3 p, float r) { return length(p.xz) - r; }
+
+float sdCappedCylinder(vec3 p, float h, float r) {
+  vec2 d = abs(vec2(length(p.xz), p.y)) - vec2(r, h);
+  return min(max(d.x, d.y), 0.0) + length(max(d, 0.0));
+}
+
+// Outer radius r and half-height h; rb <= min(r, h) rounds the rims.
+float sdRoundedCylinder(vec3 p, float r, float rb, float h) {
+  vec2 d = vec2(length(p.xz) - r + rb, abs(p.y) - h + rb);
+  return min(max(d.x, d.y), 0.0) + length(max(d, 0.0)) - rb;
+}
+
+// Half-height h, radius r1 at y = -h and r2 at y = +h.
+float sdCappedCone(vec3 p, float h, float r1, float r2) {
+  vec2 q = vec2(length(p.xz), p.y);
+  vec2 k1 = vec2(r2, h);
+  vec2 k2 = vec2(r2 - r1, 2.0 * h);
+  vec2 ca = vec2(q.x - min(q.x, (q.y < 0.0) ? r1 : r2), abs(q.y) - h);
+  vec2 cb = q - k1 + k2 * clamp(dot(k1 - q, k2) / dot2(k2), 0.0, 1.0);
+  float s = (cb.x < 0.0 && ca.y < 0.0) ? -1.0 : 1.0;
+  return s * sqrt(min(dot2(ca), dot2(cb)));
+}
+
+// Spheres of radius r1 at the origin and r2 at (0, h, 0), and the cone tangent to both.
+float sdRoundCone(vec3 p, float r1, float r2, float h) {
+  // NOTE: clamped so that a sphere inside the other gives the larger sphere, not NaN.
+  float b = clamp((r1 - r2) / h, -1.0, 1.0);
+  float a = sqrt(1.0 - b * b);
+  vec2 q = vec2(length(p.xz), p.y);
+  float k = dot(q, vec2(-b, a));
+  if (k < 0.0) return length(q) - r1;
+  if (k > a * h) return length(q - vec2(0.0, h)) - r2;
+  return dot(q, vec2(a, b)) - r1;
+}
+
+// NOTE: a bound, not exact.
+float sdEllipsoid(vec3 p, vec3 r) {
+  float k0 = length(p / r);
+  float k1 = length(p / (r * r));
+  if (k1 == 0.0) return -min(r.x, min(r.y, r.z));
+  return k0 * (k0 - 1.0) / k1;
+}
+
+float sdOctahedron(vec3 p, float s) {
+  p = abs(p);
+  float m = p.x + p.y + p.z - s;
+  vec3 q;
+  if (3.0 * p.x < m) q = p;
+  else if (3.0 * p.y < m) q = p.yzx;
+  else if (3.0 * p.z < m) q = p.zxy;
+  else return m * 0.57735027;
+  float k = clamp(0.5 * (q.z - q.y + s), 0.0, s);
+  return length(vec3(q.x, q.y - s + k, q.z - k));
+}
+
+// Base: the unit square in y = 0 centred on the origin; apex at (0, h, 0).
+// NOTE: below the base the catalogue's formula gives the distance to a face, not to the
+// base; every face leans inwards, so there the nearest point is on the base square.
+float sdPyramid(vec3 p, float h) {
+  if (p.y < 0.0) return length(vec3(max(abs(p.x) - 0.5, 0.0), p.y, max(abs(p.z) - 0.5, 0.0)));
+  float m2 = h * h + 0.25;
+  p.xz = abs(p.xz);
+  p.xz = (p.z > p.x) ? p.zx : p.xz;
+  p.xz -= 0.5;
+  vec3 q = vec3(p.z, h * p.y - 0.5 * p.x, h * p.x + 0.5 * p.y);
+  float s = max(-q.x, 0.0);
+  float t = clamp((q.y - 0.5 * p.z) / (m2 + 0.25), 0.0, 1.0);
+  float a = m2 * (q.x + s) * (q.x + s) + q.y * q.y;
+  float b = m2 * (q.x + 0.5 * t) * (q.x + 0.5 * t) + (q.y - m2 * t) * (q.y - m2 * t);
+  float d2 = min(q.y, -q.x * m2 - q.y * 0.5) > 0.0 ? 0.0 : min(a, b);
+  float d = sqrt((d2 + q.z * q.z) / m2) * sign(max(q.z, -p.y));
+  // NOTE: inside, the catalogue's formula measures to the faces only; the base may be nearer.
+  return d < 0.0 ? max(d, -p.y) : d;
+}
+
+// An equilateral triangle in the xy plane (apex up, inradius h.x / 2, centred on its
+// incentre) extruded +-h.y along z.
+float sdTriangularPrism(vec3 p, vec2 h) {
+  const float k = 1.7320508;  // sqrt(3)
+  float r = h.x * 0.8660254;  // half the side
+  vec2 q = vec2(abs(p.x) - r, p.y + r / k);
+  if (q.x + k * q.y > 0.0) q = vec2(q.x - k * q.y, -k * q.x - q.y) / 2.0;
+  q.x -= clamp(q.x, -2.0 * r, 0.0);
+  float d2 = -length(q) * sign(q.y);
+  vec2 d = vec2(d2, abs(p.z) - h.y);
+  return min(max(d.x, d.y), 0.0) + length(max(d, 0.0));
+}
+
+// A regular hexagon in the xy plane (apothem h.x, flat sides at y = +-h.x) extruded +-h.y
+// along z.
+float sdHexagonalPrism(vec3 p, vec2 h) {
+  const vec3 k = vec3(-0.8660254, 0.5, 0.57735);
+  p = abs(p);
+  vec2 pxy = p.xy;
+  pxy -= 2.0 * min(dot(k.xy, pxy), 0.0) * k.xy;
+  vec2 d = vec2(length(pxy - vec2(clamp(pxy.x, -k.z * h.x, k.z * h.x), h.x)) * sign(pxy.y - h.x),
+                p.z - h.y);
+  return min(max(d.x, d.y), 0.0) + length(max(d, 0.0));
+}
+
+// Unsigned distance to the triangle abc (not degenerate).
+float udTriangle(vec3 p, vec3 a, vec3 b, vec3 c) {
+  vec3 ba = b - a, pa = p - a;
+  vec3 cb = c - b, pb = p - b;
+  vec3 ac = a - c, pc = p - c;
+  vec3 nor = cross(ba, ac);
+  bool outside = sign(dot(cross(ba, nor), pa)) + sign(dot(cross(cb, nor), pb)) +
+                     sign(dot(cross(ac, nor), pc)) < 2.0;
+  if (outside)
+    return sqrt(min(min(dot2(ba * clamp(dot(ba, pa) / dot2(ba), 0.0, 1.0) - pa),
+                        dot2(cb * clamp(dot(cb, pb) / dot2(cb), 0.0, 1.0) - pb)),
+                    dot2(ac * clamp(dot(ac, pc) / dot2(ac), 0.0, 1.0) - pc)));
+  return sqrt(dot(nor, pa) * dot(nor, pa) / dot2(nor));
+}
+
+// Unsigned distance to the quad abcd (exact for a planar convex quad).
+float udQuad(vec3 p, vec3 a, vec3 b, vec3 c, vec3 d) {
+  vec3 ba = b - a, pa = p - a;
+  vec3 cb = c - b, pb = p - b;
+  vec3 dc = d - c, pc = p - c;
+  vec3 ad = a - d, pd = p - d;
+  vec3 nor = cross(ba, ad);
+  bool outside = sign(dot(cross(ba, nor), pa)) + sign(dot(cross(cb, nor), pb)) +
+                     sign(dot(cross(dc, nor), pc)) + sign(dot(cross(ad, nor), pd)) < 3.0;
+  if (outside)
+    return sqrt(min(min(min(dot2(ba * clamp(dot(ba, pa) / dot2(ba), 0.0, 1.0) - pa),
+                            dot2(cb * clamp(dot(cb, pb) / dot2(cb), 0.0, 1.0) - pb)),
+                        dot2(dc * clamp(dot(dc, pc) / dot2(dc), 0.0, 1.0) - pc)),
+                    dot2(ad * clamp(dot(ad, pd) / dot2(ad), 0.0, 1.0) - pd)));
+  return sqrt(dot(nor, pa) * dot(nor, pa) / dot2(nor));
+}
+
+float primitiveDistance(Node node, vec3 pWorld) {
+  vec4 pw = vec4(pWorld, 1.0);
+  vec3 p = vec3(dot(node.objectFromWorld[0], pw), dot(node.objectFromWorld[1], pw),
+                dot(node.objectFromWorld[2], pw));
+  float d;
+  uint op = node.header.x;
+  vec4 a = node.p0;
+  vec4 b = node.p1;
+  if (op == OP_SPHERE) d = sdSphere(p, a.x);
+  else if (op == OP_BOX) d = sdBox(p, a.xyz);
+  else if (op == OP_PLANE) d = sdPlane(p, a.xyz, a.w);
+  else if (op == OP_TORUS) d = sdTorus(p, a.xy);
+  else if (op == OP_CAPSULE) d = sdCapsule(p, a.xyz, b.xyz, b.w);
+  else if (op == OP_ROUNDED_BOX) d = sdRoundedBox(p, a.xyz, a.w);
+  else if (op == OP_BOX_FRAME) d = sdBoxFrame(p, a.xyz, a.w);
+  else if (op == OP_CAPPED_TORUS) d = sdCappedTorus(p, a.xy, a.z, a.w);
+  else if (op == OP_LINK) d = sdLink(p, a.x, a.y, a.z);
+  else if (op == OP_CYLINDER) d = sdCylinder(p, a.x);
+  else if (op == OP_CAPPED_CYLINDER) d = sdCappedCylinder(p, a.x, a.y);
+  else if (op == OP_ROUNDED_CYLINDER) d = sdRoundedCylinder(p, a.x, a.y, a.z);
+  else if (op == OP_CAPPED_CONE) d = sdCappedCone(p, a.x, a.y, a.z);
+  else if (op == OP_ROUND_CONE) d = sdRoundCone(p, a.x, a.y, a.z);
+  else if (op == OP_ELLIPSOID) d = sdEllipsoid(p, a.xyz);
+  else if (op == OP_OCTAHEDRON) d = sdOctahedron(p, a.x);
+  else if (op == OP_PYRAMID) d = sdPyramid(p, a.x);
+  else if (op == OP_TRIANGULAR_PRISM) d = sdTriangularPrism(p, a.xy);
+  else if (op == OP_HEXAGONAL_PRISM) d = sdHexagonalPrism(p, a.xy);
+  // Triangle and quad: a at the origin, b on +x, in the frame flattenScene built.
+  else if (op == OP_TRIANGLE) d = udTriangle(p, vec3(0.0), vec3(a.x, 0.0, 0.0), vec3(a.y, a.z, 0.0));
+  else d = udQuad(p, vec3(0.0), vec3(a.x, 0.0, 0.0), vec3(a.w, b.x, b.y), vec3(a.y, a.z, 0.0));
+  return d * node.extra.x;
+}
+
+// Scene distance at p; `material` receives the nearest surface's material index and
+// `object` the node record index (modulo 65536) of the primitive that gave the distance.
+float sdfSceneDistance(vec3 p, out uint material, out uint object) {
+  float stackD[MAX_STACK];
+  uint stackM[MAX_STACK];  // material | object << OBJECT_SHIFT
+  int top = 0;
+  for (int i = 0; i < uNodeCount; ++i) {
+    Node node = nodes[i];
+    uint op = node.header.x;
+    if (op < OP_UNION) {
+      stackD[top] = primitiveDistance(node, p);
+      stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
+      ++top;
+    } else {
+      float b = stackD[top - 1];
+      uint mb = stackM[top - 1];
+      float a = stackD[top - 2];
+      uint ma = stackM[top - 2];
+      --top;
+      if (op == OP_UNION) {
+        bool takeA = a <= b;
+        stackD[top - 1] = takeA ? a : b;
+        stackM[top - 1] = takeA ? ma : mb;
+      } else {  // OP_MORPH
+        float f = node.p0.x;
+        stackD[top - 1] = mix(a, b, f);
+        // The blend counts as the child whose material it takes without one of its own.
+        uint taken = f < 0.5 ? ma : mb;
+        stackM[top - 1] = node.header.y != NO_MATERIAL
+                              ? (taken & ~MATERIAL_MASK) | node.header.y
+                              : taken;
+      }
+    }
+  }
+  material = stackM[0] & MATERIAL_MASK;
+  object = stackM[0] >> OBJECT_SHIFT;
+  return stackD[0];
+}

@@ -1,0 +1,95 @@
+#include "sdf/evaluate.h"
+
+#include <limits>
+
+#include "sdf/primitives.h"
+
+namespace raymarch::sdf {
+namespace {
+
+using namespace render;
+
+// Keep in sync with shaders/sdf.lib.glsl.
+constexpr std::uint32_t kMaterialMask = 0xffffu;
+constexpr std::uint32_t kObjectShift = 16u;
+
+}  // namespace
+
+float primitiveDistance(const GpuNode& node, glm::vec3 pWorld) {
+  const glm::vec4 pw(pWorld, 1.0f);
+  const glm::vec3 p(glm::dot(node.objectFromWorld[0], pw), glm::dot(node.objectFromWorld[1], pw),
+                    glm::dot(node.objectFromWorld[2], pw));
+  const glm::vec4& a = node.p0;
+  const glm::vec4& b = node.p1;
+  float d = 0.0f;
+  switch (node.header.x) {
+    case kOpSphere: d = sdSphere(p, a.x); break;
+    case kOpBox: d = sdBox(p, glm::vec3(a)); break;
+    case kOpPlane: d = sdPlane(p, glm::vec3(a), a.w); break;
+    case kOpTorus: d = sdTorus(p, glm::vec2(a)); break;
+    case kOpRoundedBox: d = sdRoundedBox(p, glm::vec3(a), a.w); break;
+    case kOpBoxFrame: d = sdBoxFrame(p, glm::vec3(a), a.w); break;
+    case kOpCappedTorus: d = sdCappedTorus(p, glm::vec2(a), a.z, a.w); break;
+    case kOpLink: d = sdLink(p, a.x, a.y, a.z); break;
+    case kOpCylinder: d = sdCylinder(p, a.x); break;
+    case kOpCappedCylinder: d = sdCappedCylinder(p, a.x, a.y); break;
+    case kOpRoundedCylinder: d = sdRoundedCylinder(p, a.x, a.y, a.z); break;
+    case kOpCappedCone: d = sdCappedCone(p, a.x, a.y, a.z); break;
+    case kOpRoundCone: d = sdRoundCone(p, a.x, a.y, a.z); break;
+    case kOpEllipsoid: d = sdEllipsoid(p, glm::vec3(a)); break;
+    case kOpOctahedron: d = sdOctahedron(p, a.x); break;
+    case kOpPyramid: d = sdPyramid(p, a.x); break;
+    case kOpTriangularPrism: d = sdTriangularPrism(p, glm::vec2(a)); break;
+    case kOpHexagonalPrism: d = sdHexagonalPrism(p, glm::vec2(a)); break;
+    case kOpTriangle:
+      d = udTriangle(p, glm::vec3(0.0f), glm::vec3(a.x, 0.0f, 0.0f), glm::vec3(a.y, a.z, 0.0f));
+      break;
+    case kOpQuad:
+      d = udQuad(p, glm::vec3(0.0f), glm::vec3(a.x, 0.0f, 0.0f), glm::vec3(a.w, b.x, b.y),
+                 glm::vec3(a.y, a.z, 0.0f));
+      break;
+    default: d = sdCapsule(p, glm::vec3(a), glm::vec3(b), b.w); break;
+  }
+  return d * node.extra.x;
+}
+
+Sample evaluate(const GpuScene& gpu, glm::vec3 p) {
+  float stackD[kGpuMaxStack];
+  std::uint32_t stackM[kGpuMaxStack];  // material | object << kObjectShift
+  int top = 0;
+  for (std::size_t i = 0; i < gpu.nodes.size(); ++i) {
+    const GpuNode& node = gpu.nodes[i];
+    const std::uint32_t op = node.header.x;
+    if (op < kOpUnion) {
+      // NOTE: flattenScene rejects trees deeper than the stack; the shader relies on it too.
+      if (top >= kGpuMaxStack) break;
+      stackD[top] = primitiveDistance(node, p);
+      stackM[top] = node.header.y | (static_cast<std::uint32_t>(i) << kObjectShift);
+      ++top;
+      continue;
+    }
+    if (top < 2) break;
+    const float db = stackD[top - 1];
+    const std::uint32_t mb = stackM[top - 1];
+    const float da = stackD[top - 2];
+    const std::uint32_t ma = stackM[top - 2];
+    --top;
+    if (op == kOpUnion) {
+      const bool takeA = da <= db;
+      stackD[top - 1] = takeA ? da : db;
+      stackM[top - 1] = takeA ? ma : mb;
+    } else {  // kOpMorph
+      const float f = node.p0.x;
+      stackD[top - 1] = da * (1.0f - f) + db * f;  // GLSL mix()
+      const std::uint32_t taken = f < 0.5f ? ma : mb;
+      stackM[top - 1] =
+          node.header.y != kGpuNoMaterial ? (taken & ~kMaterialMask) | node.header.y : taken;
+    }
+  }
+  if (top == 0) return {std::numeric_limits<float>::infinity(), 0, 0};
+  return {stackD[0], stackM[0] & kMaterialMask, stackM[0] >> kObjectShift};
+}
+
+float distance(const GpuScene& gpu, glm::vec3 p) { return evaluate(gpu, p).distance; }
+
+}  // namespace raymarch::sdf

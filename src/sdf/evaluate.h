@@ -1,0 +1,31 @@
+// The scene distance on the CPU: walks the same postfix GpuNode records as the shader
+// (shaders/sdf.lib.glsl, sceneDistance) with the same distance functions (primitives.h), so
+// CPU and GPU agree by construction of the data.
+//
+//   raymarch::render::GpuScene gpu = raymarch::render::flattenScene(scene, /*t=*/0.0);
+//   float d = raymarch::sdf::distance(gpu, glm::vec3(0, 1, 0));
+//   raymarch::sdf::Sample s = raymarch::sdf::evaluate(gpu, p);  // s.material: nearest's
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+
+#include "render/gpu_scene.h"
+
+namespace raymarch::sdf {
+
+struct Sample {
+  float distance = 0.0f;
+  std::uint32_t material = 0;  // index into GpuScene::materials of the nearest surface
+  std::uint32_t object = 0;    // node record index of the primitive that gave the distance
+};
+
+// One primitive record's distance at a world-space point (scaled back to world units).
+float primitiveDistance(const render::GpuNode& node, glm::vec3 pWorld);
+
+// The whole scene at p, as the shader's sceneDistance(). An empty scene gives +infinity.
+Sample evaluate(const render::GpuScene& gpu, glm::vec3 p);
+float distance(const render::GpuScene& gpu, glm::vec3 p);
+
+}  // namespace raymarch::sdf
