@@ -37,6 +37,14 @@ const uint OP_TRIANGLE = 19u;
 const uint OP_QUAD = 20u;
 const uint OP_UNION = 100u;
 const uint OP_MORPH = 101u;
+const uint OP_INTERSECTION = 102u;
+const uint OP_SUBTRACTION = 103u;
+const uint OP_SMOOTH_UNION = 104u;
+const uint OP_SMOOTH_INTERSECTION = 105u;
+const uint OP_SMOOTH_SUBTRACTION = 106u;
+// Unary operators from here on: they change the top of the stack in place.
+const uint OP_ONION = 107u;
+const uint OP_ROUND = 108u;
 
 struct Node {
   uvec4 header;              // x: opcode, y: material index (or NO_MATERIAL)
@@ -234,6 +242,16 @@ float udQuad(vec3 p, vec3 a, vec3 b, vec3 c, vec3 d) {
   return sqrt(dot(nor, pa) * dot(nor, pa) / dot2(nor));
 }
 
+// The quadratic polynomial smooth min (Inigo Quilez, "smooth minimum"): min(a, b) lowered by
+// at most k/4 where |a - b| < k; k = 0 is min itself. Its weights on a and b are >= 0 and
+// sum to 1, so it keeps 1-Lipschitz children 1-Lipschitz.
+float opSmoothMin(float a, float b, float k) {
+  float h = max(k - abs(a - b), 0.0);
+  return min(a, b) - h * h * 0.25 / max(k, 1e-30);
+}
+
+float opSmoothMax(float a, float b, float k) { return -opSmoothMin(-a, -b, k); }
+
 float primitiveDistance(Node node, vec3 pWorld) {
   vec4 pw = vec4(pWorld, 1.0);
   vec3 p = vec3(dot(node.objectFromWorld[0], pw), dot(node.objectFromWorld[1], pw),
@@ -280,6 +298,9 @@ float sdfSceneDistance(vec3 p, out uint material, out uint object) {
       stackD[top] = primitiveDistance(node, p);
       stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
       ++top;
+    } else if (op >= OP_ONION) {
+      float d = stackD[top - 1];
+      stackD[top - 1] = op == OP_ONION ? abs(d) - node.p0.x : d - node.p0.x;
     } else {
       float b = stackD[top - 1];
       uint mb = stackM[top - 1];
@@ -290,7 +311,7 @@ float sdfSceneDistance(vec3 p, out uint material, out uint object) {
         bool takeA = a <= b;
         stackD[top - 1] = takeA ? a : b;
         stackM[top - 1] = takeA ? ma : mb;
-      } else {  // OP_MORPH
+      } else if (op == OP_MORPH) {
         float f = node.p0.x;
         stackD[top - 1] = mix(a, b, f);
         // The blend counts as the child whose material it takes without one of its own.
@@ -298,6 +319,20 @@ float sdfSceneDistance(vec3 p, out uint material, out uint object) {
         stackM[top - 1] = node.header.y != NO_MATERIAL
                               ? (taken & ~MATERIAL_MASK) | node.header.y
                               : taken;
+      } else if (op == OP_INTERSECTION || op == OP_SMOOTH_INTERSECTION) {
+        // The farther child gives the surface (the smooth blend's weight on it is >= 0.5).
+        bool takeA = a >= b;
+        stackD[top - 1] = op == OP_INTERSECTION ? (takeA ? a : b) : opSmoothMax(a, b, node.p0.x);
+        stackM[top - 1] = takeA ? ma : mb;
+      } else if (op == OP_SUBTRACTION || op == OP_SMOOTH_SUBTRACTION) {
+        // The first child's material; the object is the child that gives the surface.
+        bool takeA = a >= -b;
+        stackD[top - 1] = op == OP_SUBTRACTION ? (takeA ? a : -b) : opSmoothMax(a, -b, node.p0.x);
+        stackM[top - 1] = ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK);
+      } else {  // OP_SMOOTH_UNION
+        bool takeA = a <= b;
+        stackD[top - 1] = opSmoothMin(a, b, node.p0.x);
+        stackM[top - 1] = takeA ? ma : mb;
       }
     }
   }

@@ -29,6 +29,14 @@ TEST(FlyCamera, MouseTurnsYawAndClampsPitch) {
   EXPECT_LT(fly.camera().forward.y, 1.0f);
 }
 
+TEST(FlyCamera, SetAnglesPointsTheCamera) {
+  viewer::FlyCamera fly(scene::Camera{});
+  fly.setAngles(-90.0f, 0.0f);  // left: -x
+  EXPECT_NEAR(fly.camera().forward.x, -1.0f, 1e-5f);
+  fly.setAngles(0.0f, 120.0f);  // clamped
+  EXPECT_FLOAT_EQ(fly.pitchDegrees(), 89.0f);
+}
+
 TEST(FlyCamera, StartsFromTheSceneCamera) {
   scene::Camera start;
   start.forward = glm::normalize(glm::vec3(1, 0, -1));

@@ -1,11 +1,14 @@
 // The C++ evaluator (src/sdf/) against the shader (shaders/sdf.lib.glsl through
-// evaluate.comp.glsl) for every primitive and operator; exactness (1-Lipschitz) of the exact
-// distance functions; bounds that hold the zero set; parameter errors of the new primitives.
+// evaluate.comp.glsl) for every primitive and operator; 1-Lipschitz distances (the exact
+// ones and the operators that keep it); bounds that hold the zero set; operator rules
+// (materials, k = 0, known values); parameter errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "render/gpu_scene.h"
@@ -21,7 +24,7 @@ namespace {
 struct Case {
   const char* label;
   const char* node;  // a scene node's JSON, without the transform
-  bool exact;        // a true Euclidean distance (unsigned ones included)
+  bool oneLipschitz;  // exact distances (unsigned ones included) and operators that keep it
   bool bounded;      // finite bounds
 };
 
@@ -60,6 +63,36 @@ const std::vector<Case>& cases() {
       {"morph", R"("type": "morph", "factor": 0.3, "children": [
           {"type": "box", "halfSize": [0.8, 0.8, 0.8], "material": "red"},
           {"type": "sphere", "radius": 1, "material": "blue"}])",
+       true, true},
+      // Operators: 1-Lipschitz all (max, abs and the polynomial smooth min keep it).
+      {"intersection", R"("type": "intersection", "children": [
+          {"type": "sphere", "radius": 1, "material": "red"},
+          {"type": "box", "halfSize": [0.8, 0.8, 0.8], "material": "blue"},
+          {"type": "cylinder", "radius": 0.7, "rotate": [90, 0, 0]}])",
+       true, true},
+      {"subtraction", R"("type": "subtraction", "children": [
+          {"type": "box", "halfSize": [0.8, 0.8, 0.8], "material": "red"},
+          {"type": "sphere", "radius": 0.9, "translate": [0.4, 0.3, 0], "material": "blue"}])",
+       true, true},
+      // Two touching spheres with a large radius: the blend fills the waist between them
+      // (OperatorBounds checks where it bulges out of their boxes' hull).
+      {"smoothUnion", R"("type": "smoothUnion", "radius": 1, "children": [
+          {"type": "sphere", "radius": 0.5, "translate": [-0.5, 0, 0], "material": "red"},
+          {"type": "sphere", "radius": 0.5, "translate": [0.5, 0, 0], "material": "blue"}])",
+       true, true},
+      {"smoothIntersection", R"("type": "smoothIntersection", "radius": 0.3, "children": [
+          {"type": "sphere", "radius": 1, "material": "red"},
+          {"type": "box", "halfSize": [0.75, 0.75, 0.75], "material": "blue"}])",
+       true, true},
+      {"smoothSubtraction", R"("type": "smoothSubtraction", "radius": 0.2, "children": [
+          {"type": "box", "halfSize": [0.8, 0.8, 0.8], "material": "red"},
+          {"type": "sphere", "radius": 0.6, "translate": [0.5, 0.5, 0.5], "material": "blue"}])",
+       true, true},
+      {"onion", R"("type": "onion", "thickness": 0.1, "children": [
+          {"type": "box", "halfSize": [0.7, 0.5, 0.6], "material": "red"}])",
+       true, true},
+      {"round", R"("type": "round", "radius": 0.3, "children": [
+          {"type": "box", "halfSize": [0.6, 0.4, 0.5], "material": "red"}])",
        true, true},
   };
   return all;
@@ -101,8 +134,8 @@ TEST_P(SdfPrimitives, GpuAndCppAgreeAtRandomPoints) {
   EXPECT_LE(materialMismatches, 5);
 }
 
-TEST_P(SdfPrimitives, ExactDistancesAreOneLipschitz) {
-  if (!GetParam().exact) GTEST_SKIP() << GetParam().label << " is a bound, not exact";
+TEST_P(SdfPrimitives, DistancesAreOneLipschitz) {
+  if (!GetParam().oneLipschitz) GTEST_SKIP() << GetParam().label << " is a bound, not exact";
   const render::GpuScene gpu = render::flattenScene(sceneOf(GetParam()), 0.0);
   const std::vector<glm::vec3> a = randomPoints(10000, 2);
   std::vector<glm::vec3> b = randomPoints(10000, 3, 0.5f);
@@ -115,22 +148,34 @@ TEST_P(SdfPrimitives, ExactDistancesAreOneLipschitz) {
 }
 
 // Points moved onto the surface by a few Newton steps along the gradient, and points inside,
-// must lie in the bounds of the primitive that gave the distance.
+// must lie in the scene's bound (nodeBounds' last) and, where only union and morph combine
+// primitives, in the bounds of some primitive.
 TEST_P(SdfPrimitives, BoundsHoldTheZeroSet) {
   const render::GpuScene gpu = render::flattenScene(sceneOf(GetParam()), 0.0);
   std::vector<sdf::Bounds> bounds;
-  for (const render::GpuNode& node : gpu.nodes)
+  bool onlyUnionAndMorph = true;
+  for (const render::GpuNode& node : gpu.nodes) {
     if (node.header.x < render::kOpUnion) bounds.push_back(sdf::primitiveBounds(node));
+    else onlyUnionAndMorph = onlyUnionAndMorph && node.header.x <= render::kOpMorph;
+  }
+  const sdf::Bounds root = sdf::nodeBounds(gpu).back();
   if (!GetParam().bounded) {
     for (const sdf::Bounds& b : bounds) EXPECT_TRUE(b.infinite());
+    EXPECT_TRUE(root.infinite());
     return;
   }
   auto inAnyBounds = [&](glm::vec3 p) {
+    if (!root.contains(p, 1e-3f)) return false;
+    if (!onlyUnionAndMorph) return true;
     for (const sdf::Bounds& b : bounds)
       if (b.contains(p, 1e-3f)) return true;
     return false;
   };
-  for (const sdf::Bounds& b : bounds) EXPECT_FALSE(b.infinite());
+  // An intersection may bound an infinite child (the intersection case's cylinder).
+  if (onlyUnionAndMorph) {
+    for (const sdf::Bounds& b : bounds) EXPECT_FALSE(b.infinite());
+  }
+  EXPECT_FALSE(root.infinite());
   int onSurface = 0, inside = 0;
   for (glm::vec3 p : randomPoints(3000, 4)) {
     if (sdf::distance(gpu, p) < 0.0f) {
@@ -156,11 +201,150 @@ TEST_P(SdfPrimitives, BoundsHoldTheZeroSet) {
 INSTANTIATE_TEST_SUITE_P(Sdf, SdfPrimitives, ::testing::ValuesIn(cases()),
                          [](const auto& param) { return std::string(param.param.label); });
 
-TEST(Sdf, EveryPrimitiveTypeHasACase) {
-  // One case per primitive type (segment shares the capsule's opcode): a new type needs one.
-  int primitives = 0;
-  for (const Case& c : cases()) primitives += std::string(c.label) != "union" && std::string(c.label) != "morph";
+TEST(Sdf, EveryNodeTypeHasACase) {
+  // One case per primitive and operator type (segment shares the capsule's opcode): a new
+  // type needs one.
+  int primitives = 0, operators = 0;
+  for (const Case& c : cases()) {
+    const bool primitive = scene::isPrimitive(sceneOf(c).root.type);
+    primitives += primitive;
+    operators += !primitive;
+  }
   EXPECT_EQ(primitives, static_cast<int>(scene::NodeType::Segment) + 1);
+  EXPECT_EQ(operators,
+            static_cast<int>(scene::NodeType::Round) - static_cast<int>(scene::NodeType::Segment));
+}
+
+render::GpuScene flattenNode(const std::string& node) {
+  const std::string text =
+      R"({"materials": {"red": {}, "blue": {}}, "scene": {)" + node + "}}";
+  return render::flattenScene(scene::parseScene(text, "op.json"), 0.0);
+}
+
+// The smooth operators with radius 0 are the hard ones, to the bit.
+TEST(Sdf, SmoothOperatorsWithRadiusZeroAreHard) {
+  const std::string children = R"("children": [
+      {"type": "box", "halfSize": [0.8, 0.6, 0.7], "material": "red"},
+      {"type": "sphere", "radius": 0.7, "translate": [0.5, 0.3, 0], "material": "blue"}])";
+  const std::vector<std::pair<std::string, std::string>> pairs = {
+      {"union", "smoothUnion"}, {"intersection", "smoothIntersection"}, {"subtraction", "smoothSubtraction"}};
+  for (const auto& [hard, smooth] : pairs) {
+    const render::GpuScene h = flattenNode(R"("type": ")" + hard + R"(", )" + children);
+    const render::GpuScene s = flattenNode(R"("type": ")" + smooth + R"(", "radius": 0, )" + children);
+    for (glm::vec3 p : randomPoints(2000, 5)) {
+      const sdf::Sample a = sdf::evaluate(h, p), b = sdf::evaluate(s, p);
+      ASSERT_EQ(a.distance, b.distance) << smooth;
+      ASSERT_EQ(a.material, b.material) << smooth;
+    }
+  }
+}
+
+TEST(Sdf, OperatorKnownValues) {
+  auto at = [](const std::string& node, glm::vec3 p) { return sdf::distance(flattenNode(node), p); };
+  const std::string twoSpheres = R"("children": [
+      {"type": "sphere", "radius": 1, "translate": [-1, 0, 0]},
+      {"type": "sphere", "radius": 1, "translate": [1, 0, 0]}])";
+  // a = b = 0 at the origin: the quadratic smooth min is k/4 below.
+  EXPECT_NEAR(at(R"("type": "smoothUnion", "radius": 0.4, )" + twoSpheres, {0, 0, 0}), -0.1f, 1e-6f);
+  EXPECT_NEAR(at(R"("type": "smoothIntersection", "radius": 0.4, )" + twoSpheres, {0, 0, 0}), 0.1f, 1e-6f);
+  // |a - b| >= k: exactly the hard result.
+  EXPECT_NEAR(at(R"("type": "smoothUnion", "radius": 0.4, )" + twoSpheres, {3, 0, 0}), 1.0f, 1e-6f);
+  EXPECT_NEAR(at(R"("type": "intersection", )" + twoSpheres, {0, 0, 0}), 0.0f, 1e-6f);
+  EXPECT_NEAR(at(R"("type": "intersection", )" + twoSpheres, {3, 0, 0}), 3.0f, 1e-6f);
+  const std::string boxMinusSphere = R"("children": [
+      {"type": "box", "halfSize": [1, 1, 1]}, {"type": "sphere", "radius": 0.5}])";
+  EXPECT_NEAR(at(R"("type": "subtraction", )" + boxMinusSphere, {0, 0, 0}), 0.5f, 1e-6f);
+  EXPECT_NEAR(at(R"("type": "subtraction", )" + boxMinusSphere, {0.9f, 0, 0}), -0.1f, 1e-6f);
+  // Smooth subtraction = smooth max(a, -b): a = -1, -b = 0.5 at the origin, |diff| > k.
+  EXPECT_NEAR(at(R"("type": "smoothSubtraction", "radius": 0.2, )" + boxMinusSphere, {0, 0, 0}), 0.5f, 1e-6f);
+  const std::string unitSphere = R"("children": [{"type": "sphere", "radius": 1}])";
+  EXPECT_NEAR(at(R"("type": "onion", "thickness": 0.1, )" + unitSphere, {0, 0, 0}), 0.9f, 1e-6f);
+  EXPECT_NEAR(at(R"("type": "onion", "thickness": 0.1, )" + unitSphere, {1, 0, 0}), -0.1f, 1e-6f);
+  EXPECT_NEAR(at(R"("type": "round", "radius": 0.5, )" + unitSphere, {3, 0, 0}), 1.5f, 1e-6f);
+  // The operator's own scale applies to its lengths too: 5 - 2 * (1 + 0.5).
+  EXPECT_NEAR(at(R"("type": "round", "radius": 0.5, "scale": 2, )" + unitSphere, {5, 0, 0}), 2.0f, 1e-5f);
+  EXPECT_NEAR(at(R"("type": "smoothUnion", "radius": 0.4, "scale": 2, )" + twoSpheres, {0, 0, 0}), -0.2f, 1e-5f);
+}
+
+TEST(Sdf, OperatorMaterials) {
+  const std::string children = R"("children": [
+      {"type": "sphere", "radius": 1, "material": "red"},
+      {"type": "sphere", "radius": 0.5, "translate": [1, 0, 0], "material": "blue"}])";
+  constexpr std::uint32_t kRed = 1, kBlue = 2;
+  auto material = [&](const std::string& head, glm::vec3 p) {
+    return sdf::evaluate(flattenNode(head + ", " + children), p).material;
+  };
+  // On the far side of the small sphere: blue is nearer, red is farther.
+  const glm::vec3 p(1.6f, 0, 0);
+  EXPECT_EQ(material(R"("type": "union")", p), kBlue);
+  EXPECT_EQ(material(R"("type": "smoothUnion", "radius": 0.3)", p), kBlue);
+  EXPECT_EQ(material(R"("type": "intersection")", p), kRed);
+  EXPECT_EQ(material(R"("type": "smoothIntersection", "radius": 0.3)", p), kRed);
+  // Subtraction keeps the first's material even on the carved face the second gives.
+  const glm::vec3 carved(0.55f, 0, 0);
+  const sdf::Sample s = sdf::evaluate(flattenNode(R"("type": "subtraction", )" + children), carved);
+  EXPECT_NEAR(s.distance, 0.05f, 1e-6f);  // -b: the second child gives the distance
+  EXPECT_EQ(s.material, kRed);
+  EXPECT_EQ(material(R"("type": "smoothSubtraction", "radius": 0.05)", carved), kRed);
+  // Unary operators keep their child's.
+  EXPECT_EQ(sdf::evaluate(flattenNode(R"("type": "onion", "thickness": 0.1, "children": [
+      {"type": "sphere", "radius": 1, "material": "blue"}])"), p).material, kBlue);
+}
+
+// The example scene of the docs loads and uses the operators it shows.
+TEST(Sdf, CsgExampleScene) {
+  const render::GpuScene gpu =
+      render::flattenScene(scene::loadScene(test::sourcePath("scenes/csg.json")), 0.0);
+  std::vector<std::uint32_t> ops;
+  for (const render::GpuNode& node : gpu.nodes) ops.push_back(node.header.x);
+  for (std::uint32_t op : {render::kOpIntersection, render::kOpSubtraction, render::kOpSmoothUnion,
+                           render::kOpOnion, render::kOpRound})
+    EXPECT_NE(std::find(ops.begin(), ops.end(), op), ops.end()) << op;
+  // Inside the onion's sphere but not its shell: empty.
+  EXPECT_NEAR(sdf::distance(gpu, {2.8f, 0, 0}), 0.95f - 0.08f, 1e-5f);
+}
+
+TEST(Sdf, OperatorBounds) {
+  auto root = [](const std::string& node) { return sdf::nodeBounds(flattenNode(node)).back(); };
+  const std::string twoBoxes = R"("children": [
+      {"type": "box", "halfSize": [1, 1, 1]}, {"type": "box", "halfSize": [1, 1, 1], "translate": [1.5, 0, 0]}])";
+  const float pad = 1e-3f;
+  sdf::Bounds b = root(R"("type": "union", )" + twoBoxes);
+  EXPECT_NEAR(b.lo.x, -1.0f, pad);
+  EXPECT_NEAR(b.hi.x, 2.5f, pad);
+  b = root(R"("type": "intersection", )" + twoBoxes);
+  EXPECT_NEAR(b.lo.x, 0.5f, pad);
+  EXPECT_NEAR(b.hi.x, 1.0f, pad);
+  b = root(R"("type": "subtraction", )" + twoBoxes);
+  EXPECT_NEAR(b.lo.x, -1.0f, pad);
+  EXPECT_NEAR(b.hi.x, 1.0f, pad);
+  b = root(R"("type": "smoothUnion", "radius": 0.4, )" + twoBoxes);
+  EXPECT_NEAR(b.lo.x, -1.1f, pad);
+  EXPECT_NEAR(b.hi.y, 1.1f, pad);
+  // Touching spheres at x = +-0.5, radius 0.5, k = 1: at x = 0 the blend's surface is where
+  // a = b = k/4, y = sqrt(0.75^2 - 0.5^2) = 0.559, above both spheres' boxes (y <= 0.5).
+  const std::string blend = R"("type": "smoothUnion", "radius": 1, "children": [
+      {"type": "sphere", "radius": 0.5, "translate": [-0.5, 0, 0]},
+      {"type": "sphere", "radius": 0.5, "translate": [0.5, 0, 0]}])";
+  const glm::vec3 bulge(0.0f, std::sqrt(0.75f * 0.75f - 0.25f), 0.0f);
+  EXPECT_NEAR(sdf::distance(flattenNode(blend), bulge), 0.0f, 1e-5f);
+  EXPECT_TRUE(root(blend).contains(bulge));
+  EXPECT_NEAR(root(blend).hi.y, 0.75f, pad);
+  b = root(R"("type": "round", "radius": 0.25, "children": [{"type": "box", "halfSize": [1, 1, 1]}])");
+  EXPECT_NEAR(b.hi.z, 1.25f, pad);
+  b = root(R"("type": "onion", "thickness": 0.1, "children": [{"type": "sphere", "radius": 1}])");
+  EXPECT_NEAR(b.lo.y, -1.1f, pad);
+  // Disjoint boxes intersect to nothing; rounding by more than half the gap brings back the
+  // intersection of the grown boxes.
+  const std::string apart = R"("type": "intersection", "children": [
+      {"type": "box", "halfSize": [1, 1, 1]}, {"type": "box", "halfSize": [1, 1, 1], "translate": [2.4, 0, 0]}])";
+  EXPECT_FALSE(root(apart).contains({1.2f, 0, 0}));
+  const std::string roundedApart = R"("type": "round", "radius": 0.5, "children": [{)" + apart + "}]";
+  b = root(roundedApart);
+  EXPECT_TRUE(b.contains({1.2f, 0, 0}));
+  EXPECT_NEAR(b.lo.x, 0.9f, pad);
+  EXPECT_NEAR(b.hi.x, 1.5f, pad);
+  EXPECT_LT(sdf::distance(flattenNode(roundedApart), {1.2f, 0, 0}), 0.0f);
 }
 
 TEST(Sdf, KnownValues) {
@@ -222,7 +406,21 @@ INSTANTIATE_TEST_SUITE_P(
                      "expected one of: type, name, material, translate, rotate, scale, size"},
         BadPrimitive{"collinear_triangle",
                      "{\"scene\":\n  {\"type\": \"triangle\", \"a\": [0, 0, 0], \"b\": [1, 1, 1], \"c\": [2, 2, 2]}}",
-                     "bad.json:2:3: triangle vertices a, b, c must not be collinear or coincide"}),
+                     "bad.json:2:3: triangle vertices a, b, c must not be collinear or coincide"},
+        BadPrimitive{"subtraction_of_three",
+                     R"({"scene": {"type": "subtraction", "children": [{"type": "sphere", "radius": 1}, )"
+                     R"({"type": "sphere", "radius": 1}, {"type": "sphere", "radius": 1}]}})",
+                     "bad.json:1:47: subtraction takes exactly 2 children, got 3"},
+        BadPrimitive{"negative_smooth_radius",
+                     R"({"scene": {"type": "smoothUnion", "radius": -0.5, "children": [{"type": "sphere", "radius": 1}]}})",
+                     "bad.json:1:45: smoothUnion radius must be >= 0, got -0.5"},
+        BadPrimitive{"zero_onion_thickness",
+                     R"({"scene": {"type": "onion", "thickness": 0, "children": [{"type": "sphere", "radius": 1}]}})",
+                     "bad.json:1:42: onion thickness must be > 0, got 0"},
+        BadPrimitive{"round_of_two",
+                     "{\"scene\": {\"type\": \"round\", \"radius\": 0.1,\n  \"children\": [{\"type\": \"sphere\", \"radius\": 1}, "
+                     "{\"type\": \"box\", \"halfSize\": [1, 1, 1]}]}}",
+                     "bad.json:2:15: round takes exactly 1 child, got 2"}),
     [](const auto& param) { return std::string(param.param.label); });
 
 }  // namespace

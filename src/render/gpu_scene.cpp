@@ -38,6 +38,13 @@ GpuOp opcodeOf(NodeType type) {
     case NodeType::Segment: return kOpCapsule;
     case NodeType::Union: return kOpUnion;
     case NodeType::Morph: return kOpMorph;
+    case NodeType::Intersection: return kOpIntersection;
+    case NodeType::Subtraction: return kOpSubtraction;
+    case NodeType::SmoothUnion: return kOpSmoothUnion;
+    case NodeType::SmoothIntersection: return kOpSmoothIntersection;
+    case NodeType::SmoothSubtraction: return kOpSmoothSubtraction;
+    case NodeType::Onion: return kOpOnion;
+    case NodeType::Round: return kOpRound;
   }
   return kOpUnion;
 }
@@ -94,19 +101,13 @@ class Flattener {
     }
 
     // Operators: the first child, then each further child followed by one binary op.
+    // A unary operator follows its only child and leaves the depth as it was.
+    const bool unary = opcodeOf(node.type) >= kOpFirstUnary;
     for (size_t i = 0; i < node.children.size(); ++i) {
       emit(node.children[i], worldFromNode, scale, material);
-      if (i == 0) continue;
-      GpuNode op;
-      op.header = glm::uvec4(opcodeOf(node.type),
-                             node.material != scene::kNoMaterial
-                                 ? static_cast<std::uint32_t>(node.material)
-                                 : kGpuNoMaterial,
-                             0, 0);
-      if (node.type == NodeType::Morph)
-        op.p0.x = std::clamp(value(node, 0), 0.0f, 1.0f);
-      out_.nodes.push_back(op);
-      --depth_;
+      if (i == 0 && !unary) continue;
+      out_.nodes.push_back(operatorRecord(node, scale));
+      if (!unary) --depth_;
     }
   }
 
@@ -117,6 +118,20 @@ class Flattener {
   }
 
   float value(const Node& node, size_t i) const { return scene_.evaluate(node.params[i], t_); }
+
+  // `scale` is the node's world scale: the children's distances arrive in world units, so
+  // lengths (radius, thickness) are scaled to match.
+  GpuNode operatorRecord(const Node& node, float scale) const {
+    GpuNode op;
+    op.header = glm::uvec4(opcodeOf(node.type),
+                           node.material != scene::kNoMaterial
+                               ? static_cast<std::uint32_t>(node.material)
+                               : kGpuNoMaterial,
+                           0, 0);
+    if (node.type == NodeType::Morph) op.p0.x = std::clamp(value(node, 0), 0.0f, 1.0f);
+    else if (!node.params.empty()) op.p0.x = std::max(value(node, 0), 0.0f) * scale;
+    return op;
+  }
 
   glm::vec3 vec3At(const Node& node, size_t i) const {
     return glm::vec3(value(node, i), value(node, i + 1), value(node, i + 2));

@@ -43,8 +43,18 @@ enum GpuOp : std::uint32_t {
   // the plane of a, b and the next vertex as z = 0, so that their vertices fit p0 and p1.
   kOpTriangle = 19,  // p0 = (b.x, c.x, c.y, -)
   kOpQuad = 20,      // frame of a, b, d: p0 = (b.x, d.x, d.y, c.x), p1 = (c.y, c.z, -, -)
+  // Binary operators pop two values and push one; p0.x holds a parameter in world units.
   kOpUnion = 100,
-  kOpMorph = 101,
+  kOpMorph = 101,         // p0.x: factor in [0, 1]
+  kOpIntersection = 102,
+  kOpSubtraction = 103,   // first minus second
+  kOpSmoothUnion = 104,   // p0.x: radius k (quadratic polynomial smooth min)
+  kOpSmoothIntersection = 105,
+  kOpSmoothSubtraction = 106,
+  // Unary operators (>= kOpFirstUnary) change the top of the stack in place.
+  kOpOnion = 107,  // p0.x: thickness
+  kOpRound = 108,  // p0.x: radius
+  kOpFirstUnary = kOpOnion,
 };
 
 inline constexpr std::uint32_t kGpuNoMaterial = 0xffffffffu;
@@ -87,8 +97,9 @@ struct GpuScene {
 };
 
 // Flattens the scene tree at time t: transforms are composed down the tree into each
-// primitive's objectFromWorld, materials are inherited, n-ary unions become binary chains
-// (stack depth stays at tree depth + 1). Throws scene::SceneError if the tree is too deep
+// primitive's objectFromWorld, materials are inherited, n-ary operators become binary chains
+// (stack depth stays at tree depth + 1), unary ones follow their child. Throws
+// scene::SceneError if the tree is too deep
 // or the scene has more than kGpuMaxMaterials materials.
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds);
 

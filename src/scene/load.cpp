@@ -148,6 +148,25 @@ const std::vector<TypeSpec>& typeSpecs() {
        0},
       {NodeType::Union, "union", {}, 1, std::numeric_limits<int>::max()},
       {NodeType::Morph, "morph", {{"factor", 1, {0.5f, 0, 0}, true, kNoMin, false}}, 2, 2},
+      {NodeType::Intersection, "intersection", {}, 1, std::numeric_limits<int>::max()},
+      {NodeType::Subtraction, "subtraction", {}, 2, 2},
+      {NodeType::SmoothUnion,
+       "smoothUnion",
+       {{"radius", 1, {0, 0, 0}, true, 0, false}},
+       1,
+       std::numeric_limits<int>::max()},
+      {NodeType::SmoothIntersection,
+       "smoothIntersection",
+       {{"radius", 1, {0, 0, 0}, true, 0, false}},
+       1,
+       std::numeric_limits<int>::max()},
+      {NodeType::SmoothSubtraction,
+       "smoothSubtraction",
+       {{"radius", 1, {0, 0, 0}, true, 0, false}},
+       2,
+       2},
+      {NodeType::Onion, "onion", {{"thickness", 1, {0.1f, 0, 0}, true, 0, true}}, 1, 1},
+      {NodeType::Round, "round", {{"radius", 1, {0, 0, 0}, true, 0, false}}, 1, 1},
   };
   return specs;
 }
@@ -169,6 +188,14 @@ std::string primitiveNames() {
   std::vector<std::string> names;
   for (const TypeSpec& spec : typeSpecs())
     if (spec.maxChildren == 0) names.push_back(spec.name);
+  return joinNames(names);
+}
+
+// "union, morph, ...": every operator's name, in table order.
+std::string operatorNames() {
+  std::vector<std::string> names;
+  for (const TypeSpec& spec : typeSpecs())
+    if (spec.maxChildren > 0) names.push_back(spec.name);
   return joinNames(names);
 }
 
@@ -479,7 +506,7 @@ class SceneLoader {
     const Value* type = node.find("type");
     if (type == nullptr)
       read_.fail(node.pos, "a node needs a \"type\": a primitive (" + primitiveNames() +
-                               ") or an operator (union, morph)");
+                               ") or an operator (" + operatorNames() + ")");
     const std::string& name = read_.string(*type, "type");
     std::vector<std::string> names;
     for (const TypeSpec& spec : typeSpecs()) {
@@ -521,7 +548,8 @@ class SceneLoader {
                                        ? "exactly " + std::to_string(spec.minChildren)
                                        : "at least " + std::to_string(spec.minChildren);
         read_.fail(children->pos,
-                   what + " takes " + wanted + " children, got " + std::to_string(count));
+                   what + " takes " + wanted + (spec.minChildren == 1 ? " child" : " children") +
+                       ", got " + std::to_string(count));
       }
       for (const Value& child : children->items) node.children.push_back(readNode(child));
     }
@@ -600,7 +628,9 @@ class SceneLoader {
 
 }  // namespace
 
-bool isPrimitive(NodeType type) { return type != NodeType::Union && type != NodeType::Morph; }
+bool isPrimitive(NodeType type) {
+  return static_cast<int>(type) < static_cast<int>(NodeType::Union);
+}
 
 const char* nodeTypeName(NodeType type) { return specOf(type).name; }
 

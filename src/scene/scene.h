@@ -55,8 +55,16 @@ enum class NodeType {
   // operators
   Union,
   Morph,
+  Intersection,
+  Subtraction,
+  SmoothUnion,
+  SmoothIntersection,
+  SmoothSubtraction,
+  Onion,
+  Round,
 };
 
+// Primitives come before Union in NodeType; everything from Union on is an operator.
 bool isPrimitive(NodeType type);
 const char* nodeTypeName(NodeType type);
 

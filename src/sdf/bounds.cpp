@@ -104,4 +104,43 @@ Bounds primitiveBounds(const GpuNode& node) {
   return out;
 }
 
+std::vector<Bounds> nodeBounds(const GpuScene& gpu) {
+  std::vector<Bounds> out;
+  out.reserve(gpu.nodes.size());
+  std::vector<Bounds> stack;
+  auto grown = [](Bounds b, float amount) {
+    b.lo -= amount;
+    b.hi += amount;
+    return b;
+  };
+  for (const GpuNode& node : gpu.nodes) {
+    const std::uint32_t op = node.header.x;
+    if (op < kOpUnion) {
+      stack.push_back(primitiveBounds(node));
+    } else if (op >= kOpFirstUnary) {
+      if (stack.empty()) break;
+      stack.back() = grown(stack.back(), node.p0.x);  // onion, round: d <= r + thickness
+    } else {
+      if (stack.size() < 2) break;
+      const Bounds b = stack.back();
+      stack.pop_back();
+      Bounds& a = stack.back();
+      switch (op) {
+        case kOpIntersection:
+        case kOpSmoothIntersection:  // smooth max >= max
+          a = {glm::max(a.lo, b.lo), glm::min(a.hi, b.hi)};
+          break;
+        case kOpSubtraction:
+        case kOpSmoothSubtraction: break;  // max(a, -b) >= a, smoothly too
+        case kOpSmoothUnion:  // where smin <= r, some child is <= r + k/4
+          a = grown({glm::min(a.lo, b.lo), glm::max(a.hi, b.hi)}, 0.25f * node.p0.x);
+          break;
+        default: a = {glm::min(a.lo, b.lo), glm::max(a.hi, b.hi)}; break;  // union, morph
+      }
+    }
+    out.push_back(stack.back());
+  }
+  return out;
+}
+
 }  // namespace raymarch::sdf

@@ -1,15 +1,22 @@
-// Conservative world-space axis-aligned boxes of primitives, for culling.
+// Conservative world-space axis-aligned boxes of primitives and operators, for culling.
 //
 //   raymarch::sdf::Bounds b = raymarch::sdf::primitiveBounds(gpu.nodes[i]);
 //   if (!b.infinite() && !b.contains(p)) ...  // p is off this primitive's surface
+//   raymarch::sdf::Bounds all = raymarch::sdf::nodeBounds(gpu).back();  // the whole scene
 //
 // Computed from a flattened record (its packed parameters and objectFromWorld), so they
 // describe exactly what the shader evaluates. Planes and infinite cylinders are infinite.
+// A node's box B promises: where its distance is <= r (any r >= 0), p lies in B grown by r
+// on every side. Exact distances keep that promise (the zero set is r = 0), and so does
+// every operator built on them, which is what lets round, onion and smooth union grow a box.
+// NOTE: an intersection of disjoint boxes is kept inverted (lo > hi, contains nothing), so
+// that growing it later gives the intersection of the grown boxes.
 #pragma once
 
 #include <glm/glm.hpp>
 
 #include <limits>
+#include <vector>
 
 #include "render/gpu_scene.h"
 
@@ -28,5 +35,12 @@ struct Bounds {
 
 // The box holding the primitive's surface and inside (operators: everything).
 Bounds primitiveBounds(const render::GpuNode& node);
+
+// One box per record of gpu.nodes, in the same postfix order: primitives as primitiveBounds;
+// union and morph the hull of their children's; intersection (hard or smooth) the
+// intersection; subtraction (hard or smooth) the first child's; smooth union the hull grown by
+// k/4 (the most the quadratic smooth min lies below min); onion and round the child's grown by
+// the thickness or radius.
+std::vector<Bounds> nodeBounds(const render::GpuScene& gpu);
 
 }  // namespace raymarch::sdf

@@ -1,5 +1,7 @@
 #include "sdf/evaluate.h"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "sdf/primitives.h"
@@ -12,6 +14,14 @@ using namespace render;
 // Keep in sync with shaders/sdf.lib.glsl.
 constexpr std::uint32_t kMaterialMask = 0xffffu;
 constexpr std::uint32_t kObjectShift = 16u;
+
+// As opSmoothMin in the shader: the quadratic polynomial smooth min.
+float smoothMin(float a, float b, float k) {
+  const float h = std::max(k - std::abs(a - b), 0.0f);
+  return std::min(a, b) - h * h * 0.25f / std::max(k, 1e-30f);
+}
+
+float smoothMax(float a, float b, float k) { return -smoothMin(-a, -b, k); }
 
 }  // namespace
 
@@ -68,6 +78,12 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 p) {
       ++top;
       continue;
     }
+    if (op >= kOpFirstUnary) {
+      if (top < 1) break;
+      const float d = stackD[top - 1];
+      stackD[top - 1] = op == kOpOnion ? std::abs(d) - node.p0.x : d - node.p0.x;
+      continue;
+    }
     if (top < 2) break;
     const float db = stackD[top - 1];
     const std::uint32_t mb = stackM[top - 1];
@@ -78,12 +94,24 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 p) {
       const bool takeA = da <= db;
       stackD[top - 1] = takeA ? da : db;
       stackM[top - 1] = takeA ? ma : mb;
-    } else {  // kOpMorph
+    } else if (op == kOpMorph) {
       const float f = node.p0.x;
       stackD[top - 1] = da * (1.0f - f) + db * f;  // GLSL mix()
       const std::uint32_t taken = f < 0.5f ? ma : mb;
       stackM[top - 1] =
           node.header.y != kGpuNoMaterial ? (taken & ~kMaterialMask) | node.header.y : taken;
+    } else if (op == kOpIntersection || op == kOpSmoothIntersection) {
+      const bool takeA = da >= db;
+      stackD[top - 1] = op == kOpIntersection ? (takeA ? da : db) : smoothMax(da, db, node.p0.x);
+      stackM[top - 1] = takeA ? ma : mb;
+    } else if (op == kOpSubtraction || op == kOpSmoothSubtraction) {
+      const bool takeA = da >= -db;
+      stackD[top - 1] = op == kOpSubtraction ? (takeA ? da : -db) : smoothMax(da, -db, node.p0.x);
+      stackM[top - 1] = ((takeA ? ma : mb) & ~kMaterialMask) | (ma & kMaterialMask);
+    } else {  // kOpSmoothUnion
+      const bool takeA = da <= db;
+      stackD[top - 1] = smoothMin(da, db, node.p0.x);
+      stackM[top - 1] = takeA ? ma : mb;
     }
   }
   if (top == 0) return {std::numeric_limits<float>::infinity(), 0, 0};

@@ -30,6 +30,11 @@ void FlyCamera::turn(float dxPixels, float dyPixels) {
   pitchDegrees_ = std::clamp(pitchDegrees_ - dyPixels * degreesPerPixel, -89.0f, 89.0f);
 }
 
+void FlyCamera::setAngles(float yawDegrees, float pitchDegrees) {
+  yawDegrees_ = yawDegrees;
+  pitchDegrees_ = std::clamp(pitchDegrees, -89.0f, 89.0f);
+}
+
 scene::Camera FlyCamera::camera() const {
   scene::Camera c = base_;
   c.forward = forward();

@@ -23,6 +23,8 @@ class FlyCamera {
   void turn(float dxPixels, float dyPixels);
 
   scene::Camera camera() const;
+  // Sets the view direction directly (pitch clamped as in turn()).
+  void setAngles(float yawDegrees, float pitchDegrees);
   float yawDegrees() const { return yawDegrees_; }
   float pitchDegrees() const { return pitchDegrees_; }
 

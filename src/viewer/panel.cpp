@@ -205,7 +205,9 @@ void Viewer::State::drawPanel() {
       changed = true;
     }
     if (mode == CameraMode::Fly) {
-      ImGui::Text("yaw %.1f, pitch %.1f", fly.yawDegrees(), fly.pitchDegrees());
+      float angles[2] = {fly.yawDegrees(), fly.pitchDegrees()};
+      if (ImGui::DragFloat2("yaw, pitch", angles, 0.5f, -360.0f, 360.0f, "%.1f deg"))
+        fly.setAngles(angles[0], angles[1]);
       ImGui::SliderFloat("speed", &fly.speedUnitsPerSecond, 0.1f, 200.0f, "%.1f units/s", ImGuiSliderFlags_Logarithmic);
     } else {
       glm::vec3 target = orbit.target();
