@@ -75,5 +75,11 @@ TEST(Golden, ThesisSceneNonSquareNoAaNoBounces) {
   checkGolden("scenes/thesis.json", "thesis_120x72_flat.png", 120, 72, 0.0, 0, false);
 }
 
+TEST(Golden, GallerySceneEveryPrimitive) {
+  checkGolden("scenes/gallery.json", "gallery_96x54.png", 96, 54, 1.0, 0, false);
+}
+
+TEST(Golden, CsgSceneOperators) { checkGolden("scenes/csg.json", "csg_80x60.png", 80, 60, 1.0, 0, false); }
+
 }  // namespace
 }  // namespace raymarch

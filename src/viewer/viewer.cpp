@@ -212,6 +212,7 @@ Viewer::Viewer(std::string scenePath, ViewerOptions options) {
                                                    s.options.debugOutput);
   GLFWwindow* window = s.context->window();
   glfwSwapInterval(s.options.vsync ? 1 : 0);
+  s.vsyncApplied = s.options.vsync;
   std::fprintf(stderr, "raymarch: renderer %s (%s)\n", s.context->info().renderer.c_str(),
                s.context->info().platform.c_str());
   s.renderer = std::make_unique<render::Renderer>(s.context->info());
@@ -333,7 +334,10 @@ bool Viewer::frame() {
   ImGui::Render();
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   glfwSwapBuffers(window);
-  glfwSwapInterval(s.options.vsync ? 1 : 0);
+  if (s.options.vsync != s.vsyncApplied) {
+    glfwSwapInterval(s.options.vsync ? 1 : 0);
+    s.vsyncApplied = s.options.vsync;
+  }
 
   ++s.frames;
   if (s.frames % 30 == 0 || s.frames == 1) {

@@ -59,6 +59,7 @@ struct Viewer::State {
 
   bool uploadNeeded = true;  // parameters, lights or the scene changed
   bool showHelp = false;
+  bool vsyncApplied = true;  // the swap interval last set; the panel's checkbox may differ
   bool paused = false;
   double timeSeconds = 0.0;
   double startSeconds = 0.0;
