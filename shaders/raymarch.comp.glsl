@@ -98,7 +98,10 @@ float sceneDistance(vec3 p) {
   return sceneDistance(p, unusedMaterial, unusedObject);
 }
 
-vec3 sceneNormal(vec3 p) {
+// The gradient is taken a little back along the incoming ray: at the hit point itself the
+// central differences of an unsigned distance (triangle, quad, segment) cancel out.
+vec3 sceneNormal(vec3 hit, vec3 dir) {
+  vec3 p = hit - dir * (2.0 * uNormalEpsilon);
   vec2 e = vec2(uNormalEpsilon, 0.0);
   return normalize(vec3(sceneDistance(p + e.xyy) - sceneDistance(p - e.xyy),
                         sceneDistance(p + e.yxy) - sceneDistance(p - e.yxy),
@@ -188,7 +191,7 @@ vec3 radiance(vec3 origin, vec3 dir, out FirstHit first) {
     return sky(dir);
   }
   vec3 p = origin + dir * t;
-  vec3 n = sceneNormal(p);
+  vec3 n = sceneNormal(p, dir);
   first.surface = vec4(n, t);
   Material m = materials[matIndex];
   vec3 color = shade(p, n, dir, m, first.shadow);
@@ -207,7 +210,7 @@ vec3 radiance(vec3 origin, vec3 dir, out FirstHit first) {
       break;
     }
     p = origin + dir * tb;
-    n = sceneNormal(p);
+    n = sceneNormal(p, dir);
     m = materials[matIndex];
     float unusedShadow;
     vec3 hit = shade(p, n, dir, m, unusedShadow);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "render/camera.h"
 #include "support/gl_test.h"
 
 namespace raymarch {
@@ -48,6 +49,28 @@ TEST(Renderer, BandsRenderTheSamePixelsAsOneDispatch) {
   r.render({scene.camera, scene.sky, settings}, {0, 0, 30, 7});
   r.render({scene.camera, scene.sky, settings}, {0, 14, 30, 7});
   EXPECT_EQ(r.readColor(), whole.color);
+}
+
+TEST(Renderer, NormalsOfAZeroThicknessSurfaceFaceTheCamera) {
+  // A triangle's distance is unsigned: central differences at the hit itself cancel out,
+  // which gave noise normals (and speckled self-shadowing) before.
+  const scene::Scene scene = scene::parseScene(R"({
+    "camera": { "position": [0.2, 0.3, 3], "lookAt": [0, 0, 0], "fovDegrees": 40 },
+    "render": { "aa": false, "bounces": 0 },
+    "scene": { "type": "triangle", "a": [-1, -0.8, 0], "b": [1, -0.6, -0.3], "c": [0, 0.9, 0.2] }
+  })", "triangle.json");
+  const test::Frame frame = test::renderScene(scene, 48, 48, 0.0);
+  int hits = 0, facing = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 48; ++x) {
+      const float* s = &frame.surface[(static_cast<size_t>(y) * 48 + x) * 4];
+      if (s[3] <= 0.0f) continue;
+      ++hits;
+      const glm::vec3 dir = render::cameraRayDirection(scene.camera, 48, 48, x + 0.5f, y + 0.5f);
+      facing += glm::dot(glm::vec3(s[0], s[1], s[2]), -dir) > 0.5f ? 1 : 0;
+    }
+  ASSERT_GT(hits, 200);
+  EXPECT_EQ(facing, hits);
 }
 
 TEST(Renderer, PoisonIsVisibleWithoutARender) {
