@@ -9,6 +9,7 @@
 #include "scene/camera_io.h"
 #include "scene/scene.h"
 #include "support/gl_test.h"
+#include "support/scene_errors.h"
 
 namespace raymarch {
 namespace {
@@ -61,18 +62,13 @@ TEST(Scene, ScaleDividesThePointAndMultipliesTheDistance) {
   EXPECT_FLOAT_EQ(gpu.nodes[0].objectFromWorld[0].w, -0.5f);
 }
 
-struct BadScene {
-  const char* label;
-  const char* text;
-  const char* message;  // the whole what(), file name "bad.json"
-};
-
-class SceneErrors : public ::testing::TestWithParam<BadScene> {};
+using test::BadScene;
+using test::SceneErrors;
 
 TEST_P(SceneErrors, NameFileLineColumnAndWhatWasExpected) {
   const BadScene& bad = GetParam();
   try {
-    scene::parseScene(bad.text, "bad.json");
+    render::flattenScene(scene::parseScene(bad.text, "bad.json"), 0.0);
     FAIL() << "no error for " << bad.text;
   } catch (const scene::SceneError& error) {
     EXPECT_STREQ(error.what(), bad.message);
@@ -119,7 +115,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.json:1:24: shadows must be \"soft\" or \"hard\", got \"fuzzy\""},
         BadScene{"bad_color", "{\"materials\": {\"m\": {\"color\": [1, 0]}}, \"scene\": {\"type\": \"sphere\", \"radius\": 1}}",
                  "bad.json:1:31: color must be an array of 3 numbers, got an array of 2"}),
-    [](const auto& param) { return std::string(param.param.label); });
+    test::badSceneName);
 
 TEST(Scene, ParametersFeedExpressionsAndChangeWithoutReparsing) {
   scene::Scene scene = scene::parseScene(R"({

@@ -17,6 +17,7 @@
 #include "sdf/bounds.h"
 #include "sdf/evaluate.h"
 #include "support/gl_test.h"
+#include "support/scene_errors.h"
 
 namespace raymarch {
 namespace {
@@ -371,57 +372,41 @@ TEST(Sdf, KnownValues) {
   EXPECT_NEAR(at(R"("type": "roundedCylinder", "radius": 1, "rounding": 0.2, "height": 1)", {0, 3, 0}), 2.0f, 1e-6f);
 }
 
-struct BadPrimitive {
-  const char* label;
-  const char* text;
-  const char* message;  // the whole what(), file name "bad.json"
-};
-
-class SdfParameterErrors : public ::testing::TestWithParam<BadPrimitive> {};
-
-TEST_P(SdfParameterErrors, NameFileLineColumn) {
-  const BadPrimitive& bad = GetParam();
-  try {
-    render::flattenScene(scene::parseScene(bad.text, "bad.json"), 0.0);
-    FAIL() << "no error for " << bad.text;
-  } catch (const scene::SceneError& error) {
-    EXPECT_STREQ(error.what(), bad.message);
-  }
-}
+using test::SceneErrors;
 
 INSTANTIATE_TEST_SUITE_P(
-    Sdf, SdfParameterErrors,
+    Sdf, SceneErrors,
     ::testing::Values(
-        BadPrimitive{"missing_radius", R"({"scene": {"type": "roundedBox", "halfSize": [1, 1, 1]}})",
+        test::BadScene{"missing_radius", R"({"scene": {"type": "roundedBox", "halfSize": [1, 1, 1]}})",
                      R"(bad.json:1:11: roundedBox needs "radius" (a number))"},
-        BadPrimitive{"negative_radius",
+        test::BadScene{"negative_radius",
                      R"({"scene": {"type": "cappedCone", "height": 1, "radiusBottom": 1, "radiusTop": -1}})",
                      "bad.json:1:79: cappedCone radiusTop must be >= 0, got -1"},
-        BadPrimitive{"zero_radius", R"({"scene": {"type": "cylinder", "radius": 0}})",
+        test::BadScene{"zero_radius", R"({"scene": {"type": "cylinder", "radius": 0}})",
                      "bad.json:1:42: cylinder radius must be > 0, got 0"},
-        BadPrimitive{"short_half_size", R"({"scene": {"type": "hexagonalPrism", "halfSize": [1]}})",
+        test::BadScene{"short_half_size", R"({"scene": {"type": "hexagonalPrism", "halfSize": [1]}})",
                      "bad.json:1:50: hexagonalPrism halfSize must be an array of 2 numbers"},
-        BadPrimitive{"bad_key", R"({"scene": {"type": "octahedron", "sise": 1}})",
+        test::BadScene{"bad_key", R"({"scene": {"type": "octahedron", "sise": 1}})",
                      "bad.json:1:34: unknown key 'sise' in octahedron (did you mean 'size'?); "
                      "expected one of: type, name, material, translate, rotate, scale, size"},
-        BadPrimitive{"collinear_triangle",
+        test::BadScene{"collinear_triangle",
                      "{\"scene\":\n  {\"type\": \"triangle\", \"a\": [0, 0, 0], \"b\": [1, 1, 1], \"c\": [2, 2, 2]}}",
                      "bad.json:2:3: triangle vertices a, b, c must not be collinear or coincide"},
-        BadPrimitive{"subtraction_of_three",
+        test::BadScene{"subtraction_of_three",
                      R"({"scene": {"type": "subtraction", "children": [{"type": "sphere", "radius": 1}, )"
                      R"({"type": "sphere", "radius": 1}, {"type": "sphere", "radius": 1}]}})",
                      "bad.json:1:47: subtraction takes exactly 2 children, got 3"},
-        BadPrimitive{"negative_smooth_radius",
+        test::BadScene{"negative_smooth_radius",
                      R"({"scene": {"type": "smoothUnion", "radius": -0.5, "children": [{"type": "sphere", "radius": 1}]}})",
                      "bad.json:1:45: smoothUnion radius must be >= 0, got -0.5"},
-        BadPrimitive{"zero_onion_thickness",
+        test::BadScene{"zero_onion_thickness",
                      R"({"scene": {"type": "onion", "thickness": 0, "children": [{"type": "sphere", "radius": 1}]}})",
                      "bad.json:1:42: onion thickness must be > 0, got 0"},
-        BadPrimitive{"round_of_two",
+        test::BadScene{"round_of_two",
                      "{\"scene\": {\"type\": \"round\", \"radius\": 0.1,\n  \"children\": [{\"type\": \"sphere\", \"radius\": 1}, "
                      "{\"type\": \"box\", \"halfSize\": [1, 1, 1]}]}}",
                      "bad.json:2:15: round takes exactly 1 child, got 2"}),
-    [](const auto& param) { return std::string(param.param.label); });
+    test::badSceneName);
 
 }  // namespace
 }  // namespace raymarch
