@@ -24,4 +24,4 @@ bin=.gpu/raymarch
 } 2>&1 | tee "$out/render.log"
 echo "== GPU-side tests (the CLI and glslang tests need the build tree and run on CI instead)"
 RAYMARCH_SOURCE_DIR=$PWD RAYMARCH_TEST_OUTPUT_DIR="$out/tests" .gpu/raymarch_tests \
-  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:DebugView*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30
+  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:DebugView*:Sdf*:FrameStats*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30

@@ -5,6 +5,7 @@
 
 layout(local_size_x = 64) in;
 
+#include "scene.lib.glsl"
 #include "sdf.lib.glsl"
 
 layout(std430, binding = 4) readonly buffer Points { vec4 points[]; };

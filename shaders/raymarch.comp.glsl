@@ -84,6 +84,7 @@ uniform float uCostFullScale;    // scene evaluations the Cost heat map shows as
 // Scene evaluations (sceneDistance calls) of this invocation's pixel so far.
 uint gEvaluations;
 
+#include "scene.lib.glsl"
 #include "sdf.lib.glsl"
 
 // The scene distance (sdf.lib.glsl), counted for the Cost view.

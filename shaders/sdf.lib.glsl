@@ -7,6 +7,7 @@
 // The C++ twin of everything here is src/sdf/ (evaluate.cpp, primitives.h): keep in step.
 
 #define MAX_STACK 16
+#define MAX_DOMAINS 8
 #define NO_MATERIAL 0xffffffffu
 // A stack entry packs the material index (low 16 bits; flattenScene enforces the limit) with
 // the node record index of the primitive that gave the distance (high 16 bits).
@@ -35,6 +36,7 @@ const uint OP_TRIANGULAR_PRISM = 17u;
 const uint OP_HEXAGONAL_PRISM = 18u;
 const uint OP_TRIANGLE = 19u;
 const uint OP_QUAD = 20u;
+const uint OP_MANDELBULB = 21u;
 const uint OP_UNION = 100u;
 const uint OP_MORPH = 101u;
 const uint OP_INTERSECTION = 102u;
@@ -45,9 +47,22 @@ const uint OP_SMOOTH_SUBTRACTION = 106u;
 // Unary operators from here on: they change the top of the stack in place.
 const uint OP_ONION = 107u;
 const uint OP_ROUND = 108u;
+// Domain operators: a begin record moves the point into the node's frame and warps it, the
+// end record finishes the child's distance there and restores the point.
+const uint OP_DOMAIN_BEGIN = 110u;
+const uint OP_DOMAIN_END = 111u;
+// header.z of domain records (render::DomainKind).
+const uint DOMAIN_ELONGATE = 0u;
+const uint DOMAIN_REPEAT = 1u;
+const uint DOMAIN_MIRROR = 2u;
+const uint DOMAIN_SYMMETRY = 3u;
+const uint DOMAIN_TWIST = 4u;
+const uint DOMAIN_BEND = 5u;
+const uint DOMAIN_DISPLACE = 6u;
 
 struct Node {
-  uvec4 header;              // x: opcode, y: material index (or NO_MATERIAL)
+  uvec4 header;              // x: opcode, y: material index (or NO_MATERIAL), z: domain kind,
+                             // w: displacement index
   vec4 p0;                   // shape parameters / operator parameter
   vec4 p1;
   vec4 objectFromWorld[3];   // rows of an affine 3x4 matrix
@@ -242,6 +257,67 @@ float udQuad(vec3 p, vec3 a, vec3 b, vec3 c, vec3 d) {
   return sqrt(dot(nor, pa) * dot(nor, pa) / dot2(nor));
 }
 
+// The Mandelbulb's distance estimator (escape-time iteration z -> z^power + p, bailout 2);
+// beyond radius 2.5 simply |p| - 2.
+float sdMandelbulb(vec3 p, float power, float iterations) {
+  float r0 = length(p);
+  if (r0 > 2.5) return r0 - 2.0;
+  vec3 z = p;
+  float dr = 1.0;
+  float r = r0;
+  for (int i = 0; i < int(iterations); ++i) {
+    r = length(z);
+    if (r > 2.0) break;
+    float theta = acos(clamp(z.z / max(r, 1e-20), -1.0, 1.0)) * power;
+    float phi = atan(z.y, z.x) * power;
+    float rp = pow(r, power - 1.0);
+    dr = rp * power * dr + 1.0;
+    float zr = rp * r;
+    z = zr * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + p;
+  }
+  r = length(z);
+  return 0.5 * log(max(r, 1e-20)) * r / dr;
+}
+
+// ---- domain operators (src/sdf/primitives.h has the C++ twins and the reasoning) ----
+
+vec3 domainWarp(Node node, vec3 q) {
+  uint kind = node.header.z;
+  vec3 a = node.p0.xyz;
+  if (kind == DOMAIN_ELONGATE) return q - clamp(q, -a, a);
+  if (kind == DOMAIN_REPEAT) return q - a * clamp(floor(q / a + 0.5), -node.p1.xyz, node.p1.xyz);
+  if (kind == DOMAIN_MIRROR) return q - 2.0 * min(dot(q, a) - node.p0.w, 0.0) * a;
+  if (kind == DOMAIN_SYMMETRY) return mix(q, abs(q), a);
+  if (kind == DOMAIN_TWIST) {
+    float c = cos(node.p0.x * q.y), s = sin(node.p0.x * q.y);
+    return vec3(c * q.x - s * q.z, q.y, s * q.x + c * q.z);
+  }
+  if (kind == DOMAIN_BEND) {
+    float c = cos(node.p0.x * q.x), s = sin(node.p0.x * q.x);
+    return vec3(c * q.x - s * q.y, s * q.x + c * q.y, q.z);
+  }
+  return q;  // displace
+}
+
+// The surface is at least D away where (1 + k (r + D)) D = |g| (twist and bend stretch space
+// by at most 1 + k r at distance r from their axis).
+float lipschitzSafeDistance(float g, float rate, float r) {
+  float k = abs(rate);
+  float a = 1.0 + k * r;
+  float magnitude = 2.0 * abs(g) / (a + sqrt(a * a + 4.0 * k * abs(g)));
+  return g < 0.0 ? -magnitude : magnitude;
+}
+
+// The larger of the corrected distance and the distance to the cylinder holding the child.
+float warpedDistance(float g, float rate, float radial, float axial, vec3 extent) {
+  float corrected = lipschitzSafeDistance(g, rate, radial);
+  vec2 d = vec2(radial - extent.x, max(extent.y - axial, axial - extent.z));
+  float outside = length(max(d, 0.0)) + min(max(d.x, d.y), 0.0);
+  return max(corrected, outside);
+}
+
+// sceneDisplace(index, p): generated per scene (scene.lib.glsl, render::sceneShaderCode).
+
 // The quadratic polynomial smooth min (Inigo Quilez, "smooth minimum"): min(a, b) lowered by
 // at most k/4 where |a - b| < k; k = 0 is min itself. Its weights on a and b are >= 0 and
 // sum to 1, so it keeps 1-Lipschitz children 1-Lipschitz.
@@ -280,6 +356,7 @@ float primitiveDistance(Node node, vec3 pWorld) {
   else if (op == OP_TRIANGULAR_PRISM) d = sdTriangularPrism(p, a.xy);
   else if (op == OP_HEXAGONAL_PRISM) d = sdHexagonalPrism(p, a.xy);
   // Triangle and quad: a at the origin, b on +x, in the frame flattenScene built.
+  else if (op == OP_MANDELBULB) d = sdMandelbulb(p, a.x, a.y);
   else if (op == OP_TRIANGLE) d = udTriangle(p, vec3(0.0), vec3(a.x, 0.0, 0.0), vec3(a.y, a.z, 0.0));
   else d = udQuad(p, vec3(0.0), vec3(a.x, 0.0, 0.0), vec3(a.w, b.x, b.y), vec3(a.y, a.z, 0.0));
   return d * node.extra.x;
@@ -287,10 +364,13 @@ float primitiveDistance(Node node, vec3 pWorld) {
 
 // Scene distance at p; `material` receives the nearest surface's material index and
 // `object` the node record index (modulo 65536) of the primitive that gave the distance.
-float sdfSceneDistance(vec3 p, out uint material, out uint object) {
+float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   float stackD[MAX_STACK];
   uint stackM[MAX_STACK];  // material | object << OBJECT_SHIFT
+  vec3 saved[MAX_DOMAINS];
   int top = 0;
+  int domains = 0;
+  vec3 p = pWorld;
   for (int i = 0; i < uNodeCount; ++i) {
     Node node = nodes[i];
     uint op = node.header.x;
@@ -298,6 +378,19 @@ float sdfSceneDistance(vec3 p, out uint material, out uint object) {
       stackD[top] = primitiveDistance(node, p);
       stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
       ++top;
+    } else if (op == OP_DOMAIN_BEGIN) {
+      saved[domains++] = p;
+      vec4 pw = vec4(p, 1.0);
+      p = domainWarp(node, vec3(dot(node.objectFromWorld[0], pw), dot(node.objectFromWorld[1], pw),
+                                dot(node.objectFromWorld[2], pw)));
+    } else if (op == OP_DOMAIN_END) {
+      float d = stackD[top - 1];
+      uint kind = node.header.z;
+      if (kind == DOMAIN_TWIST) d = warpedDistance(d, node.p0.x, length(p.xz), p.y, node.p1.xyz);
+      else if (kind == DOMAIN_BEND) d = warpedDistance(d, node.p0.x, length(p.xy), p.z, node.p1.xyz);
+      else if (kind == DOMAIN_DISPLACE) d = (d + sceneDisplace(node.header.w, p)) / (1.0 + node.p0.x);
+      stackD[top - 1] = d * node.extra.x;
+      p = saved[--domains];
     } else if (op >= OP_ONION) {
       float d = stackD[top - 1];
       stackD[top - 1] = op == OP_ONION ? abs(d) - node.p0.x : d - node.p0.x;

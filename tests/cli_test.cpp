@@ -1,12 +1,16 @@
 // The command line: bad input exits non-zero with a one-line error and leaves no output
-// file; a good render writes a PNG of the asked size.
+// file; a good render writes a PNG of the asked size; a generated scene renders.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
+#include "scene/generate.h"
 #include "support/gl_test.h"
 #include "util/image.h"
 
@@ -29,8 +33,10 @@ std::string readFile(const std::string& path) {
 }
 
 RunResult runRaymarch(const std::string& args) {
-  const std::string out = test::outputPath("cli_stdout.txt");
-  const std::string err = test::outputPath("cli_stderr.txt");
+  // Per process: ctest -j runs the cases of this file side by side.
+  const std::string pid = std::to_string(::getpid());
+  const std::string out = test::outputPath("cli_stdout_" + pid + ".txt");
+  const std::string err = test::outputPath("cli_stderr_" + pid + ".txt");
   const std::string command =
       std::string(RAYMARCH_BINARY) + " " + args + " >" + out + " 2>" + err + " </dev/null";
   const int status = std::system(command.c_str());
@@ -59,8 +65,9 @@ class CliBadInput : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(CliBadInput, ExitsNonZeroWithOneLineAndNoOutputFile) {
   const BadInput& input = GetParam();
+  const std::string extension = input.args.rfind("generate", 0) == 0 ? ".json" : ".png";
   const std::string output = input.args.find("OUT") != std::string::npos
-                                 ? test::outputPath("bad_" + input.label + ".png")
+                                 ? test::outputPath("bad_" + input.label + extension)
                                  : "";
   if (!output.empty()) fs::remove(output);
   std::string args = input.args;
@@ -101,6 +108,15 @@ std::vector<BadInput> badInputs() {
       {"bad_view", "render " + sphere + " -o OUT --view heat", "--view must be shaded, normals"},
       {"gpu_and_cpu", "render " + sphere + " -o OUT --gpu --cpu", "excludes"},
       {"no_subcommand", "", "subcommand"},
+      {"generate_too_few", "generate --primitives 5 -o OUT", "--primitives must be 10 to 100000, got 5"},
+      {"generate_too_many", "generate --primitives 200000 -o OUT", "--primitives must be 10 to 100000, got 200000"},
+      {"generate_no_count", "generate -o OUT", "--primitives is required"},
+      {"generate_negative_seed", "generate --primitives 10 --seed -1 -o OUT",
+       "--seed must be a whole number from 0 to 18446744073709551615, got '-1'"},
+      {"generate_unwritable", "generate --primitives 10 -o /proc/raymarch_test.json", "cannot write '/proc/raymarch_test.json'"},
+      {"generate_no_such_directory", "generate --primitives 10 -o /nonexistent/dir/scene.json",
+       "cannot write '/nonexistent/dir/scene.json': directory '/nonexistent/dir' does not exist"},
+      {"generate_output_is_directory", "generate --primitives 10 -o " + test::outputPath(""), "it is a directory"},
   };
 }
 
@@ -121,6 +137,39 @@ TEST(Cli, RenderWritesAPngOfTheAskedSize) {
   // Centre pixel is the lit sphere, a corner the sky: they must differ.
   const auto at = [&](int x, int y) { return image.rgba[(static_cast<size_t>(y) * 40 + x) * 4]; };
   EXPECT_NE(at(20, 12), at(0, 0));
+}
+
+// The generated scene is the library's text for seed 1, and it renders: the object-id view
+// (sky black, one colour per primitive) shows the floor and several primitives.
+TEST(Cli, GenerateWritesASceneThatRenders) {
+  const std::string scenePath = test::outputPath("cli_generated_20.json");
+  fs::remove(scenePath);
+  const RunResult generated = runRaymarch("generate --primitives 20 -o " + scenePath);
+  ASSERT_EQ(generated.exitCode, 0) << generated.err;
+  EXPECT_EQ(generated.out, "wrote " + scenePath + ": 20 primitives, 7 materials\n");
+  EXPECT_EQ(readFile(scenePath), scene::generateScene(20, 1));
+
+  const std::string shadedPath = test::outputPath("cli_generated_20.png");
+  const RunResult shaded = runRaymarch("render " + scenePath + " -o " + shadedPath + " --size 64x48");
+  ASSERT_EQ(shaded.exitCode, 0) << shaded.err;
+  const util::Image8 image = util::readPng(shadedPath);
+  ASSERT_EQ(image.width, 64);
+  ASSERT_EQ(image.height, 48);
+  std::set<std::uint32_t> colours;
+  for (size_t i = 0; i < image.rgba.size(); i += 4)
+    colours.insert(image.rgba[i] << 16 | image.rgba[i + 1] << 8 | image.rgba[i + 2]);
+  EXPECT_GT(colours.size(), 50u) << "more than a sky gradient";
+
+  const std::string idsPath = test::outputPath("cli_generated_20_ids.png");
+  const RunResult ids = runRaymarch("render " + scenePath + " -o " + idsPath + " --size 64x48 --view object-id");
+  ASSERT_EQ(ids.exitCode, 0) << ids.err;
+  const util::Image8 idImage = util::readPng(idsPath);
+  std::set<std::uint32_t> objects;
+  for (size_t i = 0; i < idImage.rgba.size(); i += 4) {
+    const std::uint32_t rgb = idImage.rgba[i] << 16 | idImage.rgba[i + 1] << 8 | idImage.rgba[i + 2];
+    if (rgb != 0) objects.insert(rgb);  // black is the sky
+  }
+  EXPECT_GE(objects.size(), 6u) << "the floor and at least five primitives in view";
 }
 
 TEST(Cli, RenderCpuForcesLlvmpipe) {

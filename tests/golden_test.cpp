@@ -81,5 +81,11 @@ TEST(Golden, GallerySceneEveryPrimitive) {
 
 TEST(Golden, CsgSceneOperators) { checkGolden("scenes/csg.json", "csg_80x60.png", 80, 60, 1.0, 0, false); }
 
+TEST(Golden, ShowcaseSceneDomainOperators) {
+  checkGolden("scenes/showcase.json", "showcase_96x54.png", 96, 54, 0.0, 1, false);
+}
+
+TEST(Golden, MandelbulbScene) { checkGolden("scenes/mandelbulb.json", "mandelbulb_64.png", 64, 64, 0.0, 0, false); }
+
 }  // namespace
 }  // namespace raymarch

@@ -85,8 +85,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "known: sphere, box, plane, torus, capsule, roundedBox, boxFrame, cappedTorus, link, "
                  "cylinder, cappedCylinder, roundedCylinder, cappedCone, roundCone, ellipsoid, "
                  "octahedron, pyramid, triangularPrism, hexagonalPrism, triangle, quad, segment, "
-                 "union, morph, intersection, subtraction, smoothUnion, smoothIntersection, "
-                 "smoothSubtraction, onion, round"},
+                 "mandelbulb, union, morph, intersection, subtraction, smoothUnion, smoothIntersection, "
+                 "smoothSubtraction, onion, round, elongate, repeat, mirror, symmetry, twist, bend, displace"},
         BadScene{"missing_scene", "{\"lights\": []}",
                  "bad.json:1:1: missing key 'scene': the SDF tree to render, e.g. \"scene\": "
                  "{\"type\": \"sphere\", \"radius\": 1}"},

@@ -95,6 +95,24 @@ const std::vector<Case>& cases() {
       {"round", R"("type": "round", "radius": 0.3, "children": [
           {"type": "box", "halfSize": [0.6, 0.4, 0.5], "material": "red"}])",
        true, true},
+      {"mandelbulb", R"("type": "mandelbulb", "power": 8, "iterations": 6)", false, true},
+      {"elongate", R"("type": "elongate", "amount": [0.5, 0, 0.3], "children": [
+          {"type": "torus", "majorRadius": 0.6, "minorRadius": 0.2, "material": "red"}])", true, true},
+      {"repeat", R"("type": "repeat", "period": [1, 0, 1.2], "limit": [2, 0, 1], "children": [
+          {"type": "sphere", "radius": 0.3, "material": "red"}])", true, true},
+      {"repeatInfinite", R"("type": "repeat", "period": [1.5, 0, 0], "children": [
+          {"type": "box", "halfSize": [0.3, 0.4, 0.5], "material": "red"}])", true, false},
+      {"mirror", R"("type": "mirror", "normal": [1, 0.5, 0], "offset": 0.1, "children": [
+          {"type": "box", "halfSize": [0.3, 0.4, 0.5], "translate": [0.7, 0.2, 0], "material": "red"}])", true, true},
+      {"symmetry", R"("type": "symmetry", "axes": "xz", "children": [
+          {"type": "sphere", "radius": 0.4, "translate": [0.8, 0.1, 0.6], "material": "red"}])", true, true},
+      {"twist", R"("type": "twist", "rate": 1.5, "children": [
+          {"type": "box", "halfSize": [0.6, 1, 0.3], "material": "red"}])", false, true},
+      {"bend", R"("type": "bend", "rate": 0.8, "children": [
+          {"type": "box", "halfSize": [1.2, 0.2, 0.3], "material": "red"}])", false, true},
+      {"displace", R"j("type": "displace", "expression": "0.05 * sin(10 * x) * sin(10 * y) * sin(10 * z)",
+          "lipschitz": 0.87, "maxAmount": 0.05, "children": [
+          {"type": "sphere", "radius": 0.8, "material": "red"}])j", true, true},
   };
   return all;
 }
@@ -126,7 +144,17 @@ TEST_P(SdfPrimitives, GpuAndCppAgreeAtRandomPoints) {
   for (size_t i = 0; i < points.size(); ++i) {
     const sdf::Sample cpu = sdf::evaluate(gpu, points[i]);
     ASSERT_TRUE(std::isfinite(cpu.distance)) << i;
-    const float tolerance = std::max(1e-4f * std::abs(cpu.distance), 1e-5f);
+    // NOTE: the Mandelbulb iterates a chaotic map through acos, atan and pow, whose last bits
+    // differ between the driver and libm: outside the set the two sides agree to 1e-3
+    // relative or 1e-4 units; inside (where the orbit never escapes and the estimate means nothing) they
+    // only agree on the sign (up to the same 1e-4 units).
+    const bool fractal = std::string(GetParam().label) == "mandelbulb";
+    if (fractal && cpu.distance < 0.0f) {
+      ASSERT_LT(results[i].distance, 1e-4f) << i;
+      continue;
+    }
+    const float tolerance = fractal ? std::max(1e-3f * std::abs(cpu.distance), 1e-4f)
+                                    : std::max(1e-4f * std::abs(cpu.distance), 1e-5f);
     ASSERT_NEAR(results[i].distance, cpu.distance, tolerance)
         << "at (" << points[i].x << ", " << points[i].y << ", " << points[i].z << ")";
     if (results[i].material != cpu.material || results[i].object != cpu.object) ++materialMismatches;
@@ -161,7 +189,10 @@ TEST_P(SdfPrimitives, BoundsHoldTheZeroSet) {
   }
   const sdf::Bounds root = sdf::nodeBounds(gpu).back();
   if (!GetParam().bounded) {
-    for (const sdf::Bounds& b : bounds) EXPECT_TRUE(b.infinite());
+    // Unbounded primitives, or a bounded one repeated without limit.
+    if (onlyUnionAndMorph) {
+      for (const sdf::Bounds& b : bounds) EXPECT_TRUE(b.infinite());
+    }
     EXPECT_TRUE(root.infinite());
     return;
   }
@@ -211,9 +242,10 @@ TEST(Sdf, EveryNodeTypeHasACase) {
     primitives += primitive;
     operators += !primitive;
   }
-  EXPECT_EQ(primitives, static_cast<int>(scene::NodeType::Segment) + 1);
-  EXPECT_EQ(operators,
-            static_cast<int>(scene::NodeType::Round) - static_cast<int>(scene::NodeType::Segment));
+  // Plus one: the repeat operator has a second case (infinite repetition).
+  EXPECT_EQ(primitives, static_cast<int>(scene::NodeType::Mandelbulb) + 1);
+  EXPECT_EQ(operators, static_cast<int>(scene::NodeType::Displace) -
+                           static_cast<int>(scene::NodeType::Mandelbulb) + 1);
 }
 
 render::GpuScene flattenNode(const std::string& node) {

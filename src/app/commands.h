@@ -2,8 +2,10 @@
 //
 //   raymarch::app::RenderOptions options{"scenes/thesis.json", "thesis.png"};
 //   return raymarch::app::renderCommand(options);
+//   return raymarch::app::generateCommand({/*primitives=*/1000, /*seed=*/1, "big.json"});
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -29,7 +31,18 @@ struct RenderOptions {
 int renderCommand(const RenderOptions& options);
 int infoCommand(gpu::DevicePreference device);
 
+struct GenerateOptions {
+  int primitives = 1000;  // the floor not counted; scene::generateScene's range
+  std::uint64_t seed = 1;
+  std::string outputPath;
+};
+
+// Writes a random benchmark scene (scene/generate.h) atomically and prints one line.
+int generateCommand(const GenerateOptions& options);
+
 // Parses "WIDTHxHEIGHT"; throws std::invalid_argument with a message naming the flag.
 void parseSize(const std::string& text, int& width, int& height);
+// Parses --seed, a whole number 0 to 2^64 - 1; throws std::invalid_argument otherwise.
+std::uint64_t parseSeed(const std::string& text);
 
 }  // namespace raymarch::app

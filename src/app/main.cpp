@@ -2,6 +2,7 @@
 //
 //   raymarch render scenes/thesis.json -o thesis.png --size 1080x1080 --time 1 --bounces 2
 //   raymarch view scenes/thesis.json
+//   raymarch generate --primitives 1000 --seed 7 -o big.json
 //   raymarch info
 #include <CLI/CLI.hpp>
 
@@ -10,6 +11,7 @@
 
 #include "app/commands.h"
 #include "scene/camera_io.h"
+#include "scene/generate.h"
 #include "scene/scene.h"
 #include "viewer/viewer.h"
 
@@ -80,6 +82,19 @@ int main(int argc, char** argv) {
   auto* viewTimeOption = viewCmd->add_option("--time", viewTime, "Start at scene time T, paused (Space resumes)");
   viewCmd->add_option("--camera", viewCamera, "Start camera as JSON, e.g. '{\"position\": [0, 2, 8]}'");
 
+  raymarch::app::GenerateOptions generate;
+  // Wider than int, so that the range error quotes a large count as typed.
+  long long generatePrimitives = 0;
+  CLI::App* generateCmd =
+      app.add_subcommand("generate", "Write a random scene of N primitives (for benchmarks)");
+  generateCmd->add_option("--primitives", generatePrimitives, "Primitives, 10 to 100000 (the floor not counted)")
+      ->required();
+  // A string, checked by parseSeed: CLI11 would take "-1" for an unsigned 2^64 - 1.
+  std::string generateSeed = "1";
+  generateCmd->add_option("--seed", generateSeed, "Random seed: the same N and seed give the same file")
+      ->capture_default_str();
+  generateCmd->add_option("-o,--output", generate.outputPath, "Output scene file (.json)")->required();
+
   bool infoGpu = false, infoCpu = false;
   CLI::App* infoCmd = app.add_subcommand("info", "Print the GL vendor, renderer, version and compute limits");
   auto* infoGpuFlag = infoCmd->add_flag("--gpu", infoGpu, "Require a hardware GPU");
@@ -121,6 +136,15 @@ int main(int argc, char** argv) {
       view.view = parseView(viewView);
       raymarch::viewer::Viewer viewer(scenePath, view);
       return viewer.run();
+    }
+    if (*generateCmd) {
+      using raymarch::scene::kGenerateMaxPrimitives, raymarch::scene::kGenerateMinPrimitives;
+      if (generatePrimitives < kGenerateMinPrimitives || generatePrimitives > kGenerateMaxPrimitives)
+        return fail("--primitives must be " + std::to_string(kGenerateMinPrimitives) + " to " +
+                    std::to_string(kGenerateMaxPrimitives) + ", got " + std::to_string(generatePrimitives));
+      generate.primitives = static_cast<int>(generatePrimitives);
+      generate.seed = raymarch::app::parseSeed(generateSeed);
+      return raymarch::app::generateCommand(generate);
     }
     return raymarch::app::infoCommand(infoGpu   ? DevicePreference::Gpu
                                       : infoCpu ? DevicePreference::Cpu

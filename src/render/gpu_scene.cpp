@@ -6,6 +6,9 @@
 #include <cmath>
 #include <string>
 
+#include "gpu/embedded_shaders.h"
+#include "sdf/bounds.h"
+
 namespace raymarch::render {
 namespace {
 
@@ -36,6 +39,7 @@ GpuOp opcodeOf(NodeType type) {
     case NodeType::Triangle: return kOpTriangle;
     case NodeType::Quad: return kOpQuad;
     case NodeType::Segment: return kOpCapsule;
+    case NodeType::Mandelbulb: return kOpMandelbulb;
     case NodeType::Union: return kOpUnion;
     case NodeType::Morph: return kOpMorph;
     case NodeType::Intersection: return kOpIntersection;
@@ -45,6 +49,13 @@ GpuOp opcodeOf(NodeType type) {
     case NodeType::SmoothSubtraction: return kOpSmoothSubtraction;
     case NodeType::Onion: return kOpOnion;
     case NodeType::Round: return kOpRound;
+    case NodeType::Elongate:
+    case NodeType::Repeat:
+    case NodeType::Mirror:
+    case NodeType::Symmetry:
+    case NodeType::Twist:
+    case NodeType::Bend:
+    case NodeType::Displace: return kOpDomainBegin;
   }
   return kOpUnion;
 }
@@ -100,6 +111,11 @@ class Flattener {
       return;
     }
 
+    if (opcodeOf(node.type) == kOpDomainBegin) {
+      emitDomain(node, worldFromNode, scale, material);
+      return;
+    }
+
     // Operators: the first child, then each further child followed by one binary op.
     // A unary operator follows its only child and leaves the depth as it was.
     const bool unary = opcodeOf(node.type) >= kOpFirstUnary;
@@ -112,6 +128,61 @@ class Flattener {
   }
 
  private:
+  // Begin record, the child in the domain's own frame, end record.
+  void emitDomain(const Node& node, const glm::mat4& frameFromNode, float scale, int material) {
+    if (++domains_ > kGpuMaxDomains)
+      fail(node, "domain operators nest too deeply: the shader saves " +
+                     std::to_string(kGpuMaxDomains) + " points");
+    GpuNode record;
+    record.header = glm::uvec4(kOpDomainBegin, kGpuNoMaterial, domainKind(node.type), 0);
+    setRows(record, glm::inverse(frameFromNode));
+    record.extra.x = scale;
+    switch (node.type) {
+      case NodeType::Elongate: record.p0 = glm::vec4(glm::max(vec3At(node, 0), 0.0f), 0.0f); break;
+      case NodeType::Repeat:
+        for (int i = 0; i < 3; ++i) {
+          const float period = std::max(value(node, static_cast<size_t>(i)), 0.0f);
+          const float limit = value(node, static_cast<size_t>(3 + i));
+          record.p0[i] = period > 0.0f ? period : 1.0f;
+          record.p1[i] = period <= 0.0f ? 0.0f : limit < 0.0f ? kGpuUnlimited : std::round(limit);
+        }
+        break;
+      case NodeType::Mirror: {
+        const glm::vec3 n = vec3At(node, 0);
+        const float length = glm::length(n);
+        if (length < 1e-12f) fail(node, "mirror normal has zero length");
+        record.p0 = glm::vec4(n / length, value(node, 3));
+        break;
+      }
+      case NodeType::Symmetry: record.p0 = glm::vec4(vec3At(node, 0), 0.0f); break;
+      case NodeType::Twist:
+      case NodeType::Bend: record.p0.x = value(node, 0); break;
+      default: {  // Displace
+        const scene::Displacement& d = scene_.displacements[static_cast<size_t>(node.displacement)];
+        record.header.w = static_cast<std::uint32_t>(node.displacement);
+        record.p0 = glm::vec4(d.lipschitz, d.maxAmount, 0.0f, 0.0f);
+        break;
+      }
+    }
+    out_.nodes.push_back(record);
+    emit(node.children[0], glm::mat4(1.0f), 1.0f, material);
+    record.header.x = kOpDomainEnd;
+    out_.nodes.push_back(record);
+    --domains_;
+  }
+
+  static std::uint32_t domainKind(NodeType type) {
+    switch (type) {
+      case NodeType::Elongate: return kDomainElongate;
+      case NodeType::Repeat: return kDomainRepeat;
+      case NodeType::Mirror: return kDomainMirror;
+      case NodeType::Symmetry: return kDomainSymmetry;
+      case NodeType::Twist: return kDomainTwist;
+      case NodeType::Bend: return kDomainBend;
+      default: return kDomainDisplace;
+    }
+  }
+
   void push() {
     ++depth_;
     out_.maxStackDepth = std::max(out_.maxStackDepth, depth_);
@@ -187,6 +258,10 @@ class Flattener {
         record.p0 = glm::vec4(radius, rounding, height, 0.0f);
         break;
       }
+      case NodeType::Mandelbulb:
+        record.p0 = glm::vec4(std::clamp(value(node, 0), 2.0f, 32.0f),
+                              std::round(std::clamp(value(node, 1), 1.0f, 64.0f)), 0, 0);
+        break;
       case NodeType::Cylinder:
       case NodeType::Octahedron:
       case NodeType::Pyramid: record.p0.x = value(node, 0); break;
@@ -227,7 +302,32 @@ class Flattener {
   double t_;
   GpuScene& out_;
   int depth_ = 0;
+  int domains_ = 0;
 };
+
+// Twist and bend end records get their child's extent as a capped cylinder about the
+// warp's axis (p1 = radius, axial min, axial max): outside it the distance to it is a far
+// larger safe step than the Lipschitz-corrected one, which shrinks like 1 / (k r).
+void boundWarpedDomains(GpuScene& gpu) {
+  bool any = false;
+  for (const GpuNode& n : gpu.nodes)
+    any = any || (n.header.x == kOpDomainEnd && (n.header.z == kDomainTwist || n.header.z == kDomainBend));
+  if (!any) return;
+  const std::vector<sdf::Bounds> bounds = sdf::nodeBounds(gpu);
+  constexpr float kHuge = 1e30f;
+  for (size_t i = 1; i < gpu.nodes.size(); ++i) {
+    GpuNode& n = gpu.nodes[i];
+    if (n.header.x != kOpDomainEnd || (n.header.z != kDomainTwist && n.header.z != kDomainBend)) continue;
+    const sdf::Bounds& child = bounds[i - 1];  // in the domain's frame
+    const int u = 0, v = n.header.z == kDomainTwist ? 2 : 1, w = n.header.z == kDomainTwist ? 1 : 2;
+    const float ru = std::max(std::abs(child.lo[u]), std::abs(child.hi[u]));
+    const float rv = std::max(std::abs(child.lo[v]), std::abs(child.hi[v]));
+    const float r = std::sqrt(ru * ru + rv * rv);
+    n.p1 = std::isfinite(r) && std::isfinite(child.lo[w]) && std::isfinite(child.hi[w])
+               ? glm::vec4(r, child.lo[w], child.hi[w], 0.0f)
+               : glm::vec4(kHuge, -kHuge, kHuge, 0.0f);
+  }
+}
 
 }  // namespace
 
@@ -246,9 +346,38 @@ glm::mat4 nodeTransform(const scene::Scene& scene, const scene::Transform& trans
   return glm::scale(m, glm::vec3(scaleOut));
 }
 
+std::string sceneShaderCode(const scene::Scene& scene) {
+  std::string code =
+      "// Generated from the scene file by render::sceneShaderCode: the scene's own GLSL (the\n"
+      "// displacement expressions as functions). This file is the code of a scene without any; the\n"
+      "// renderer compiles the scene's version in its place, and only when it changes (a change of\n"
+      "// the tree's structure, never of a number). Included before sdf.lib.glsl.\n"
+      "layout(std430, binding = 6) readonly buffer SceneVariables { float sceneVariables[]; };  // t, parameters\n"
+      "float sceneDisplace(uint index, vec3 p) {\n";
+  std::vector<std::string> names;
+  for (size_t i = 0; i <= scene.parameters.size(); ++i)
+    names.push_back("sceneVariables[" + std::to_string(i) + "]");
+  names.insert(names.end(), {"p.x", "p.y", "p.z"});
+  for (size_t i = 0; i < scene.displacements.size(); ++i)
+    code += "  if (index == " + std::to_string(i) + "u) return " +
+            scene.displacements[i].expression.toGlsl(names) + ";\n";
+  return code + "  return 0.0;\n}\n";
+}
+
+std::string programSourceWithSceneCode(const std::string& name, const std::string& sceneCode) {
+  return gpu::expandIncludes(std::string(gpu::embeddedShader(name)), [&](const std::string& included) {
+    return included == "scene.lib.glsl" ? sceneCode : std::string(gpu::embeddedShader(included));
+  });
+}
+
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds) {
   GpuScene out;
+  out.shaderCode = sceneShaderCode(scene);
+  out.variables.push_back(timeSeconds);
+  for (const scene::Parameter& p : scene.parameters) out.variables.push_back(p.value);
+  for (const scene::Displacement& d : scene.displacements) out.displacements.push_back(d.expression);
   Flattener(scene, timeSeconds, out).emit(scene.root, glm::mat4(1.0f), 1.0f, 0);
+  boundWarpedDomains(out);
   if (out.maxStackDepth > kGpuMaxStack)
     throw scene::SceneError(scene.file, scene.root.pos,
                             "the scene tree nests too deeply: the shader's stack holds " +

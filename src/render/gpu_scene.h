@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "scene/scene.h"
@@ -43,6 +44,7 @@ enum GpuOp : std::uint32_t {
   // the plane of a, b and the next vertex as z = 0, so that their vertices fit p0 and p1.
   kOpTriangle = 19,  // p0 = (b.x, c.x, c.y, -)
   kOpQuad = 20,      // frame of a, b, d: p0 = (b.x, d.x, d.y, c.x), p1 = (c.y, c.z, -, -)
+  kOpMandelbulb = 21,  // p0 = (power, iterations): a distance estimator
   // Binary operators pop two values and push one; p0.x holds a parameter in world units.
   kOpUnion = 100,
   kOpMorph = 101,         // p0.x: factor in [0, 1]
@@ -51,20 +53,45 @@ enum GpuOp : std::uint32_t {
   kOpSmoothUnion = 104,   // p0.x: radius k (quadratic polynomial smooth min)
   kOpSmoothIntersection = 105,
   kOpSmoothSubtraction = 106,
-  // Unary operators (>= kOpFirstUnary) change the top of the stack in place.
+  // Unary operators (kOpFirstUnary up to kOpDomainBegin) change the top of the stack in place.
   kOpOnion = 107,  // p0.x: thickness
   kOpRound = 108,  // p0.x: radius
   kOpFirstUnary = kOpOnion,
+  // Domain operators: a begin record before the child's records saves the point and moves
+  // it into the node's frame (objectFromWorld, relative to the enclosing domain's frame, or
+  // the world) and warps it there; the end record after them finishes the child's distance
+  // (header.z: DomainKind), scales it back by extra.x and restores the point. Records inside
+  // a domain have their transforms relative to the domain's frame.
+  kOpDomainBegin = 110,
+  kOpDomainEnd = 111,
 };
 
+// header.z of domain records; p0 and p1 as noted (the same in both records).
+enum DomainKind : std::uint32_t {
+  kDomainElongate = 0,  // p0.xyz: half-lengths h; q = p - clamp(p, -h, h)
+  kDomainRepeat = 1,    // p0.xyz: period (1 where unrepeated), p1.xyz: cells each side (0 there)
+  kDomainMirror = 2,    // p0: unit normal, offset; the negative side shows the positive one
+  kDomainSymmetry = 3,  // p0.xyz: 1 on the axes mirrored (p = abs(p))
+  kDomainTwist = 4,     // p0.x: radians per unit along y; end record p1: the child's extent,
+                        // a cylinder about y (radius, y min, y max)
+  kDomainBend = 5,      // p0.x: radians per unit along x (bends in the xy plane); end record
+                        // p1: the child's extent, a cylinder about z (radius, z min, z max)
+  kDomainDisplace = 6,  // p0.x: Lipschitz bound L of the displacement, p0.y: its max |value|;
+                        // header.w: displacement index (the generated function sceneDisplace_N)
+};
+
+
 inline constexpr std::uint32_t kGpuNoMaterial = 0xffffffffu;
-// Must match MAX_STACK in the shader.
+// Must match MAX_STACK and MAX_DOMAINS in the shader.
 inline constexpr int kGpuMaxStack = 16;
+inline constexpr int kGpuMaxDomains = 8;
+// Repetition limit packed for "infinite" (round(p / period) never gets near it).
+inline constexpr float kGpuUnlimited = 1e9f;
 // The shader packs a material index into 16 bits beside the primitive's record index.
 inline constexpr std::size_t kGpuMaxMaterials = 65536;
 
 struct GpuNode {
-  glm::uvec4 header{0u};       // x: opcode, y: material
+  glm::uvec4 header{0u};       // x: opcode, y: material, z/w: domain records (see DomainKind)
   glm::vec4 p0{0.0f};
   glm::vec4 p1{0.0f};
   glm::vec4 objectFromWorld[3] = {glm::vec4(1, 0, 0, 0), glm::vec4(0, 1, 0, 0),
@@ -94,6 +121,13 @@ struct GpuScene {
   std::vector<GpuMaterial> materials;
   std::vector<GpuPointLight> lights;
   int maxStackDepth = 0;
+  // Displacement expressions (index: header.w of displace records; the shader runs their
+  // generated GLSL) and the values of t and the parameters at flattening, for the C++
+  // evaluator: variables t, parameters..., then x, y, z.
+  std::vector<expr::Expression> displacements;
+  std::vector<double> variables;
+  // The scene's GLSL (shaders/scene.lib.glsl's replacement): depends on the structure only.
+  std::string shaderCode;
 };
 
 // Flattens the scene tree at time t: transforms are composed down the tree into each
@@ -102,6 +136,13 @@ struct GpuScene {
 // scene::SceneError if the tree is too deep
 // or the scene has more than kGpuMaxMaterials materials.
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds);
+
+// The scene's generated GLSL, in place of shaders/scene.lib.glsl: the variables buffer and
+// sceneDisplace(index, p) with one branch per displacement expression.
+std::string sceneShaderCode(const scene::Scene& scene);
+
+// The program source `name` (an embedded shader) with `sceneCode` as its scene.lib.glsl.
+std::string programSourceWithSceneCode(const std::string& name, const std::string& sceneCode);
 
 // worldFromObject of one node's own transform at time t (translate * rotate * scale).
 glm::mat4 nodeTransform(const scene::Scene& scene, const scene::Transform& transform,

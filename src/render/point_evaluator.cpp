@@ -2,6 +2,8 @@
 
 #include <epoxy/gl.h>
 
+#include <string>
+
 #include "gpu/embedded_shaders.h"
 #include "gpu/gl_check.h"
 
@@ -15,14 +17,24 @@ constexpr GLuint kLocalSize = 64;  // as in the shader
 
 PointEvaluator::PointEvaluator() {
   program_ = gpu::Program::compute(kShaderName, gpu::embeddedProgramSource(kShaderName));
-  glCreateBuffers(3, buffers_);
+  sceneCode_ = std::string(gpu::embeddedShader("scene.lib.glsl"));
+  glCreateBuffers(4, buffers_);
 }
 
-PointEvaluator::~PointEvaluator() { glDeleteBuffers(3, buffers_); }
+PointEvaluator::~PointEvaluator() { glDeleteBuffers(4, buffers_); }
 
 std::vector<PointResult> PointEvaluator::evaluate(const GpuScene& gpu,
                                                   const std::vector<glm::vec3>& points) {
   if (points.empty()) return {};
+  if (gpu.shaderCode != sceneCode_ && !gpu.shaderCode.empty()) {
+    program_ = gpu::Program::compute(kShaderName, programSourceWithSceneCode(kShaderName, gpu.shaderCode));
+    sceneCode_ = gpu.shaderCode;
+  }
+  std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
+  if (variables.empty()) variables.push_back(0.0f);
+  GL_CHECK(glNamedBufferData(buffers_[3], static_cast<GLsizeiptr>(variables.size() * sizeof(float)),
+                             variables.data(), GL_STATIC_DRAW));
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, buffers_[3]);
   // NOTE: a zero-sized storage buffer cannot be bound, so an empty scene uploads one record.
   const std::vector<GpuNode> one(1);
   const std::vector<GpuNode>& nodes = gpu.nodes.empty() ? one : gpu.nodes;

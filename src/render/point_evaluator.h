@@ -7,6 +7,7 @@
 
 #include <glm/glm.hpp>
 
+#include <string>
 #include <vector>
 
 #include "gpu/program.h"
@@ -31,7 +32,8 @@ class PointEvaluator {
 
  private:
   gpu::Program program_;
-  unsigned buffers_[3] = {0, 0, 0};  // nodes, points, results
+  std::string sceneCode_;  // the scene.lib.glsl the program was compiled with
+  unsigned buffers_[4] = {0, 0, 0, 0};  // nodes, points, results, variables
 };
 
 }  // namespace raymarch::render

@@ -20,8 +20,9 @@ double nowSeconds() {
 }
 
 constexpr const char* kShaderName = "raymarch.comp.glsl";
-constexpr GLuint kBufferCount = 4;
+constexpr GLuint kBufferCount = 5;
 constexpr GLuint kCountersBuffer = 3;
+constexpr GLuint kVariablesBuffer = 4;  // bound at 6, as in scene.lib.glsl
 // Two 64-bit (low, high) pairs: camera-ray steps, scene evaluations.
 constexpr int kCounterWords = 4;
 
@@ -48,6 +49,8 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   workGroup_ = chooseWorkGroupSize(info.limits);
   const std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
                               "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
+  defines_ = defines;
+  sceneCode_ = std::string(gpu::embeddedShader("scene.lib.glsl"));
   program_ = gpu::Program::compute(kShaderName, gpu::embeddedProgramSource(kShaderName),
                                    defines);
   glCreateBuffers(kBufferCount, buffers_);
@@ -88,6 +91,13 @@ void Renderer::resize(int width, int height) {
 
 void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   const GpuScene gpu = flattenScene(scene, timeSeconds);
+  if (gpu.shaderCode != sceneCode_) {  // a new structure: the only reason to recompile
+    program_ = gpu::Program::compute(kShaderName, programSourceWithSceneCode(kShaderName, gpu.shaderCode),
+                                     defines_);
+    sceneCode_ = gpu.shaderCode;
+  }
+  const std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
+  uploadBuffer(buffers_[kVariablesBuffer], variables);
   uploadBuffer(buffers_[0], gpu.nodes);
   uploadBuffer(buffers_[1], gpu.materials);
   uploadBuffer(buffers_[2], gpu.lights);
@@ -147,8 +157,9 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glClearNamedBufferData(buffers_[kCountersBuffer], GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT,
                          &zero);
   statsPixels_ = (end.x - origin.x) * (end.y - origin.y);
-  for (GLuint i = 0; i < kBufferCount; ++i)
+  for (GLuint i = 0; i < kCountersBuffer + 1; ++i)
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, buffers_[i]);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, buffers_[kVariablesBuffer]);
   glBindImageTexture(0, colorTexture_, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   glBindImageTexture(1, surfaceTexture_, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
 

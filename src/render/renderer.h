@@ -13,6 +13,7 @@
 #include <glm/glm.hpp>
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "gpu/context.h"
@@ -51,7 +52,8 @@ class Renderer {
   int width() const { return width_; }
   int height() const { return height_; }
 
-  // Flattens the scene at time t into the storage buffers (no shader compile).
+  // Flattens the scene at time t into the storage buffers. Compiles the shader only when
+  // the scene's generated GLSL (its displacement expressions) differs from the last.
   void uploadScene(const scene::Scene& scene, double timeSeconds);
 
   // Renders one frame, in frame.settings.view; the GPU time is measured with a timer query.
@@ -92,7 +94,9 @@ class Renderer {
   int height_ = 0;
   unsigned colorTexture_ = 0;
   unsigned surfaceTexture_ = 0;
-  unsigned buffers_[4] = {0, 0, 0, 0};  // nodes, materials, lights, frame counters
+  unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
+  std::string defines_;
+  std::string sceneCode_;  // the scene.lib.glsl the program was compiled with
   int statsPixels_ = 0;                  // pixels of the frame the counters belong to
   int nodeCount_ = 0;
   int lightCount_ = 0;

@@ -517,4 +517,100 @@ bool Expression::isConstant() const { return valuesNeeded_ == 0; }
 
 const std::string& Expression::text() const { return text_; }
 
+namespace {
+
+std::string glslFloat(double value) {
+  if (std::isnan(value)) return "uintBitsToFloat(0x7fc00000u)";
+  if (std::isinf(value)) return value > 0 ? "uintBitsToFloat(0x7f800000u)" : "uintBitsToFloat(0xff800000u)";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.9g", value);
+  std::string text = buffer;
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";
+  return value < 0 ? "(" + text + ")" : text;
+}
+
+}  // namespace
+
+std::string Expression::toGlsl(std::span<const std::string> variables) const {
+  std::vector<std::string> stack;
+  auto pop = [&stack]() {
+    std::string top = std::move(stack.back());
+    stack.pop_back();
+    return top;
+  };
+  for (std::size_t i = 0; i < code_.size(); ++i) {
+    const Instr& in = code_[i];
+    if (in.op == Op::Const) {
+      stack.push_back(glslFloat(in.value));
+      continue;
+    }
+    if (in.op == Op::Var) {
+      stack.push_back(variables[static_cast<std::size_t>(in.index)]);
+      continue;
+    }
+    const int n = Compiler::arity(in.op);
+    std::string a[3];
+    for (int k = n - 1; k >= 0; --k) a[k] = pop();
+    auto call = [&](const char* name) {
+      std::string text = std::string(name) + "(" + a[0];
+      for (int k = 1; k < n; ++k) text += ", " + a[k];
+      return text + ")";
+    };
+    std::string out;
+    switch (in.op) {
+      case Op::Neg: out = "(-" + a[0] + ")"; break;
+      case Op::Sin: out = call("sin"); break;
+      case Op::Cos: out = call("cos"); break;
+      case Op::Tan: out = call("tan"); break;
+      case Op::Asin: out = call("asin"); break;
+      case Op::Acos: out = call("acos"); break;
+      case Op::Atan: out = call("atan"); break;
+      case Op::Sinh: out = call("sinh"); break;
+      case Op::Cosh: out = call("cosh"); break;
+      case Op::Tanh: out = call("tanh"); break;
+      case Op::Exp: out = call("exp"); break;
+      case Op::Log: out = call("log"); break;
+      case Op::Log2: out = call("log2"); break;
+      case Op::Sqrt: out = call("sqrt"); break;
+      case Op::Abs: out = call("abs"); break;
+      case Op::Sign: out = call("sign"); break;
+      case Op::Floor: out = call("floor"); break;
+      case Op::Ceil: out = call("ceil"); break;
+      case Op::Fract: out = call("fract"); break;
+      case Op::Round: out = "(sign(" + a[0] + ") * floor(abs(" + a[0] + ") + 0.5))"; break;  // half away from 0
+      case Op::Radians: out = call("radians"); break;
+      case Op::Degrees: out = call("degrees"); break;
+      case Op::Add: out = "(" + a[0] + " + " + a[1] + ")"; break;
+      case Op::Sub: out = "(" + a[0] + " - " + a[1] + ")"; break;
+      case Op::Mul: out = "(" + a[0] + " * " + a[1] + ")"; break;
+      case Op::Div: out = "(" + a[0] + " / " + a[1] + ")"; break;
+      case Op::Rem: out = "(" + a[0] + " - " + a[1] + " * trunc(" + a[0] + " / " + a[1] + "))"; break;
+      case Op::Pow: {
+        // GLSL's pow is undefined for a negative base: whole exponents multiply out.
+        const Instr& exponent = code_[i - 1];
+        const double e = exponent.value;
+        if (exponent.op == Op::Const && e == std::floor(e) && std::abs(e) <= 8.0 && e != 0.0) {
+          std::string product = a[0];
+          for (int k = 1; k < static_cast<int>(std::abs(e)); ++k) product += " * " + a[0];
+          out = e > 0 ? "(" + product + ")" : "(1.0 / (" + product + "))";
+        } else {
+          out = call("pow");
+        }
+        break;
+      }
+      case Op::Atan2: out = call("atan"); break;
+      case Op::Min: out = call("min"); break;
+      case Op::Max: out = call("max"); break;
+      case Op::Mod: out = call("mod"); break;
+      case Op::Step: out = call("step"); break;
+      case Op::Clamp: out = call("clamp"); break;
+      case Op::Mix: out = call("mix"); break;
+      case Op::Smoothstep: out = call("smoothstep"); break;
+      default: out = "0.0"; break;
+    }
+    stack.push_back(std::move(out));
+  }
+  return stack.empty() ? "0.0" : stack.back();
+}
+
 }  // namespace raymarch::expr

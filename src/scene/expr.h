@@ -45,6 +45,10 @@ class Expression {
   // `values` must hold at least every variable the expression uses (throws otherwise).
   double eval(std::span<const double> values) const;
 
+  // The same computation as GLSL source: `variables[i]` is the GLSL text of variable i.
+  // Matches eval() up to float precision (GLSL computes in float, eval in double).
+  std::string toGlsl(std::span<const std::string> variables) const;
+
   bool usesVariable(int index) const;  // e.g. does it depend on time
   bool isConstant() const;             // uses no variable
   const std::string& text() const;

@@ -146,6 +146,11 @@ const std::vector<TypeSpec>& typeSpecs() {
        {{"a", 3, {0, 0, 0}, true, kNoMin, false}, {"b", 3, {0, 1, 0}, true, kNoMin, false}},
        0,
        0},
+      {NodeType::Mandelbulb,
+       "mandelbulb",
+       {{"power", 1, {8, 0, 0}, false, 2, false}, {"iterations", 1, {8, 0, 0}, false, 1, false}},
+       0,
+       0},
       {NodeType::Union, "union", {}, 1, std::numeric_limits<int>::max()},
       {NodeType::Morph, "morph", {{"factor", 1, {0.5f, 0, 0}, true, kNoMin, false}}, 2, 2},
       {NodeType::Intersection, "intersection", {}, 1, std::numeric_limits<int>::max()},
@@ -167,6 +172,24 @@ const std::vector<TypeSpec>& typeSpecs() {
        2},
       {NodeType::Onion, "onion", {{"thickness", 1, {0.1f, 0, 0}, true, 0, true}}, 1, 1},
       {NodeType::Round, "round", {{"radius", 1, {0, 0, 0}, true, 0, false}}, 1, 1},
+      {NodeType::Elongate, "elongate", {{"amount", 3, {0, 0, 0}, true, 0, false}}, 1, 1},
+      // limit: absent means infinite repetition (packed as -1).
+      {NodeType::Repeat,
+       "repeat",
+       {{"period", 3, {0, 0, 0}, true, 0, false}, {"limit", 3, {-1, -1, -1}, false, 0, false}},
+       1,
+       1},
+      {NodeType::Mirror,
+       "mirror",
+       {{"normal", 3, {1, 0, 0}, false, kNoMin, false}, {"offset", 1, {0, 0, 0}, false, kNoMin, false}},
+       1,
+       1},
+      // axes: a string such as "xz", read by readNode into three 0/1 numbers.
+      {NodeType::Symmetry, "symmetry", {}, 1, 1},
+      {NodeType::Twist, "twist", {{"rate", 1, {0, 0, 0}, true, kNoMin, false}}, 1, 1},
+      {NodeType::Bend, "bend", {{"rate", 1, {0, 0, 0}, true, kNoMin, false}}, 1, 1},
+      // expression, lipschitz and maxAmount: read by readNode (an expression of x, y, z).
+      {NodeType::Displace, "displace", {}, 1, 1},
   };
   return specs;
 }
@@ -529,11 +552,16 @@ class SceneLoader {
 
     std::vector<std::string> allowed = {"type", "name", "material", "translate", "rotate", "scale"};
     for (const FieldSpec& field : spec.fields) allowed.push_back(field.key);
+    if (spec.type == NodeType::Symmetry) allowed.push_back("axes");
+    if (spec.type == NodeType::Displace)
+      allowed.insert(allowed.end(), {"expression", "lipschitz", "maxAmount"});
     if (spec.maxChildren > 0) allowed.push_back("children");
     read_.checkKeys(value, allowed, what);
 
     if (const Value* v = value.find("name")) node.name = read_.string(*v, "name");
     for (const FieldSpec& field : spec.fields) readField(value, field, what, node.params);
+    if (spec.type == NodeType::Symmetry) readAxes(value, node);
+    if (spec.type == NodeType::Displace) readDisplacement(value, node);
     readTransform(value, node.transform);
     if (const Value* v = value.find("material")) node.material = materialIndex(*v);
 
@@ -554,6 +582,49 @@ class SceneLoader {
       for (const Value& child : children->items) node.children.push_back(readNode(child));
     }
     return node;
+  }
+
+  // "axes": "xz" -> params (1, 0, 1).
+  void readAxes(const Value& object, Node& node) {
+    const Value* v = object.find("axes");
+    if (v == nullptr)
+      read_.fail(object.pos, "symmetry needs \"axes\": the axes to mirror, e.g. \"x\" or \"xz\"");
+    const std::string& axes = read_.string(*v, "symmetry axes");
+    std::array<float, 3> mask{0, 0, 0};
+    for (size_t i = 0; i < axes.size(); ++i) {
+      const char c = axes[i];
+      if (c < 'x' || c > 'z' || mask[static_cast<size_t>(c - 'x')] != 0.0f)
+        read_.fail({v->pos.line, v->pos.column + 1 + static_cast<int>(i)},
+                   "symmetry axes must be distinct letters of x, y, z, got \"" + axes + "\"");
+      mask[static_cast<size_t>(c - 'x')] = 1.0f;
+    }
+    if (axes.empty()) read_.fail(v->pos, "symmetry axes must name at least one of x, y, z");
+    for (float m : mask) node.params.push_back({m, -1});
+  }
+
+  void readDisplacement(const Value& object, Node& node) {
+    const Value* text = object.find("expression");
+    const Value* lipschitz = object.find("lipschitz");
+    const Value* maxAmount = object.find("maxAmount");
+    if (!text || !lipschitz || !maxAmount)
+      read_.fail(object.pos,
+                 "displace needs \"expression\" (of x, y, z, t and parameters), \"lipschitz\" (a bound "
+                 "of its gradient's length) and \"maxAmount\" (a bound of its absolute value)");
+    Displacement d;
+    std::vector<std::string> variables = {"t"};
+    for (const Parameter& p : scene_.parameters) variables.push_back(p.name);
+    variables.insert(variables.end(), {"x", "y", "z"});
+    const std::string& source = read_.string(*text, "displace expression");
+    try {
+      d.expression = expr::Expression::parse(source, variables);
+    } catch (const expr::ExprError& error) {
+      read_.fail({text->pos.line, text->pos.column + 1 + error.offset},
+                 "in displace expression: " + error.message);
+    }
+    d.lipschitz = read_.numberInRange(*lipschitz, "displace lipschitz", 0, 1e6);
+    d.maxAmount = read_.numberInRange(*maxAmount, "displace maxAmount", 0, 1e6);
+    scene_.displacements.push_back(std::move(d));
+    node.displacement = static_cast<int>(scene_.displacements.size()) - 1;
   }
 
   void readField(const Value& object, const FieldSpec& field, const std::string& owner,
@@ -658,6 +729,8 @@ int Scene::findParameter(const std::string& name) const {
 bool Scene::isAnimated() const {
   for (const expr::Expression& e : expressions)
     if (e.usesVariable(0)) return true;
+  for (const Displacement& d : displacements)
+    if (d.expression.usesVariable(0)) return true;
   return false;
 }
 

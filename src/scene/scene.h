@@ -52,6 +52,7 @@ enum class NodeType {
   Triangle,
   Quad,
   Segment,
+  Mandelbulb,  // a distance estimator, not exact
   // operators
   Union,
   Morph,
@@ -62,6 +63,14 @@ enum class NodeType {
   SmoothSubtraction,
   Onion,
   Round,
+  // domain operators: one child, evaluated at a changed point
+  Elongate,
+  Repeat,
+  Mirror,
+  Symmetry,
+  Twist,
+  Bend,
+  Displace,
 };
 
 // Primitives come before Union in NodeType; everything from Union on is an operator.
@@ -83,7 +92,16 @@ struct Node {
   std::vector<Node> children;      // operators only
   Transform transform;
   int material = kNoMaterial;      // index into Scene::materials; inherited by children
+  int displacement = -1;           // Displace: index into Scene::displacements
   json::SourcePos pos;
+};
+
+// A displacement: an expression of the node-space point x, y, z (and t and the parameters)
+// added to the child's distance. Its GLSL is generated from the same expression.
+struct Displacement {
+  expr::Expression expression;  // variables: t, the parameters in order, then x, y, z
+  float lipschitz = 1.0f;       // declared bound of |grad| of the expression
+  float maxAmount = 0.0f;       // declared bound of |value|: grows the bounding box
 };
 
 enum class PatternType { None, Checker };
@@ -141,6 +159,7 @@ struct Scene {
   render::RenderSettings settings;
   std::vector<Parameter> parameters;
   std::vector<expr::Expression> expressions;  // variables: t, then parameters in order
+  std::vector<Displacement> displacements;
 
   // NOTE: not thread-safe (fills a scratch list of variable values).
   float evaluate(const Number& number, double timeSeconds) const;

@@ -52,6 +52,7 @@ bool objectBox(const GpuNode& node, Box& box) {
       box = symmetric(glm::vec3(r, r, a.y));
       return true;
     }
+    case kOpMandelbulb: box = symmetric(glm::vec3(2.0f)); return true;  // every |p| > 2 escapes
     case kOpTriangle:
     case kOpQuad: {
       const bool quad = node.header.x == kOpQuad;
@@ -81,9 +82,13 @@ bool Bounds::contains(glm::vec3 p, float slack) const {
   return glm::all(glm::greaterThanEqual(p, lo - slack)) && glm::all(glm::lessThanEqual(p, hi + slack));
 }
 
-Bounds primitiveBounds(const GpuNode& node) {
-  Box box;
-  if (!objectBox(node, box)) return Bounds::everything();
+namespace {
+
+// The box of `box` (in the record's object space) in the space its objectFromWorld maps from.
+Bounds toWorld(const GpuNode& node, Box box) {
+  for (int i = 0; i < 3; ++i)
+    if (std::isinf(box.lo[i]) || std::isinf(box.hi[i])) return Bounds::everything();
+  if (box.lo.x > box.hi.x || box.lo.y > box.hi.y || box.lo.z > box.hi.z) return {box.lo, box.hi};
   // worldFromObject: the inverse of the stored 3x4 objectFromWorld rows.
   glm::mat4 objectFromWorld(1.0f);
   for (int r = 0; r < 3; ++r)
@@ -104,10 +109,73 @@ Bounds primitiveBounds(const GpuNode& node) {
   return out;
 }
 
-std::vector<Bounds> nodeBounds(const GpuScene& gpu) {
-  std::vector<Bounds> out;
-  out.reserve(gpu.nodes.size());
+Bounds hull(Bounds a, Bounds b) { return {glm::min(a.lo, b.lo), glm::max(a.hi, b.hi)}; }
+
+// The box of a domain record's result in its own frame, from its child's box there: every
+// point whose warped image lies in the child's box.
+Box domainBox(const GpuNode& node, Bounds child, float& lipschitz) {
+  const glm::vec3 a(node.p0), b(node.p1);
+  lipschitz = 1.0f;
+  Box box{child.lo, child.hi};
+  if (child.infinite() && node.header.z != kDomainSymmetry && node.header.z != kDomainRepeat)
+    return {glm::vec3(-kInfinity), glm::vec3(kInfinity)};
+  switch (node.header.z) {
+    case kDomainElongate: return {child.lo - a, child.hi + a};  // p = q + clamp(p, -h, h)
+    case kDomainRepeat:
+      for (int i = 0; i < 3; ++i) {
+        if (b[i] >= kGpuUnlimited) box.lo[i] = -kInfinity, box.hi[i] = kInfinity;
+        else box.lo[i] -= b[i] * a[i], box.hi[i] += b[i] * a[i];
+      }
+      return box;
+    case kDomainMirror: {  // the child's box and its mirror image
+      const glm::vec3 n = a;
+      for (int corner = 0; corner < 8; ++corner) {
+        const glm::vec3 q((corner & 1) ? child.hi.x : child.lo.x, (corner & 2) ? child.hi.y : child.lo.y,
+                          (corner & 4) ? child.hi.z : child.lo.z);
+        const glm::vec3 m = q - 2.0f * (glm::dot(q, n) - node.p0.w) * n;
+        box.lo = glm::min(box.lo, m);
+        box.hi = glm::max(box.hi, m);
+      }
+      return box;
+    }
+    case kDomainSymmetry:
+      for (int i = 0; i < 3; ++i) {
+        if (a[i] == 0.0f) continue;
+        const float m = std::max(std::abs(child.lo[i]), std::abs(child.hi[i]));
+        box.lo[i] = -m, box.hi[i] = m;
+      }
+      return box;
+    case kDomainTwist:
+    case kDomainBend: {  // a rotation about the axis (y for twist, z for bend) per point
+      const int u = 0, v = node.header.z == kDomainTwist ? 2 : 1, w = node.header.z == kDomainTwist ? 1 : 2;
+      const float ru = std::max(std::abs(child.lo[u]), std::abs(child.hi[u]));
+      const float rv = std::max(std::abs(child.lo[v]), std::abs(child.hi[v]));
+      const float r = std::sqrt(ru * ru + rv * rv);
+      box.lo[u] = box.lo[v] = -r;
+      box.hi[u] = box.hi[v] = r;
+      box.lo[w] = child.lo[w];
+      box.hi[w] = child.hi[w];
+      lipschitz = 1.0f + std::abs(a.x) * r;
+      return box;
+    }
+    default:  // displace: the surface moves by at most maxAmount
+      lipschitz = 1.0f + a.x;
+      return {child.lo - a.y, child.hi + a.y};
+  }
+}
+
+struct Walk {
+  std::vector<Bounds> bounds;
+  std::vector<float> lipschitz;
+};
+
+// One pass over the records for both nodeBounds and lipschitzBounds.
+Walk walk(const GpuScene& gpu) {
+  Walk out;
+  out.bounds.reserve(gpu.nodes.size());
+  out.lipschitz.reserve(gpu.nodes.size());
   std::vector<Bounds> stack;
+  std::vector<float> lipschitz;  // per stack entry
   auto grown = [](Bounds b, float amount) {
     b.lo -= amount;
     b.hi += amount;
@@ -116,15 +184,30 @@ std::vector<Bounds> nodeBounds(const GpuScene& gpu) {
   for (const GpuNode& node : gpu.nodes) {
     const std::uint32_t op = node.header.x;
     if (op < kOpUnion) {
-      stack.push_back(primitiveBounds(node));
+      Box box;
+      stack.push_back(objectBox(node, box) ? toWorld(node, box) : Bounds::everything());
+      lipschitz.push_back(1.0f);
+    } else if (op == kOpDomainBegin) {
+      out.bounds.push_back(Bounds::everything());  // the child's not known yet
+      out.lipschitz.push_back(1.0f);
+      continue;
+    } else if (op == kOpDomainEnd) {
+      if (stack.empty()) break;
+      float own = 1.0f;
+      const Box box = domainBox(node, stack.back(), own);
+      stack.back() = toWorld(node, box);
+      lipschitz.back() *= own;
     } else if (op >= kOpFirstUnary) {
       if (stack.empty()) break;
       stack.back() = grown(stack.back(), node.p0.x);  // onion, round: d <= r + thickness
     } else {
       if (stack.size() < 2) break;
       const Bounds b = stack.back();
+      const float lb = lipschitz.back();
       stack.pop_back();
+      lipschitz.pop_back();
       Bounds& a = stack.back();
+      lipschitz.back() = std::max(lipschitz.back(), lb);
       switch (op) {
         case kOpIntersection:
         case kOpSmoothIntersection:  // smooth max >= max
@@ -133,14 +216,27 @@ std::vector<Bounds> nodeBounds(const GpuScene& gpu) {
         case kOpSubtraction:
         case kOpSmoothSubtraction: break;  // max(a, -b) >= a, smoothly too
         case kOpSmoothUnion:  // where smin <= r, some child is <= r + k/4
-          a = grown({glm::min(a.lo, b.lo), glm::max(a.hi, b.hi)}, 0.25f * node.p0.x);
+          a = grown(hull(a, b), 0.25f * node.p0.x);
           break;
-        default: a = {glm::min(a.lo, b.lo), glm::max(a.hi, b.hi)}; break;  // union, morph
+        default: a = hull(a, b); break;  // union, morph
       }
     }
-    out.push_back(stack.back());
+    out.bounds.push_back(stack.back());
+    out.lipschitz.push_back(lipschitz.back());
   }
   return out;
 }
+
+}  // namespace
+
+Bounds primitiveBounds(const GpuNode& node) {
+  Box box;
+  if (!objectBox(node, box)) return Bounds::everything();
+  return toWorld(node, box);
+}
+
+std::vector<Bounds> nodeBounds(const GpuScene& gpu) { return walk(gpu).bounds; }
+
+std::vector<float> lipschitzBounds(const GpuScene& gpu) { return walk(gpu).lipschitz; }
 
 }  // namespace raymarch::sdf

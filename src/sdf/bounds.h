@@ -43,4 +43,11 @@ Bounds primitiveBounds(const render::GpuNode& node);
 // the thickness or radius.
 std::vector<Bounds> nodeBounds(const render::GpuScene& gpu);
 
+// The Lipschitz bound of the raw distance of each record (same order as gpu.nodes) over
+// its bounding box: 1 for exact primitives and operators, the declared bound for
+// displacement (1 + L), 1 + |rate| r for twist and bend (r: the farthest the child's box
+// reaches from the axis), the product along nested domains. The marcher never divides by
+// it: each inexact node divides its own distance by its bound, evaluated at the point.
+std::vector<float> lipschitzBounds(const render::GpuScene& gpu);
+
 }  // namespace raymarch::sdf

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "sdf/primitives.h"
 
@@ -22,6 +23,20 @@ float smoothMin(float a, float b, float k) {
 }
 
 float smoothMax(float a, float b, float k) { return -smoothMin(-a, -b, k); }
+
+// The point a domain record's child sees, from the point q in the record's frame.
+glm::vec3 warp(const GpuNode& node, glm::vec3 q) {
+  const glm::vec3 a(node.p0), b(node.p1);
+  switch (node.header.z) {
+    case kDomainElongate: return warpElongate(q, a);
+    case kDomainRepeat: return warpRepeat(q, a, b);
+    case kDomainMirror: return warpMirror(q, a, node.p0.w);
+    case kDomainSymmetry: return warpSymmetry(q, a);
+    case kDomainTwist: return warpTwist(q, node.p0.x);
+    case kDomainBend: return warpBend(q, node.p0.x);
+    default: return q;  // displace
+  }
+}
 
 }  // namespace
 
@@ -54,6 +69,7 @@ float primitiveDistance(const GpuNode& node, glm::vec3 pWorld) {
     case kOpTriangle:
       d = udTriangle(p, glm::vec3(0.0f), glm::vec3(a.x, 0.0f, 0.0f), glm::vec3(a.y, a.z, 0.0f));
       break;
+    case kOpMandelbulb: d = sdMandelbulb(p, a.x, a.y); break;
     case kOpQuad:
       d = udQuad(p, glm::vec3(0.0f), glm::vec3(a.x, 0.0f, 0.0f), glm::vec3(a.w, b.x, b.y),
                  glm::vec3(a.y, a.z, 0.0f));
@@ -63,10 +79,17 @@ float primitiveDistance(const GpuNode& node, glm::vec3 pWorld) {
   return d * node.extra.x;
 }
 
-Sample evaluate(const GpuScene& gpu, glm::vec3 p) {
+Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw) {
   float stackD[kGpuMaxStack];
   std::uint32_t stackM[kGpuMaxStack];  // material | object << kObjectShift
-  int top = 0;
+  glm::vec3 saved[kGpuMaxDomains];
+  int top = 0, domains = 0;
+  glm::vec3 p = pWorld;
+  std::vector<double> variables;  // t, parameters, x, y, z: for displacements only
+  if (!gpu.displacements.empty()) {
+    variables = gpu.variables;
+    variables.resize(gpu.variables.size() + 3);
+  }
   for (std::size_t i = 0; i < gpu.nodes.size(); ++i) {
     const GpuNode& node = gpu.nodes[i];
     const std::uint32_t op = node.header.x;
@@ -76,6 +99,38 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 p) {
       stackD[top] = primitiveDistance(node, p);
       stackM[top] = node.header.y | (static_cast<std::uint32_t>(i) << kObjectShift);
       ++top;
+      continue;
+    }
+    if (op == kOpDomainBegin) {
+      if (domains >= kGpuMaxDomains) break;
+      saved[domains++] = p;
+      const glm::vec4 pw(p, 1.0f);
+      const glm::vec3 q(glm::dot(node.objectFromWorld[0], pw), glm::dot(node.objectFromWorld[1], pw),
+                        glm::dot(node.objectFromWorld[2], pw));
+      p = warp(node, q);
+      continue;
+    }
+    if (op == kOpDomainEnd) {
+      if (top < 1 || domains < 1) break;
+      float d = stackD[top - 1];
+      switch (node.header.z) {
+        case kDomainTwist:
+          if (!raw) d = warpedDistance(d, node.p0.x, glm::length(glm::vec2(p.x, p.z)), p.y, glm::vec3(node.p1));
+          break;
+        case kDomainBend:
+          if (!raw) d = warpedDistance(d, node.p0.x, glm::length(glm::vec2(p.x, p.y)), p.z, glm::vec3(node.p1));
+          break;
+        case kDomainDisplace: {
+          const std::size_t n = gpu.variables.size();
+          variables[n] = p.x, variables[n + 1] = p.y, variables[n + 2] = p.z;
+          d += static_cast<float>(gpu.displacements[node.header.w].eval(variables));
+          if (!raw) d /= 1.0f + node.p0.x;
+          break;
+        }
+        default: break;
+      }
+      stackD[top - 1] = d * node.extra.x;
+      p = saved[--domains];
       continue;
     }
     if (op >= kOpFirstUnary) {
@@ -118,6 +173,6 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 p) {
   return {stackD[0], stackM[0] & kMaterialMask, stackM[0] >> kObjectShift};
 }
 
-float distance(const GpuScene& gpu, glm::vec3 p) { return evaluate(gpu, p).distance; }
+float distance(const GpuScene& gpu, glm::vec3 p) { return evaluate(gpu, p, false).distance; }
 
 }  // namespace raymarch::sdf

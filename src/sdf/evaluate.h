@@ -25,7 +25,10 @@ struct Sample {
 float primitiveDistance(const render::GpuNode& node, glm::vec3 pWorld);
 
 // The whole scene at p, as the shader's sceneDistance(). An empty scene gives +infinity.
-Sample evaluate(const render::GpuScene& gpu, glm::vec3 p);
+// Twist, bend and displace divide their child's distance by their Lipschitz bound, as the
+// shader does; `raw` skips that division (tests check the raw function against the bound).
+Sample evaluate(const render::GpuScene& gpu, glm::vec3 p, bool raw = false);
 float distance(const render::GpuScene& gpu, glm::vec3 p);
+
 
 }  // namespace raymarch::sdf

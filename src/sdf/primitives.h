@@ -221,4 +221,80 @@ inline float udQuad(glm::vec3 p, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec
   return glm::sqrt(glm::dot(nor, pa) * glm::dot(nor, pa) / dot2(nor));
 }
 
+// The Mandelbulb of the given power: the distance estimator 0.5 log(r) r / |dz| of the
+// escape-time iteration z -> z^power + p in spherical coordinates (bailout 2). Not exact:
+// a bound near the set. Beyond radius 2.5 it gives |p| - 2, which is exact enough there
+// (for power >= 2 every point with |p| > 2 escapes).
+inline float sdMandelbulb(glm::vec3 p, float power, float iterations) {
+  const float r0 = glm::length(p);
+  if (r0 > 2.5f) return r0 - 2.0f;
+  glm::vec3 z = p;
+  float dr = 1.0f;
+  float r = r0;
+  for (int i = 0; i < static_cast<int>(iterations); ++i) {
+    r = glm::length(z);
+    if (r > 2.0f) break;
+    const float theta = std::acos(glm::clamp(z.z / std::max(r, 1e-20f), -1.0f, 1.0f)) * power;
+    const float phi = std::atan2(z.y, z.x) * power;
+    const float rp = std::pow(r, power - 1.0f);
+    dr = rp * power * dr + 1.0f;
+    const float zr = rp * r;
+    z = zr * glm::vec3(std::sin(theta) * std::cos(phi), std::sin(phi) * std::sin(theta),
+                       std::cos(theta)) + p;
+  }
+  r = glm::length(z);
+  return 0.5f * std::log(std::max(r, 1e-20f)) * r / dr;
+}
+
+// ---- domain operators: the point a child is evaluated at (see render::DomainKind) ----
+
+inline glm::vec3 warpElongate(glm::vec3 p, glm::vec3 h) { return p - glm::clamp(p, -h, h); }
+
+// GLSL round() may round halves either way; both the shader and this use floor(x + 0.5).
+inline glm::vec3 warpRepeat(glm::vec3 p, glm::vec3 period, glm::vec3 limit) {
+  return p - period * glm::clamp(glm::floor(p / period + 0.5f), -limit, limit);
+}
+
+inline glm::vec3 warpMirror(glm::vec3 p, glm::vec3 n, float offset) {
+  return p - 2.0f * std::min(glm::dot(p, n) - offset, 0.0f) * n;
+}
+
+inline glm::vec3 warpSymmetry(glm::vec3 p, glm::vec3 mask) {
+  return glm::mix(p, glm::abs(p), mask);
+}
+
+// Rotates the xz plane by rate * y.
+inline glm::vec3 warpTwist(glm::vec3 p, float rate) {
+  const float c = std::cos(rate * p.y), s = std::sin(rate * p.y);
+  return {c * p.x - s * p.z, p.y, s * p.x + c * p.z};
+}
+
+// Rotates the xy plane by rate * x.
+inline glm::vec3 warpBend(glm::vec3 p, float rate) {
+  const float c = std::cos(rate * p.x), s = std::sin(rate * p.x);
+  return {c * p.x - s * p.y, s * p.x + c * p.y, p.z};
+}
+
+// Twist and bend stretch space by at most 1 + |rate| * r at distance r from their axis
+// (the norm of the warp's Jacobian). With g the child's distance at the warped point and r
+// the point's distance from the axis, every point within D of p has a Jacobian bound of
+// 1 + k (r + D), so the surface is at least D away where (1 + k (r + D)) D = |g|: the
+// positive root, in a form that stays accurate for k -> 0.
+inline float lipschitzSafeDistance(float g, float rate, float r) {
+  const float k = std::abs(rate);
+  const float a = 1.0f + k * r;
+  const float magnitude = 2.0f * std::abs(g) / (a + std::sqrt(a * a + 4.0f * k * std::abs(g)));
+  return g < 0.0f ? -magnitude : magnitude;
+}
+
+// Twist and bend: the larger of two safe steps, the Lipschitz-corrected distance and the
+// distance to the cylinder that holds the child (radius, axial range; axis coordinates:
+// `radial` the point's distance from the axis, `axial` its position along it).
+inline float warpedDistance(float g, float rate, float radial, float axial, glm::vec3 extent) {
+  const float corrected = lipschitzSafeDistance(g, rate, radial);
+  const glm::vec2 d(radial - extent.x, std::max(extent.y - axial, axial - extent.z));
+  const float outside = glm::length(glm::max(d, 0.0f)) + std::min(std::max(d.x, d.y), 0.0f);
+  return std::max(corrected, outside);
+}
+
 }  // namespace raymarch::sdf
