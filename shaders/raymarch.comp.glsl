@@ -34,14 +34,20 @@ const int VIEW_SHADOW = 5;
 const int VIEW_COST = 6;
 
 struct Material {
-  vec4 color;     // rgb, a: 1 if reflective
-  vec4 pattern;   // x: 0 none, 1 checker; y: cell size
-  vec4 colorB;    // second pattern colour
+  vec4 color;     // rgb, a: reflectivity (0: matte)
+  vec4 pattern;   // x: PATTERN_*, y: size, z: specular scale, w: shininess (< 0: the light's)
+  vec4 colorB;    // second pattern colour, w: stripes axis (0 x, 1 y, 2 z)
 };
 
+// Keep in sync with scene::PatternType.
+const float PATTERN_CHECKER = 1.0;
+const float PATTERN_STRIPES = 2.0;
+const float PATTERN_RINGS = 3.0;
+const float PATTERN_NOISE = 4.0;
+
 struct PointLight {
-  vec4 position;      // xyz
-  vec4 color;         // rgb, a: diffuse strength
+  vec4 position;      // xyz; w: 1 point, 0 directional (xyz: unit vector towards the light)
+  vec4 color;         // rgb: colour times intensity, a: diffuse strength
   vec4 ambient;       // rgb
   vec4 specular;      // x: strength, y: exponent
   vec4 attenuation;   // x: constant, y: linear, z: quadratic
@@ -140,11 +146,48 @@ float shadowFactor(vec3 origin, vec3 toLight, float lightDistance) {
   return max(res, uUmbra);
 }
 
+// Hash of a lattice point to [0, 1) (integer lowbias32 of the three coordinates).
+float latticeHash(vec3 cell) {
+  uvec3 c = uvec3(ivec3(cell));
+  uint h = c.x * 0x8da6b343u ^ c.y * 0xd8163841u ^ c.z * 0xcb1ab31fu;
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return float(h >> 8) / 16777216.0;
+}
+
+// Smooth 3D value noise in [0, 1]: trilinear over hashed lattice values, quintic fade.
+float valueNoise(vec3 p) {
+  vec3 cell = floor(p);
+  vec3 f = p - cell;
+  vec3 w = f * f * f * (f * (f * 6.0 - 15.0) + 10.0);
+  float x00 = mix(latticeHash(cell), latticeHash(cell + vec3(1, 0, 0)), w.x);
+  float x10 = mix(latticeHash(cell + vec3(0, 1, 0)), latticeHash(cell + vec3(1, 1, 0)), w.x);
+  float x01 = mix(latticeHash(cell + vec3(0, 0, 1)), latticeHash(cell + vec3(1, 0, 1)), w.x);
+  float x11 = mix(latticeHash(cell + vec3(0, 1, 1)), latticeHash(cell + vec3(1, 1, 1)), w.x);
+  return mix(mix(x00, x10, w.y), mix(x01, x11, w.y), w.z);
+}
+
 vec3 albedo(Material m, vec3 p) {
-  if (m.pattern.x == 1.0) {
-    vec3 cell = floor(p / m.pattern.y);
-    float parity = mod(cell.x + cell.y + cell.z, 2.0);
-    return parity < 0.5 ? m.color.rgb : m.colorB.rgb;
+  float type = m.pattern.x;
+  float size = m.pattern.y;
+  if (type == PATTERN_CHECKER) {
+    vec3 cell = floor(p / size);
+    return mod(cell.x + cell.y + cell.z, 2.0) < 0.5 ? m.color.rgb : m.colorB.rgb;
+  }
+  if (type == PATTERN_STRIPES) {
+    float x = p[int(m.colorB.w)];
+    return mod(floor(x / size), 2.0) < 0.5 ? m.color.rgb : m.colorB.rgb;
+  }
+  if (type == PATTERN_RINGS)
+    return mod(floor(length(p.xz) / size), 2.0) < 0.5 ? m.color.rgb : m.colorB.rgb;
+  if (type == PATTERN_NOISE) {
+    // Three octaves, weights 1/2, 1/4, 1/8 renormalised.
+    vec3 q = p / size;
+    float n = (4.0 * valueNoise(q) + 2.0 * valueNoise(2.03 * q + 17.1) + valueNoise(4.01 * q + 31.7)) / 7.0;
+    return mix(m.color.rgb, m.colorB.rgb, smoothstep(0.25, 0.75, n));
   }
   return m.color.rgb;
 }
@@ -156,16 +199,19 @@ vec3 shade(vec3 p, vec3 n, vec3 viewDir, Material m, out float firstShadow) {
   firstShadow = 1.0;
   for (int i = 0; i < uLightCount; ++i) {
     PointLight light = lights[i];
-    vec3 toLight = light.position.xyz - p;
-    float d = length(toLight);
-    vec3 l = toLight / d;
+    bool directional = light.position.w == 0.0;
+    vec3 toLight = directional ? light.position.xyz : light.position.xyz - p;
+    float d = directional ? uMaxDistance : length(toLight);
+    vec3 l = directional ? toLight : toLight / d;
     float attenuation =
-        1.0 / (light.attenuation.x + light.attenuation.y * d + light.attenuation.z * d * d);
+        directional ? 1.0
+                    : 1.0 / (light.attenuation.x + light.attenuation.y * d + light.attenuation.z * d * d);
     float shadow = shadowFactor(p + n * uShadowOffset, l, d);
     if (i == 0) firstShadow = shadow;
     float diffuse = light.color.a * max(dot(n, l), 0.0);
-    float specular =
-        light.specular.x * pow(max(dot(reflect(-l, n), -viewDir), 0.0), light.specular.y);
+    float shininess = m.pattern.w < 0.0 ? light.specular.y : m.pattern.w;
+    float specular = m.pattern.z * light.specular.x *
+                     pow(max(dot(reflect(-l, n), -viewDir), 0.0), shininess);
     color += attenuation * (light.ambient.rgb * base +
                             shadow * light.color.rgb * (diffuse * base + specular));
   }
@@ -197,8 +243,10 @@ vec3 radiance(vec3 origin, vec3 dir, out FirstHit first) {
   Material m = materials[matIndex];
   vec3 color = shade(p, n, dir, m, first.shadow);
   vec3 previous = color;
-  bool reflective = m.color.a > 0.5;
-  for (int bounce = 1; bounce <= uBounces && reflective; ++bounce) {
+  // The reference design's chain (each bounce adds its colour times the previous one over
+  // the bounce index), weighted by the product of the reflectivities so far (1 there).
+  float weight = m.color.a;
+  for (int bounce = 1; bounce <= uBounces && weight > 0.0; ++bounce) {
     dir = reflect(dir, n);
     origin = p + n * uShadowOffset;
     uint unusedObject;
@@ -207,7 +255,7 @@ vec3 radiance(vec3 origin, vec3 dir, out FirstHit first) {
                      unusedObject, unusedSteps);
     // NOTE: a miss ends the chain with the sky; the origin never moves backwards.
     if (tb < 0.0) {
-      color += sky(dir) * previous / float(bounce);
+      color += weight * sky(dir) * previous / float(bounce);
       break;
     }
     p = origin + dir * tb;
@@ -215,9 +263,9 @@ vec3 radiance(vec3 origin, vec3 dir, out FirstHit first) {
     m = materials[matIndex];
     float unusedShadow;
     vec3 hit = shade(p, n, dir, m, unusedShadow);
-    color += hit * previous / float(bounce);
+    color += weight * hit * previous / float(bounce);
     previous = hit;
-    reflective = m.color.a > 0.5;
+    weight *= m.color.a;
   }
   return color;
 }

@@ -203,7 +203,7 @@ TEST(DebugView, CostDecodesToTheStatisticsAndCountsEveryRay) {
 
   // A reflective sphere's bounce adds reflected rays, not camera-ray steps.
   scene::Scene mirror = scene;
-  for (scene::Material& m : mirror.materials) m.reflective = true;
+  for (scene::Material& m : mirror.materials) m.reflectivity = 1.0f;
   render::RenderSettings settings = mirror.settings;
   settings.bounces = 1;
   const Rendered reflected = renderView(mirror, settings, DebugView::Cost);

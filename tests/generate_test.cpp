@@ -103,7 +103,7 @@ TEST(Generate, MixesShapesMaterialsAndSmoothAndPlainClusters) {
   // [0] is the predefined default; the generator names kGeneratedMaterials.
   ASSERT_EQ(scene.materials.size(), 1u + scene::kGeneratedMaterials);
   const bool someReflective = std::any_of(scene.materials.begin(), scene.materials.end(),
-                                          [](const scene::Material& m) { return m.reflective; });
+                                          [](const scene::Material& m) { return m.reflective(); });
   EXPECT_TRUE(someReflective);
   std::set<int> used;
   for (const scene::Node* leaf : census.leaves) used.insert(leaf->material);

@@ -390,15 +390,15 @@ GpuScene flattenScene(const scene::Scene& scene, double timeSeconds) {
                                 std::to_string(kGpuMaxMaterials));
   for (const scene::Material& m : scene.materials) {
     GpuMaterial g;
-    g.color = glm::vec4(m.color, m.reflective ? 1.0f : 0.0f);
-    g.pattern = glm::vec4(m.pattern == scene::PatternType::Checker ? 1.0f : 0.0f, m.patternSize, 0, 0);
-    g.colorB = glm::vec4(m.patternColor, 0.0f);
+    g.color = glm::vec4(m.color, m.reflectivity);
+    g.pattern = glm::vec4(static_cast<float>(m.pattern), m.patternSize, m.specular, m.shininess);
+    g.colorB = glm::vec4(m.patternColor, static_cast<float>(m.patternAxis));
     out.materials.push_back(g);
   }
   for (const scene::PointLight& l : scene.lights) {
     GpuPointLight g;
-    g.position = glm::vec4(l.position, 1.0f);
-    g.color = glm::vec4(l.color, l.diffuse);
+    g.position = l.directional ? glm::vec4(l.direction, 0.0f) : glm::vec4(l.position, 1.0f);
+    g.color = glm::vec4(l.color * l.intensity, l.diffuse);
     g.ambient = glm::vec4(l.ambient, 0.0f);
     g.specular = glm::vec4(l.specular, l.shininess, 0, 0);
     g.attenuation = glm::vec4(l.attenuation, 0.0f);

@@ -101,15 +101,16 @@ struct GpuNode {
 static_assert(sizeof(GpuNode) == 112);
 
 struct GpuMaterial {
-  glm::vec4 color{0.0f};    // a: reflective
-  glm::vec4 pattern{0.0f};  // x: pattern type, y: cell size
-  glm::vec4 colorB{0.0f};
+  glm::vec4 color{0.0f};    // a: reflectivity (0: matte)
+  glm::vec4 pattern{0.0f};  // x: pattern type (scene::PatternType), y: size, z: specular scale,
+                            // w: shininess (< 0: the light's)
+  glm::vec4 colorB{0.0f};   // the pattern's second colour; w: stripes axis
 };
 static_assert(sizeof(GpuMaterial) == 48);
 
 struct GpuPointLight {
-  glm::vec4 position{0.0f};
-  glm::vec4 color{0.0f};  // a: diffuse strength
+  glm::vec4 position{0.0f};  // w: 1 point light; 0 directional, xyz the unit vector towards it
+  glm::vec4 color{0.0f};  // rgb: colour times intensity, a: diffuse strength
   glm::vec4 ambient{0.0f};
   glm::vec4 specular{0.0f};
   glm::vec4 attenuation{0.0f};

@@ -358,11 +358,19 @@ class SceneLoader {
     read_.expectObject(value, "'materials'");
     for (const Value::Member& member : value.members) {
       const Value& m = read_.expectObject(member.value, "material '" + member.key + "'");
-      read_.checkKeys(m, {"color", "reflective", "pattern"}, "material '" + member.key + "'");
+      read_.checkKeys(m, {"color", "reflective", "reflectivity", "specular", "shininess", "pattern"},
+                      "material '" + member.key + "'");
       Material material;
       material.name = member.key;
       if (const Value* v = m.find("color")) material.color = read_.color(*v, "color");
-      if (const Value* v = m.find("reflective")) material.reflective = read_.boolean(*v, "reflective");
+      const Value* reflective = m.find("reflective");
+      const Value* reflectivity = m.find("reflectivity");
+      if (reflective && reflectivity)
+        read_.fail(reflectivity->pos, "give either 'reflective' (true: reflectivity 1) or 'reflectivity', not both");
+      if (reflective) material.reflectivity = read_.boolean(*reflective, "reflective") ? 1.0f : 0.0f;
+      if (reflectivity) material.reflectivity = read_.numberInRange(*reflectivity, "reflectivity", 0, 1);
+      if (const Value* v = m.find("specular")) material.specular = read_.numberInRange(*v, "specular", 0, 1e6);
+      if (const Value* v = m.find("shininess")) material.shininess = read_.numberInRange(*v, "shininess", 0, 1e6);
       if (const Value* v = m.find("pattern")) readPattern(*v, material);
       scene_.materials.push_back(material);
     }
@@ -404,16 +412,29 @@ class SceneLoader {
 
   void readPattern(const Value& value, Material& material) {
     read_.expectObject(value, "'pattern'");
-    read_.checkKeys(value, {"type", "size", "colors"}, "'pattern'");
+    read_.checkKeys(value, {"type", "size", "colors", "axis"}, "'pattern'");
+    static const std::vector<std::string> names = {"checker", "stripes", "rings", "noise"};
     const Value* type = value.find("type");
-    if (type == nullptr) read_.fail(value.pos, "pattern needs a \"type\" (one of: checker)");
+    if (type == nullptr)
+      read_.fail(value.pos, "pattern needs a \"type\" (one of: " + joinNames(names) + ")");
     const std::string& name = read_.string(*type, "pattern type");
-    if (name != "checker") {
+    size_t index = 0;
+    while (index < names.size() && names[index] != name) ++index;
+    if (index == names.size()) {
       std::string message = "unknown pattern '" + name + "'";
-      if (!nearestName(name, {"checker"}).empty()) message += " (did you mean 'checker'?)";
-      read_.fail(type->pos, message + "; expected one of: checker");
+      const std::string nearest = nearestName(name, names);
+      if (!nearest.empty()) message += " (did you mean '" + nearest + "'?)";
+      read_.fail(type->pos, message + "; expected one of: " + joinNames(names));
     }
-    material.pattern = PatternType::Checker;
+    material.pattern = static_cast<PatternType>(index + 1);
+    if (const Value* v = value.find("axis")) {
+      if (material.pattern != PatternType::Stripes)
+        read_.fail(value.findMember("axis")->keyPos, "only stripes take an 'axis'");
+      const std::string& axis = read_.string(*v, "pattern axis");
+      if (axis != "x" && axis != "y" && axis != "z")
+        read_.fail(v->pos, "pattern axis must be \"x\", \"y\" or \"z\", got \"" + axis + "\"");
+      material.patternAxis = axis[0] - 'x';
+    }
     if (const Value* v = value.find("size")) {
       material.patternSize = read_.number(*v, "pattern size");
       if (material.patternSize <= 0.0f) read_.fail(v->pos, "pattern size must be > 0");
@@ -430,15 +451,35 @@ class SceneLoader {
     if (!value.isArray()) read_.fail(value.pos, "'lights' must be an array of lights");
     for (const Value& l : value.items) {
       read_.expectObject(l, "a light");
-      read_.checkKeys(l, {"type", "position", "color", "diffuse", "ambient", "specular",
-                          "shininess", "attenuation"},
-                      "a light");
+      PointLight light;
       if (const Value* type = l.find("type")) {
         const std::string& name = read_.string(*type, "light type");
-        if (name != "point")
-          read_.fail(type->pos, "unknown light type '" + name + "'; expected one of: point");
+        if (name != "point" && name != "directional") {
+          std::string message = "unknown light type '" + name + "'";
+          const std::string nearest = nearestName(name, {"point", "directional"});
+          if (!nearest.empty()) message += " (did you mean '" + nearest + "'?)";
+          read_.fail(type->pos, message + "; expected one of: point, directional");
+        }
+        light.directional = name == "directional";
       }
-      PointLight light;
+      if (light.directional) {
+        read_.checkKeys(l, {"type", "direction", "color", "intensity", "diffuse", "ambient", "specular", "shininess"},
+                        "a directional light");
+        if (directionalSeen_) read_.fail(l.pos, "a scene has at most one directional light");
+        directionalSeen_ = true;
+        const Value* v = l.find("direction");
+        if (v == nullptr)
+          read_.fail(l.pos, "a directional light needs \"direction\": the direction towards the light");
+        const glm::vec3 d = read_.vec3(*v, "direction");
+        if (glm::length(d) < 1e-6f) read_.fail(v->pos, "the light direction has zero length");
+        light.direction = glm::normalize(d);
+        light.attenuation = glm::vec3(1.0f, 0.0f, 0.0f);
+      } else {
+        read_.checkKeys(l, {"type", "position", "color", "intensity", "diffuse", "ambient", "specular",
+                            "shininess", "attenuation"},
+                        "a light");
+      }
+      if (const Value* v = l.find("intensity")) light.intensity = read_.numberInRange(*v, "intensity", 0, 1e9);
       if (const Value* v = l.find("position")) light.position = read_.vec3(*v, "position");
       if (const Value* v = l.find("color")) light.color = read_.color(*v, "color");
       if (const Value* v = l.find("diffuse")) light.diffuse = read_.numberInRange(*v, "diffuse", 0, 1e6);
@@ -695,6 +736,7 @@ class SceneLoader {
 
   Scene& scene_;
   Reader read_;
+  bool directionalSeen_ = false;
 };
 
 }  // namespace

@@ -104,20 +104,32 @@ struct Displacement {
   float maxAmount = 0.0f;       // declared bound of |value|: grows the bounding box
 };
 
-enum class PatternType { None, Checker };
+// Colour patterns, evaluated at the world-space point: checker (cubes of `size`), stripes
+// (slabs of `size` across an axis), rings (cylinders of `size` about the y axis) and noise
+// (smooth 3D value noise of feature size `size`, blending the two colours).
+enum class PatternType { None, Checker, Stripes, Rings, Noise };
 
 struct Material {
   std::string name;
   glm::vec3 color{0.8f};
-  bool reflective = false;
+  float reflectivity = 0.0f;      // 0 matte; > 0 reflects, weighting the reflection chain
+  float specular = 1.0f;          // scales each light's specular strength
+  float shininess = -1.0f;        // the specular exponent; < 0: each light's own
   PatternType pattern = PatternType::None;
   float patternSize = 1.0f;
-  glm::vec3 patternColor{0.2f};  // the checker's second colour
+  int patternAxis = 0;            // stripes: 0 x, 1 y, 2 z
+  glm::vec3 patternColor{0.2f};   // the pattern's second colour
+  bool reflective() const { return reflectivity > 0.0f; }
 };
 
+// A point light (the reference design's), or the scene's one directional light (the sun:
+// no position, no attenuation; its shadow rays run to render.maxDistance).
 struct PointLight {
+  bool directional = false;
   glm::vec3 position{0.0f};
+  glm::vec3 direction{0.0f, 1.0f, 0.0f};  // directional: unit vector towards the light
   glm::vec3 color{1.0f};
+  float intensity = 1.0f;                 // scales diffuse and specular
   float diffuse = 0.8f;
   glm::vec3 ambient{0.03f, 0.04f, 0.1f};
   float specular = 0.5f;

@@ -235,9 +235,18 @@ void Viewer::State::drawPanel() {
     for (size_t i = 0; i < scene.lights.size(); ++i) {
       scene::PointLight& l = scene.lights[i];
       ImGui::PushID(static_cast<int>(i));
-      ImGui::Text("point light %zu", i);
-      uploadNeeded |= ImGui::DragFloat3("position", &l.position.x, 0.1f);
+      if (l.directional) {
+        ImGui::Text("directional light %zu", i);
+        if (ImGui::SliderFloat3("direction", &l.direction.x, -1.0f, 1.0f) && glm::length(l.direction) > 1e-3f) {
+          l.direction = glm::normalize(l.direction);
+          uploadNeeded = true;
+        }
+      } else {
+        ImGui::Text("point light %zu", i);
+        uploadNeeded |= ImGui::DragFloat3("position", &l.position.x, 0.1f);
+      }
       uploadNeeded |= ImGui::ColorEdit3("colour", &l.color.x);
+      uploadNeeded |= ImGui::SliderFloat("intensity", &l.intensity, 0.0f, 10.0f);
       uploadNeeded |= ImGui::SliderFloat("diffuse", &l.diffuse, 0.0f, 4.0f);
       uploadNeeded |= ImGui::SliderFloat("specular", &l.specular, 0.0f, 4.0f);
       uploadNeeded |= ImGui::SliderFloat("shininess", &l.shininess, 1.0f, 256.0f, "%.0f", ImGuiSliderFlags_Logarithmic);
