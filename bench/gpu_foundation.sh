@@ -21,6 +21,17 @@ bin=.gpu/raymarch
   "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_4k.png --size 3840x2160 --time 1 --bounces 2 --gpu --repeat 10
   echo "== cost view (work per pixel), 1080x1080"
   "$bin" render scenes/thesis.json -o "$out/thesis_gpu_cost.png" --size 1080x1080 --time 1 --bounces 2 --gpu --view cost
+  echo "== scene-language scenes, 1920x1080, median of 5"
+  for s in gallery csg showcase mandelbulb; do
+    echo "-- $s"
+    timeout 120 "$bin" render "scenes/$s.json" -o "$out/${s}_gpu.png" --size 1920x1080 --gpu --repeat 5
+  done
+  echo "== generated scenes (every primitive at every step: the baseline), 960x540, median of 3"
+  for n in 100 1000; do
+    echo "-- $n primitives"
+    "$bin" generate --primitives $n -o "/tmp/generated_$n.json"
+    timeout 120 "$bin" render "/tmp/generated_$n.json" -o "$out/generated_${n}_gpu.png" --size 960x540 --gpu --repeat 3
+  done
 } 2>&1 | tee "$out/render.log"
 echo "== GPU-side tests (the CLI and glslang tests need the build tree and run on CI instead)"
 RAYMARCH_SOURCE_DIR=$PWD RAYMARCH_TEST_OUTPUT_DIR="$out/tests" .gpu/raymarch_tests \

@@ -8,8 +8,9 @@ Usage:
 
 For each primitive and operator (or only the NAMEs given) it writes a small temporary
 scene (the shape centred on the origin, a checker floor, one point light, a camera looking
-at it; operators applied to two or three simple children) and renders it with raymarch at
-bounces 0 to OUT/<name>.png. The images are used by docs/reference.md.
+at it; operators applied to two or three simple children, domain operators to one) and
+renders it with raymarch at bounces 0 to OUT/<name>.png. The images are used by
+docs/reference.md.
 
     python3 scripts/render_reference.py --list        # the names, one a line
     python3 scripts/render_reference.py --examples    # each node's JSON, as in docs/reference.md
@@ -70,6 +71,10 @@ PRIMITIVES = {
                  "c": [0, 0.7, -0.3]},
     "quad": {"type": "quad", "a": [-0.6, -0.5, 0.3], "b": [0.6, -0.5, 0.3],
              "c": [0.6, 0.6, -0.3], "d": [-0.6, 0.6, -0.3]},
+    # Stood up along y (its pole axis is local z); scaled by 0.8, its surface (radius about
+    # 1.1 at power 8) fits the picture.
+    "mandelbulb": {"type": "mandelbulb", "power": 8, "iterations": 10, "rotate": [-90, 0, 0],
+                   "scale": 0.8},
 }
 
 BOX = {"type": "box", "halfSize": [0.55, 0.55, 0.55], "material": "red"}
@@ -98,6 +103,36 @@ OPERATORS = {
         {"type": "box", "halfSize": [0.5, 0.4, 0.3], "material": "green"}]},
 }
 
+# Domain operators: each warps the space its one child is evaluated in.
+DOMAIN_OPERATORS = {
+    "elongate": {"type": "elongate", "amount": [0.4, 0, 0], "rotate": [40, 0, 0], "children": [
+        {"type": "torus", "majorRadius": 0.45, "minorRadius": 0.16, "material": "blue"}]},
+    "repeat": {"type": "repeat", "period": [0.5, 0.5, 0], "limit": [2, 1, 0], "children": [
+        {"type": "sphere", "radius": 0.18, "material": "gold"}]},
+    "mirror": {"type": "mirror", "normal": [1, 0, 0], "offset": 0, "children": [
+        {"type": "capsule", "a": [-0.4, -0.5, 0], "b": [0.8, 0.45, 0], "radius": 0.18,
+         "material": "red"}]},
+    "symmetry": {"type": "symmetry", "axes": "xz", "rotate": [0, 20, 0], "children": [
+        {"type": "box", "halfSize": [0.22, 0.35, 0.12], "translate": [0.5, 0, 0.4],
+         "rotate": [0, 30, 0], "material": "green"}]},
+    "twist": {"type": "twist", "rate": 1.5, "children": [
+        {"type": "box", "halfSize": [0.35, 0.8, 0.35], "material": "gold"}]},
+    "bend": {"type": "bend", "rate": 0.8, "children": [
+        {"type": "box", "halfSize": [0.9, 0.12, 0.3], "material": "blue"}]},
+    # |gradient| <= sqrt(3) * 0.08 * 10 < 1.4; |value| <= 0.08.
+    "displace": {"type": "displace", "expression": "0.08 * sin(10*x) * sin(10*y) * sin(10*z)",
+                 "lipschitz": 1.4, "maxAmount": 0.08, "children": [
+        {"type": "sphere", "radius": 0.75, "material": "gold"}]},
+}
+
+# Render settings some examples need beyond the common ones (name -> "render" keys).
+RENDER_OVERRIDES = {
+    # A distance estimator with detail at every scale: a coarser relative hit threshold than
+    # the default 1e-6 (which would spend many more steps on its detail), finer normals; as
+    # in scenes/mandelbulb.json.
+    "mandelbulb": {"maxSteps": 400, "hitEpsilon": 2e-4, "normalEpsilon": 5e-4},
+}
+
 PRIMITIVE_MATERIAL = "gold"
 
 
@@ -110,12 +145,12 @@ def scene_for(name):
         else:
             children = [FLOOR, node]
     else:
-        children = [FLOOR, OPERATORS[name]]
+        children = [FLOOR, OPERATORS.get(name) or DOMAIN_OPERATORS[name]]
     return {
         "camera": CAMERA,
         "lights": [{"position": [3, 5, 4], "attenuation": [1, 0, 0]}],
         "materials": MATERIALS,
-        "render": {"aa": True, "bounces": 0},
+        "render": dict({"aa": True, "bounces": 0}, **RENDER_OVERRIDES.get(name, {})),
         "scene": {"type": "union", "children": children},
     }
 
@@ -132,7 +167,7 @@ def main():
     parser.add_argument("names", nargs="*")
     args = parser.parse_args()
 
-    everything = list(PRIMITIVES) + list(OPERATORS)
+    everything = list(PRIMITIVES) + list(OPERATORS) + list(DOMAIN_OPERATORS)
     names = args.names or everything
     unknown = [n for n in names if n not in everything]
     if unknown:
@@ -143,8 +178,11 @@ def main():
         return 0
     if args.examples:
         for n in names:
-            node = PRIMITIVES.get(n) or OPERATORS[n]
-            print("%s: %s" % (n, json.dumps(node)))
+            node = PRIMITIVES.get(n) or OPERATORS.get(n) or DOMAIN_OPERATORS[n]
+            line = "%s: %s" % (n, json.dumps(node))
+            if n in RENDER_OVERRIDES:
+                line += "  render: " + json.dumps(RENDER_OVERRIDES[n])
+            print(line)
         return 0
     if not os.access(args.binary, os.X_OK):
         print("render_reference.py: %s is not an executable (build it first: "

@@ -37,6 +37,7 @@ const uint OP_HEXAGONAL_PRISM = 18u;
 const uint OP_TRIANGLE = 19u;
 const uint OP_QUAD = 20u;
 const uint OP_MANDELBULB = 21u;
+const uint OP_CUSTOM = 22u;  // header.z: the scene's function index (sceneCustom)
 const uint OP_UNION = 100u;
 const uint OP_MORPH = 101u;
 const uint OP_INTERSECTION = 102u;
@@ -357,6 +358,7 @@ float primitiveDistance(Node node, vec3 pWorld) {
   else if (op == OP_HEXAGONAL_PRISM) d = sdHexagonalPrism(p, a.xy);
   // Triangle and quad: a at the origin, b on +x, in the frame flattenScene built.
   else if (op == OP_MANDELBULB) d = sdMandelbulb(p, a.x, a.y);
+  else if (op == OP_CUSTOM) d = sceneCustom(node.header.z, p, a, b);
   else if (op == OP_TRIANGLE) d = udTriangle(p, vec3(0.0), vec3(a.x, 0.0, 0.0), vec3(a.y, a.z, 0.0));
   else d = udQuad(p, vec3(0.0), vec3(a.x, 0.0, 0.0), vec3(a.w, b.x, b.y), vec3(a.y, a.z, 0.0));
   return d * node.extra.x;

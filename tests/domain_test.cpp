@@ -178,7 +178,7 @@ TEST(Domain, DisplacementParameterChangeDoesNotRecompile) {
       "scene": {"type": "displace", "expression": "amp * sin(8 * x) * sin(8 * y)", "lipschitz": 2.4,
                 "maxAmount": 0.3, "children": [{"type": "sphere", "radius": 1}]}})j",
                                      "d.json");
-  render::Renderer renderer(test::glContext().info());
+  render::Renderer& renderer = test::renderer();
   renderer.resize(32, 32);
   renderer.uploadScene(s, 0.0);
   render::FrameInput frame{s.camera, s.sky, s.settings};

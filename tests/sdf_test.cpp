@@ -243,9 +243,10 @@ TEST(Sdf, EveryNodeTypeHasACase) {
     operators += !primitive;
   }
   // Plus one: the repeat operator has a second case (infinite repetition).
-  EXPECT_EQ(primitives, static_cast<int>(scene::NodeType::Mandelbulb) + 1);
+  // Custom functions (GLSL only, no C++ twin) are tested in custom_function_test.cpp.
+  EXPECT_EQ(primitives, static_cast<int>(scene::NodeType::Custom));
   EXPECT_EQ(operators, static_cast<int>(scene::NodeType::Displace) -
-                           static_cast<int>(scene::NodeType::Mandelbulb) + 1);
+                           static_cast<int>(scene::NodeType::Custom) + 1);
 }
 
 render::GpuScene flattenNode(const std::string& node) {

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <regex>
+#include <sstream>
 #include <string>
 
 #include "gpu/embedded_shaders.h"
@@ -40,6 +42,7 @@ GpuOp opcodeOf(NodeType type) {
     case NodeType::Quad: return kOpQuad;
     case NodeType::Segment: return kOpCapsule;
     case NodeType::Mandelbulb: return kOpMandelbulb;
+    case NodeType::Custom: return kOpCustom;
     case NodeType::Union: return kOpUnion;
     case NodeType::Morph: return kOpMorph;
     case NodeType::Intersection: return kOpIntersection;
@@ -258,6 +261,14 @@ class Flattener {
         record.p0 = glm::vec4(radius, rounding, height, 0.0f);
         break;
       }
+      case NodeType::Custom: {
+        const scene::CustomFunction& f = scene_.functions[static_cast<size_t>(node.function)];
+        record.header.z = static_cast<std::uint32_t>(node.function);
+        record.header.w = glm::floatBitsToUint(f.lipschitz);
+        for (size_t i = 0; i < node.params.size(); ++i) (i < 4 ? record.p0 : record.p1)[static_cast<int>(i % 4)] = value(node, i);
+        record.extra = glm::vec4(record.extra.x, f.bounds);
+        break;
+      }
       case NodeType::Mandelbulb:
         record.p0 = glm::vec4(std::clamp(value(node, 0), 2.0f, 32.0f),
                               std::round(std::clamp(value(node, 1), 1.0f, 64.0f)), 0, 0);
@@ -348,10 +359,10 @@ glm::mat4 nodeTransform(const scene::Scene& scene, const scene::Transform& trans
 
 std::string sceneShaderCode(const scene::Scene& scene) {
   std::string code =
-      "// Generated from the scene file by render::sceneShaderCode: the scene's own GLSL (the\n"
-      "// displacement expressions as functions). This file is the code of a scene without any; the\n"
-      "// renderer compiles the scene's version in its place, and only when it changes (a change of\n"
-      "// the tree's structure, never of a number). Included before sdf.lib.glsl.\n"
+      "// Generated from the scene file by render::sceneShaderCode: the scene's own GLSL (its\n"
+      "// displacement expressions and custom functions). This file is the code of a scene with\n"
+      "// none; the renderer compiles the scene's version in its place, and only when it changes\n"
+      "// (a change of the tree's structure, never of a number). Included before sdf.lib.glsl.\n"
       "layout(std430, binding = 6) readonly buffer SceneVariables { float sceneVariables[]; };  // t, parameters\n"
       "float sceneDisplace(uint index, vec3 p) {\n";
   std::vector<std::string> names;
@@ -361,7 +372,44 @@ std::string sceneShaderCode(const scene::Scene& scene) {
   for (size_t i = 0; i < scene.displacements.size(); ++i)
     code += "  if (index == " + std::to_string(i) + "u) return " +
             scene.displacements[i].expression.toGlsl(names) + ";\n";
-  return code + "  return 0.0;\n}\n";
+  code += "  return 0.0;\n}\n";
+  if (!scene.functions.empty()) {
+    for (size_t i = 0; i < scene.functions.size(); ++i) {
+      const scene::CustomFunction& f = scene.functions[i];
+      const std::string number = std::to_string(kCustomSourceString + static_cast<int>(i));
+      code += "// begin \"" + f.sourceName + "\" as source string " + number + "\n";
+      for (const auto& [line, text] : f.lines) code += "#line " + std::to_string(line) + " " + number + "\n" + text + "\n";
+    }
+    const std::string number = std::to_string(kGeneratedSourceString);
+    code += "// begin \"generated scene code\" as source string " + number + "\n#line 1 " + number + "\n";
+  }
+  // Each custom distance is divided by its declared Lipschitz bound.
+  code += "float sceneCustom(uint index, vec3 p, vec4 a, vec4 b) {\n";
+  const char* slots[8] = {"a.x", "a.y", "a.z", "a.w", "b.x", "b.y", "b.z", "b.w"};
+  for (size_t i = 0; i < scene.functions.size(); ++i) {
+    const scene::CustomFunction& f = scene.functions[i];
+    code += "  if (index == " + std::to_string(i) + "u) return " + f.name + "(p";
+    for (size_t k = 0; k < f.parameters.size(); ++k) code += std::string(", ") + slots[k];
+    code += ") / " + std::string(f.lipschitz == 1.0f ? "1.0" : std::to_string(f.lipschitz)) + ";\n";
+  }
+  return code + "  return 1e30;\n}\n";
+}
+
+std::string sceneCompileError(const scene::Scene& scene, const std::string& details) {
+  // Mesa: "100:12(5): error: ...", NVIDIA: "100(12) : error C1008: ...".
+  static const std::regex mesa(R"((\d+):(\d+)\(\d+\): (?:error|ERROR): ?(.*))");
+  static const std::regex nvidia(R"((\d+)\((\d+)\) : (?:error|ERROR) ?(.*))");
+  std::istringstream lines(details);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (!std::regex_search(line, m, mesa) && !std::regex_search(line, m, nvidia)) continue;
+    const int index = std::stoi(m[1]) - kCustomSourceString;
+    if (index < 0 || index >= static_cast<int>(scene.functions.size())) continue;
+    const scene::CustomFunction& f = scene.functions[static_cast<size_t>(index)];
+    return f.sourceName + ":" + std::string(m[2]) + ": in GLSL function '" + f.name + "': " +
+           std::string(m[3]) + "\n" + details;
+  }
+  return details;
 }
 
 std::string programSourceWithSceneCode(const std::string& name, const std::string& sceneCode) {
@@ -376,6 +424,9 @@ GpuScene flattenScene(const scene::Scene& scene, double timeSeconds) {
   out.variables.push_back(timeSeconds);
   for (const scene::Parameter& p : scene.parameters) out.variables.push_back(p.value);
   for (const scene::Displacement& d : scene.displacements) out.displacements.push_back(d.expression);
+  for (const scene::CustomFunction& f : scene.functions)
+    out.customFunctions.push_back(scene.file + ":" + std::to_string(f.pos.line) + ":" +
+                                  std::to_string(f.pos.column) + ": function '" + f.name + "'");
   Flattener(scene, timeSeconds, out).emit(scene.root, glm::mat4(1.0f), 1.0f, 0);
   boundWarpedDomains(out);
   if (out.maxStackDepth > kGpuMaxStack)

@@ -45,6 +45,9 @@ enum GpuOp : std::uint32_t {
   kOpTriangle = 19,  // p0 = (b.x, c.x, c.y, -)
   kOpQuad = 20,      // frame of a, b, d: p0 = (b.x, d.x, d.y, c.x), p1 = (c.y, c.z, -, -)
   kOpMandelbulb = 21,  // p0 = (power, iterations): a distance estimator
+  kOpCustom = 22,      // header.z: function index (sceneCustom), header.w: bits of its
+                       // declared Lipschitz bound; p0, p1: its parameters;
+                       // extra.yzw: declared bounds half-size (< 0: unbounded)
   // Binary operators pop two values and push one; p0.x holds a parameter in world units.
   kOpUnion = 100,
   kOpMorph = 101,         // p0.x: factor in [0, 1]
@@ -129,6 +132,8 @@ struct GpuScene {
   std::vector<double> variables;
   // The scene's GLSL (shaders/scene.lib.glsl's replacement): depends on the structure only.
   std::string shaderCode;
+  // Per custom function: "file:line:column: function 'name'", for the C++ evaluator's error.
+  std::vector<std::string> customFunctions;
 };
 
 // Flattens the scene tree at time t: transforms are composed down the tree into each
@@ -138,9 +143,19 @@ struct GpuScene {
 // or the scene has more than kGpuMaxMaterials materials.
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds);
 
-// The scene's generated GLSL, in place of shaders/scene.lib.glsl: the variables buffer and
-// sceneDisplace(index, p) with one branch per displacement expression.
+// The scene's generated GLSL, in place of shaders/scene.lib.glsl: the variables buffer,
+// sceneDisplace(index, p) with one branch per displacement expression, and the scene's
+// custom functions with sceneCustom(index, p, a, b) calling them. Each function's lines
+// keep their scene-file (or .glsl file) line numbers through #line, as source string
+// kCustomSourceString + index, so that a compile error names the line a user wrote.
+inline constexpr int kCustomSourceString = 100;
+inline constexpr int kGeneratedSourceString = 99;
 std::string sceneShaderCode(const scene::Scene& scene);
+
+// A shader compile error of the scene's code as a user reads it: "file:line: in GLSL
+// function 'name': <the driver's message>" for the first error inside a custom function,
+// followed by `details` (the driver's whole log and source excerpt).
+std::string sceneCompileError(const scene::Scene& scene, const std::string& details);
 
 // The program source `name` (an embedded shader) with `sceneCode` as its scene.lib.glsl.
 std::string programSourceWithSceneCode(const std::string& name, const std::string& sceneCode);

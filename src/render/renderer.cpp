@@ -50,9 +50,8 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   const std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
                               "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
   defines_ = defines;
-  sceneCode_ = std::string(gpu::embeddedShader("scene.lib.glsl"));
-  program_ = gpu::Program::compute(kShaderName, gpu::embeddedProgramSource(kShaderName),
-                                   defines);
+  // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
+  // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
   glCreateBuffers(kBufferCount, buffers_);
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_READ);
@@ -91,9 +90,13 @@ void Renderer::resize(int width, int height) {
 
 void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   const GpuScene gpu = flattenScene(scene, timeSeconds);
-  if (gpu.shaderCode != sceneCode_) {  // a new structure: the only reason to recompile
-    program_ = gpu::Program::compute(kShaderName, programSourceWithSceneCode(kShaderName, gpu.shaderCode),
-                                     defines_);
+  if (program_.id() == 0 || gpu.shaderCode != sceneCode_) {  // a new structure: the only reason
+    try {
+      program_ = gpu::Program::compute(kShaderName, programSourceWithSceneCode(kShaderName, gpu.shaderCode),
+                                       defines_);
+    } catch (const gpu::ShaderError& error) {
+      throw gpu::ShaderError(sceneCompileError(scene, error.what()));
+    }
     sceneCode_ = gpu.shaderCode;
   }
   const std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
@@ -120,6 +123,10 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   const glm::vec3& up = basis.up;
   const glm::vec3& forward = basis.forward;
 
+  if (program_.id() == 0) {  // rendering before any scene: the default scene code
+    program_ = gpu::Program::compute(kShaderName, gpu::embeddedProgramSource(kShaderName), defines_);
+    sceneCode_ = std::string(gpu::embeddedShader("scene.lib.glsl"));
+  }
   const GLuint p = program_.id();
   glUseProgram(p);
   auto u = [&](const char* name) { return program_.uniform(name); };

@@ -334,11 +334,12 @@ class SceneLoader {
 
   void load(const Value& top) {
     read_.expectObject(top, "the scene file");
-    read_.checkKeys(top, {"scene", "parameters", "materials", "lights", "camera", "sky", "render"},
+    read_.checkKeys(top, {"scene", "parameters", "functions", "materials", "lights", "camera", "sky", "render"},
                     "the top level");
     scene_.materials.push_back(Material{"default"});
     // Parameters first: expressions anywhere in the file may name them.
     if (const Value* v = top.find("parameters")) readParameters(*v);
+    if (const Value* v = top.find("functions")) readFunctions(*v);
     if (const Value* v = top.find("materials")) readMaterials(*v);
     if (const Value* v = top.find("lights")) readLights(*v);
     if (const Value* v = top.find("camera")) readCamera(*v);
@@ -354,6 +355,69 @@ class SceneLoader {
   void camera(const Value& value) { readCamera(value); }
 
  private:
+  void readFunctions(const Value& value) {
+    read_.expectObject(value, "'functions'");
+    for (const Value::Member& member : value.members) {
+      const std::string what = "function '" + member.key + "'";
+      bool identifier = !member.key.empty() && !std::isdigit(static_cast<unsigned char>(member.key[0]));
+      for (char c : member.key) identifier = identifier && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+      if (!identifier || member.key.rfind("gl_", 0) == 0)
+        read_.fail(member.keyPos, "function names must be GLSL identifiers (letters, digits, _), got '" +
+                                      member.key + "'");
+      for (const TypeSpec& spec : typeSpecs())
+        if (member.key == spec.name)
+          read_.fail(member.keyPos, "function '" + member.key + "' has the name of a built-in node type");
+      const Value& f = read_.expectObject(member.value, what);
+      read_.checkKeys(f, {"glsl", "file", "parameters", "lipschitz", "bounds"}, what);
+      CustomFunction function;
+      function.name = member.key;
+      function.pos = member.keyPos;
+      const Value* glsl = f.find("glsl");
+      const Value* file = f.find("file");
+      if ((glsl == nullptr) == (file == nullptr))
+        read_.fail(f.pos, what + " needs either \"glsl\" (the code: a string or an array of lines) or "
+                                 "\"file\" (a .glsl file next to the scene)");
+      if (glsl != nullptr) {
+        function.sourceName = scene_.file;
+        if (glsl->isArray()) {
+          for (const Value& line : glsl->items)
+            function.lines.push_back({line.pos.line, read_.string(line, "a line of glsl")});
+        } else {
+          function.lines.push_back({glsl->pos.line, read_.string(*glsl, "glsl")});
+        }
+      } else {
+        const std::filesystem::path path =
+            std::filesystem::path(scene_.file).parent_path() / read_.string(*file, "file");
+        std::ifstream in(path);
+        if (!in) read_.fail(file->pos, "cannot open '" + path.string() + "': " + std::strerror(errno));
+        function.sourceName = path.string();
+        int number = 0;
+        for (std::string line; std::getline(in, line);) function.lines.push_back({++number, line});
+      }
+      std::string code;
+      for (const auto& line : function.lines) code += line.second + "\n";
+      if (code.find("float " + function.name + "(") == std::string::npos)
+        read_.fail((glsl ? glsl : file)->pos, what + " must define float " + function.name +
+                                                   "(vec3 p, ...) in its code");
+      if (const Value* v = f.find("parameters")) {
+        read_.expectObject(*v, what + " parameters");
+        for (const Value::Member& p : v->members) {
+          function.parameters.push_back(p.key);
+          function.defaults.push_back(read_.number(p.value, what + " parameter '" + p.key + "' default"));
+        }
+        if (function.parameters.size() > 8)
+          read_.fail(v->pos, what + " takes at most 8 parameters, got " + std::to_string(function.parameters.size()));
+      }
+      if (const Value* v = f.find("lipschitz")) function.lipschitz = read_.numberInRange(*v, what + " lipschitz", 1e-3, 1e6);
+      if (const Value* v = f.find("bounds")) {
+        function.bounds = read_.vec3(*v, what + " bounds");
+        if (glm::any(glm::lessThanEqual(function.bounds, glm::vec3(0.0f))))
+          read_.fail(v->pos, what + " bounds (the half-size of a box about the origin) must be > 0");
+      }
+      scene_.functions.push_back(std::move(function));
+    }
+  }
+
   void readMaterials(const Value& value) {
     read_.expectObject(value, "'materials'");
     for (const Value::Member& member : value.members) {
@@ -378,7 +442,8 @@ class SceneLoader {
 
   void readParameters(const Value& value) {
     read_.expectObject(value, "'parameters'");
-    static const std::vector<std::string> reserved = {"t", "pi", "tau", "e"};
+    // x, y, z: the point in displacement expressions.
+    static const std::vector<std::string> reserved = {"t", "pi", "tau", "e", "x", "y", "z"};
     for (const Value::Member& member : value.members) {
       const std::string what = "parameter '" + member.key + "'";
       bool identifier = !member.key.empty() && !std::isdigit(static_cast<unsigned char>(member.key[0]));
@@ -577,15 +642,43 @@ class SceneLoader {
       if (name == spec.name) return spec;
       names.push_back(spec.name);
     }
+    for (const CustomFunction& f : scene_.functions) {
+      if (f.name == name) return customSpec_;
+      names.push_back(f.name);
+    }
     std::string message = "unknown primitive or operator '" + name + "'";
     const std::string nearest = nearestName(name, names);
     if (!nearest.empty()) message += " (did you mean '" + nearest + "'?)";
     read_.fail(type->pos, message + "; known: " + joinNames(names));
   }
 
+  // A node of a custom function: its declared parameters as fields, with their defaults.
+  Node readCustomNode(const Value& value) {
+    const std::string& name = value.find("type")->string;
+    int index = 0;
+    while (scene_.functions[static_cast<size_t>(index)].name != name) ++index;
+    const CustomFunction& f = scene_.functions[static_cast<size_t>(index)];
+    Node node;
+    node.type = NodeType::Custom;
+    node.function = index;
+    node.pos = value.pos;
+    std::vector<std::string> allowed = {"type", "name", "material", "translate", "rotate", "scale"};
+    allowed.insert(allowed.end(), f.parameters.begin(), f.parameters.end());
+    read_.checkKeys(value, allowed, name);
+    if (const Value* v = value.find("name")) node.name = read_.string(*v, "name");
+    for (size_t i = 0; i < f.parameters.size(); ++i) {
+      const Value* v = value.find(f.parameters[i]);
+      node.params.push_back(v ? read_.scalar(*v, name + " " + f.parameters[i]) : Number{f.defaults[i], -1});
+    }
+    readTransform(value, node.transform);
+    if (const Value* v = value.find("material")) node.material = materialIndex(*v);
+    return node;
+  }
+
   Node readNode(const Value& value) {
     read_.expectObject(value, "a scene node");
     const TypeSpec& spec = typeOf(value);
+    if (&spec == &customSpec_) return readCustomNode(value);
     Node node;
     node.type = spec.type;
     node.pos = value.pos;
@@ -737,6 +830,7 @@ class SceneLoader {
   Scene& scene_;
   Reader read_;
   bool directionalSeen_ = false;
+  const TypeSpec customSpec_{NodeType::Custom, "custom function", {}, 0, 0};
 };
 
 }  // namespace
@@ -745,7 +839,9 @@ bool isPrimitive(NodeType type) {
   return static_cast<int>(type) < static_cast<int>(NodeType::Union);
 }
 
-const char* nodeTypeName(NodeType type) { return specOf(type).name; }
+const char* nodeTypeName(NodeType type) {
+  return type == NodeType::Custom ? "custom function" : specOf(type).name;
+}
 
 SceneError::SceneError(const std::string& file_, json::SourcePos pos_, const std::string& message_)
     : std::runtime_error(file_ + ":" + std::to_string(pos_.line) + ":" +

@@ -53,6 +53,7 @@ enum class NodeType {
   Quad,
   Segment,
   Mandelbulb,  // a distance estimator, not exact
+  Custom,      // a GLSL function the scene defines (Scene::functions)
   // operators
   Union,
   Morph,
@@ -93,6 +94,7 @@ struct Node {
   Transform transform;
   int material = kNoMaterial;      // index into Scene::materials; inherited by children
   int displacement = -1;           // Displace: index into Scene::displacements
+  int function = -1;               // Custom: index into Scene::functions
   json::SourcePos pos;
 };
 
@@ -161,6 +163,20 @@ struct Parameter {
   json::SourcePos pos;
 };
 
+// A shape given as GLSL: `float name(vec3 p, float a, ...)`, written inline in the scene
+// file ("glsl": a string or an array of lines) or in a file it names. It runs only in the
+// shader; the C++ evaluator cannot evaluate it.
+struct CustomFunction {
+  std::string name;
+  std::vector<std::string> parameters;  // after p, in order (at most 8)
+  std::vector<float> defaults;
+  float lipschitz = 1.0f;               // declared; the shader divides the distance by it
+  glm::vec3 bounds{-1.0f};              // declared half-size of an origin-centred box; < 0: none
+  std::string sourceName;               // the scene file, or the .glsl file it names
+  std::vector<std::pair<int, std::string>> lines;  // (line in sourceName, text)
+  json::SourcePos pos;
+};
+
 struct Scene {
   std::string file;
   Node root;
@@ -172,6 +188,7 @@ struct Scene {
   std::vector<Parameter> parameters;
   std::vector<expr::Expression> expressions;  // variables: t, then parameters in order
   std::vector<Displacement> displacements;
+  std::vector<CustomFunction> functions;
 
   // NOTE: not thread-safe (fills a scratch list of variable values).
   float evaluate(const Number& number, double timeSeconds) const;

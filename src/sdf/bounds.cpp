@@ -53,6 +53,10 @@ bool objectBox(const GpuNode& node, Box& box) {
       return true;
     }
     case kOpMandelbulb: box = symmetric(glm::vec3(2.0f)); return true;  // every |p| > 2 escapes
+    case kOpCustom:  // the declared half-size, if any
+      if (node.extra.y <= 0.0f) return false;
+      box = symmetric(glm::vec3(node.extra.y, node.extra.z, node.extra.w));
+      return true;
     case kOpTriangle:
     case kOpQuad: {
       const bool quad = node.header.x == kOpQuad;
@@ -117,8 +121,13 @@ Box domainBox(const GpuNode& node, Bounds child, float& lipschitz) {
   const glm::vec3 a(node.p0), b(node.p1);
   lipschitz = 1.0f;
   Box box{child.lo, child.hi};
-  if (child.infinite() && node.header.z != kDomainSymmetry && node.header.z != kDomainRepeat)
+  if (child.infinite() && node.header.z != kDomainSymmetry && node.header.z != kDomainRepeat) {
+    // Unbounded: the twist and bend bounds grow without limit too; displacement's is 1 + L.
+    if (node.header.z == kDomainTwist || node.header.z == kDomainBend)
+      lipschitz = node.p0.x == 0.0f ? 1.0f : kInfinity;
+    if (node.header.z == kDomainDisplace) lipschitz = 1.0f + a.x;
     return {glm::vec3(-kInfinity), glm::vec3(kInfinity)};
+  }
   switch (node.header.z) {
     case kDomainElongate: return {child.lo - a, child.hi + a};  // p = q + clamp(p, -h, h)
     case kDomainRepeat:
@@ -186,7 +195,8 @@ Walk walk(const GpuScene& gpu) {
     if (op < kOpUnion) {
       Box box;
       stack.push_back(objectBox(node, box) ? toWorld(node, box) : Bounds::everything());
-      lipschitz.push_back(1.0f);
+      // A custom function's declared bound travels in header.w (the shader divides by it).
+      lipschitz.push_back(op == kOpCustom ? glm::uintBitsToFloat(node.header.w) : 1.0f);
     } else if (op == kOpDomainBegin) {
       out.bounds.push_back(Bounds::everything());  // the child's not known yet
       out.lipschitz.push_back(1.0f);

@@ -80,6 +80,9 @@ float primitiveDistance(const GpuNode& node, glm::vec3 pWorld) {
 }
 
 Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw) {
+  if (!gpu.customFunctions.empty())
+    throw CpuUnsupported(gpu.customFunctions.front() +
+                         " is GLSL: it runs only in the shader, and the C++ evaluator cannot evaluate it");
   float stackD[kGpuMaxStack];
   std::uint32_t stackM[kGpuMaxStack];  // material | object << kObjectShift
   glm::vec3 saved[kGpuMaxDomains];

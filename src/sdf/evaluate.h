@@ -10,6 +10,7 @@
 #include <glm/glm.hpp>
 
 #include <cstdint>
+#include <stdexcept>
 
 #include "render/gpu_scene.h"
 
@@ -24,7 +25,14 @@ struct Sample {
 // One primitive record's distance at a world-space point (scaled back to world units).
 float primitiveDistance(const render::GpuNode& node, glm::vec3 pWorld);
 
+// A scene with a custom GLSL function: only the shader can evaluate it.
+class CpuUnsupported : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // The whole scene at p, as the shader's sceneDistance(). An empty scene gives +infinity.
+// Throws CpuUnsupported for a scene with custom GLSL functions (before evaluating anything).
 // Twist, bend and displace divide their child's distance by their Lipschitz bound, as the
 // shader does; `raw` skips that division (tests check the raw function against the bound).
 Sample evaluate(const render::GpuScene& gpu, glm::vec3 p, bool raw = false);

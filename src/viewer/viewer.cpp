@@ -255,7 +255,9 @@ void Viewer::checkReload() {
   if (!s.watcher.poll()) return;
   try {
     scene::Scene next = scene::loadScene(s.scenePath);
-    render::flattenScene(next, s.timeSeconds);  // errors that only flattening finds
+    // Errors that only flattening or the shader compile find (custom GLSL); on failure the
+    // renderer keeps the last good scene's program and buffers.
+    s.renderer->uploadScene(next, s.timeSeconds);
     // Keep slider values for parameters that still exist.
     for (scene::Parameter& p : next.parameters)
       if (const int old = s.scene.findParameter(p.name); old >= 0)
