@@ -52,6 +52,13 @@ const uint OP_ROUND = 108u;
 // end record finishes the child's distance there and restores the point.
 const uint OP_DOMAIN_BEGIN = 110u;
 const uint OP_DOMAIN_END = 111u;
+// Chamfer and round blends: binary, p0.x the radius.
+const uint OP_CHAMFER_UNION = 112u;
+const uint OP_CHAMFER_INTERSECTION = 113u;
+const uint OP_CHAMFER_SUBTRACTION = 114u;
+const uint OP_ROUND_UNION = 115u;
+const uint OP_ROUND_INTERSECTION = 116u;
+const uint OP_ROUND_SUBTRACTION = 117u;
 // header.z of domain records (render::DomainKind).
 const uint DOMAIN_ELONGATE = 0u;
 const uint DOMAIN_REPEAT = 1u;
@@ -329,6 +336,17 @@ float opSmoothMin(float a, float b, float k) {
 
 float opSmoothMax(float a, float b, float k) { return -opSmoothMin(-a, -b, k); }
 
+// Chamfer: a 45-degree bevel of size r where the two surfaces meet; round: a quarter circle
+// of radius r (exact where the surfaces meet at right angles).
+float opChamferMin(float a, float b, float r) { return min(min(a, b), (a - r + b) * 0.70710678); }
+float opChamferMax(float a, float b, float r) { return max(max(a, b), (a + r + b) * 0.70710678); }
+float opRoundMin(float a, float b, float r) {
+  return max(r, min(a, b)) - length(max(vec2(r - a, r - b), 0.0));
+}
+float opRoundMax(float a, float b, float r) {
+  return min(-r, max(a, b)) + length(max(vec2(r + a, r + b), 0.0));
+}
+
 float primitiveDistance(Node node, vec3 pWorld) {
   vec4 pw = vec4(pWorld, 1.0);
   vec3 p = vec3(dot(node.objectFromWorld[0], pw), dot(node.objectFromWorld[1], pw),
@@ -393,7 +411,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       else if (kind == DOMAIN_DISPLACE) d = (d + sceneDisplace(node.header.w, p)) / (1.0 + node.p0.x);
       stackD[top - 1] = d * node.extra.x;
       p = saved[--domains];
-    } else if (op >= OP_ONION) {
+    } else if (op == OP_ONION || op == OP_ROUND) {
       float d = stackD[top - 1];
       stackD[top - 1] = op == OP_ONION ? abs(d) - node.p0.x : d - node.p0.x;
     } else {
@@ -424,10 +442,24 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
         bool takeA = a >= -b;
         stackD[top - 1] = op == OP_SUBTRACTION ? (takeA ? a : -b) : opSmoothMax(a, -b, node.p0.x);
         stackM[top - 1] = ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK);
-      } else {  // OP_SMOOTH_UNION
+      } else if (op == OP_SMOOTH_UNION) {
         bool takeA = a <= b;
         stackD[top - 1] = opSmoothMin(a, b, node.p0.x);
         stackM[top - 1] = takeA ? ma : mb;
+      } else if (op == OP_CHAMFER_UNION || op == OP_ROUND_UNION) {
+        bool takeA = a <= b;
+        float r = node.p0.x;
+        stackD[top - 1] = op == OP_CHAMFER_UNION ? opChamferMin(a, b, r) : opRoundMin(a, b, r);
+        stackM[top - 1] = takeA ? ma : mb;
+      } else {  // chamfer and round intersection and subtraction
+        bool subtract = op == OP_CHAMFER_SUBTRACTION || op == OP_ROUND_SUBTRACTION;
+        float c = subtract ? -b : b;
+        bool takeA = a >= c;
+        float r = node.p0.x;
+        stackD[top - 1] = (op == OP_CHAMFER_INTERSECTION || op == OP_CHAMFER_SUBTRACTION)
+                              ? opChamferMax(a, c, r) : opRoundMax(a, c, r);
+        stackM[top - 1] = subtract ? ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK)
+                                   : (takeA ? ma : mb);
       }
     }
   }

@@ -207,8 +207,9 @@ INSTANTIATE_TEST_SUITE_P(
                        "box, plane, torus, capsule, roundedBox, boxFrame, cappedTorus, link, cylinder, cappedCylinder, "
                        "roundedCylinder, cappedCone, roundCone, ellipsoid, octahedron, pyramid, triangularPrism, "
                        "hexagonalPrism, triangle, quad, segment, mandelbulb, union, morph, intersection, subtraction, "
-                       "smoothUnion, smoothIntersection, smoothSubtraction, onion, round, elongate, repeat, mirror, "
-                       "symmetry, twist, bend, displace, blobby"}),
+                       "smoothUnion, smoothIntersection, smoothSubtraction, chamferUnion, chamferIntersection, "
+                       "chamferSubtraction, roundUnion, roundIntersection, roundSubtraction, onion, round, elongate, "
+                       "repeat, mirror, symmetry, twist, bend, displace, blobby"}),
     test::badSceneName);
 
 }  // namespace

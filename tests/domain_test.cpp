@@ -69,6 +69,30 @@ TEST(Domain, KnownValues) {
   EXPECT_NEAR(sdf::distance(scaled, {5, 3, 0}), 2.0f, 1e-5f);
 }
 
+// Axis-angle rotation: 90 degrees about z takes the box's long x side to y; an animated
+// angle is an expression of t like any number; the same as the Euler form about one axis.
+TEST(Domain, AxisAngleRotation) {
+  const std::string box = R"("type": "box", "halfSize": [2, 0.5, 0.5], )";
+  const auto turned = flatten(box + R"("rotate": {"axis": [0, 0, 3], "degrees": 90})");
+  EXPECT_NEAR(sdf::distance(turned, {0, 2, 0}), 0.0f, 1e-5f);
+  EXPECT_NEAR(sdf::distance(turned, {2, 0, 0}), 1.5f, 1e-5f);
+  const auto euler = flatten(box + R"("rotate": [0, 0, 90])");
+  const auto tilted = flatten(box + R"("rotate": {"axis": [1, 1, 0], "degrees": 40})");
+  std::mt19937 rng(5);
+  for (int i = 0; i < 200; ++i) {
+    const glm::vec3 p = randomIn(rng, glm::vec3(-3), glm::vec3(3));
+    ASSERT_NEAR(sdf::distance(turned, p), sdf::distance(euler, p), 1e-5f);
+    // Rotating about (1, 1, 0) leaves that axis's points where they were.
+    const glm::vec3 onAxis = glm::vec3(1, 1, 0) * (p.x * 0.3f);
+    const auto plain = flatten(box + R"("rotate": [0, 0, 0])");
+    ASSERT_NEAR(sdf::distance(tilted, onAxis), sdf::distance(plain, onAxis), 1e-5f);
+  }
+  const scene::Scene animated = scene::parseScene(
+      R"({"scene": {"type": "box", "halfSize": [2, 0.5, 0.5], "rotate": {"axis": [0, 0, 1], "degrees": "90 * t"}}})", "a.json");
+  EXPECT_TRUE(animated.isAnimated());
+  EXPECT_NEAR(sdf::distance(render::flattenScene(animated, 1.0), {0, 2, 0}), 0.0f, 1e-5f);
+}
+
 struct Inexact {
   const char* label;
   const char* node;
@@ -221,6 +245,12 @@ INSTANTIATE_TEST_SUITE_P(
                        R"({"scene": {"type": "twist", "rate": 1, "children": [{"type": "sphere", "radius": 1}, )"
                        R"({"type": "sphere", "radius": 1}]}})",
                        "bad.json:1:52: twist takes exactly 1 child, got 2"},
+        test::BadScene{"rotate_zero_axis",
+                       R"({"scene": {"type": "sphere", "radius": 1, "rotate": {"axis": [0, 0, 0], "degrees": 30}}})",
+                       "bad.json:1:62: the rotation axis has zero length"},
+        test::BadScene{"rotate_without_degrees",
+                       R"({"scene": {"type": "sphere", "radius": 1, "rotate": {"axis": [0, 0, 1]}}})",
+                       R"(bad.json:1:53: rotate as an object needs "axis" ([x, y, z]) and "degrees")"},
         test::BadScene{"twist_without_rate",
                        R"({"scene": {"type": "twist", "children": [{"type": "sphere", "radius": 1}]}})",
                        R"(bad.json:1:11: twist needs "rate" (a number))"}),

@@ -86,7 +86,9 @@ INSTANTIATE_TEST_SUITE_P(
                  "cylinder, cappedCylinder, roundedCylinder, cappedCone, roundCone, ellipsoid, "
                  "octahedron, pyramid, triangularPrism, hexagonalPrism, triangle, quad, segment, "
                  "mandelbulb, union, morph, intersection, subtraction, smoothUnion, smoothIntersection, "
-                 "smoothSubtraction, onion, round, elongate, repeat, mirror, symmetry, twist, bend, displace"},
+                 "smoothSubtraction, chamferUnion, chamferIntersection, chamferSubtraction, roundUnion, "
+                 "roundIntersection, roundSubtraction, onion, round, elongate, repeat, mirror, symmetry, twist, "
+                 "bend, displace"},
         BadScene{"missing_scene", "{\"lights\": []}",
                  "bad.json:1:1: missing key 'scene': the SDF tree to render, e.g. \"scene\": "
                  "{\"type\": \"sphere\", \"radius\": 1}"},

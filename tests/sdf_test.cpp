@@ -89,6 +89,24 @@ const std::vector<Case>& cases() {
           {"type": "box", "halfSize": [0.8, 0.8, 0.8], "material": "red"},
           {"type": "sphere", "radius": 0.6, "translate": [0.5, 0.5, 0.5], "material": "blue"}])",
        true, true},
+      {"chamferUnion", R"("type": "chamferUnion", "radius": 0.3, "children": [
+          {"type": "sphere", "radius": 0.7, "translate": [0.6, 0, 0], "material": "red"},
+          {"type": "box", "halfSize": [0.5, 0.6, 0.4], "translate": [-0.5, 0.2, 0], "material": "blue"}])", false, true},
+      {"chamferIntersection", R"("type": "chamferIntersection", "radius": 0.2, "children": [
+          {"type": "box", "halfSize": [0.8, 0.8, 0.8], "material": "red"},
+          {"type": "sphere", "radius": 1, "material": "blue"}])", false, true},
+      {"chamferSubtraction", R"("type": "chamferSubtraction", "radius": 0.2, "children": [
+          {"type": "box", "halfSize": [0.8, 0.8, 0.8], "material": "red"},
+          {"type": "cylinder", "radius": 0.4, "material": "blue"}])", false, true},
+      {"roundUnion", R"("type": "roundUnion", "radius": 0.3, "children": [
+          {"type": "sphere", "radius": 0.7, "translate": [0.6, 0, 0], "material": "red"},
+          {"type": "box", "halfSize": [0.5, 0.6, 0.4], "translate": [-0.5, 0.2, 0], "material": "blue"}])", false, true},
+      {"roundIntersection", R"("type": "roundIntersection", "radius": 0.2, "children": [
+          {"type": "box", "halfSize": [0.8, 0.8, 0.8], "material": "red"},
+          {"type": "sphere", "radius": 1, "material": "blue"}])", false, true},
+      {"roundSubtraction", R"("type": "roundSubtraction", "radius": 0.2, "children": [
+          {"type": "box", "halfSize": [0.8, 0.8, 0.8], "material": "red"},
+          {"type": "cylinder", "radius": 0.4, "material": "blue"}])", false, true},
       {"onion", R"("type": "onion", "thickness": 0.1, "children": [
           {"type": "box", "halfSize": [0.7, 0.5, 0.6], "material": "red"}])",
        true, true},

@@ -50,6 +50,12 @@ GpuOp opcodeOf(NodeType type) {
     case NodeType::SmoothUnion: return kOpSmoothUnion;
     case NodeType::SmoothIntersection: return kOpSmoothIntersection;
     case NodeType::SmoothSubtraction: return kOpSmoothSubtraction;
+    case NodeType::ChamferUnion: return kOpChamferUnion;
+    case NodeType::ChamferIntersection: return kOpChamferIntersection;
+    case NodeType::ChamferSubtraction: return kOpChamferSubtraction;
+    case NodeType::RoundUnion: return kOpRoundUnion;
+    case NodeType::RoundIntersection: return kOpRoundIntersection;
+    case NodeType::RoundSubtraction: return kOpRoundSubtraction;
     case NodeType::Onion: return kOpOnion;
     case NodeType::Round: return kOpRound;
     case NodeType::Elongate:
@@ -121,7 +127,7 @@ class Flattener {
 
     // Operators: the first child, then each further child followed by one binary op.
     // A unary operator follows its only child and leaves the depth as it was.
-    const bool unary = opcodeOf(node.type) >= kOpFirstUnary;
+    const bool unary = opcodeOf(node.type) == kOpOnion || opcodeOf(node.type) == kOpRound;
     for (size_t i = 0; i < node.children.size(); ++i) {
       emit(node.children[i], worldFromNode, scale, material);
       if (i == 0 && !unary) continue;
@@ -349,10 +355,15 @@ glm::mat4 nodeTransform(const scene::Scene& scene, const scene::Transform& trans
   glm::mat4 m = glm::translate(glm::mat4(1.0f), glm::vec3(scene.evaluate(tr[0], timeSeconds),
                                                           scene.evaluate(tr[1], timeSeconds),
                                                           scene.evaluate(tr[2], timeSeconds)));
-  // Applied to the object X first, then Y, then Z: worldFromObject = T * Rz * Ry * Rx * S.
-  m = glm::rotate(m, glm::radians(scene.evaluate(rot[2], timeSeconds)), glm::vec3(0, 0, 1));
-  m = glm::rotate(m, glm::radians(scene.evaluate(rot[1], timeSeconds)), glm::vec3(0, 1, 0));
-  m = glm::rotate(m, glm::radians(scene.evaluate(rot[0], timeSeconds)), glm::vec3(1, 0, 0));
+  if (transform.axisAngle) {
+    const glm::vec3 axis(transform.axis[0].value, transform.axis[1].value, transform.axis[2].value);
+    m = glm::rotate(m, glm::radians(scene.evaluate(transform.angleDegrees, timeSeconds)), glm::normalize(axis));
+  } else {
+    // Applied to the object X first, then Y, then Z: worldFromObject = T * Rz * Ry * Rx * S.
+    m = glm::rotate(m, glm::radians(scene.evaluate(rot[2], timeSeconds)), glm::vec3(0, 0, 1));
+    m = glm::rotate(m, glm::radians(scene.evaluate(rot[1], timeSeconds)), glm::vec3(0, 1, 0));
+    m = glm::rotate(m, glm::radians(scene.evaluate(rot[0], timeSeconds)), glm::vec3(1, 0, 0));
+  }
   scaleOut = std::max(scene.evaluate(transform.scale, timeSeconds), 1e-6f);
   return glm::scale(m, glm::vec3(scaleOut));
 }

@@ -56,10 +56,9 @@ enum GpuOp : std::uint32_t {
   kOpSmoothUnion = 104,   // p0.x: radius k (quadratic polynomial smooth min)
   kOpSmoothIntersection = 105,
   kOpSmoothSubtraction = 106,
-  // Unary operators (kOpFirstUnary up to kOpDomainBegin) change the top of the stack in place.
+  // Unary operators change the top of the stack in place.
   kOpOnion = 107,  // p0.x: thickness
   kOpRound = 108,  // p0.x: radius
-  kOpFirstUnary = kOpOnion,
   // Domain operators: a begin record before the child's records saves the point and moves
   // it into the node's frame (objectFromWorld, relative to the enclosing domain's frame, or
   // the world) and warps it there; the end record after them finishes the child's distance
@@ -67,6 +66,14 @@ enum GpuOp : std::uint32_t {
   // a domain have their transforms relative to the domain's frame.
   kOpDomainBegin = 110,
   kOpDomainEnd = 111,
+  // Chamfer and round blends (after hg_sdf, the Mercury demogroup's SDF library): binary,
+  // p0.x the radius in world units. Subtraction is the intersection with the negated second.
+  kOpChamferUnion = 112,
+  kOpChamferIntersection = 113,
+  kOpChamferSubtraction = 114,
+  kOpRoundUnion = 115,
+  kOpRoundIntersection = 116,
+  kOpRoundSubtraction = 117,
 };
 
 // header.z of domain records; p0 and p1 as noted (the same in both records).

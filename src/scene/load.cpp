@@ -170,6 +170,16 @@ const std::vector<TypeSpec>& typeSpecs() {
        {{"radius", 1, {0, 0, 0}, true, 0, false}},
        2,
        2},
+      {NodeType::ChamferUnion, "chamferUnion", {{"radius", 1, {0, 0, 0}, true, 0, false}}, 1,
+       std::numeric_limits<int>::max()},
+      {NodeType::ChamferIntersection, "chamferIntersection", {{"radius", 1, {0, 0, 0}, true, 0, false}}, 1,
+       std::numeric_limits<int>::max()},
+      {NodeType::ChamferSubtraction, "chamferSubtraction", {{"radius", 1, {0, 0, 0}, true, 0, false}}, 2, 2},
+      {NodeType::RoundUnion, "roundUnion", {{"radius", 1, {0, 0, 0}, true, 0, false}}, 1,
+       std::numeric_limits<int>::max()},
+      {NodeType::RoundIntersection, "roundIntersection", {{"radius", 1, {0, 0, 0}, true, 0, false}}, 1,
+       std::numeric_limits<int>::max()},
+      {NodeType::RoundSubtraction, "roundSubtraction", {{"radius", 1, {0, 0, 0}, true, 0, false}}, 2, 2},
       {NodeType::Onion, "onion", {{"thickness", 1, {0.1f, 0, 0}, true, 0, true}}, 1, 1},
       {NodeType::Round, "round", {{"radius", 1, {0, 0, 0}, true, 0, false}}, 1, 1},
       {NodeType::Elongate, "elongate", {{"amount", 3, {0, 0, 0}, true, 0, false}}, 1, 1},
@@ -334,8 +344,10 @@ class SceneLoader {
 
   void load(const Value& top) {
     read_.expectObject(top, "the scene file");
-    read_.checkKeys(top, {"scene", "parameters", "functions", "materials", "lights", "camera", "sky", "render"},
+    // "$schema" lets an editor find docs/scene.schema.json; the loader only checks its type.
+    read_.checkKeys(top, {"scene", "parameters", "functions", "materials", "lights", "camera", "sky", "render", "$schema"},
                     "the top level");
+    if (const Value* v = top.find("$schema")) read_.string(*v, "$schema");
     scene_.materials.push_back(Material{"default"});
     // Parameters first: expressions anywhere in the file may name them.
     if (const Value* v = top.find("parameters")) readParameters(*v);
@@ -806,7 +818,21 @@ class SceneLoader {
       for (size_t i = 0; i < 3; ++i) out[i] = read_.scalar(v->items[i], key);
     };
     triple("translate", transform.translate);
-    triple("rotate", transform.rotateDegrees);
+    const Value* rotate = object.find("rotate");
+    if (rotate != nullptr && rotate->isObject()) {  // {"axis": [x, y, z], "degrees": a}
+      read_.checkKeys(*rotate, {"axis", "degrees"}, "rotate");
+      const Value* axis = rotate->find("axis");
+      const Value* degrees = rotate->find("degrees");
+      if (!axis || !degrees)
+        read_.fail(rotate->pos, "rotate as an object needs \"axis\" ([x, y, z]) and \"degrees\"");
+      const glm::vec3 a = read_.vec3(*axis, "rotate axis");
+      if (glm::length(a) < 1e-6f) read_.fail(axis->pos, "the rotation axis has zero length");
+      transform.axisAngle = true;
+      for (int i = 0; i < 3; ++i) transform.axis[static_cast<size_t>(i)] = {a[i], -1};
+      transform.angleDegrees = read_.scalar(*degrees, "rotate degrees");
+    } else {
+      triple("rotate", transform.rotateDegrees);
+    }
     if (const Value* v = object.find("scale")) {
       transform.scale = read_.scalar(*v, "scale");
       if (transform.scale.expression < 0 && transform.scale.value <= 0.0f)

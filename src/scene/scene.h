@@ -62,6 +62,12 @@ enum class NodeType {
   SmoothUnion,
   SmoothIntersection,
   SmoothSubtraction,
+  ChamferUnion,
+  ChamferIntersection,
+  ChamferSubtraction,
+  RoundUnion,
+  RoundIntersection,
+  RoundSubtraction,
   Onion,
   Round,
   // domain operators: one child, evaluated at a changed point
@@ -81,6 +87,9 @@ const char* nodeTypeName(NodeType type);
 struct Transform {
   std::array<Number, 3> translate{};
   std::array<Number, 3> rotateDegrees{};  // applied X, then Y, then Z
+  bool axisAngle = false;                 // rotate by angleDegrees about axis instead
+  std::array<Number, 3> axis{};
+  Number angleDegrees{};
   Number scale{1.0f, -1};                 // uniform; the distance is scaled back
 };
 

@@ -207,7 +207,7 @@ Walk walk(const GpuScene& gpu) {
       const Box box = domainBox(node, stack.back(), own);
       stack.back() = toWorld(node, box);
       lipschitz.back() *= own;
-    } else if (op >= kOpFirstUnary) {
+    } else if (op == kOpOnion || op == kOpRound) {
       if (stack.empty()) break;
       stack.back() = grown(stack.back(), node.p0.x);  // onion, round: d <= r + thickness
     } else {
@@ -218,15 +218,25 @@ Walk walk(const GpuScene& gpu) {
       lipschitz.pop_back();
       Bounds& a = stack.back();
       lipschitz.back() = std::max(lipschitz.back(), lb);
+      // Chamfer and round blends: |grad| <= sqrt(2) where both children's gradients align.
+      if (op >= kOpChamferUnion) lipschitz.back() *= 1.41421356f;
       switch (op) {
         case kOpIntersection:
         case kOpSmoothIntersection:  // smooth max >= max
+        case kOpChamferIntersection:  // chamfer and round max >= max too
+        case kOpRoundIntersection:
           a = {glm::max(a.lo, b.lo), glm::min(a.hi, b.hi)};
           break;
         case kOpSubtraction:
-        case kOpSmoothSubtraction: break;  // max(a, -b) >= a, smoothly too
+        case kOpSmoothSubtraction:  // max(a, -b) >= a, smoothly too
+        case kOpChamferSubtraction:
+        case kOpRoundSubtraction: break;
         case kOpSmoothUnion:  // where smin <= r, some child is <= r + k/4
           a = grown(hull(a, b), 0.25f * node.p0.x);
+          break;
+        case kOpChamferUnion:  // (a + b - r) / sqrt(2) <= s needs min(a, b) <= s + r/2
+        case kOpRoundUnion:    // r - |u| <= s needs min(a, b) <= s + 0.3 r
+          a = grown(hull(a, b), 0.5f * node.p0.x);
           break;
         default: a = hull(a, b); break;  // union, morph
       }

@@ -24,6 +24,16 @@ float smoothMin(float a, float b, float k) {
 
 float smoothMax(float a, float b, float k) { return -smoothMin(-a, -b, k); }
 
+// As opChamferMin/Max and opRoundMin/Max in the shader.
+float chamferMin(float a, float b, float r) { return std::min(std::min(a, b), (a - r + b) * 0.70710678f); }
+float chamferMax(float a, float b, float r) { return std::max(std::max(a, b), (a + r + b) * 0.70710678f); }
+float roundMin(float a, float b, float r) {
+  return std::max(r, std::min(a, b)) - glm::length(glm::max(glm::vec2(r - a, r - b), 0.0f));
+}
+float roundMax(float a, float b, float r) {
+  return std::min(-r, std::max(a, b)) + glm::length(glm::max(glm::vec2(r + a, r + b), 0.0f));
+}
+
 // The point a domain record's child sees, from the point q in the record's frame.
 glm::vec3 warp(const GpuNode& node, glm::vec3 q) {
   const glm::vec3 a(node.p0), b(node.p1);
@@ -136,7 +146,7 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw) {
       p = saved[--domains];
       continue;
     }
-    if (op >= kOpFirstUnary) {
+    if (op == kOpOnion || op == kOpRound) {
       if (top < 1) break;
       const float d = stackD[top - 1];
       stackD[top - 1] = op == kOpOnion ? std::abs(d) - node.p0.x : d - node.p0.x;
@@ -166,10 +176,24 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw) {
       const bool takeA = da >= -db;
       stackD[top - 1] = op == kOpSubtraction ? (takeA ? da : -db) : smoothMax(da, -db, node.p0.x);
       stackM[top - 1] = ((takeA ? ma : mb) & ~kMaterialMask) | (ma & kMaterialMask);
-    } else {  // kOpSmoothUnion
+    } else if (op == kOpSmoothUnion) {
       const bool takeA = da <= db;
       stackD[top - 1] = smoothMin(da, db, node.p0.x);
       stackM[top - 1] = takeA ? ma : mb;
+    } else if (op == kOpChamferUnion || op == kOpRoundUnion) {
+      const bool takeA = da <= db;
+      const float r = node.p0.x;
+      stackD[top - 1] = op == kOpChamferUnion ? chamferMin(da, db, r) : roundMin(da, db, r);
+      stackM[top - 1] = takeA ? ma : mb;
+    } else {  // chamfer and round intersection and subtraction
+      const bool subtract = op == kOpChamferSubtraction || op == kOpRoundSubtraction;
+      const float c = subtract ? -db : db;
+      const bool takeA = da >= c;
+      const float r = node.p0.x;
+      stackD[top - 1] = (op == kOpChamferIntersection || op == kOpChamferSubtraction) ? chamferMax(da, c, r)
+                                                                                     : roundMax(da, c, r);
+      stackM[top - 1] = subtract ? ((takeA ? ma : mb) & ~kMaterialMask) | (ma & kMaterialMask)
+                                 : (takeA ? ma : mb);
     }
   }
   if (top == 0) return {std::numeric_limits<float>::infinity(), 0, 0};
