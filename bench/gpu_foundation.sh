@@ -22,7 +22,7 @@ bin=.gpu/raymarch
   echo "== cost view (work per pixel), 1080x1080"
   "$bin" render scenes/thesis.json -o "$out/thesis_gpu_cost.png" --size 1080x1080 --time 1 --bounces 2 --gpu --view cost
   echo "== scene-language scenes, 1920x1080, median of 5"
-  for s in gallery csg showcase mandelbulb; do
+  for s in gallery csg showcase mandelbulb custom; do
     echo "-- $s"
     timeout 120 "$bin" render "scenes/$s.json" -o "$out/${s}_gpu.png" --size 1920x1080 --gpu --repeat 5
   done
@@ -35,4 +35,4 @@ bin=.gpu/raymarch
 } 2>&1 | tee "$out/render.log"
 echo "== GPU-side tests (the CLI and glslang tests need the build tree and run on CI instead)"
 RAYMARCH_SOURCE_DIR=$PWD RAYMARCH_TEST_OUTPUT_DIR="$out/tests" .gpu/raymarch_tests \
-  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:DebugView*:Sdf*:FrameStats*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30
+  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:DebugView*:Sdf*:Domain*:Material*:CustomFunction*:FrameStats*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30

@@ -85,6 +85,10 @@ TEST(Golden, ShowcaseSceneDomainOperators) {
   checkGolden("scenes/showcase.json", "showcase_96x54.png", 96, 54, 0.0, 1, false);
 }
 
+TEST(Golden, CustomFunctionScene) { checkGolden("scenes/custom.json", "custom_64x48.png", 64, 48, 1.0, 1, false); }
+
+TEST(Golden, ParametersScene) { checkGolden("scenes/parameters.json", "parameters_64x48.png", 64, 48, 0.0, 0, false); }
+
 TEST(Golden, MandelbulbScene) { checkGolden("scenes/mandelbulb.json", "mandelbulb_64.png", 64, 64, 0.0, 0, false); }
 
 }  // namespace

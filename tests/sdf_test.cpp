@@ -181,17 +181,32 @@ TEST_P(SdfPrimitives, GpuAndCppAgreeAtRandomPoints) {
   EXPECT_LE(materialMismatches, 5);
 }
 
-TEST_P(SdfPrimitives, DistancesAreOneLipschitz) {
-  if (!GetParam().oneLipschitz) GTEST_SKIP() << GetParam().label << " is a bound, not exact";
+// Exact distances (and the operators that keep them exact) are 1-Lipschitz; the others keep
+// the bound sdf::lipschitzBounds declares for them, on their raw distance (before twist,
+// bend or displace divide by theirs), inside the node's bounds where the bound is stated.
+TEST_P(SdfPrimitives, DistancesKeepTheirLipschitzBound) {
+  const std::string label = GetParam().label;
+  if (label == "ellipsoid" || label == "mandelbulb")
+    GTEST_SKIP() << label << " is a distance estimate without a Lipschitz constant";
   const render::GpuScene gpu = render::flattenScene(sceneOf(GetParam()), 0.0);
+  const bool exact = GetParam().oneLipschitz;
+  const float bound = exact ? 1.0f : sdf::lipschitzBounds(gpu).back();
+  const sdf::Bounds box = sdf::nodeBounds(gpu).back();
+  if (!exact) {
+    ASSERT_GT(bound, 1.0f) << "an inexact node declares a bound above 1";
+  }
   const std::vector<glm::vec3> a = randomPoints(10000, 2);
   std::vector<glm::vec3> b = randomPoints(10000, 3, 0.5f);
+  int checked = 0;
   for (size_t i = 0; i < a.size(); ++i) {
     b[i] = a[i] + b[i] * (i % 2 == 0 ? 1.0f : 0.02f);  // far and near pairs
-    const float lhs = std::abs(sdf::distance(gpu, a[i]) - sdf::distance(gpu, b[i]));
-    const float rhs = glm::length(a[i] - b[i]) * (1.0f + 1e-4f) + 2e-6f;
+    if (!exact && (!box.contains(a[i]) || !box.contains(b[i]))) continue;
+    const float lhs = std::abs(sdf::evaluate(gpu, a[i], !exact).distance - sdf::evaluate(gpu, b[i], !exact).distance);
+    const float rhs = glm::length(a[i] - b[i]) * bound * (1.0f + 1e-4f) + 2e-6f;
     ASSERT_LE(lhs, rhs) << "pair " << i;
+    ++checked;
   }
+  EXPECT_GT(checked, 500);
 }
 
 // Points moved onto the surface by a few Newton steps along the gradient, and points inside,
