@@ -16,6 +16,8 @@ packages=(
   libegl-mesa0 libgl1-mesa-dri
   # a virtual X server for windowed runs on machines with no display
   xvfb xauth
+  # tests/schema/validate_scenes.py checks docs/scene.schema.json against the loader
+  python3 python3-jsonschema
 )
 
 missing=()

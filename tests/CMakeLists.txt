@@ -35,3 +35,12 @@ add_test(NAME Viewer.OpensRendersAndQuitsUnderXvfb
                  --size 64x48 --frames 5 --gl-debug)
 set_tests_properties(Viewer.OpensRendersAndQuitsUnderXvfb PROPERTIES
   TIMEOUT 300 FAIL_REGULAR_EXPRESSION "GL error|raymarch: error")
+
+# docs/scene.schema.json against the loader: every example and a generated scene validate,
+# each place's keys, required keys and bounds match the loader's, and bad snippets fail both
+# (python3 with python3-jsonschema; see tests/schema/validate_scenes.py).
+find_program(PYTHON3 python3 REQUIRED)
+add_test(NAME Schema.ValidatesScenesAndRejectsBadOnes
+         COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate_scenes.py
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:raymarch>)
+set_tests_properties(Schema.ValidatesScenesAndRejectsBadOnes PROPERTIES TIMEOUT 300)
