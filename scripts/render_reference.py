@@ -79,6 +79,16 @@ PRIMITIVES = {
 
 BOX = {"type": "box", "halfSize": [0.55, 0.55, 0.55], "material": "red"}
 SPHERE = {"type": "sphere", "radius": 0.72, "material": "blue"}
+# Children of the chamfer and round blends: faces meeting at right angles, where the round
+# blend's fillet is an exact quarter circle. A post on a base (union), a bar cut by a slab
+# (intersection), a plate drilled through (subtraction).
+BASE = {"type": "box", "halfSize": [0.8, 0.15, 0.55], "translate": [0, -0.45, 0],
+        "material": "red"}
+POST = {"type": "box", "halfSize": [0.25, 0.5, 0.25], "translate": [0, 0.2, 0], "material": "blue"}
+BAR = {"type": "box", "halfSize": [0.6, 2, 0.45], "material": "red"}
+SLAB = {"type": "box", "halfSize": [2, 0.45, 2], "material": "blue"}
+PLATE = {"type": "box", "halfSize": [0.7, 0.5, 0.3], "material": "red"}
+HOLE = {"type": "cylinder", "radius": 0.3, "rotate": [90, 0, 0], "material": "blue"}
 OPERATORS = {
     "union": {"type": "union", "children": [
         dict(SPHERE, radius=0.55, translate=[-0.45, 0, 0]),
@@ -95,6 +105,18 @@ OPERATORS = {
     "smoothSubtraction": {"type": "smoothSubtraction", "radius": 0.3, "rotate": [0, 30, 0],
                           "children": [BOX, dict(SPHERE, radius=0.6,
                                                  translate=[-0.1, 0.5, 0.55])]},
+    "chamferUnion": {"type": "chamferUnion", "radius": 0.25, "rotate": [0, 30, 0],
+                     "children": [BASE, POST]},
+    "chamferIntersection": {"type": "chamferIntersection", "radius": 0.2, "rotate": [0, 30, 0],
+                            "children": [BAR, SLAB]},
+    "chamferSubtraction": {"type": "chamferSubtraction", "radius": 0.15, "rotate": [0, 30, 0],
+                           "children": [PLATE, HOLE]},
+    "roundUnion": {"type": "roundUnion", "radius": 0.25, "rotate": [0, 30, 0],
+                   "children": [BASE, POST]},
+    "roundIntersection": {"type": "roundIntersection", "radius": 0.2, "rotate": [0, 30, 0],
+                          "children": [BAR, SLAB]},
+    "roundSubtraction": {"type": "roundSubtraction", "radius": 0.15, "rotate": [0, 30, 0],
+                         "children": [PLATE, HOLE]},
     "onion": {"type": "subtraction", "children": [
         {"type": "onion", "thickness": 0.08, "children": [
             {"type": "sphere", "radius": 0.8, "material": "gold"}]},

@@ -449,15 +449,16 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       } else if (op == OP_CHAMFER_UNION || op == OP_ROUND_UNION) {
         bool takeA = a <= b;
         float r = node.p0.x;
-        stackD[top - 1] = op == OP_CHAMFER_UNION ? opChamferMin(a, b, r) : opRoundMin(a, b, r);
+        // Divided by the blend's Lipschitz bound sqrt(2): the same surface, a safe step.
+        stackD[top - 1] = (op == OP_CHAMFER_UNION ? opChamferMin(a, b, r) : opRoundMin(a, b, r)) * 0.70710678;
         stackM[top - 1] = takeA ? ma : mb;
       } else {  // chamfer and round intersection and subtraction
         bool subtract = op == OP_CHAMFER_SUBTRACTION || op == OP_ROUND_SUBTRACTION;
         float c = subtract ? -b : b;
         bool takeA = a >= c;
         float r = node.p0.x;
-        stackD[top - 1] = (op == OP_CHAMFER_INTERSECTION || op == OP_CHAMFER_SUBTRACTION)
-                              ? opChamferMax(a, c, r) : opRoundMax(a, c, r);
+        stackD[top - 1] = ((op == OP_CHAMFER_INTERSECTION || op == OP_CHAMFER_SUBTRACTION)
+                               ? opChamferMax(a, c, r) : opRoundMax(a, c, r)) * 0.70710678;
         stackM[top - 1] = subtract ? ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK)
                                    : (takeA ? ma : mb);
       }

@@ -106,6 +106,13 @@ const std::vector<Inexact>& inexactCases() {
           {"type": "box", "halfSize": [1.5, 0.15, 0.3]}])"},
       {"displace", R"j("type": "displace", "expression": "0.1 * sin(12 * x) * cos(9 * y)",
           "lipschitz": 1.5, "maxAmount": 0.1, "children": [{"type": "torus", "majorRadius": 0.9, "minorRadius": 0.3}])j"},
+      // The house pair of the reference images, where the raw blend overshot by 41% outside.
+      {"chamferIntersection", R"("type": "chamferIntersection", "radius": 0.2, "children": [
+          {"type": "box", "halfSize": [0.55, 0.55, 0.55]}, {"type": "sphere", "radius": 0.72}])"},
+      {"roundIntersection", R"("type": "roundIntersection", "radius": 0.2, "children": [
+          {"type": "box", "halfSize": [0.55, 0.55, 0.55]}, {"type": "sphere", "radius": 0.72}])"},
+      {"roundUnion", R"("type": "roundUnion", "radius": 0.3, "children": [
+          {"type": "box", "halfSize": [1, 0.2, 1]}, {"type": "box", "halfSize": [0.2, 1, 0.2]}])"},
       {"twistOfBend", R"("type": "twist", "rate": 1, "children": [{"type": "bend", "rate": 1,
           "children": [{"type": "box", "halfSize": [1, 0.2, 0.4]}]}])"},
   };

@@ -234,8 +234,11 @@ Walk walk(const GpuScene& gpu) {
         case kOpSmoothUnion:  // where smin <= r, some child is <= r + k/4
           a = grown(hull(a, b), 0.25f * node.p0.x);
           break;
-        case kOpChamferUnion:  // (a + b - r) / sqrt(2) <= s needs min(a, b) <= s + r/2
-        case kOpRoundUnion:    // r - |u| <= s needs min(a, b) <= s + 0.3 r
+        // Where raw (a + b - r) / sqrt(2) <= 0, or r - |u| <= 0, min(a, b) <= r / 2.
+        // NOTE: the node's value is raw / sqrt(2), so a parent that grows this box by s (round,
+        // onion) should grow it by sqrt(2) s: such a box is an estimate, as the ellipsoid's.
+        case kOpChamferUnion:
+        case kOpRoundUnion:
           a = grown(hull(a, b), 0.5f * node.p0.x);
           break;
         default: a = hull(a, b); break;  // union, morph

@@ -183,15 +183,18 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw) {
     } else if (op == kOpChamferUnion || op == kOpRoundUnion) {
       const bool takeA = da <= db;
       const float r = node.p0.x;
-      stackD[top - 1] = op == kOpChamferUnion ? chamferMin(da, db, r) : roundMin(da, db, r);
+      // Divided by the blend's Lipschitz bound sqrt(2), as the shader does (unless raw).
+      stackD[top - 1] = (op == kOpChamferUnion ? chamferMin(da, db, r) : roundMin(da, db, r)) *
+                        (raw ? 1.0f : 0.70710678f);
       stackM[top - 1] = takeA ? ma : mb;
     } else {  // chamfer and round intersection and subtraction
       const bool subtract = op == kOpChamferSubtraction || op == kOpRoundSubtraction;
       const float c = subtract ? -db : db;
       const bool takeA = da >= c;
       const float r = node.p0.x;
-      stackD[top - 1] = (op == kOpChamferIntersection || op == kOpChamferSubtraction) ? chamferMax(da, c, r)
-                                                                                     : roundMax(da, c, r);
+      stackD[top - 1] = ((op == kOpChamferIntersection || op == kOpChamferSubtraction) ? chamferMax(da, c, r)
+                                                                                      : roundMax(da, c, r)) *
+                        (raw ? 1.0f : 0.70710678f);
       stackM[top - 1] = subtract ? ((takeA ? ma : mb) & ~kMaterialMask) | (ma & kMaterialMask)
                                  : (takeA ? ma : mb);
     }
