@@ -26,13 +26,15 @@ bin=.gpu/raymarch
     echo "-- $s"
     timeout 120 "$bin" render "scenes/$s.json" -o "$out/${s}_gpu.png" --size 1920x1080 --gpu --repeat 5
   done
-  echo "== generated scenes (every primitive at every step: the baseline), 960x540, median of 3"
-  for n in 100 1000; do
-    echo "-- $n primitives"
+  echo "== generated scenes, 960x540 AA off, median of 3: naive (every primitive at every step) then accelerated (guards)"
+  for n in 100 1000 10000; do
     "$bin" generate --primitives $n -o "/tmp/generated_$n.json"
-    timeout 120 "$bin" render "/tmp/generated_$n.json" -o "$out/generated_${n}_gpu.png" --size 960x540 --gpu --repeat 3
+    for mode in --naive ""; do
+      echo "-- $n primitives ${mode:-accelerated}"
+      timeout 150 "$bin" render "/tmp/generated_$n.json" -o "$out/generated_${n}${mode}_gpu.png" --size 960x540 --aa off --gpu --repeat 3 $mode
+    done
   done
 } 2>&1 | tee "$out/render.log"
 echo "== GPU-side tests (the CLI and glslang tests need the build tree and run on CI instead)"
 RAYMARCH_SOURCE_DIR=$PWD RAYMARCH_TEST_OUTPUT_DIR="$out/tests" .gpu/raymarch_tests \
-  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:DebugView*:Sdf*:Domain*:Material*:CustomFunction*:FrameStats*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30
+  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:DebugView*:Sdf*:Domain*:Material*:CustomFunction*:Acceleration*:FrameStats*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30

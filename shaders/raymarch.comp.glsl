@@ -56,8 +56,9 @@ struct PointLight {
 layout(std430, binding = 1) readonly buffer Materials { Material materials[]; };
 layout(std430, binding = 2) readonly buffer Lights { PointLight lights[]; };
 // Frame counters as 64-bit (low, high) word pairs, zeroed by the renderer before each
-// dispatch: [0..1] camera-ray sphere-tracing steps, [2..3] scene evaluations.
-layout(std430, binding = 3) buffer FrameCounters { uint frameCounters[4]; };
+// dispatch: [0..1] camera-ray sphere-tracing steps, [2..3] scene evaluations, [4..5]
+// primitive evaluations.
+layout(std430, binding = 3) buffer FrameCounters { uint frameCounters[6]; };
 
 uniform ivec2 uResolution;
 uniform ivec2 uRegionOrigin;   // the pixels this dispatch writes: [origin, end)
@@ -138,7 +139,10 @@ float shadowFactor(vec3 origin, vec3 toLight, float lightDistance) {
   float res = 1.0;
   float t = 0.0;
   for (int i = 0; i < uShadowMaxSteps && t < lightDistance; ++i) {
+    // Guards may show a box instead of a shape only where k*h/t >= 1 (no penumbra there).
+    gGuardMinimum = uSoftShadows == 1 ? t / uShadowK : 0.0;
     float h = sceneDistance(origin + toLight * t);
+    gGuardMinimum = 0.0;
     if (h < uHitEpsilon * max(t, 1.0)) return uUmbra;
     if (uSoftShadows == 1 && t > 0.0) res = min(res, uShadowK * h / t);
     t += h;
@@ -308,7 +312,7 @@ vec3 debugColor(FirstHit first, float meanSteps, uint evaluations) {
 }
 
 // This work group's counters, as frameCounters: summed here, added to the frame's once.
-shared uint sGroupCounters[4];
+shared uint sGroupCounters[6];
 
 // Adds to the 64-bit pair at [low], [low + 1]: the one add that wraps the low word carries.
 void addToGroup(int low, uint value) {
@@ -325,7 +329,7 @@ void addGroupToFrame(int low) {
 
 void main() {
   if (gl_LocalInvocationIndex == 0u)
-    for (int i = 0; i < 4; ++i) sGroupCounters[i] = 0u;
+    for (int i = 0; i < 6; ++i) sGroupCounters[i] = 0u;
   memoryBarrierShared();
   barrier();
 
@@ -333,6 +337,7 @@ void main() {
   // NOTE: no early return: every invocation of the group must reach the barriers.
   if (pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y) {
     gEvaluations = 0u;
+    gPrimitiveEvaluations = 0u;
     vec3 color = vec3(0.0);
     FirstHit first;
     uint cameraSteps = 0u;
@@ -361,6 +366,7 @@ void main() {
     imageStore(uSurface, pixel, first.surface);
     addToGroup(0, cameraSteps);
     addToGroup(2, gEvaluations);
+    addToGroup(4, gPrimitiveEvaluations);
   }
 
   memoryBarrierShared();
@@ -368,5 +374,6 @@ void main() {
   if (gl_LocalInvocationIndex == 0u) {
     addGroupToFrame(0);
     addGroupToFrame(2);
+    addGroupToFrame(4);
   }
 }

@@ -59,6 +59,15 @@ const uint OP_CHAMFER_SUBTRACTION = 114u;
 const uint OP_ROUND_UNION = 115u;
 const uint OP_ROUND_INTERSECTION = 116u;
 const uint OP_ROUND_SUBTRACTION = 117u;
+// A guard before a subtree (render::kOpGuard): p0.xyz/p1.xyz its box (p0.w < 0: disabled),
+// p1.w a margin, header.z the record just past the subtree.
+const uint OP_GUARD = 120u;
+
+// Guards skip a subtree only where the point is farther than this from its box (soft shadow
+// rays raise it to t/k, so that the penumbra estimate never sees a box instead of a shape).
+float gGuardMinimum = 0.0;
+// Primitive distance evaluations so far (the renderer's work counter; the caller resets it).
+uint gPrimitiveEvaluations = 0u;
 // header.z of domain records (render::DomainKind).
 const uint DOMAIN_ELONGATE = 0u;
 const uint DOMAIN_REPEAT = 1u;
@@ -395,9 +404,22 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     Node node = nodes[i];
     uint op = node.header.x;
     if (op < OP_UNION) {
+      ++gPrimitiveEvaluations;
       stackD[top] = primitiveDistance(node, p);
       stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
       ++top;
+    } else if (op == OP_GUARD) {
+      if (node.p0.w >= 0.0) {
+        vec3 lo = node.p0.xyz, hi = node.p1.xyz;
+        vec3 q = abs(p - (lo + hi) * 0.5) - (hi - lo) * 0.5;
+        float box = length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
+        if (box > max(node.p1.w, gGuardMinimum)) {
+          stackD[top] = box;
+          stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
+          ++top;
+          i = int(node.header.z) - 1;  // past the subtree (the loop adds one)
+        }
+      }
     } else if (op == OP_DOMAIN_BEGIN) {
       saved[domains++] = p;
       vec4 pw = vec4(p, 1.0);

@@ -26,6 +26,7 @@ struct RenderOptions {
   int repeat = 1;                // frames rendered; the median GPU time is reported
   std::string cameraJson;        // replaces the scene's camera when set
   render::DebugView view = render::DebugView::Shaded;
+  bool naive = false;            // plain sphere tracing of the whole tree, the baseline
 };
 
 int renderCommand(const RenderOptions& options);

@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   renderCmd->add_option("--camera", render.cameraJson, "Camera as JSON, e.g. '{\"position\": [0, 2, 8], \"lookAt\": [0, 0, 0]}'");
   std::string renderView = "shaded";
   renderCmd->add_option("--view", renderView, "shaded, normals, depth, steps, object-id, shadow or cost");
+  renderCmd->add_flag("--naive", render.naive, "Plain sphere tracing of the whole tree at every step (the baseline)");
   auto* gpuFlag = renderCmd->add_flag("--gpu", gpu, "Require a hardware GPU");
   renderCmd->add_flag("--cpu", cpu, "Force Mesa's llvmpipe even where a GPU exists")->excludes(gpuFlag);
 

@@ -71,6 +71,7 @@ int renderCommand(const RenderOptions& options) {
               info.platform.c_str());
 
   render::Renderer renderer(info);
+  renderer.setAccelerated(!options.naive);
   renderer.resize(options.width, options.height);
   renderer.uploadScene(scene, options.timeSeconds);
   std::vector<double> gpuMs, frameMs;
@@ -88,8 +89,9 @@ int renderCommand(const RenderOptions& options) {
               settings.bounces, settings.bounces == 1 ? "" : "s",
               settings.shadows == render::ShadowMode::Soft ? "soft" : "hard",
               render::debugViewName(settings.view));
-  std::printf("work: %.1f steps and %.1f SDF evaluations per pixel\n", stats.meanStepsPerPixel,
-              stats.meanEvaluationsPerPixel);
+  std::printf("work: %.1f steps, %.1f SDF evaluations and %.1f primitive evaluations per pixel (%s)\n",
+              stats.meanStepsPerPixel, stats.meanEvaluationsPerPixel, stats.meanPrimitivesPerPixel,
+              options.naive ? "naive" : "accelerated");
   const std::string of = options.repeat > 1 ? " (median of " + std::to_string(options.repeat) + " frames)" : "";
   const bool llvmpipe = info.renderer.find("llvmpipe") != std::string::npos;
   if (gpuMs.front() < 0.0)

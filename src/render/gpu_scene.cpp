@@ -97,11 +97,62 @@ bool planarFrame(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::mat4& frameFromObje
 
 class Flattener {
  public:
-  Flattener(const scene::Scene& scene, double t, GpuScene& out) : scene_(scene), t_(t), out_(out) {}
+  Flattener(const scene::Scene& scene, double t, GpuScene& out, const FlattenOptions& options)
+      : scene_(scene), t_(t), out_(out), options_(options) {}
+
+  // Record indices of the guards emitted, for flattenScene to fill in their boxes.
+  const std::vector<size_t>& guards() const { return guards_; }
 
   // Emits `node` and returns nothing; tracks the stack depth the shader will need.
+  // `guardable`: a smaller value here can only lower the scene's distance (see kOpGuard).
   void emit(const Node& node, const glm::mat4& worldFromParent, float parentScale,
-            int inheritedMaterial) {
+            int inheritedMaterial, bool guardable = false) {
+    const size_t guard = out_.nodes.size();
+    // NOTE: never the root: its box test would only add work.
+    const bool guarded = options_.guards && guardable && &node != &scene_.root &&
+                         !scene::isPrimitive(node.type) && primitiveCount(node) >= options_.minPrimitives;
+    if (guarded) {
+      GpuNode record;
+      record.header = glm::uvec4(kOpGuard, static_cast<std::uint32_t>(
+                                               node.material != scene::kNoMaterial ? node.material : inheritedMaterial),
+                                 0, 0);
+      out_.nodes.push_back(record);
+      guards_.push_back(guard);
+    }
+    emitNode(node, worldFromParent, parentScale, inheritedMaterial, guardable);
+    if (guarded) out_.nodes[guard].header.z = static_cast<std::uint32_t>(out_.nodes.size());
+  }
+
+ private:
+  static int primitiveCount(const Node& node) {
+    if (scene::isPrimitive(node.type)) return 1;
+    int count = 0;
+    for (const Node& child : node.children) count += primitiveCount(child);
+    return count;
+  }
+
+  // Whether child `index` of `node` keeps the guard condition of its parent.
+  static bool childGuardable(const Node& node, size_t index) {
+    switch (node.type) {
+      case NodeType::Union:
+      case NodeType::Intersection:
+      case NodeType::Morph:
+      case NodeType::Round:
+      case NodeType::Elongate:
+      case NodeType::Repeat:
+      case NodeType::Mirror:
+      case NodeType::Symmetry:
+      case NodeType::Twist:
+      case NodeType::Bend:
+      case NodeType::Displace: return true;
+      case NodeType::Subtraction: return index == 0;  // the second is negated
+      default: return false;  // smooth, chamfer and round blends, onion
+    }
+  }
+
+ public:
+  void emitNode(const Node& node, const glm::mat4& worldFromParent, float parentScale,
+                int inheritedMaterial, bool guardable) {
     float localScale = 1.0f;
     const glm::mat4 worldFromNode =
         worldFromParent * nodeTransform(scene_, node.transform, t_, localScale);
@@ -121,7 +172,7 @@ class Flattener {
     }
 
     if (opcodeOf(node.type) == kOpDomainBegin) {
-      emitDomain(node, worldFromNode, scale, material);
+      emitDomain(node, worldFromNode, scale, material, guardable);
       return;
     }
 
@@ -129,7 +180,7 @@ class Flattener {
     // A unary operator follows its only child and leaves the depth as it was.
     const bool unary = opcodeOf(node.type) == kOpOnion || opcodeOf(node.type) == kOpRound;
     for (size_t i = 0; i < node.children.size(); ++i) {
-      emit(node.children[i], worldFromNode, scale, material);
+      emit(node.children[i], worldFromNode, scale, material, guardable && childGuardable(node, i));
       if (i == 0 && !unary) continue;
       out_.nodes.push_back(operatorRecord(node, scale));
       if (!unary) --depth_;
@@ -138,7 +189,8 @@ class Flattener {
 
  private:
   // Begin record, the child in the domain's own frame, end record.
-  void emitDomain(const Node& node, const glm::mat4& frameFromNode, float scale, int material) {
+  void emitDomain(const Node& node, const glm::mat4& frameFromNode, float scale, int material,
+                  bool guardable) {
     if (++domains_ > kGpuMaxDomains)
       fail(node, "domain operators nest too deeply: the shader saves " +
                      std::to_string(kGpuMaxDomains) + " points");
@@ -174,7 +226,7 @@ class Flattener {
       }
     }
     out_.nodes.push_back(record);
-    emit(node.children[0], glm::mat4(1.0f), 1.0f, material);
+    emit(node.children[0], glm::mat4(1.0f), 1.0f, material, guardable);
     record.header.x = kOpDomainEnd;
     out_.nodes.push_back(record);
     --domains_;
@@ -318,9 +370,26 @@ class Flattener {
   const scene::Scene& scene_;
   double t_;
   GpuScene& out_;
+  FlattenOptions options_;
+  std::vector<size_t> guards_;
   int depth_ = 0;
   int domains_ = 0;
 };
+
+// Each guard gets its subtree's box (the bounds of the subtree's last record) and the margin
+// within which the walk evaluates the subtree anyway (so that rays cross into the box in
+// steps that do not shrink towards its face).
+void fillGuards(GpuScene& gpu, const std::vector<size_t>& guards) {
+  if (guards.empty()) return;
+  const std::vector<sdf::Bounds> bounds = sdf::nodeBounds(gpu);
+  for (size_t g : guards) {
+    GpuNode& guard = gpu.nodes[g];
+    const sdf::Bounds& b = bounds[guard.header.z - 1];
+    const bool usable = !b.infinite() && b.lo.x <= b.hi.x && b.lo.y <= b.hi.y && b.lo.z <= b.hi.z;
+    guard.p0 = glm::vec4(usable ? b.lo : glm::vec3(0.0f), usable ? 0.0f : -1.0f);
+    guard.p1 = glm::vec4(usable ? b.hi : glm::vec3(0.0f), usable ? 0.05f * glm::length(b.hi - b.lo) : 0.0f);
+  }
+}
 
 // Twist and bend end records get their child's extent as a capped cylinder about the
 // warp's axis (p1 = radius, axial min, axial max): outside it the distance to it is a far
@@ -429,7 +498,7 @@ std::string programSourceWithSceneCode(const std::string& name, const std::strin
   });
 }
 
-GpuScene flattenScene(const scene::Scene& scene, double timeSeconds) {
+GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options) {
   GpuScene out;
   out.shaderCode = sceneShaderCode(scene);
   out.variables.push_back(timeSeconds);
@@ -438,8 +507,10 @@ GpuScene flattenScene(const scene::Scene& scene, double timeSeconds) {
   for (const scene::CustomFunction& f : scene.functions)
     out.customFunctions.push_back(scene.file + ":" + std::to_string(f.pos.line) + ":" +
                                   std::to_string(f.pos.column) + ": function '" + f.name + "'");
-  Flattener(scene, timeSeconds, out).emit(scene.root, glm::mat4(1.0f), 1.0f, 0);
+  Flattener flattener(scene, timeSeconds, out, options);
+  flattener.emit(scene.root, glm::mat4(1.0f), 1.0f, 0, true);
   boundWarpedDomains(out);
+  fillGuards(out, flattener.guards());
   if (out.maxStackDepth > kGpuMaxStack)
     throw scene::SceneError(scene.file, scene.root.pos,
                             "the scene tree nests too deeply: the shader's stack holds " +

@@ -74,6 +74,14 @@ enum GpuOp : std::uint32_t {
   kOpRoundUnion = 115,
   kOpRoundIntersection = 116,
   kOpRoundSubtraction = 117,
+  // Acceleration (FlattenOptions::guards): a guard record before a subtree holds the
+  // subtree's bounding box (p0.xyz lo, p1.xyz hi, in the point's current frame; p0.w < 0:
+  // disabled) and header.z the index just past the subtree. Where the point is farther than
+  // max(p1.w, the caller's minimum) from the box, the walk pushes that box distance, a lower
+  // bound of the subtree's distance, and jumps over the subtree. Guards sit only where a
+  // smaller value can only make the scene's distance smaller (no smooth blend, onion or
+  // subtracted child above them), so every step stays safe.
+  kOpGuard = 120,
 };
 
 // header.z of domain records; p0 and p1 as noted (the same in both records).
@@ -148,7 +156,12 @@ struct GpuScene {
 // (stack depth stays at tree depth + 1), unary ones follow their child. Throws
 // scene::SceneError if the tree is too deep
 // or the scene has more than kGpuMaxMaterials materials.
-GpuScene flattenScene(const scene::Scene& scene, double timeSeconds);
+struct FlattenOptions {
+  bool guards = false;     // the accelerated walk: bounding-box guards on subtrees
+  int minPrimitives = 4;   // the smallest subtree a guard is worth its box test for
+};
+
+GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options = {});
 
 // The scene's generated GLSL, in place of shaders/scene.lib.glsl: the variables buffer,
 // sceneDisplace(index, p) with one branch per displacement expression, and the scene's

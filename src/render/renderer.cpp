@@ -23,8 +23,8 @@ constexpr const char* kShaderName = "raymarch.comp.glsl";
 constexpr GLuint kBufferCount = 5;
 constexpr GLuint kCountersBuffer = 3;
 constexpr GLuint kVariablesBuffer = 4;  // bound at 6, as in scene.lib.glsl
-// Two 64-bit (low, high) pairs: camera-ray steps, scene evaluations.
-constexpr int kCounterWords = 4;
+// Three 64-bit (low, high) pairs: camera-ray steps, scene evaluations, primitive evaluations.
+constexpr int kCounterWords = 6;
 
 template <typename T>
 void uploadBuffer(unsigned buffer, const std::vector<T>& records) {
@@ -89,7 +89,9 @@ void Renderer::resize(int width, int height) {
 }
 
 void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
-  const GpuScene gpu = flattenScene(scene, timeSeconds);
+  FlattenOptions options;
+  options.guards = accelerated_;
+  const GpuScene gpu = flattenScene(scene, timeSeconds, options);
   if (program_.id() == 0 || gpu.shaderCode != sceneCode_) {  // a new structure: the only reason
     try {
       program_ = gpu::Program::compute(kShaderName, programSourceWithSceneCode(kShaderName, gpu.shaderCode),
@@ -186,11 +188,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
 
 FrameStats Renderer::lastStats() const {
   if (statsPixels_ == 0) return {};
-  GLuint words[kCounterWords] = {0, 0, 0, 0};
+  GLuint words[kCounterWords] = {0, 0, 0, 0, 0, 0};
   glGetNamedBufferSubData(buffers_[kCountersBuffer], 0, sizeof(words), words);
   gpu::checkGlError("glGetNamedBufferSubData", __FILE__, __LINE__);
   auto wide = [&](int low) { return words[low] + words[low + 1] * 4294967296.0; };
-  return {wide(0) / statsPixels_, wide(2) / statsPixels_};
+  return {wide(0) / statsPixels_, wide(2) / statsPixels_, wide(4) / statsPixels_};
 }
 
 double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; }

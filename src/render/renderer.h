@@ -35,6 +35,8 @@ struct FrameInput {
 struct FrameStats {
   double meanStepsPerPixel = 0.0;        // sphere-tracing steps of the camera rays
   double meanEvaluationsPerPixel = 0.0;  // scene-distance evaluations, all rays included
+  double meanPrimitivesPerPixel = 0.0;   // primitive distance evaluations within them (what
+                                         // the acceleration's guards save)
 };
 
 // Largest image side the renderer accepts (further capped by GL_MAX_TEXTURE_SIZE).
@@ -51,6 +53,12 @@ class Renderer {
   void resize(int width, int height);
   int width() const { return width_; }
   int height() const { return height_; }
+
+  // Accelerated (the default): bounding-box guards skip subtrees far from the point
+  // (render::kOpGuard). Naive: every record at every step, the baseline. Takes effect at the
+  // next uploadScene.
+  void setAccelerated(bool accelerated) { accelerated_ = accelerated; }
+  bool accelerated() const { return accelerated_; }
 
   // Flattens the scene at time t into the storage buffers. Compiles the shader only when
   // the scene's generated GLSL (its displacement expressions) differs from the last.
@@ -96,6 +104,7 @@ class Renderer {
   unsigned surfaceTexture_ = 0;
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
+  bool accelerated_ = true;
   std::string sceneCode_;  // the scene.lib.glsl the program was compiled with
   int statsPixels_ = 0;                  // pixels of the frame the counters belong to
   int nodeCount_ = 0;

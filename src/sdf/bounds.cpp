@@ -197,8 +197,8 @@ Walk walk(const GpuScene& gpu) {
       stack.push_back(objectBox(node, box) ? toWorld(node, box) : Bounds::everything());
       // A custom function's declared bound travels in header.w (the shader divides by it).
       lipschitz.push_back(op == kOpCustom ? glm::uintBitsToFloat(node.header.w) : 1.0f);
-    } else if (op == kOpDomainBegin) {
-      out.bounds.push_back(Bounds::everything());  // the child's not known yet
+    } else if (op == kOpDomainBegin || op == kOpGuard) {
+      out.bounds.push_back(Bounds::everything());  // the subtree's not known yet
       out.lipschitz.push_back(1.0f);
       continue;
     } else if (op == kOpDomainEnd) {

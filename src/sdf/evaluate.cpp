@@ -89,7 +89,7 @@ float primitiveDistance(const GpuNode& node, glm::vec3 pWorld) {
   return d * node.extra.x;
 }
 
-Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw) {
+Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw, float guardMinimum) {
   if (!gpu.customFunctions.empty())
     throw CpuUnsupported(gpu.customFunctions.front() +
                          " is GLSL: it runs only in the shader, and the C++ evaluator cannot evaluate it");
@@ -112,6 +112,18 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw) {
       stackD[top] = primitiveDistance(node, p);
       stackM[top] = node.header.y | (static_cast<std::uint32_t>(i) << kObjectShift);
       ++top;
+      continue;
+    }
+    if (op == kOpGuard) {
+      if (node.p0.w < 0.0f) continue;  // disabled: an unbounded subtree
+      const glm::vec3 lo(node.p0), hi(node.p1);
+      const glm::vec3 q = glm::abs(p - (lo + hi) * 0.5f) - (hi - lo) * 0.5f;
+      const float box = glm::length(glm::max(q, 0.0f)) + std::min(std::max(q.x, std::max(q.y, q.z)), 0.0f);
+      if (box <= std::max(node.p1.w, guardMinimum) || top >= kGpuMaxStack) continue;
+      stackD[top] = box;
+      stackM[top] = node.header.y | (static_cast<std::uint32_t>(i) << kObjectShift);
+      ++top;
+      i = node.header.z - 1;  // past the subtree (the loop adds one)
       continue;
     }
     if (op == kOpDomainBegin) {

@@ -1,0 +1,196 @@
+// The accelerated walk (bounding-box guards, render::kOpGuard) against the naive one: the
+// same images (at most 1.5% of colour components off by more than 3/255, mean difference
+// under 0.5/255) on generated and hand-made scenes with far less primitive work, guards only
+// where a smaller value is safe, never above the naive distance, the shader and the C++
+// evaluator agreeing on guarded scenes, a parameter edit that moves primitives refits the
+// boxes, and grazing rays that do not tunnel through a thin guarded slab.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "render/camera.h"
+#include "render/gpu_scene.h"
+#include "render/point_evaluator.h"
+#include "scene/generate.h"
+#include "scene/scene.h"
+#include "sdf/evaluate.h"
+#include "support/gl_test.h"
+
+namespace raymarch {
+namespace {
+
+struct Rendered {
+  std::vector<float> color;
+  std::vector<float> surface;
+  render::FrameStats stats;
+};
+
+Rendered renderWith(const scene::Scene& s, bool accelerated, int w, int h, double t = 0.0) {
+  render::Renderer& r = test::renderer();
+  r.setAccelerated(accelerated);
+  r.resize(w, h);
+  r.uploadScene(s, t);
+  render::RenderSettings settings = s.settings;
+  settings.supersample = false;
+  r.render({s.camera, s.sky, settings});
+  Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
+  r.setAccelerated(true);
+  return out;
+}
+
+// Share of colour components that differ by more than 3/255.
+double differingShare(const std::vector<float>& a, const std::vector<float>& b) {
+  int differ = 0;
+  for (size_t i = 0; i < a.size(); ++i) differ += std::abs(a[i] - b[i]) > 3.0f / 255.0f;
+  return static_cast<double>(differ) / static_cast<double>(a.size());
+}
+
+// Nested groups of four, a smooth cluster, a subtraction and a domain operator: guards go on
+// the groups but not below the smooth union or on the subtracted child.
+const char* kNested = R"({
+  "camera": {"position": [0, 3, 9], "lookAt": [0, 0.5, 0]},
+  "lights": [{"position": [3, 8, 6], "attenuation": [1, 0, 0]}],
+  "scene": {"type": "union", "children": [
+    {"type": "plane", "offset": -1},
+    {"type": "union", "translate": [-2.5, 0, 0], "children": [
+      {"type": "sphere", "radius": 0.4, "translate": [-0.5, 0, -0.5]}, {"type": "box", "halfSize": [0.3, 0.3, 0.3], "translate": [0.5, 0, -0.5]},
+      {"type": "torus", "majorRadius": 0.3, "minorRadius": 0.1, "translate": [-0.5, 0, 0.5]}, {"type": "octahedron", "size": 0.4, "translate": [0.5, 0, 0.5]}]},
+    {"type": "smoothUnion", "radius": 0.3, "children": [
+      {"type": "sphere", "radius": 0.5, "translate": [-0.4, 0, 0]}, {"type": "sphere", "radius": 0.5, "translate": [0.4, 0, 0]},
+      {"type": "union", "children": [{"type": "sphere", "radius": 0.3, "translate": [0, 0.7, 0]}, {"type": "sphere", "radius": 0.2, "translate": [0, 1.1, 0]},
+                                     {"type": "sphere", "radius": 0.2, "translate": [0.3, 1.0, 0]}, {"type": "sphere", "radius": 0.2, "translate": [-0.3, 1.0, 0]}]}]},
+    {"type": "subtraction", "translate": [2.5, 0, 0], "children": [
+      {"type": "union", "children": [{"type": "box", "halfSize": [0.6, 0.6, 0.6]}, {"type": "sphere", "radius": 0.3, "translate": [0, 0.9, 0]},
+                                     {"type": "sphere", "radius": 0.3, "translate": [0.9, 0, 0]}, {"type": "sphere", "radius": 0.3, "translate": [0, 0, 0.9]}]},
+      {"type": "union", "children": [{"type": "cylinder", "radius": 0.25}, {"type": "sphere", "radius": 0.2, "translate": [0.6, 0.6, 0.6]},
+                                     {"type": "sphere", "radius": 0.2, "translate": [-0.6, 0.6, 0.6]}, {"type": "sphere", "radius": 0.2, "translate": [0.6, 0.6, -0.6]}]}]},
+    {"type": "twist", "rate": 0.8, "translate": [0, 0, -2.5], "children": [{"type": "union", "children": [
+      {"type": "box", "halfSize": [0.2, 1, 0.2], "translate": [-0.4, 0, 0]}, {"type": "box", "halfSize": [0.2, 1, 0.2], "translate": [0.4, 0, 0]},
+      {"type": "box", "halfSize": [0.2, 1, 0.2], "translate": [0, 0, 0.4]}, {"type": "box", "halfSize": [0.2, 1, 0.2], "translate": [0, 0, -0.4]}]}]}
+  ]}})";
+
+int guardCount(const render::GpuScene& gpu) {
+  int n = 0;
+  for (const render::GpuNode& node : gpu.nodes) n += node.header.x == render::kOpGuard;
+  return n;
+}
+
+TEST(Acceleration, GuardsOnlyWhereASmallerValueIsSafe) {
+  const scene::Scene s = scene::parseScene(kNested, "nested.json");
+  const render::GpuScene naive = render::flattenScene(s, 0.0);
+  const render::GpuScene fast = render::flattenScene(s, 0.0, {.guards = true});
+  EXPECT_EQ(guardCount(naive), 0);
+  // The first group, the smooth cluster (not its inner union), the subtraction and its
+  // first child's group (not the second's), the twist and its group; not the root.
+  EXPECT_EQ(guardCount(fast), 6);
+  EXPECT_EQ(fast.nodes.size(), naive.nodes.size() + 6);
+}
+
+TEST(Acceleration, GuardedDistanceNeverExceedsTheNaiveOne) {
+  test::glContext();
+  const scene::Scene s = scene::parseScene(kNested, "nested.json");
+  const render::GpuScene naive = render::flattenScene(s, 0.0);
+  const render::GpuScene fast = render::flattenScene(s, 0.0, {.guards = true});
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-6.0f, 6.0f);
+  std::vector<glm::vec3> points(4000);
+  for (glm::vec3& p : points) p = glm::vec3(u(rng), u(rng) * 0.5f + 1.0f, u(rng));
+  render::PointEvaluator evaluator;
+  const std::vector<render::PointResult> gpu = evaluator.evaluate(fast, points);
+  int skipped = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const float a = sdf::distance(fast, points[i]), b = sdf::distance(naive, points[i]);
+    ASSERT_LE(a, b + 1e-6f) << i;
+    ASSERT_NEAR(gpu[i].distance, a, std::max(1e-4f * std::abs(a), 1e-5f)) << i;
+    skipped += a < b - 1e-4f;
+    // Near the surface the guards step aside: the same value.
+    if (b < 0.05f) {
+      ASSERT_NEAR(a, b, 1e-6f) << i;
+    }
+  }
+  EXPECT_GT(skipped, 100) << "guards skip far subtrees";
+}
+
+TEST(Acceleration, SameImageAsNaiveWithLessWork) {
+  for (const std::string& text : {std::string(kNested), scene::generateScene(120, 3)}) {
+    const scene::Scene s = scene::parseScene(text, "scene.json");
+    const Rendered naive = renderWith(s, false, 48, 27);
+    const Rendered fast = renderWith(s, true, 48, 27);
+    double sum = 0.0;
+    for (size_t i = 0; i < naive.color.size(); ++i) sum += std::abs(naive.color[i] - fast.color[i]);
+    // NOTE: box distances are smaller steps than the shapes' own, so near boxes a ray takes
+    // more steps; a reflected ray that ran out of its 256 steps in one mode and not the other
+    // changes a pixel. Measured on the generated scene: 0.83% of components off by > 3/255,
+    // mean difference 0.1/255.
+    EXPECT_LE(differingShare(naive.color, fast.color), 0.015);
+    EXPECT_LT(sum / static_cast<double>(naive.color.size()), 0.5 / 255.0);
+    EXPECT_LE(differingShare(naive.surface, fast.surface), 0.01);
+    EXPECT_LT(fast.stats.meanPrimitivesPerPixel, 0.5 * naive.stats.meanPrimitivesPerPixel)
+        << "naive " << naive.stats.meanPrimitivesPerPixel << ", accelerated " << fast.stats.meanPrimitivesPerPixel;
+  }
+}
+
+// A parameter slides a guarded group sideways: the next upload refits its box, and the
+// accelerated image follows the naive one.
+TEST(Acceleration, ParameterEditThatMovesPrimitivesRefitsTheBoxes) {
+  scene::Scene moved = scene::parseScene(R"({"parameters": {"shift": {"default": 0, "min": -3, "max": 3}},
+      "camera": {"position": [0, 1, 4], "lookAt": [0, 0, 0], "fovDegrees": 60},
+      "scene": {"type": "union", "children": [{"type": "plane", "offset": -1},
+        {"type": "union", "translate": ["shift", 0, 0], "children": [
+          {"type": "sphere", "radius": 0.4, "translate": [-0.5, 0, 0]}, {"type": "sphere", "radius": 0.4, "translate": [0.5, 0, 0]},
+          {"type": "sphere", "radius": 0.4, "translate": [0, 0.6, 0]}, {"type": "sphere", "radius": 0.4, "translate": [0, 0, 0.6]}]}]}})",
+                                         "move.json");
+  // The same renderer (its buffers re-uploaded, never rebuilt) before and after the edit.
+  render::Renderer& r = test::renderer();
+  r.setAccelerated(true);
+  r.resize(40, 30);
+  render::RenderSettings settings = moved.settings;
+  settings.supersample = false;
+  r.uploadScene(moved, 0.0);
+  r.render({moved.camera, moved.sky, settings});
+  const std::vector<float> before = r.readSurface();
+  moved.parameters[0].value = 2.0f;
+  r.uploadScene(moved, 0.0);
+  r.render({moved.camera, moved.sky, settings});
+  const std::vector<float> after = r.readSurface();
+  const Rendered naive = renderWith(moved, false, 40, 30);
+  EXPECT_LE(differingShare(after, naive.surface), 0.01);
+  EXPECT_GT(differingShare(after, before), 0.02) << "the group moved";
+}
+
+// A slab 0.02 thick, part of a guarded group, seen at 3 degrees: every ray the closed form
+// says hits its top face hits it, accelerated as naive.
+TEST(Acceleration, GrazingRaysDoNotTunnelThroughAThinGuardedSlab) {
+  const scene::Scene s = scene::parseScene(R"({
+      "camera": {"position": [0, 0.3, 6], "forward": [0, -0.0524, -1]},
+      "render": {"maxSteps": 2000},
+      "scene": {"type": "union", "children": [{"type": "sphere", "radius": 0.1, "translate": [0, 5, -40]},
+        {"type": "union", "children": [
+          {"type": "box", "halfSize": [2, 0.01, 8]}, {"type": "sphere", "radius": 0.05, "translate": [3, 0, 0]},
+          {"type": "sphere", "radius": 0.05, "translate": [-3, 0, 0]}, {"type": "sphere", "radius": 0.05, "translate": [0, 0, -9]}]}]}})",
+                                           "slab.json");
+  const int w = 64, h = 48;
+  for (bool accelerated : {false, true}) {
+    const Rendered f = renderWith(s, accelerated, w, h);
+    int expectedHits = 0, missed = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const glm::vec3 d = render::cameraRayDirection(s.camera, w, h, x + 0.5f, y + 0.5f);
+        if (d.y >= 0.0f) continue;
+        const float t = (0.01f - 0.3f) / d.y;  // the slab's top face y = 0.01
+        const glm::vec3 p = s.camera.position + d * t;
+        if (std::abs(p.x) > 1.9f || p.z < -7.9f || p.z > 7.9f) continue;  // clear of its edges
+        ++expectedHits;
+        const float got = f.surface[(static_cast<size_t>(y) * w + x) * 4 + 3];
+        if (std::abs(got - t) > 1e-2f * t) ++missed;
+      }
+    EXPECT_GT(expectedHits, 200);
+    EXPECT_EQ(missed, 0) << (accelerated ? "accelerated" : "naive");
+  }
+}
+
+}  // namespace
+}  // namespace raymarch
