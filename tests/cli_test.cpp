@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "scene/generate.h"
+#include "scene/json.h"
 #include "support/gl_test.h"
 #include "util/image.h"
 
@@ -117,6 +118,12 @@ std::vector<BadInput> badInputs() {
       {"generate_no_such_directory", "generate --primitives 10 -o /nonexistent/dir/scene.json",
        "cannot write '/nonexistent/dir/scene.json': directory '/nonexistent/dir' does not exist"},
       {"generate_output_is_directory", "generate --primitives 10 -o " + test::outputPath(""), "it is a directory"},
+      {"bench_no_scene", "bench --size 8x8", "scenes is required"},
+      {"bench_missing_scene", "bench /nonexistent/scene.json --size 8x8", "cannot open scene file '/nonexistent/scene.json'"},
+      {"bench_zero_frames", "bench " + sphere + " --frames 0", "--frames"},
+      {"bench_bad_size", "bench " + sphere + " --size 0x8", "--size 0x8 is out of range"},
+      {"bench_unwritable_json", "bench " + sphere + " --size 8x8 --json /proc/raymarch_bench.json",
+       "cannot write '/proc/raymarch_bench.json'"},
   };
 }
 
@@ -141,6 +148,37 @@ TEST(Cli, RenderWritesAPngOfTheAskedSize) {
 
 // The generated scene is the library's text for seed 1, and it renders: the object-id view
 // (sky black, one colour per primitive) shows the floor and several primitives.
+// bench renders each scene in both modes and writes one JSON record per scene with the
+// median time, rays per second and the work counts of each mode.
+TEST(Cli, BenchReportsBothModesAsJson) {
+  const std::string scenePath = test::outputPath("bench_generated_20.json");
+  ASSERT_EQ(runRaymarch("generate --primitives 20 -o " + scenePath).exitCode, 0);
+  const std::string jsonPath = test::outputPath("bench.json");
+  fs::remove(jsonPath);
+  const RunResult r = runRaymarch("bench " + test::sourcePath("scenes/sphere.json") + " " + scenePath +
+                                  " --size 24x16 --frames 2 --aa off --json " + jsonPath);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("naive/accelerated:"), std::string::npos) << r.out;
+  const json::Value top = json::parse(readFile(jsonPath));
+  ASSERT_EQ(top.find("scenes")->items.size(), 2u);
+  EXPECT_EQ(top.find("width")->number, 24);
+  for (const json::Value& s : top.find("scenes")->items) {
+    for (const char* mode : {"naive", "accelerated"}) {
+      const json::Value* m = s.find(mode);
+      ASSERT_NE(m, nullptr) << mode;
+      EXPECT_GT(m->find("median_ms")->number, 0.0);
+      EXPECT_GT(m->find("rays_per_second")->number, 0.0);
+      EXPECT_GT(m->find("steps_per_pixel")->number, 0.0);
+      EXPECT_GE(m->find("primitive_evaluations_per_pixel")->number, m->find("sdf_evaluations_per_pixel")->number);
+    }
+    EXPECT_GT(s.find("speedup")->number, 0.0);
+  }
+  // The generated scene's groups are guarded: fewer primitive evaluations accelerated.
+  const json::Value& generated = top.find("scenes")->items[1];
+  EXPECT_LT(generated.find("accelerated")->find("primitive_evaluations_per_pixel")->number,
+            0.5 * generated.find("naive")->find("primitive_evaluations_per_pixel")->number);
+}
+
 TEST(Cli, GenerateWritesASceneThatRenders) {
   const std::string scenePath = test::outputPath("cli_generated_20.json");
   fs::remove(scenePath);

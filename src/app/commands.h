@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "gpu/context.h"
 #include "render/settings.h"
@@ -30,6 +31,23 @@ struct RenderOptions {
 };
 
 int renderCommand(const RenderOptions& options);
+
+struct BenchOptions {
+  std::vector<std::string> scenePaths;
+  int width = 1920;
+  int height = 1080;
+  int frames = 20;
+  double timeSeconds = 0.0;
+  std::optional<bool> aa;
+  std::optional<int> bounces;
+  gpu::DevicePreference device = gpu::DevicePreference::Any;
+  std::string jsonPath;  // also write the results as JSON when set
+};
+
+// Renders each scene naive, then accelerated, after a warm-up frame, and prints (and writes
+// as JSON) the median time, camera rays per second, steps, SDF and primitive evaluations per
+// pixel, and the ratio naive / accelerated.
+int benchCommand(const BenchOptions& options);
 int infoCommand(gpu::DevicePreference device);
 
 struct GenerateOptions {

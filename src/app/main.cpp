@@ -97,6 +97,25 @@ int main(int argc, char** argv) {
   generateCmd->add_option("-o,--output", generate.outputPath, "Output scene file (.json)")->required();
 
   bool infoGpu = false, infoCpu = false;
+  raymarch::app::BenchOptions bench;
+  std::string benchSize = "1920x1080";
+  std::string benchAa;
+  int benchBounces = -1;
+  bool benchGpu = false, benchCpu = false;
+  CLI::App* benchCmd =
+      app.add_subcommand("bench", "Render each scene naive and accelerated side by side and report the times");
+  benchCmd->add_option("scenes", bench.scenePaths, "Scene files (.json)")->required();
+  benchCmd->add_option("--size", benchSize, "Image size WIDTHxHEIGHT")->capture_default_str();
+  benchCmd->add_option("--frames", bench.frames, "Frames per mode after the warm-up; the median is reported")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  benchCmd->add_option("--time", bench.timeSeconds, "Scene time t in seconds");
+  benchCmd->add_option("--aa", benchAa, "2x2 supersampling: on or off (default: each scene's)");
+  auto* benchBouncesOption = benchCmd->add_option("--bounces", benchBounces, "Reflection bounces, 0 to 5 (default: each scene's)");
+  benchCmd->add_option("--json", bench.jsonPath, "Also write the results to this JSON file");
+  auto* benchGpuFlag = benchCmd->add_flag("--gpu", benchGpu, "Require a hardware GPU");
+  benchCmd->add_flag("--cpu", benchCpu, "Force Mesa's llvmpipe")->excludes(benchGpuFlag);
+
   CLI::App* infoCmd = app.add_subcommand("info", "Print the GL vendor, renderer, version and compute limits");
   auto* infoGpuFlag = infoCmd->add_flag("--gpu", infoGpu, "Require a hardware GPU");
   infoCmd->add_flag("--cpu", infoCpu, "Use Mesa's llvmpipe")->excludes(infoGpuFlag);
@@ -146,6 +165,20 @@ int main(int argc, char** argv) {
       generate.primitives = static_cast<int>(generatePrimitives);
       generate.seed = raymarch::app::parseSeed(generateSeed);
       return raymarch::app::generateCommand(generate);
+    }
+    if (*benchCmd) {
+      raymarch::app::parseSize(benchSize, bench.width, bench.height);
+      if (!benchAa.empty()) {
+        if (benchAa != "on" && benchAa != "off") return fail("--aa must be 'on' or 'off', got '" + benchAa + "'");
+        bench.aa = benchAa == "on";
+      }
+      if (*benchBouncesOption) {
+        if (benchBounces < 0 || benchBounces > 5)
+          return fail("--bounces must be 0 to 5, got " + std::to_string(benchBounces));
+        bench.bounces = benchBounces;
+      }
+      bench.device = benchGpu ? DevicePreference::Gpu : benchCpu ? DevicePreference::Cpu : DevicePreference::Any;
+      return raymarch::app::benchCommand(bench);
     }
     return raymarch::app::infoCommand(infoGpu   ? DevicePreference::Gpu
                                       : infoCpu ? DevicePreference::Cpu

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The performance issue's standard set, each scene naive and accelerated side by side in one
+# process (`raymarch bench`): the reference scene at 1920x1080 (AA, 2 bounces) and 3840x2160,
+# generated scenes of 10 to 100 000 primitives at 1920x1080 with shadows, the Mandelbulb.
+# Writes one JSON file per group and a log into $1 (default: ./bench-out).
+#
+#   bash bench/standard.sh "$OUT" [path/to/raymarch]    # on the GPU machine: .gpu/raymarch
+set -uo pipefail
+out="${1:-bench-out}"
+bin="${2:-build/release/raymarch}"
+frames="${FRAMES:-10}"
+mkdir -p "$out"
+{
+  echo "== reference scene, 1920x1080, AA, 2 bounces"
+  timeout 300 "$bin" bench scenes/thesis.json --time 1 --size 1920x1080 --aa on --bounces 2 --frames "$frames" \
+    --json "$out/thesis_1080p.json"
+  echo "== reference scene, 3840x2160, AA, 2 bounces"
+  timeout 300 "$bin" bench scenes/thesis.json --time 1 --size 3840x2160 --aa on --bounces 2 --frames "$frames" \
+    --json "$out/thesis_4k.json"
+  echo "== the Mandelbulb, 1920x1080"
+  timeout 300 "$bin" bench scenes/mandelbulb.json --size 1920x1080 --frames "$frames" --json "$out/mandelbulb.json"
+  echo "== generated scenes, 1920x1080, soft shadows, AA off"
+  for n in 10 100 1000 10000 100000; do
+    "$bin" generate --primitives $n -o "$out/generated_$n.json" >/dev/null
+    # NOTE: the naive walk of 100 000 primitives costs seconds a frame even on a big GPU.
+    f=$frames; [ $n -ge 10000 ] && f=3
+    timeout 400 "$bin" bench "$out/generated_$n.json" --size 1920x1080 --aa off --frames "$f" \
+      --json "$out/generated_$n.bench.json"
+  done
+} 2>&1 | tee "$out/standard.log"

@@ -1,0 +1,134 @@
+// `raymarch bench`: each scene rendered naive and accelerated in one process, side by side.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+#include "util/file.h"
+
+namespace raymarch::app {
+namespace {
+
+struct ModeResult {
+  double medianMs = 0.0;
+  bool timerQuery = false;  // false: dispatch-to-glFinish wall time (llvmpipe, no timer)
+  double raysPerSecond = 0.0;
+  render::FrameStats stats;
+};
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const BenchOptions& options,
+                   const render::RenderSettings& settings, bool accelerated, bool llvmpipe) {
+  renderer.setAccelerated(accelerated);
+  renderer.uploadScene(scene, options.timeSeconds);
+  const render::FrameInput frame{scene.camera, scene.sky, settings};
+  renderer.render(frame);  // warm-up: first-use costs (buffer residency, caches)
+  renderer.finishMs();
+  std::vector<double> gpuMs, wallMs;
+  for (int i = 0; i < options.frames; ++i) {
+    renderer.render(frame);
+    gpuMs.push_back(renderer.lastGpuMs());
+    wallMs.push_back(renderer.finishMs());
+  }
+  ModeResult out;
+  out.timerQuery = gpuMs.front() >= 0.0 && !(llvmpipe && median(gpuMs) < 0.001);
+  out.medianMs = out.timerQuery ? median(gpuMs) : median(wallMs);
+  const double cameraRays = static_cast<double>(options.width) * options.height * (settings.supersample ? 4.0 : 1.0);
+  out.raysPerSecond = cameraRays / (out.medianMs / 1000.0);
+  out.stats = renderer.lastStats();
+  return out;
+}
+
+std::string jsonString(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
+      out += escaped;
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string modeJson(const ModeResult& m) {
+  char text[512];
+  std::snprintf(text, sizeof text,
+                "{\"median_ms\": %.6g, \"timing\": \"%s\", \"rays_per_second\": %.6g, "
+                "\"steps_per_pixel\": %.6g, \"sdf_evaluations_per_pixel\": %.6g, "
+                "\"primitive_evaluations_per_pixel\": %.6g}",
+                m.medianMs, m.timerQuery ? "timer query" : "dispatch to glFinish", m.raysPerSecond,
+                m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel, m.stats.meanPrimitivesPerPixel);
+  return text;
+}
+
+}  // namespace
+
+int benchCommand(const BenchOptions& options) {
+  if (!options.jsonPath.empty()) {  // fail before the long part, leaving nothing behind
+    const std::string probe = options.jsonPath + ".probe";
+    try {
+      util::writeFileAtomically(probe, "");
+    } catch (const std::exception& e) {  // the message names the path the user gave
+      std::string message = e.what();
+      for (size_t at; (at = message.find(probe)) != std::string::npos;) message.replace(at, probe.size(), options.jsonPath);
+      throw std::runtime_error(message);
+    }
+    std::filesystem::remove(probe);
+  }
+  std::vector<scene::Scene> scenes;
+  for (const std::string& path : options.scenePaths) scenes.push_back(scene::loadScene(path));
+  auto context = gpu::createHeadlessContext(options.device);
+  const gpu::ContextInfo& info = context->info();
+  const bool llvmpipe = info.renderer.find("llvmpipe") != std::string::npos;
+  std::printf("renderer: %s (%s)\n", info.renderer.c_str(), info.vendor.c_str());
+  std::printf("%dx%d, median of %d frames after one warm-up frame, naive then accelerated\n", options.width,
+              options.height, options.frames);
+  std::printf("%-28s %-11s %11s %12s %8s %10s %12s\n", "scene", "mode", "ms", "rays/s", "steps", "SDF evals",
+              "primitives");
+  render::Renderer renderer(info);
+  renderer.resize(options.width, options.height);
+  std::string json = "{\"renderer\": " + jsonString(info.renderer) + ", \"width\": " + std::to_string(options.width) +
+                     ", \"height\": " + std::to_string(options.height) + ", \"frames\": " + std::to_string(options.frames) +
+                     ", \"scenes\": [";
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    render::RenderSettings settings = scenes[i].settings;
+    if (options.aa) settings.supersample = *options.aa;
+    if (options.bounces) settings.bounces = *options.bounces;
+    const ModeResult naive = measure(renderer, scenes[i], options, settings, false, llvmpipe);
+    const ModeResult fast = measure(renderer, scenes[i], options, settings, true, llvmpipe);
+    const double speedup = naive.medianMs / fast.medianMs;
+    for (const auto& [name, m] : {std::pair{"naive", naive}, std::pair{"accelerated", fast}})
+      std::printf("%-28s %-11s %11.3f %12.4g %8.1f %10.1f %12.1f\n", options.scenePaths[i].c_str(), name, m.medianMs,
+                  m.raysPerSecond, m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel,
+                  m.stats.meanPrimitivesPerPixel);
+    std::printf("%-28s naive/accelerated: %.2fx time, %.1fx primitive evaluations%s\n", "", speedup,
+                naive.stats.meanPrimitivesPerPixel / std::max(fast.stats.meanPrimitivesPerPixel, 1e-9),
+                naive.timerQuery ? "" : " (times: dispatch to glFinish)");
+    char ratio[64];
+    std::snprintf(ratio, sizeof ratio, "%.6g", speedup);
+    json += std::string(i ? ", " : "") + "{\"scene\": " + jsonString(options.scenePaths[i]) +
+            ", \"naive\": " + modeJson(naive) + ", \"accelerated\": " + modeJson(fast) +
+            ", \"speedup\": " + ratio + "}";
+  }
+  json += "]}\n";
+  if (!options.jsonPath.empty()) {
+    util::writeFileAtomically(options.jsonPath, json);
+    std::printf("wrote %s\n", options.jsonPath.c_str());
+  }
+  return 0;
+}
+
+}  // namespace raymarch::app
