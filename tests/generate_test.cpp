@@ -178,10 +178,14 @@ TEST(Generate, HundredThousandPrimitivesFlattenWithinTheShaderStack) {
   const Clock::time_point parsed = Clock::now();
   const render::GpuScene gpu = render::flattenScene(scene, 0.0);
   const Clock::time_point flattened = Clock::now();
-  std::printf("100000 primitives, %.1f MB of text: generate %.0f ms, parse %.0f ms, flatten %.0f ms;"
-              " stack depth %d\n",
+  // The accelerated upload: the records, their bounds and the guards' boxes (a full rebuild).
+  const render::GpuScene guarded = render::flattenScene(scene, 0.0, {.guards = true});
+  const Clock::time_point rebuilt = Clock::now();
+  std::printf("100000 primitives, %.1f MB of text: generate %.0f ms, parse %.0f ms, flatten %.0f ms, "
+              "flatten with guards %.0f ms (%zu guards); stack depth %d\n",
               text.size() / 1e6, ms(start, generated), ms(generated, parsed), ms(parsed, flattened),
-              gpu.maxStackDepth);
+              ms(flattened, rebuilt), guarded.nodes.size() - gpu.nodes.size(), guarded.maxStackDepth);
+  EXPECT_LE(guarded.maxStackDepth, 10);
   EXPECT_EQ(censusOf(scene).primitives, scene::kGenerateMaxPrimitives);
   EXPECT_LE(gpu.maxStackDepth, 10);
   EXPECT_GT(gpu.nodes.size(), static_cast<size_t>(scene::kGenerateMaxPrimitives));  // one each at least

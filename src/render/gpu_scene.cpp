@@ -176,6 +176,12 @@ class Flattener {
       return;
     }
 
+    if (options_.guards && guardable && node.type == NodeType::Union &&
+        node.children.size() >= static_cast<size_t>(kHierarchyMinChildren)) {
+      emitUnionHierarchy(node, worldFromNode, scale, material);
+      return;
+    }
+
     // Operators: the first child, then each further child followed by one binary op.
     // A unary operator follows its only child and leaves the depth as it was.
     const bool unary = opcodeOf(node.type) == kOpOnion || opcodeOf(node.type) == kOpRound;
@@ -242,6 +248,76 @@ class Flattener {
       case NodeType::Bend: return kDomainBend;
       default: return kDomainDisplace;
     }
+  }
+
+  // The accelerated walk regroups a wide union's children into a hierarchy of guarded
+  // groups (a BVH built by median splits of their boxes' centres), since min is commutative:
+  // the same distance, a few box tests instead of every child. Unbounded children (a floor)
+  // stay outside it. Skipped where the hierarchy would overflow the shader's stack.
+  static constexpr int kHierarchyMinChildren = 9;
+  static constexpr size_t kHierarchyLeaf = 4;
+
+  void emitUnionHierarchy(const Node& node, const glm::mat4& worldFromNode, float scale, int material) {
+    std::vector<sdf::Bounds> boxes;
+    std::vector<size_t> bounded, unbounded;
+    for (size_t i = 0; i < node.children.size(); ++i) {
+      GpuScene scratch;
+      Flattener(scene_, t_, scratch, FlattenOptions{}).emit(node.children[i], worldFromNode, scale, material, false);
+      boxes.push_back(sdf::nodeBounds(scratch).back());
+      (boxes.back().infinite() ? unbounded : bounded).push_back(i);
+    }
+    int height = 1;
+    for (size_t n = bounded.size(); n > kHierarchyLeaf; n = (n + 1) / 2) ++height;
+    const auto emitChild = [&](size_t i, bool first) {
+      emit(node.children[i], worldFromNode, scale, material, true);
+      if (first) return;
+      out_.nodes.push_back(operatorRecord(node, scale));
+      --depth_;
+    };
+    if (depth_ + height + 2 > kGpuMaxStack) {  // flat, as the naive walk
+      for (size_t i = 0; i < node.children.size(); ++i) emitChild(i, i == 0);
+      return;
+    }
+    emitGroup(node, bounded, boxes, worldFromNode, scale, material);
+    for (size_t i : unbounded) emitChild(i, bounded.empty() && i == unbounded.front());
+  }
+
+  // `members` (indices into node.children) as one subtree on the stack.
+  void emitGroup(const Node& node, std::vector<size_t> members, const std::vector<sdf::Bounds>& boxes,
+                 const glm::mat4& worldFromNode, float scale, int material) {
+    if (members.empty()) return;
+    if (members.size() <= kHierarchyLeaf) {
+      for (size_t k = 0; k < members.size(); ++k) {
+        emit(node.children[members[k]], worldFromNode, scale, material, true);
+        if (k == 0) continue;
+        out_.nodes.push_back(operatorRecord(node, scale));
+        --depth_;
+      }
+      return;
+    }
+    glm::vec3 lo(sdf::kInfinity), hi(-sdf::kInfinity);
+    for (size_t i : members) {
+      const glm::vec3 c = (boxes[i].lo + boxes[i].hi) * 0.5f;
+      lo = glm::min(lo, c);
+      hi = glm::max(hi, c);
+    }
+    const glm::vec3 extent = hi - lo;
+    const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+    std::sort(members.begin(), members.end(), [&](size_t a, size_t b) {
+      return boxes[a].lo[axis] + boxes[a].hi[axis] < boxes[b].lo[axis] + boxes[b].hi[axis];
+    });
+    const size_t guard = out_.nodes.size();
+    GpuNode record;
+    record.header = glm::uvec4(kOpGuard, static_cast<std::uint32_t>(material), 0, 0);
+    out_.nodes.push_back(record);
+    guards_.push_back(guard);
+    const std::vector<size_t> left(members.begin(), members.begin() + static_cast<long>(members.size() / 2));
+    const std::vector<size_t> right(members.begin() + static_cast<long>(members.size() / 2), members.end());
+    emitGroup(node, left, boxes, worldFromNode, scale, material);
+    emitGroup(node, right, boxes, worldFromNode, scale, material);
+    out_.nodes.push_back(operatorRecord(node, scale));
+    --depth_;
+    out_.nodes[guard].header.z = static_cast<std::uint32_t>(out_.nodes.size());
   }
 
   void push() {
