@@ -133,18 +133,12 @@ class Flattener {
 
   // Whether child `index` of `node` keeps the guard condition of its parent.
   static bool childGuardable(const Node& node, size_t index) {
+    if (opcodeOf(node.type) == kOpDomainBegin) return true;  // each keeps order (see kOpGuard)
     switch (node.type) {
       case NodeType::Union:
       case NodeType::Intersection:
       case NodeType::Morph:
-      case NodeType::Round:
-      case NodeType::Elongate:
-      case NodeType::Repeat:
-      case NodeType::Mirror:
-      case NodeType::Symmetry:
-      case NodeType::Twist:
-      case NodeType::Bend:
-      case NodeType::Displace: return true;
+      case NodeType::Round: return true;
       case NodeType::Subtraction: return index == 0;  // the second is negated
       default: return false;  // smooth, chamfer and round blends, onion
     }
@@ -268,18 +262,22 @@ class Flattener {
     }
     int height = 1;
     for (size_t n = bounded.size(); n > kHierarchyLeaf; n = (n + 1) / 2) ++height;
-    const auto emitChild = [&](size_t i, bool first) {
-      emit(node.children[i], worldFromNode, scale, material, true);
-      if (first) return;
-      out_.nodes.push_back(operatorRecord(node, scale));
-      --depth_;
-    };
     if (depth_ + height + 2 > kGpuMaxStack) {  // flat, as the naive walk
-      for (size_t i = 0; i < node.children.size(); ++i) emitChild(i, i == 0);
+      for (size_t i = 0; i < node.children.size(); ++i) emitUnionChild(node, i, i == 0, worldFromNode, scale, material);
       return;
     }
     emitGroup(node, bounded, boxes, worldFromNode, scale, material);
-    for (size_t i : unbounded) emitChild(i, bounded.empty() && i == unbounded.front());
+    for (size_t i : unbounded)
+      emitUnionChild(node, i, bounded.empty() && i == unbounded.front(), worldFromNode, scale, material);
+  }
+
+  // Child `i` of a union, then (unless it is the first on the stack) the union record.
+  void emitUnionChild(const Node& node, size_t i, bool first, const glm::mat4& worldFromNode, float scale,
+                      int material) {
+    emit(node.children[i], worldFromNode, scale, material, true);
+    if (first) return;
+    out_.nodes.push_back(operatorRecord(node, scale));
+    --depth_;
   }
 
   // `members` (indices into node.children) as one subtree on the stack.
@@ -287,12 +285,8 @@ class Flattener {
                  const glm::mat4& worldFromNode, float scale, int material) {
     if (members.empty()) return;
     if (members.size() <= kHierarchyLeaf) {
-      for (size_t k = 0; k < members.size(); ++k) {
-        emit(node.children[members[k]], worldFromNode, scale, material, true);
-        if (k == 0) continue;
-        out_.nodes.push_back(operatorRecord(node, scale));
-        --depth_;
-      }
+      for (size_t k = 0; k < members.size(); ++k)
+        emitUnionChild(node, members[k], k == 0, worldFromNode, scale, material);
       return;
     }
     glm::vec3 lo(sdf::kInfinity), hi(-sdf::kInfinity);
