@@ -21,8 +21,14 @@
 layout(local_size_x = LOCAL_SIZE_X, local_size_y = LOCAL_SIZE_Y) in;
 
 layout(rgba32f, binding = 0) uniform writeonly image2D uColor;
-// xyz: world normal of the first hit, w: ray distance t (-1 where the ray missed).
-layout(rgba32f, binding = 1) uniform writeonly image2D uSurface;
+// xyz: world normal of the first hit, w: ray distance t (-1 where the ray missed). Read by
+// the refine pass.
+layout(rgba32f, binding = 1) uniform image2D uSurface;
+// Edge-adaptive anti-aliasing (render::Renderer, accelerated mode): the primary pass writes
+// one centre ray's colour (gamma-encoded) and object id + 1 (0: a miss) here, the refine pass
+// reads it and traces the 2x2 grid only where a pixel differs from a neighbour.
+layout(rgba32f, binding = 2) uniform image2D uPrimary;
+uniform int uPass;  // 0: the whole image as set (the naive path), 1: primary, 2: refine
 
 // Debug views: keep in sync with render::DebugView in src/render/settings.h.
 const int VIEW_SHADED = 0;
@@ -89,7 +95,7 @@ uniform float uStepsFullScale;   // steps the Steps heat map shows as red
 uniform float uCostFullScale;    // scene evaluations the Cost heat map shows as red
 
 // Scene evaluations (sceneDistance calls) of this invocation's pixel so far.
-uint gEvaluations;
+uint gEvaluations = 0u;
 
 #include "scene.lib.glsl"
 #include "sdf.lib.glsl"
@@ -327,6 +333,48 @@ void addGroupToFrame(int low) {
   if (carry != 0u) atomicAdd(frameCounters[low + 1], carry);
 }
 
+// The 2x2 grid at quarter-pixel offsets (linear colour); the first sample gives the surface
+// data; `steps` gets the camera rays' steps.
+vec3 supersampled(ivec2 pixel, out FirstHit first, out uint steps) {
+  const vec2 offsets[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.25, 0.75), vec2(0.75, 0.75));
+  vec3 color = vec3(0.0);
+  steps = 0u;
+  for (int s = 0; s < 4; ++s) {
+    FirstHit sampleHit;
+    color += radiance(uCameraPosition, cameraRay(vec2(pixel) + offsets[s]), sampleHit);
+    steps += uint(sampleHit.steps);
+    if (s == 0) first = sampleHit;
+  }
+  return color * 0.25;
+}
+
+// Refine pass: does this pixel's primary sample differ from a neighbour's (within the region)
+// in object, normal or colour (by more than 0.1, 26/255), or is the depth not linear across
+// it (a step, not the steady growth of a tilted plane)? Then it gets the 2x2 grid.
+bool isEdge(ivec2 pixel) {
+  vec4 mine = imageLoad(uPrimary, pixel);
+  vec4 surface = imageLoad(uSurface, pixel);
+  const ivec2 around[4] = ivec2[4](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1));
+  float t[4];
+  bool inside[4];
+  for (int k = 0; k < 4; ++k) {
+    ivec2 q = pixel + around[k];
+    inside[k] = all(greaterThanEqual(q, uRegionOrigin)) && all(lessThan(q, uRegionEnd));
+    t[k] = surface.w;
+    if (!inside[k]) continue;
+    vec4 other = imageLoad(uPrimary, q);
+    vec4 s = imageLoad(uSurface, q);
+    t[k] = s.w;
+    if (other.a != mine.a) return true;
+    if (any(greaterThan(abs(other.rgb - mine.rgb), vec3(0.1)))) return true;
+    if (surface.w >= 0.0 && dot(s.xyz, surface.xyz) < 0.95) return true;
+  }
+  if (surface.w < 0.0) return false;
+  // Second differences of depth across the pixel, horizontal and vertical.
+  return abs(t[0] + t[1] - 2.0 * surface.w) > 0.01 * surface.w ||
+         abs(t[2] + t[3] - 2.0 * surface.w) > 0.01 * surface.w;
+}
+
 void main() {
   if (gl_LocalInvocationIndex == 0u)
     for (int i = 0; i < 6; ++i) sGroupCounters[i] = 0u;
@@ -342,7 +390,13 @@ void main() {
     FirstHit first;
     uint cameraSteps = 0u;
     float cameraRays = 1.0;
-    if (uSupersample == 1) {
+    bool refine = uPass != 2 || isEdge(pixel);
+    if (uPass == 2 && refine) {
+      color = supersampled(pixel, first, cameraSteps);
+      imageStore(uColor, pixel, vec4(pow(max(color, vec3(0.0)), vec3(uInvGamma)), 1.0));
+    } else if (uPass == 2) {
+      // A flat pixel keeps the primary pass's colour.
+    } else if (uSupersample == 1 && uPass == 0) {
       // A fixed 2x2 grid at quarter-pixel offsets; the first sample gives the surface data.
       const vec2 offsets[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.25, 0.75),
                                       vec2(0.75, 0.75));
@@ -358,12 +412,16 @@ void main() {
       color = radiance(uCameraPosition, cameraRay(vec2(pixel) + 0.5), first);
       cameraSteps = uint(first.steps);
     }
-    if (uDebugView == VIEW_SHADED)
-      color = pow(max(color, vec3(0.0)), vec3(uInvGamma));
-    else
-      color = debugColor(first, float(cameraSteps) / cameraRays, gEvaluations);
-    imageStore(uColor, pixel, vec4(color, 1.0));
-    imageStore(uSurface, pixel, first.surface);
+    if (uPass != 2) {
+      if (uDebugView == VIEW_SHADED)
+        color = pow(max(color, vec3(0.0)), vec3(uInvGamma));
+      else
+        color = debugColor(first, float(cameraSteps) / cameraRays, gEvaluations);
+      imageStore(uColor, pixel, vec4(color, 1.0));
+      imageStore(uSurface, pixel, first.surface);
+      if (uPass == 1)
+        imageStore(uPrimary, pixel, vec4(color, first.surface.w < 0.0 ? 0.0 : float(first.object + 1u)));
+    }
     addToGroup(0, cameraSteps);
     addToGroup(2, gEvaluations);
     addToGroup(4, gPrimitiveEvaluations);

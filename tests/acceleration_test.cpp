@@ -162,6 +162,46 @@ TEST(Acceleration, SameImageAsNaiveWithLessWork) {
   }
 }
 
+// Edge-adaptive AA keeps the image: against a 16-sample reference (the naive path at twice
+// the size with its 2x2 grid, averaged down), the accelerated image's PSNR is within 1 dB
+// of the naive 2x2 image's, with fewer camera-ray steps.
+TEST(Acceleration, AdaptiveAntiAliasingKeepsTheImage) {
+  const scene::Scene s = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  render::RenderSettings settings = s.settings;
+  settings.supersample = true;
+  settings.bounces = 2;
+  auto frame = [&](bool accelerated, int size) {
+    render::Renderer& r = test::renderer();
+    r.setAccelerated(accelerated);
+    r.resize(size, size);
+    r.uploadScene(s, 1.0);
+    r.render({s.camera, s.sky, settings});
+    Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
+    r.setAccelerated(true);
+    return out;
+  };
+  const int n = 64;
+  const Rendered big = frame(false, 2 * n);
+  std::vector<float> reference(static_cast<size_t>(n) * n * 4, 0.0f);
+  for (int y = 0; y < 2 * n; ++y)
+    for (int x = 0; x < 2 * n; ++x)
+      for (int c = 0; c < 4; ++c)
+        reference[(static_cast<size_t>(y / 2) * n + x / 2) * 4 + c] +=
+            0.25f * big.color[(static_cast<size_t>(y) * 2 * n + x) * 4 + c];
+  auto psnr = [&](const std::vector<float>& image) {
+    double se = 0.0;
+    for (size_t i = 0; i < image.size(); i += 4)
+      for (int c = 0; c < 3; ++c) se += std::pow(image[i + c] - reference[i + c], 2.0);
+    return 10.0 * std::log10(1.0 / (se / (image.size() / 4 * 3)));
+  };
+  const Rendered naive = frame(false, n);
+  const Rendered fast = frame(true, n);
+  std::printf("PSNR against the 16-sample reference: naive 2x2 %.2f dB, adaptive %.2f dB; camera steps %.1f, %.1f\n",
+              psnr(naive.color), psnr(fast.color), naive.stats.meanStepsPerPixel, fast.stats.meanStepsPerPixel);
+  EXPECT_GT(psnr(fast.color), psnr(naive.color) - 1.0);
+  EXPECT_LT(fast.stats.meanStepsPerPixel, naive.stats.meanStepsPerPixel);
+}
+
 // A parameter slides a guarded group sideways: the next upload refits its box, and the
 // accelerated image follows the naive one.
 TEST(Acceleration, ParameterEditThatMovesPrimitivesRefitsTheBoxes) {

@@ -97,7 +97,8 @@ TEST(CustomFunction, ReadsItsCodeFromAFileNextToTheScene) {
 TEST(CustomFunction, ParameterChangeDoesNotRecompile) {
   test::glContext();
   scene::Scene s = scene::parseScene("{" + kBlob + R"("parameters": {"r": {"default": 0.5, "min": 0.1, "max": 1}},
-      "camera": {"position": [0, 0, 4], "lookAt": [0, 0, 0]}, "scene": {"type": "blob", "radius": "r"}})",
+      "camera": {"position": [0, 0, 4], "lookAt": [0, 0, 0]}, "render": {"aa": false},
+      "scene": {"type": "blob", "radius": "r"}})",
                                      "p.json");
   render::Renderer& renderer = test::renderer();
   renderer.resize(24, 24);
@@ -109,8 +110,12 @@ TEST(CustomFunction, ParameterChangeDoesNotRecompile) {
   renderer.uploadScene(s, 0.0);
   renderer.render({s.camera, s.sky, s.settings});
   EXPECT_EQ(gpu::Program::compileCount(), compiles);
-  // The pixel's ray is 0.04 rad off the centre: the surface moves by 0.51 along it.
-  EXPECT_NEAR(before - renderer.surfaceAt(12, 12).w, 0.5f, 0.02f) << "the sphere grew by 0.5 toward the camera";
+  // Along the pixel's ray, at distance h = 4 sin(angle) from the sphere's centre, the hit
+  // moves from t = 4 cos - sqrt(0.25 - h^2) to 4 cos - sqrt(1 - h^2).
+  const glm::vec3 d = render::cameraRayDirection(s.camera, 24, 24, 12.5f, 12.5f);
+  const float h2 = 16.0f * (1.0f - d.z * d.z);
+  EXPECT_NEAR(before - renderer.surfaceAt(12, 12).w, std::sqrt(1.0f - h2) - std::sqrt(0.25f - h2), 2e-3f)
+      << "the sphere grew by 0.5";
 }
 
 // The third line of the function (line 4 of the file) calls an undefined function: the

@@ -282,10 +282,13 @@ TEST(FrameStats, AreClearedEachFrameAndFollowTheWork) {
   EXPECT_LE(capped.stats.meanStepsPerPixel, 4.0);
   EXPECT_LT(capped.stats.meanStepsPerPixel, first.stats.meanStepsPerPixel);
 
-  // With 2x2 AA a pixel counts its 4 camera rays.
+  // With 2x2 AA a pixel counts its 4 camera rays (the naive path: the accelerated one traces
+  // the grid only at edges, acceleration_test.cpp).
   settings = scene.settings;
   settings.supersample = true;
+  test::renderer().setAccelerated(false);
   const Rendered aa = renderView(scene, settings, DebugView::Shaded);
+  test::renderer().setAccelerated(true);
   EXPECT_NEAR(aa.stats.meanStepsPerPixel, 4.0 * first.stats.meanStepsPerPixel,
               0.1 * 4.0 * first.stats.meanStepsPerPixel);
 }

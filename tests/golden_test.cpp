@@ -45,7 +45,11 @@ void checkGolden(const std::string& sceneFile, const std::string& goldenName, in
   render::RenderSettings settings = scene.settings;
   settings.bounces = bounces;
   settings.supersample = aa;
+  // The goldens hold the naive path (the full 2x2 grid at every pixel): the accelerated one
+  // is checked against it in acceleration_test.cpp.
+  test::renderer().setAccelerated(false);
   const test::Frame frame = test::renderScene(scene, width, height, t, &settings);
+  test::renderer().setAccelerated(true);
   const util::Image8 image = util::toRgba8(frame.color, width, height);
   const std::string goldenPath = test::sourcePath("tests/golden/" + goldenName);
   if (std::getenv("RAYMARCH_UPDATE_GOLDEN")) {

@@ -62,6 +62,7 @@ Renderer::~Renderer() {
   glDeleteBuffers(kBufferCount, buffers_);
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
+  if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
 }
 
 void Renderer::resize(int width, int height) {
@@ -73,9 +74,10 @@ void Renderer::resize(int width, int height) {
   if (width == width_ && height == height_) return;
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
-  colorTexture_ = surfaceTexture_ = 0;
+  if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
+  colorTexture_ = surfaceTexture_ = primaryTexture_ = 0;
   width_ = height_ = 0;
-  for (unsigned* texture : {&colorTexture_, &surfaceTexture_}) {
+  for (unsigned* texture : {&colorTexture_, &surfaceTexture_, &primaryTexture_}) {
     glCreateTextures(GL_TEXTURE_2D, 1, texture);
     glTextureStorage2D(*texture, 1, GL_RGBA32F, width, height);
     glTextureParameteri(*texture, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
@@ -170,13 +172,23 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i, buffers_[i]);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, buffers_[kVariablesBuffer]);
   glBindImageTexture(0, colorTexture_, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-  glBindImageTexture(1, surfaceTexture_, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+  glBindImageTexture(1, surfaceTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+  glBindImageTexture(2, primaryTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
 
+  // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2
+  // grid where a pixel differs from a neighbour). The naive path traces the grid everywhere.
+  const bool adaptive = accelerated_ && s.supersample && s.view == DebugView::Shaded;
   const GLuint groupsX = static_cast<GLuint>((end.x - origin.x + workGroup_.x - 1) / workGroup_.x);
   const GLuint groupsY = static_cast<GLuint>((end.y - origin.y + workGroup_.y - 1) / workGroup_.y);
   renderStartSeconds_ = nowSeconds();
   if (timer_) timer_->begin();
+  glUniform1i(u("uPass"), adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);
+  if (adaptive) {
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    glUniform1i(u("uPass"), 2);
+    glDispatchCompute(groupsX, groupsY, 1);
+  }
   if (timer_) timer_->end();
   timed_ = timer_ != nullptr;
   // Make the image visible to readback and to the present pass's sampler, the counters to

@@ -55,8 +55,10 @@ class Renderer {
   int height() const { return height_; }
 
   // Accelerated (the default): bounding-box guards skip subtrees far from the point
-  // (render::kOpGuard). Naive: every record at every step, the baseline. Takes effect at the
-  // next uploadScene.
+  // (render::kOpGuard), and with AA in the shaded view the 2x2 grid is traced only where a
+  // pixel's centre ray differs from a neighbour's (object, depth, normal or colour). Naive:
+  // every record at every step and the grid at every pixel, the baseline. Guards take effect
+  // at the next uploadScene.
   void setAccelerated(bool accelerated) { accelerated_ = accelerated; }
   bool accelerated() const { return accelerated_; }
 
@@ -70,7 +72,9 @@ class Renderer {
   // image: a still renders in bands, with progress between them.
   void render(const FrameInput& frame, glm::ivec4 region);
   // The counts of the last render() (zeros before the first); waits for the GPU. They do
-  // not depend on the view: every view traces the rays of the shaded picture.
+  // not depend on the view (every view traces the rays of the shaded picture), except that
+  // with AA in accelerated mode the shaded view is edge-adaptive and the debug views trace
+  // the full 2x2 grid.
   FrameStats lastStats() const;
   // GPU milliseconds of the last render() from the timer query (-1 without timer queries);
   // waits for the GPU. NOTE: llvmpipe runs compute inside glDispatchCompute and its
@@ -102,6 +106,7 @@ class Renderer {
   int height_ = 0;
   unsigned colorTexture_ = 0;
   unsigned surfaceTexture_ = 0;
+  unsigned primaryTexture_ = 0;  // adaptive AA: the primary pass's colour and object id
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
   bool accelerated_ = true;
