@@ -146,6 +146,7 @@ void Viewer::State::drawPanel() {
     ImGui::Text("%dx%d compute image", renderer->width(), renderer->height());
     ImGui::Text("steps / pixel %.1f, SDF evaluations / pixel %.1f", stats.meanStepsPerPixel,
                 stats.meanEvaluationsPerPixel);
+    ImGui::Text("primitive evaluations / pixel %.1f", stats.meanPrimitivesPerPixel);
   }
 
   render::RenderSettings& r = settings;
@@ -159,6 +160,12 @@ void Viewer::State::drawPanel() {
     ImGui::Checkbox("2x2 supersampling", &r.supersample);
     ImGui::SameLine();
     ImGui::Checkbox("vsync", &options.vsync);
+    // Accelerated: bounding-box guards and edge-adaptive AA; naive: the whole tree at every step.
+    bool accelerated = renderer->accelerated();
+    if (ImGui::Checkbox("accelerated (off: naive)", &accelerated)) {
+      renderer->setAccelerated(accelerated);
+      uploadNeeded = true;  // the guards are part of the uploaded records
+    }
     ImGui::SliderInt("bounces", &r.bounces, 0, render::kMaxBounces);
     int shadows = r.shadows == render::ShadowMode::Soft ? 0 : 1;
     if (ImGui::Combo("shadows", &shadows, "soft\0hard\0")) r.shadows = shadows == 0 ? render::ShadowMode::Soft : render::ShadowMode::Hard;
