@@ -39,6 +39,14 @@ struct TypeSpec {
 
 constexpr float kNoMin = -std::numeric_limits<float>::infinity();
 
+// Letters, digits and _, not starting with a digit: a name expressions and GLSL accept.
+bool isIdentifier(const std::string& name) {
+  if (name.empty() || std::isdigit(static_cast<unsigned char>(name[0]))) return false;
+  for (char c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return false;
+  return true;
+}
+
 const std::vector<TypeSpec>& typeSpecs() {
   static const std::vector<TypeSpec> specs = {
       {NodeType::Sphere, "sphere", {{"radius", 1, {1, 0, 0}, true, 0, true}}, 0, 0},
@@ -371,9 +379,7 @@ class SceneLoader {
     read_.expectObject(value, "'functions'");
     for (const Value::Member& member : value.members) {
       const std::string what = "function '" + member.key + "'";
-      bool identifier = !member.key.empty() && !std::isdigit(static_cast<unsigned char>(member.key[0]));
-      for (char c : member.key) identifier = identifier && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
-      if (!identifier || member.key.rfind("gl_", 0) == 0)
+      if (!isIdentifier(member.key) || member.key.rfind("gl_", 0) == 0)
         read_.fail(member.keyPos, "function names must be GLSL identifiers (letters, digits, _), got '" +
                                       member.key + "'");
       for (const TypeSpec& spec : typeSpecs())
@@ -458,9 +464,7 @@ class SceneLoader {
     static const std::vector<std::string> reserved = {"t", "pi", "tau", "e", "x", "y", "z"};
     for (const Value::Member& member : value.members) {
       const std::string what = "parameter '" + member.key + "'";
-      bool identifier = !member.key.empty() && !std::isdigit(static_cast<unsigned char>(member.key[0]));
-      for (char c : member.key) identifier = identifier && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
-      if (!identifier)
+      if (!isIdentifier(member.key))
         read_.fail(member.keyPos, "parameter names must be identifiers (letters, digits, _), got '" +
                                       member.key + "'");
       for (const std::string& name : reserved)

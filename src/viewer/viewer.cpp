@@ -255,16 +255,15 @@ void Viewer::checkReload() {
   if (!s.watcher.poll()) return;
   try {
     scene::Scene next = scene::loadScene(s.scenePath);
-    // Errors that only flattening or the shader compile find (custom GLSL); on failure the
-    // renderer keeps the last good scene's program and buffers.
-    s.renderer->uploadScene(next, s.timeSeconds);
     // Keep slider values for parameters that still exist.
     for (scene::Parameter& p : next.parameters)
       if (const int old = s.scene.findParameter(p.name); old >= 0)
         p.value = std::clamp(s.scene.parameters[static_cast<size_t>(old)].value, p.minimum, p.maximum);
+    // Uploading finds the errors that only flattening or the shader compile see (custom
+    // GLSL); on failure the renderer keeps the last good scene's program and buffers.
+    s.renderer->uploadScene(next, s.timeSeconds);
     s.scene = std::move(next);
     s.settings = s.scene.settings;
-    s.uploadNeeded = true;
     if (!s.error.empty()) std::fprintf(stderr, "raymarch: %s reloaded, error cleared\n", s.scenePath.c_str());
     else std::fprintf(stderr, "raymarch: %s reloaded\n", s.scenePath.c_str());
     s.error.clear();
