@@ -2,7 +2,8 @@
 # The performance issue's standard set, each scene naive and accelerated side by side in one
 # process (`raymarch bench`): the reference scene at 1920x1080 (AA, 2 bounces) and 3840x2160,
 # generated scenes of 10 to 100 000 primitives at 1920x1080 with shadows, the Mandelbulb.
-# Writes one JSON file per group and a log into $1 (default: ./bench-out).
+# Writes one JSON file per group, a log and the scaling plot (scaling.svg, bench/plot.py) into
+# $1 (default: ./bench-out).
 #
 #   bash bench/standard.sh "$OUT" [path/to/raymarch]    # on the GPU machine: .gpu/raymarch
 set -uo pipefail
@@ -27,4 +28,6 @@ mkdir -p "$out"
     timeout 400 "$bin" bench "$out/generated_$n.json" --size 1920x1080 --aa off --frames "$f" \
       --json "$out/generated_$n.bench.json"
   done
+  # The scaling plot of the issue; `|| true` so a plotting failure never loses the measurements.
+  python3 "$(dirname "$0")/plot.py" "$out"/generated_*.bench.json -o "$out/scaling.svg" || true
 } 2>&1 | tee "$out/standard.log"

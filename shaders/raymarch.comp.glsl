@@ -28,7 +28,15 @@ layout(rgba32f, binding = 1) uniform image2D uSurface;
 // one centre ray's colour (gamma-encoded) and object id + 1 (0: a miss) here, the refine pass
 // reads it and traces the 2x2 grid only where a pixel differs from a neighbour.
 layout(rgba32f, binding = 2) uniform image2D uPrimary;
-uniform int uPass;  // 0: the whole image as set (the naive path), 1: primary, 2: refine
+// Accelerated: the cone pre-pass's safe starting distance of each tile's camera rays (pass 3
+// writes it, one invocation a tile). Tiles are CONE_TILE x CONE_TILE pixels of the image (not
+// of the region), so a still rendered in bands gets the same tiles as one dispatch.
+layout(r32f, binding = 3) uniform image2D uConeStart;
+uniform int uUseConeStart;  // 1: camera rays start at their tile's distance
+uniform int uPass;  // 0: the whole image as set (the naive path), 1: primary, 2: refine, 3: cone
+const int CONE_TILE = 8;
+// A tile whose cone reaches uMaxDistance without touching a surface: its rays all miss.
+const float CONE_ALL_MISS = 3.0e38;
 
 // Debug views: keep in sync with render::DebugView in src/render/settings.h.
 const int VIEW_SHADED = 0;
@@ -124,12 +132,13 @@ vec3 sceneNormal(vec3 hit, vec3 dir) {
 
 // Sphere tracing. Returns the distance t of the hit, or -1 when the ray misses; `steps`
 // gets the number of scene evaluations it made.
-float march(vec3 origin, vec3 dir, int maxSteps, float maxDistance, out uint material,
-            out uint object, out int steps) {
-  float t = 0.0;
+float march(vec3 origin, vec3 dir, float tStart, int maxSteps, float maxDistance,
+            out uint material, out uint object, out int steps) {
+  float t = tStart;
   material = NO_MATERIAL;
   object = 0u;
   steps = 0;
+  if (t > maxDistance) return -1.0;
   for (int i = 0; i < maxSteps; ++i) {
     float d = sceneDistance(origin + dir * t, material, object);
     steps = i + 1;
@@ -138,6 +147,23 @@ float march(vec3 origin, vec3 dir, int maxSteps, float maxDistance, out uint mat
     if (t > maxDistance) break;
   }
   return -1.0;
+}
+
+// Cone marching (after Fuller's cone tracing of SDF scenes): the axis of a cone from the
+// camera that holds every ray of the tile (sin of the half-angle, as a chord: |dir - axis|
+// <= spread) advances while no surface can come within the cone. At axis distance t the
+// rays' points lie within t * spread of the axis point, so with d the distance there, every
+// ray is free of surfaces up to t + (d - t * spread) / (1 + spread). Stops where the cone's
+// cross-section nearly touches (d < 1.25 t spread): that t is a safe start for all of them.
+float coneStart(vec3 origin, vec3 axis, float spread) {
+  float t = 0.0;
+  for (int i = 0; i < uMaxSteps; ++i) {
+    float d = sceneDistance(origin + axis * t);
+    if (d < 1.25 * t * spread + uHitEpsilon * t) return t;
+    t += (d - t * spread) / (1.0 + spread);
+    if (t > uMaxDistance) return CONE_ALL_MISS;
+  }
+  return t;
 }
 
 // Penumbra estimate res = min(res, k*h/t) along the normalised direction to the light.
@@ -239,9 +265,18 @@ struct FirstHit {
 };
 
 // One camera ray with its reflection chain; `first` gets what its first hit tells.
-vec3 radiance(vec3 origin, vec3 dir, out FirstHit first) {
+// The camera ray's tile list (sdf.lib.glsl's per-tile culling; 0: none), set per pixel.
+int gTileCullCount = 0;
+uint gTileCullBase = 0u;
+
+vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
   uint matIndex;
-  float t = march(origin, dir, uMaxSteps, uMaxDistance, matIndex, first.object, first.steps);
+  // Only the camera ray itself stays in its tile's cone: normals, shadows and reflections
+  // see the whole scene.
+  gCullCount = gTileCullCount;
+  gCullBase = gTileCullBase;
+  float t = march(origin, dir, tStart, uMaxSteps, uMaxDistance, matIndex, first.object, first.steps);
+  gCullCount = 0;
   first.shadow = 1.0;
   if (t < 0.0) {
     first.surface = vec4(0.0, 0.0, 0.0, -1.0);
@@ -261,7 +296,7 @@ vec3 radiance(vec3 origin, vec3 dir, out FirstHit first) {
     origin = p + n * uShadowOffset;
     uint unusedObject;
     int unusedSteps;
-    float tb = march(origin, dir, uReflectionMaxSteps, uReflectionMaxDistance, matIndex,
+    float tb = march(origin, dir, 0.0, uReflectionMaxSteps, uReflectionMaxDistance, matIndex,
                      unusedObject, unusedSteps);
     // NOTE: a miss ends the chain with the sky; the origin never moves backwards.
     if (tb < 0.0) {
@@ -305,9 +340,9 @@ vec3 objectIdColor(uint index) {
   return 0.25 + 0.75 * vec3(h & 0xffu, (h >> 8) & 0xffu, (h >> 16) & 0xffu) / 255.0;
 }
 
-vec3 debugColor(FirstHit first, float meanSteps, uint evaluations) {
+vec3 debugColor(FirstHit first, float meanSteps, float evaluations) {
   if (uDebugView == VIEW_STEPS) return heatmap(meanSteps / uStepsFullScale);
-  if (uDebugView == VIEW_COST) return heatmap(float(evaluations) / uCostFullScale);
+  if (uDebugView == VIEW_COST) return heatmap(evaluations / uCostFullScale);
   float t = first.surface.w;
   if (t < 0.0) return vec3(0.0);
   if (uDebugView == VIEW_NORMALS) return first.surface.xyz * 0.5 + 0.5;
@@ -333,19 +368,102 @@ void addGroupToFrame(int low) {
   if (carry != 0u) atomicAdd(frameCounters[low + 1], carry);
 }
 
+// The tile's slot in TileCulls (sdf.lib.glsl): tiles of the image, row by row.
+uint tileIndex(ivec2 tile) {
+  int tilesX = (uResolution.x + CONE_TILE - 1) / CONE_TILE;
+  return uint(tile.y * tilesX + tile.x) * uint(TILE_SLOT);
+}
+
+// Where this pixel's camera rays may start (the cone pre-pass's distance for its tile).
+float cameraStart(ivec2 pixel) {
+  return uUseConeStart == 1 ? imageLoad(uConeStart, pixel / CONE_TILE).r : 0.0;
+}
+
+// Where the cone pre-pass ran, the pixel's camera rays use its tile's culled list.
+void selectTileCulls(ivec2 pixel) {
+  gTileCullCount = 0;
+  if (uUseConeStart != 1) return;
+  uint base = tileIndex(pixel / CONE_TILE);
+  gTileCullCount = int(tileCulls[base]);
+  gTileCullBase = base + 2u;
+}
+
+// The pre-pass's scene evaluations for this pixel's tile, shared among the tile's pixels in
+// the region: the Cost view then sums to the frame's counters.
+float tileEvaluationShare(ivec2 pixel) {
+  if (uUseConeStart != 1) return 0.0;
+  ivec2 lo = max(pixel / CONE_TILE * CONE_TILE, uRegionOrigin);
+  ivec2 hi = min(pixel / CONE_TILE * CONE_TILE + CONE_TILE, uRegionEnd);
+  return float(tileCulls[tileIndex(pixel / CONE_TILE) + 1u]) / float((hi.x - lo.x) * (hi.y - lo.y));
+}
+
 // The 2x2 grid at quarter-pixel offsets (linear colour); the first sample gives the surface
 // data; `steps` gets the camera rays' steps.
 vec3 supersampled(ivec2 pixel, out FirstHit first, out uint steps) {
   const vec2 offsets[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.25, 0.75), vec2(0.75, 0.75));
   vec3 color = vec3(0.0);
   steps = 0u;
+  float tStart = cameraStart(pixel);
   for (int s = 0; s < 4; ++s) {
     FirstHit sampleHit;
-    color += radiance(uCameraPosition, cameraRay(vec2(pixel) + offsets[s]), sampleHit);
+    color += radiance(uCameraPosition, cameraRay(vec2(pixel) + offsets[s]), tStart, sampleHit);
     steps += uint(sampleHit.steps);
     if (s == 0) first = sampleHit;
   }
   return color * 0.25;
+}
+
+// Whether no ray of the cone (apex o, unit axis, spread as in coneStart) meets the sphere
+// (c, r) for ray distances in [t0, t1]. A ray's point at t lies within t * spread of the axis
+// point, so it is at least f(t) = |o + axis t - c| - spread t from c; f is convex, so its
+// least value on [t0, t1] is at the clamped stationary point.
+bool coneMissesSphere(vec3 o, vec3 axis, float spread, float t0, float t1, vec3 c, float r) {
+  if (spread >= 0.99) return false;
+  vec3 v = c - o;
+  float tc = dot(v, axis);
+  float h = length(v - axis * tc);
+  float t = clamp(tc + spread * h / sqrt(1.0 - spread * spread), t0, t1);
+  return length(vec2(t - tc, h)) - spread * t > r;
+}
+
+// Per-tile culling: the cullable guards whose boxes (by their bounding spheres, with a margin
+// above the hit tolerance) no camera ray of the tile meets beyond its start, outermost first,
+// up to CULL_CAPACITY. Guards that meet the cone are entered; other subtrees skipped whole.
+void cullTile(uint base, vec3 axis, float spread, float start) {
+  int count = 0;
+  if (start < CONE_ALL_MISS) {
+    float margin = 1e-3 + 2.0 * uHitEpsilon * uMaxDistance;
+    for (int i = 0; i < uNodeCount && count < CULL_CAPACITY; ++i) {
+      uvec4 header = nodes[i].header;
+      if (header.x != OP_GUARD) continue;
+      if (header.w == GUARD_CULLABLE) {
+        vec3 lo = nodes[i].p0.xyz, hi = nodes[i].p1.xyz;
+        if (!coneMissesSphere(uCameraPosition, axis, spread, start, uMaxDistance, 0.5 * (lo + hi),
+                              0.5 * length(hi - lo) + margin))
+          continue;  // in the cone: look inside
+        tileCulls[base + 2u + uint(count)] = uint(i);
+        ++count;
+      }
+      i = int(header.z) - 1;  // culled, or not cullable (then nothing inside is)
+    }
+  }
+  tileCulls[base] = uint(count);
+}
+
+// Pass 3: the tile's cone. It holds every camera ray of the tile's pixels (any offset within
+// a pixel): the spread is the largest chord between the axis and a corner's direction.
+void coneTile(ivec2 tile) {
+  ivec2 lo = tile * CONE_TILE;
+  if (lo.x >= uRegionEnd.x || lo.y >= uRegionEnd.y) return;
+  vec2 a = vec2(lo), b = vec2(min(lo + CONE_TILE, uResolution));
+  vec3 axis = cameraRay(0.5 * (a + b));
+  float spread = max(max(length(cameraRay(a) - axis), length(cameraRay(vec2(b.x, a.y)) - axis)),
+                     max(length(cameraRay(vec2(a.x, b.y)) - axis), length(cameraRay(b) - axis)));
+  float start = coneStart(uCameraPosition, axis, spread);
+  imageStore(uConeStart, tile, vec4(start));
+  uint base = tileIndex(tile);
+  cullTile(base, axis, spread, start);
+  tileCulls[base + 1u] = gEvaluations;  // the pre-pass's work for this tile
 }
 
 // Refine pass: does this pixel's primary sample differ from a neighbour's (within the region)
@@ -383,7 +501,14 @@ void main() {
 
   ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + uRegionOrigin;
   // NOTE: no early return: every invocation of the group must reach the barriers.
-  if (pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y) {
+  if (uPass == 3) {
+    // One invocation a tile of the image, from the one holding the region's first pixel.
+    gEvaluations = 0u;
+    gPrimitiveEvaluations = 0u;
+    coneTile(ivec2(gl_GlobalInvocationID.xy) + uRegionOrigin / CONE_TILE);
+    addToGroup(2, gEvaluations);
+    addToGroup(4, gPrimitiveEvaluations);
+  } else if (pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y) {
     gEvaluations = 0u;
     gPrimitiveEvaluations = 0u;
     vec3 color = vec3(0.0);
@@ -391,32 +516,24 @@ void main() {
     uint cameraSteps = 0u;
     float cameraRays = 1.0;
     bool refine = uPass != 2 || isEdge(pixel);
+    selectTileCulls(pixel);
     if (uPass == 2 && refine) {
       color = supersampled(pixel, first, cameraSteps);
       imageStore(uColor, pixel, vec4(pow(max(color, vec3(0.0)), vec3(uInvGamma)), 1.0));
     } else if (uPass == 2) {
       // A flat pixel keeps the primary pass's colour.
     } else if (uSupersample == 1 && uPass == 0) {
-      // A fixed 2x2 grid at quarter-pixel offsets; the first sample gives the surface data.
-      const vec2 offsets[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.25, 0.75),
-                                      vec2(0.75, 0.75));
-      for (int s = 0; s < 4; ++s) {
-        FirstHit sampleHit;
-        color += radiance(uCameraPosition, cameraRay(vec2(pixel) + offsets[s]), sampleHit);
-        cameraSteps += uint(sampleHit.steps);
-        if (s == 0) first = sampleHit;
-      }
-      color *= 0.25;
+      color = supersampled(pixel, first, cameraSteps);  // the fixed 2x2 grid everywhere
       cameraRays = 4.0;
     } else {
-      color = radiance(uCameraPosition, cameraRay(vec2(pixel) + 0.5), first);
+      color = radiance(uCameraPosition, cameraRay(vec2(pixel) + 0.5), cameraStart(pixel), first);
       cameraSteps = uint(first.steps);
     }
-    if (uPass != 2) {
+    if (uPass < 2) {
       if (uDebugView == VIEW_SHADED)
         color = pow(max(color, vec3(0.0)), vec3(uInvGamma));
       else
-        color = debugColor(first, float(cameraSteps) / cameraRays, gEvaluations);
+        color = debugColor(first, float(cameraSteps) / cameraRays, float(gEvaluations) + tileEvaluationShare(pixel));
       imageStore(uColor, pixel, vec4(color, 1.0));
       imageStore(uSurface, pixel, first.surface);
       if (uPass == 1)

@@ -60,8 +60,22 @@ const uint OP_ROUND_UNION = 115u;
 const uint OP_ROUND_INTERSECTION = 116u;
 const uint OP_ROUND_SUBTRACTION = 117u;
 // A guard before a subtree (render::kOpGuard): p0.xyz/p1.xyz its box (p0.w < 0: disabled),
-// p1.w a margin, header.z the record just past the subtree.
+// p1.w a margin, header.z the record just past the subtree, header.w GUARD_CULLABLE where
+// the subtree reaches the root through unions alone (in the world frame).
 const uint OP_GUARD = 120u;
+const uint GUARD_CULLABLE = 1u;
+
+// Per-tile culling (raymarch.comp.glsl's cone pre-pass): for each tile a slot of TILE_SLOT
+// words, the count, the pre-pass's scene evaluations, then the record indices, ascending, of
+// the cullable guards whose boxes no camera ray of the tile can meet. While gCullCount > 0 the walk drops those subtrees (a union without them is the same
+// surface along those rays), reading the list from gCullBase with a cursor, since the walk
+// only moves forward.
+const int CULL_CAPACITY = 48;
+const int TILE_SLOT = CULL_CAPACITY + 2;
+const float CULLED_DISTANCE = 1.0e30;
+layout(std430, binding = 7) buffer TileCulls { uint tileCulls[]; };
+int gCullCount = 0;
+uint gCullBase = 0u;
 
 // Guards skip a subtree only where the point is farther than this from its box (soft shadow
 // rays raise it to t/k, so that the penumbra estimate never sees a box instead of a shape).
@@ -400,6 +414,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   int top = 0;
   int domains = 0;
   vec3 p = pWorld;
+  int cullCursor = 0;
   for (int i = 0; i < uNodeCount; ++i) {
     Node node = nodes[i];
     uint op = node.header.x;
@@ -409,6 +424,16 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
       ++top;
     } else if (op == OP_GUARD) {
+      if (cullCursor < gCullCount && node.header.w == GUARD_CULLABLE) {
+        while (cullCursor < gCullCount && tileCulls[gCullBase + uint(cullCursor)] < uint(i)) ++cullCursor;
+        if (cullCursor < gCullCount && tileCulls[gCullBase + uint(cullCursor)] == uint(i)) {
+          stackD[top] = CULLED_DISTANCE;
+          stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
+          ++top;
+          i = int(node.header.z) - 1;
+          continue;
+        }
+      }
       if (node.p0.w >= 0.0) {
         vec3 lo = node.p0.xyz, hi = node.p1.xyz;
         vec3 q = abs(p - (lo + hi) * 0.5) - (hi - lo) * 0.5;

@@ -44,3 +44,9 @@ add_test(NAME Schema.ValidatesScenesAndRejectsBadOnes
          COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate_scenes.py
                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:raymarch>)
 set_tests_properties(Schema.ValidatesScenesAndRejectsBadOnes PROPERTIES TIMEOUT 300)
+
+# bench/plot.py draws the scaling plot: marker positions from the log mapping of synthetic bench
+# files, order, legend and title; bad input fails with one line and no output file.
+add_test(NAME Bench.PlotDrawsTheLogLogPlot
+         COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bench/plot_test.py)
+set_tests_properties(Bench.PlotDrawsTheLogLogPlot PROPERTIES TIMEOUT 120)

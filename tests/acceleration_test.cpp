@@ -3,19 +3,23 @@
 // under 0.5/255) on generated and hand-made scenes with far less primitive work, guards only
 // where a smaller value is safe, never above the naive distance, the shader and the C++
 // evaluator agreeing on guarded scenes, a parameter edit that moves primitives refits the
-// boxes, and grazing rays that do not tunnel through a thin guarded slab.
+// boxes, grazing rays that do not tunnel through a thin guarded slab, and the cone pre-pass's
+// start distances that never pass a ray's first hit.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <set>
+#include <utility>
 #include <string>
 #include <vector>
 
 #include "render/camera.h"
 #include "render/gpu_scene.h"
 #include "render/point_evaluator.h"
+#include "render/renderer.h"
 #include "scene/generate.h"
 #include "scene/scene.h"
 #include "sdf/evaluate.h"
@@ -89,6 +93,17 @@ TEST(Acceleration, GuardsOnlyWhereASmallerValueIsSafe) {
   // first child's group (not the second's), the twist and its group; not the root.
   EXPECT_EQ(guardCount(fast), 6);
   EXPECT_EQ(fast.nodes.size(), naive.nodes.size() + 6);
+  // Cullable (a member of unions up to the root, in the world frame): the first group, the
+  // smooth cluster, the subtraction and the twist; not the subtraction's child nor the group
+  // inside the twist. The subtree's last record tells which is which.
+  std::multiset<std::pair<std::uint32_t, bool>> guards;
+  for (const render::GpuNode& n : fast.nodes)
+    if (n.header.x == render::kOpGuard)
+      guards.insert({fast.nodes[n.header.z - 1].header.x, n.header.w == render::kGuardCullable});
+  const std::multiset<std::pair<std::uint32_t, bool>> expected = {
+      {render::kOpUnion, true}, {render::kOpSmoothUnion, true}, {render::kOpSubtraction, true},
+      {render::kOpDomainEnd, true}, {render::kOpUnion, false}, {render::kOpUnion, false}};
+  EXPECT_EQ(guards, expected);
 }
 
 // A wide union (the gallery's 22 children and a floor) becomes a hierarchy of guarded
@@ -143,8 +158,13 @@ TEST(Acceleration, SameImageAsNaiveWithLessWork) {
     return std::string(std::istreambuf_iterator<char>(in), {});
   };
   // The gallery is one wide union: the accelerated walk regroups it into a hierarchy.
-  for (const std::string& text : {std::string(kNested), scene::generateScene(120, 3), file("scenes/gallery.json"),
+  // NOTE: on llvmpipe a naive ray ends after 65535 loop iterations of its invocation (records
+  // walked, all its rays together): through a generated scene of more than about 50
+  // primitives, soft-shadow and reflected rays run into it and the naive reference shows lit
+  // streaks; the comparison needs a reference that is right.
+  for (const std::string& text : {std::string(kNested), scene::generateScene(48, 3), file("scenes/gallery.json"),
                                   file("scenes/csg.json")}) {
+    SCOPED_TRACE(text.substr(0, 60));
     const scene::Scene s = scene::parseScene(text, "scene.json");
     const Rendered naive = renderWith(s, false, 48, 27);
     const Rendered fast = renderWith(s, true, 48, 27);
@@ -152,8 +172,7 @@ TEST(Acceleration, SameImageAsNaiveWithLessWork) {
     for (size_t i = 0; i < naive.color.size(); ++i) sum += std::abs(naive.color[i] - fast.color[i]);
     // NOTE: box distances are smaller steps than the shapes' own, so near boxes a ray takes
     // more steps; a reflected ray that ran out of its 256 steps in one mode and not the other
-    // changes a pixel. Measured on the generated scene: 0.83% of components off by > 3/255,
-    // mean difference 0.1/255.
+    // changes a pixel.
     EXPECT_LE(differingShare(naive.color, fast.color), 0.015);
     EXPECT_LT(sum / static_cast<double>(naive.color.size()), 0.5 / 255.0);
     EXPECT_LE(differingShare(naive.surface, fast.surface), 0.01);
@@ -258,6 +277,110 @@ TEST(Acceleration, GrazingRaysDoNotTunnelThroughAThinGuardedSlab) {
       }
     EXPECT_GT(expectedHits, 200);
     EXPECT_EQ(missed, 0) << (accelerated ? "accelerated" : "naive");
+  }
+}
+
+// Per-tile culling: every guard a tile drops is cullable and its box lies clear of every
+// camera ray of the tile (pixel corners and centres, from the tile's start to the far limit;
+// a slab test), tiles do drop subtrees, and the image stays the naive one.
+TEST(Acceleration, TileCullingDropsOnlySubtreesTheTileCannotSee) {
+  const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
+  const int w = 61, h = 45;
+  const Rendered naive = renderWith(s, false, w, h, 1.0);
+  const Rendered fast = renderWith(s, true, w, h, 1.0);
+  const std::vector<std::vector<unsigned>> culls = test::renderer().readTileCulls();
+  const std::vector<float> start = test::renderer().readConeStart();
+  const render::GpuScene gpu = render::flattenScene(s, 1.0, {.guards = true});
+  const int tilesX = (w + render::kConeTile - 1) / render::kConeTile;
+  ASSERT_EQ(culls.size(), start.size());
+  size_t culled = 0;
+  int rays = 0;
+  for (size_t tile = 0; tile < culls.size(); ++tile) {
+    const int x0 = static_cast<int>(tile) % tilesX * render::kConeTile, y0 = static_cast<int>(tile) / tilesX * render::kConeTile;
+    const int x1 = std::min(x0 + render::kConeTile, w), y1 = std::min(y0 + render::kConeTile, h);
+    culled += culls[tile].size();
+    for (size_t k = 0; k < culls[tile].size(); ++k) {
+      ASSERT_LT(culls[tile][k], gpu.nodes.size());
+      const render::GpuNode& g = gpu.nodes[culls[tile][k]];
+      ASSERT_EQ(g.header.x, render::kOpGuard);
+      ASSERT_EQ(g.header.w, render::kGuardCullable);
+      if (k > 0) {
+        ASSERT_GT(culls[tile][k], culls[tile][k - 1]);  // ascending, as the walk reads them
+      }
+      const glm::vec3 lo(g.p0), hi(g.p1);
+      for (int i = 0; i <= 2 * (x1 - x0); ++i)
+        for (int j = 0; j <= 2 * (y1 - y0); ++j) {
+          const glm::vec3 d = render::cameraRayDirection(s.camera, w, h, x0 + 0.5f * i, y0 + 0.5f * j);
+          float near = start[tile], far = s.settings.maxDistance;
+          for (int a = 0; a < 3; ++a) {
+            const float t0 = (lo[a] - s.camera.position[a]) / d[a], t1 = (hi[a] - s.camera.position[a]) / d[a];
+            near = std::max(near, std::min(t0, t1));
+            far = std::min(far, std::max(t0, t1));
+          }
+          ++rays;
+          ASSERT_GT(near, far) << "tile " << tile << " culls guard " << culls[tile][k] << " that a ray meets";
+        }
+    }
+  }
+  EXPECT_GT(culled, culls.size()) << "more than one dropped subtree a tile on average";
+  EXPECT_GT(rays, 1000);
+  EXPECT_LE(differingShare(naive.color, fast.color), 0.015);
+  EXPECT_LE(differingShare(naive.surface, fast.surface), 0.01);
+}
+
+// The cone pre-pass: every tile's start distance lies before the first hit of each of its
+// pixels' rays (the naive depth), tiles of sky alone are marked as all-miss, and on a scene
+// whose objects are far from the camera the start covers most of the way. Odd sizes, so that
+// the last row and column of tiles are partial.
+TEST(Acceleration, ConeStartNeverPassesTheFirstHit) {
+  auto file = [](const char* path) {
+    std::ifstream in(test::sourcePath(path));
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  struct Case {
+    std::string text;
+    double coveredShare;  // the least share of the hit depth the start must cover
+    bool unguarded;       // no guards: the cone alone changes the work, so fewer steps
+  };
+  // NOTE: the generated scene is small: on llvmpipe a naive soft-shadow ray through a few
+  // hundred primitives runs into the driver's 65535 loop iterations and ends lit (streaks),
+  // which would make the reference wrong, not the accelerated image.
+  for (const Case& c : {Case{file("scenes/sphere.json"), 0.7, true}, Case{file("scenes/thesis.json"), 0.3, true},
+                        Case{scene::generateScene(60, 5), 0.3, false}, Case{std::string(kNested), 0.3, false}}) {
+    SCOPED_TRACE(c.text.substr(0, 60));
+    const scene::Scene s = scene::parseScene(c.text, "scene.json");
+    const int w = 61, h = 45;
+    const Rendered naive = renderWith(s, false, w, h, 1.0);
+    const Rendered fast = renderWith(s, true, w, h, 1.0);
+    const std::vector<float> start = test::renderer().readConeStart();
+    const int tilesX = (w + render::kConeTile - 1) / render::kConeTile;
+    ASSERT_EQ(start.size(), static_cast<size_t>(tilesX * ((h + render::kConeTile - 1) / render::kConeTile)));
+    std::vector<float> nearest(start.size(), render::kConeAllMiss);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const float t = naive.surface[(static_cast<size_t>(y) * w + x) * 4 + 3];
+        float& n = nearest[static_cast<size_t>(y / render::kConeTile * tilesX + x / render::kConeTile)];
+        if (t >= 0.0f) n = std::min(n, t);
+      }
+    double startSum = 0.0, hitSum = 0.0;
+    int skyTiles = 0;
+    for (size_t i = 0; i < start.size(); ++i) {
+      if (nearest[i] == render::kConeAllMiss) {
+        skyTiles += start[i] == render::kConeAllMiss;
+        continue;
+      }
+      EXPECT_LE(start[i], nearest[i] * (1.0f + 1e-4f)) << "tile " << i;
+      startSum += start[i];
+      hitSum += nearest[i];
+    }
+    EXPECT_GE(startSum, c.coveredShare * hitSum) << "start " << startSum << " of " << hitSum;
+    if (c.text.find("plane") == std::string::npos) {
+      EXPECT_GT(skyTiles, 0);  // no floor: the corners are sky
+    }
+    EXPECT_LE(differingShare(naive.color, fast.color), 0.015);
+    if (c.unguarded) {
+      EXPECT_LT(fast.stats.meanStepsPerPixel, 0.95 * naive.stats.meanStepsPerPixel);
+    }
   }
 }
 

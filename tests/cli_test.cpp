@@ -172,7 +172,11 @@ TEST(Cli, BenchReportsBothModesAsJson) {
       EXPECT_GE(m->find("primitive_evaluations_per_pixel")->number, m->find("sdf_evaluations_per_pixel")->number);
     }
     EXPECT_GT(s.find("speedup")->number, 0.0);
+    EXPECT_GE(s.find("rebuild_ms")->number, 0.0);
   }
+  // The primitive count (the x axis of bench/plot.py): the sphere; 20 and the floor.
+  EXPECT_EQ(top.find("scenes")->items[0].find("primitives")->number, 1);
+  EXPECT_EQ(top.find("scenes")->items[1].find("primitives")->number, 21);
   // The generated scene's groups are guarded: fewer primitive evaluations accelerated.
   const json::Value& generated = top.find("scenes")->items[1];
   EXPECT_LT(generated.find("accelerated")->find("primitive_evaluations_per_pixel")->number,

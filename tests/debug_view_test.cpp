@@ -1,5 +1,9 @@
 // Debug views and frame statistics: each view against what it claims to show, the heat maps
-// decoded back to the counts, and the counters cleared between frames.
+// decoded back to the counts, and the counters cleared between frames. The exact accounting
+// (every ray at least one step, a hit's 6 normal evaluations) is the naive path's: the
+// accelerated one starts camera rays at their tile's cone distance (a tile of sky takes no
+// steps) and adds the cone pre-pass's evaluations, which its Cost view shares among the
+// tile's pixels (checked here too).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -67,6 +71,14 @@ Rendered renderView(const scene::Scene& scene, render::RenderSettings settings, 
 Rendered renderView(const scene::Scene& scene, DebugView view) {
   return renderView(scene, scene.settings, view);
 }
+
+// The naive renderer for the duration of a test (the accelerated one is the default).
+struct NaiveRenderer {
+  NaiveRenderer() { test::renderer().setAccelerated(false); }
+  ~NaiveRenderer() { test::renderer().setAccelerated(true); }
+  NaiveRenderer(const NaiveRenderer&) = delete;
+  NaiveRenderer& operator=(const NaiveRenderer&) = delete;
+};
 
 int countHits(const test::Frame& frame) {
   int hits = 0;
@@ -150,6 +162,7 @@ TEST(DebugView, DepthIsBrighterNearerOnTheDocumentedLogScale) {
 }
 
 TEST(DebugView, StepsSeparateHitsFromMissesAndDecodeToTheStatistics) {
+  const NaiveRenderer naive;
   const scene::Scene scene = sphereScene();
   const Rendered r = renderView(scene, DebugView::Steps);
   EXPECT_NE(colorAt(r.frame, kSize / 2, kSize / 2), colorAt(r.frame, 0, 0));
@@ -174,6 +187,7 @@ TEST(DebugView, StepsSeparateHitsFromMissesAndDecodeToTheStatistics) {
 }
 
 TEST(DebugView, CostDecodesToTheStatisticsAndCountsEveryRay) {
+  const NaiveRenderer naive;
   const scene::Scene scene = sphereScene();
   const Rendered r = renderView(scene, DebugView::Cost);
   EXPECT_NE(colorAt(r.frame, kSize / 2, kSize / 2), colorAt(r.frame, 0, 0));
@@ -217,6 +231,26 @@ TEST(DebugView, CostDecodesToTheStatisticsAndCountsEveryRay) {
   EXPECT_EQ(countHits(sky.frame), 0);
   EXPECT_GT(sky.stats.meanStepsPerPixel, 1.0);
   EXPECT_EQ(sky.stats.meanEvaluationsPerPixel, sky.stats.meanStepsPerPixel);
+}
+
+// Accelerated, the Cost view still sums to the frame's evaluations: each pixel carries its
+// share of its tile's pre-pass work; the Steps view shows the camera rays' fewer steps.
+TEST(DebugView, AcceleratedCostViewIncludesThePrePass) {
+  const scene::Scene scene = sphereScene();
+  const Rendered r = renderView(scene, DebugView::Cost);
+  const Rendered steps = renderView(scene, DebugView::Steps);
+  Rendered naive;
+  {
+    const NaiveRenderer scope;
+    naive = renderView(scene, DebugView::Steps);
+  }
+  double sum = 0.0;
+  const int fullScale = render::heatmapFullScale(scene.settings, DebugView::Cost);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) sum += heatmapValue(colorAt(r.frame, x, y)) * fullScale;
+  EXPECT_NEAR(sum / (kSize * kSize), r.stats.meanEvaluationsPerPixel, 2e-3 * r.stats.meanEvaluationsPerPixel);
+  EXPECT_LT(steps.stats.meanStepsPerPixel, naive.stats.meanStepsPerPixel);
+  EXPECT_GT(r.stats.meanEvaluationsPerPixel, r.stats.meanStepsPerPixel);
 }
 
 TEST(DebugView, ObjectIdGivesEachPrimitiveItsOwnColour) {
@@ -283,14 +317,13 @@ TEST(FrameStats, AreClearedEachFrameAndFollowTheWork) {
   EXPECT_LT(capped.stats.meanStepsPerPixel, first.stats.meanStepsPerPixel);
 
   // With 2x2 AA a pixel counts its 4 camera rays (the naive path: the accelerated one traces
-  // the grid only at edges, acceleration_test.cpp).
+  // the grid only at edges, acceleration_test.cpp, and starts rays at the cone's distance).
+  const NaiveRenderer naive;
+  const Rendered one = renderView(scene, DebugView::Shaded);
   settings = scene.settings;
   settings.supersample = true;
-  test::renderer().setAccelerated(false);
   const Rendered aa = renderView(scene, settings, DebugView::Shaded);
-  test::renderer().setAccelerated(true);
-  EXPECT_NEAR(aa.stats.meanStepsPerPixel, 4.0 * first.stats.meanStepsPerPixel,
-              0.1 * 4.0 * first.stats.meanStepsPerPixel);
+  EXPECT_NEAR(aa.stats.meanStepsPerPixel, 4.0 * one.stats.meanStepsPerPixel, 0.1 * 4.0 * one.stats.meanStepsPerPixel);
 }
 
 }  // namespace

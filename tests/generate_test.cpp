@@ -165,7 +165,10 @@ TEST(Generate, TheCameraSeesEveryPrimitive) {
   EXPECT_GT(widest, 0.7f);  // and the cloud fills the frame rather than a corner of it
 }
 
-// The largest scene: a stack well within the shader's 16, and the time each stage takes.
+// The largest scene: a stack well within the shader's 16, and the time each stage takes. The
+// accelerated structure (records, bounds, BVH, guard boxes) is built in one pass over the
+// tree: its rebuild costs less than 3 plain flattenings (each the best of 3, so that a busy
+// machine does not decide). docs/performance.md states the times measured.
 TEST(Generate, HundredThousandPrimitivesFlattenWithinTheShaderStack) {
   using Clock = std::chrono::steady_clock;
   auto ms = [](Clock::time_point a, Clock::time_point b) {
@@ -176,15 +179,22 @@ TEST(Generate, HundredThousandPrimitivesFlattenWithinTheShaderStack) {
   const Clock::time_point generated = Clock::now();
   const scene::Scene scene = scene::parseScene(text, "generated.json");
   const Clock::time_point parsed = Clock::now();
-  const render::GpuScene gpu = render::flattenScene(scene, 0.0);
-  const Clock::time_point flattened = Clock::now();
-  // The accelerated upload: the records, their bounds and the guards' boxes (a full rebuild).
-  const render::GpuScene guarded = render::flattenScene(scene, 0.0, {.guards = true});
-  const Clock::time_point rebuilt = Clock::now();
-  std::printf("100000 primitives, %.1f MB of text: generate %.0f ms, parse %.0f ms, flatten %.0f ms, "
-              "flatten with guards %.0f ms (%zu guards); stack depth %d\n",
-              text.size() / 1e6, ms(start, generated), ms(generated, parsed), ms(parsed, flattened),
-              ms(flattened, rebuilt), guarded.nodes.size() - gpu.nodes.size(), guarded.maxStackDepth);
+  double plainMs = 1e30, rebuildMs = 1e30;
+  render::GpuScene gpu, guarded;
+  for (int i = 0; i < 3; ++i) {
+    const Clock::time_point a = Clock::now();
+    gpu = render::flattenScene(scene, 0.0);
+    const Clock::time_point b = Clock::now();
+    guarded = render::flattenScene(scene, 0.0, {.guards = true});  // a full rebuild
+    const Clock::time_point c = Clock::now();
+    plainMs = std::min(plainMs, ms(a, b));
+    rebuildMs = std::min(rebuildMs, ms(b, c));
+  }
+  std::printf("100000 primitives, %.1f MB of text: generate %.0f ms, parse %.0f ms, flatten %.1f ms, "
+              "accelerated rebuild %.1f ms (%zu guards); stack depth %d\n",
+              text.size() / 1e6, ms(start, generated), ms(generated, parsed), plainMs, rebuildMs,
+              guarded.nodes.size() - gpu.nodes.size(), guarded.maxStackDepth);
+  EXPECT_LT(rebuildMs, 3.0 * plainMs);
   EXPECT_LE(guarded.maxStackDepth, 10);
   EXPECT_EQ(censusOf(scene).primitives, scene::kGenerateMaxPrimitives);
   EXPECT_LE(gpu.maxStackDepth, 10);

@@ -1,5 +1,7 @@
 // `raymarch bench`: each scene rendered naive and accelerated in one process, side by side.
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -7,6 +9,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "render/gpu_scene.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "util/file.h"
@@ -63,15 +66,40 @@ std::string jsonString(const std::string& text) {
   return out + "\"";
 }
 
-std::string modeJson(const ModeResult& m) {
-  char text[512];
-  std::snprintf(text, sizeof text,
-                "{\"median_ms\": %.6g, \"timing\": \"%s\", \"rays_per_second\": %.6g, "
-                "\"steps_per_pixel\": %.6g, \"sdf_evaluations_per_pixel\": %.6g, "
-                "\"primitive_evaluations_per_pixel\": %.6g}",
-                m.medianMs, m.timerQuery ? "timer query" : "dispatch to glFinish", m.raysPerSecond,
-                m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel, m.stats.meanPrimitivesPerPixel);
+// JSON has no infinity or NaN (a frame too fast for the timer's resolution): null.
+std::string jsonNumber(double value) {
+  if (!std::isfinite(value)) return "null";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", value);
   return text;
+}
+
+std::string modeJson(const ModeResult& m) {
+  return std::string("{\"median_ms\": ") + jsonNumber(m.medianMs) + ", \"timing\": \"" +
+         (m.timerQuery ? "timer query" : "dispatch to glFinish") + "\", \"rays_per_second\": " +
+         jsonNumber(m.raysPerSecond) + ", \"steps_per_pixel\": " + jsonNumber(m.stats.meanStepsPerPixel) +
+         ", \"sdf_evaluations_per_pixel\": " + jsonNumber(m.stats.meanEvaluationsPerPixel) +
+         ", \"primitive_evaluations_per_pixel\": " + jsonNumber(m.stats.meanPrimitivesPerPixel) + "}";
+}
+
+// Primitive records of the scene as the naive walk sees it (the x axis of a scaling plot).
+size_t primitiveCount(const scene::Scene& scene, double timeSeconds) {
+  const render::GpuScene gpu = render::flattenScene(scene, timeSeconds);
+  return static_cast<size_t>(std::count_if(gpu.nodes.begin(), gpu.nodes.end(),
+                                           [](const render::GpuNode& n) { return n.header.x < render::kOpUnion; }));
+}
+
+// The CPU time of a full rebuild of the accelerated structure (records, bounds, hierarchy,
+// guard boxes), what an edit that moves a primitive costs before the upload: median of 5.
+double rebuildMs(const scene::Scene& scene, double timeSeconds) {
+  using Clock = std::chrono::steady_clock;
+  std::vector<double> ms;
+  for (int i = 0; i < 5; ++i) {
+    const Clock::time_point start = Clock::now();
+    const render::GpuScene gpu = render::flattenScene(scene, timeSeconds, {.guards = true});
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+  }
+  return median(ms);
 }
 
 }  // namespace
@@ -114,14 +142,14 @@ int benchCommand(const BenchOptions& options) {
       std::printf("%-28s %-11s %11.3f %12.4g %8.1f %10.1f %12.1f\n", options.scenePaths[i].c_str(), name, m.medianMs,
                   m.raysPerSecond, m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel,
                   m.stats.meanPrimitivesPerPixel);
-    std::printf("%-28s naive/accelerated: %.2fx time, %.1fx primitive evaluations%s\n", "", speedup,
-                naive.stats.meanPrimitivesPerPixel / std::max(fast.stats.meanPrimitivesPerPixel, 1e-9),
-                naive.timerQuery ? "" : " (times: dispatch to glFinish)");
-    char ratio[64];
-    std::snprintf(ratio, sizeof ratio, "%.6g", speedup);
+    const double rebuild = rebuildMs(scenes[i], options.timeSeconds);
+    std::printf("%-28s naive/accelerated: %.2fx time, %.1fx primitive evaluations%s; structure rebuild %.3g ms (CPU)\n",
+                "", speedup, naive.stats.meanPrimitivesPerPixel / std::max(fast.stats.meanPrimitivesPerPixel, 1e-9),
+                naive.timerQuery ? "" : " (times: dispatch to glFinish)", rebuild);
     json += std::string(i ? ", " : "") + "{\"scene\": " + jsonString(options.scenePaths[i]) +
+            ", \"primitives\": " + std::to_string(primitiveCount(scenes[i], options.timeSeconds)) +
             ", \"naive\": " + modeJson(naive) + ", \"accelerated\": " + modeJson(fast) +
-            ", \"speedup\": " + ratio + "}";
+            ", \"speedup\": " + jsonNumber(speedup) + ", \"rebuild_ms\": " + jsonNumber(rebuild) + "}";
   }
   json += "]}\n";
   if (!options.jsonPath.empty()) {

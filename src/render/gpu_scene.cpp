@@ -1,5 +1,6 @@
 #include "render/gpu_scene.h"
 
+#include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
@@ -100,9 +101,6 @@ class Flattener {
   Flattener(const scene::Scene& scene, double t, GpuScene& out, const FlattenOptions& options)
       : scene_(scene), t_(t), out_(out), options_(options) {}
 
-  // Record indices of the guards emitted, for flattenScene to fill in their boxes.
-  const std::vector<size_t>& guards() const { return guards_; }
-
   // Emits `node` and returns nothing; tracks the stack depth the shader will need.
   // `guardable`: a smaller value here can only lower the scene's distance (see kOpGuard).
   void emit(const Node& node, const glm::mat4& worldFromParent, float parentScale,
@@ -110,25 +108,36 @@ class Flattener {
     const size_t guard = out_.nodes.size();
     // NOTE: never the root: its box test would only add work.
     const bool guarded = options_.guards && guardable && &node != &scene_.root &&
-                         !scene::isPrimitive(node.type) && primitiveCount(node) >= options_.minPrimitives;
+                         !scene::isPrimitive(node.type) && hasPrimitives(node, options_.minPrimitives);
     if (guarded) {
       GpuNode record;
       record.header = glm::uvec4(kOpGuard, static_cast<std::uint32_t>(
                                                node.material != scene::kNoMaterial ? node.material : inheritedMaterial),
                                  0, 0);
       out_.nodes.push_back(record);
-      guards_.push_back(guard);
     }
+    const bool chain = unionChain_;
+    // Below anything but a union, a member cannot be dropped: the chain to the root ends.
+    unionChain_ = chain && node.type == NodeType::Union;
     emitNode(node, worldFromParent, parentScale, inheritedMaterial, guardable);
-    if (guarded) out_.nodes[guard].header.z = static_cast<std::uint32_t>(out_.nodes.size());
+    unionChain_ = chain;
+    if (guarded) closeGuard(guard, chain);
   }
 
  private:
-  static int primitiveCount(const Node& node) {
-    if (scene::isPrimitive(node.type)) return 1;
-    int count = 0;
-    for (const Node& child : node.children) count += primitiveCount(child);
-    return count;
+  // Whether the subtree holds at least `count` primitives (stops counting there: this runs
+  // at every node, so a full count would cost the tree's size times its depth).
+  static bool hasPrimitives(const Node& node, int count) {
+    int found = 0;
+    auto visit = [&](auto& self, const Node& n) -> void {
+      if (scene::isPrimitive(n.type)) { ++found; return; }
+      for (const Node& child : n.children) {
+        if (found >= count) return;
+        self(self, child);
+      }
+    };
+    visit(visit, node);
+    return found >= count;
   }
 
   // Whether child `index` of `node` keeps the guard condition of its parent.
@@ -157,11 +166,11 @@ class Flattener {
       push();
       GpuNode record;
       record.header = glm::uvec4(opcodeOf(node.type), static_cast<std::uint32_t>(material), 0, 0);
-      const glm::mat4 objectFromWorld = glm::inverse(worldFromNode);
+      const glm::mat4 objectFromWorld = glm::affineInverse(worldFromNode);
       setRows(record, objectFromWorld);
       record.extra.x = scale;
       fillParams(node, record, objectFromWorld);
-      out_.nodes.push_back(record);
+      append(record);
       return;
     }
 
@@ -182,7 +191,7 @@ class Flattener {
     for (size_t i = 0; i < node.children.size(); ++i) {
       emit(node.children[i], worldFromNode, scale, material, guardable && childGuardable(node, i));
       if (i == 0 && !unary) continue;
-      out_.nodes.push_back(operatorRecord(node, scale));
+      append(operatorRecord(node, scale));
       if (!unary) --depth_;
     }
   }
@@ -196,7 +205,7 @@ class Flattener {
                      std::to_string(kGpuMaxDomains) + " points");
     GpuNode record;
     record.header = glm::uvec4(kOpDomainBegin, kGpuNoMaterial, domainKind(node.type), 0);
-    setRows(record, glm::inverse(frameFromNode));
+    setRows(record, glm::affineInverse(frameFromNode));
     record.extra.x = scale;
     switch (node.type) {
       case NodeType::Elongate: record.p0 = glm::vec4(glm::max(vec3At(node, 0), 0.0f), 0.0f); break;
@@ -226,9 +235,11 @@ class Flattener {
       }
     }
     out_.nodes.push_back(record);
+    const size_t childBegin = out_.nodes.size();
     emit(node.children[0], glm::mat4(1.0f), 1.0f, material, guardable);
     record.header.x = kOpDomainEnd;
-    out_.nodes.push_back(record);
+    if (record.header.z == kDomainTwist || record.header.z == kDomainBend) boundWarp(record, childBegin);
+    append(record);
     --domains_;
   }
 
@@ -252,23 +263,69 @@ class Flattener {
   static constexpr size_t kHierarchyLeaf = 4;
 
   void emitUnionHierarchy(const Node& node, const glm::mat4& worldFromNode, float scale, int material) {
-    std::vector<sdf::Bounds> boxes;
-    std::vector<size_t> bounded, unbounded;
-    for (size_t i = 0; i < node.children.size(); ++i) {
-      GpuScene scratch;
-      Flattener(scene_, t_, scratch, FlattenOptions{}).emit(node.children[i], worldFromNode, scale, material, false);
-      boxes.push_back(sdf::nodeBounds(scratch).back());
-      (boxes.back().infinite() ? unbounded : bounded).push_back(i);
-    }
+    // Each child is flattened once, into one scratch list (a range each), for its box; the
+    // ranges are then spliced in hierarchy order. A child sits at most height + 1 values
+    // above the current depth, so its own nested hierarchies see that depth for their stack
+    // check.
     int height = 1;
-    for (size_t n = bounded.size(); n > kHierarchyLeaf; n = (n + 1) / 2) ++height;
+    for (size_t n = node.children.size(); n > kHierarchyLeaf; n = (n + 1) / 2) ++height;
     if (depth_ + height + 2 > kGpuMaxStack) {  // flat, as the naive walk
       for (size_t i = 0; i < node.children.size(); ++i) emitUnionChild(node, i, i == 0, worldFromNode, scale, material);
       return;
     }
-    emitGroup(node, bounded, boxes, worldFromNode, scale, material);
-    for (size_t i : unbounded)
-      emitUnionChild(node, i, bounded.empty() && i == unbounded.front(), worldFromNode, scale, material);
+    Scratch scratch;
+    scratch.children.resize(node.children.size());
+    Flattener sub(scene_, t_, scratch.records, options_);
+    const int base = depth_ + height + 1;
+    sub.domains_ = domains_;
+    sub.unionChain_ = unionChain_;
+    std::vector<sdf::Bounds> boxes;
+    std::vector<size_t> bounded, unbounded;
+    for (size_t i = 0; i < node.children.size(); ++i) {
+      Emitted& child = scratch.children[i];
+      child.begin = scratch.records.nodes.size();
+      sub.depth_ = base;
+      scratch.records.maxStackDepth = base;
+      sub.emit(node.children[i], worldFromNode, scale, material, true);
+      child.end = scratch.records.nodes.size();
+      child.depth = scratch.records.maxStackDepth - base;
+      child.box = sub.walker_.top();
+      child.lipschitz = sub.walker_.topLipschitz();
+      sub.walker_.pop();
+      boxes.push_back(child.box);
+      (boxes.back().infinite() ? unbounded : bounded).push_back(i);
+    }
+    emitGroup(node, bounded, boxes, scratch, scale, material);
+    for (size_t i : unbounded) spliceUnionChild(node, scratch, i, bounded.empty() && i == unbounded.front(), scale);
+  }
+
+  // A child flattened on its own (its guards filled): its records' range in the scratch
+  // list, the stack it needs above the depth where it starts, its box and Lipschitz bound.
+  struct Emitted {
+    size_t begin = 0, end = 0;
+    int depth = 0;
+    sdf::Bounds box;
+    float lipschitz = 1.0f;
+  };
+  struct Scratch {
+    GpuScene records;  // guard jumps relative to its start
+    std::vector<Emitted> children;
+  };
+
+  void spliceUnionChild(const Node& node, Scratch& scratch, size_t i, bool first, float scale) {
+    const Emitted& child = scratch.children[i];
+    const auto begin = scratch.records.nodes.begin() + static_cast<long>(child.begin);
+    const auto end = scratch.records.nodes.begin() + static_cast<long>(child.end);
+    const auto shift = static_cast<std::uint32_t>(out_.nodes.size() - child.begin);  // modulo 2^32
+    out_.maxStackDepth = std::max(out_.maxStackDepth, depth_ + child.depth);
+    ++depth_;
+    for (auto n = begin; n != end; ++n)
+      if (n->header.x == kOpGuard) n->header.z += shift;
+    out_.nodes.insert(out_.nodes.end(), begin, end);
+    walker_.push(child.box, child.lipschitz);
+    if (first) return;
+    append(operatorRecord(node, scale));
+    --depth_;
   }
 
   // Child `i` of a union, then (unless it is the first on the stack) the union record.
@@ -276,17 +333,16 @@ class Flattener {
                       int material) {
     emit(node.children[i], worldFromNode, scale, material, true);
     if (first) return;
-    out_.nodes.push_back(operatorRecord(node, scale));
+    append(operatorRecord(node, scale));
     --depth_;
   }
 
   // `members` (indices into node.children) as one subtree on the stack.
   void emitGroup(const Node& node, std::vector<size_t> members, const std::vector<sdf::Bounds>& boxes,
-                 const glm::mat4& worldFromNode, float scale, int material) {
+                 Scratch& scratch, float scale, int material) {
     if (members.empty()) return;
     if (members.size() <= kHierarchyLeaf) {
-      for (size_t k = 0; k < members.size(); ++k)
-        emitUnionChild(node, members[k], k == 0, worldFromNode, scale, material);
+      for (size_t k = 0; k < members.size(); ++k) spliceUnionChild(node, scratch, members[k], k == 0, scale);
       return;
     }
     glm::vec3 lo(sdf::kInfinity), hi(-sdf::kInfinity);
@@ -297,21 +353,58 @@ class Flattener {
     }
     const glm::vec3 extent = hi - lo;
     const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+    // Ties (children on a grid) keep the scene's order, so the records do not depend on the sort.
     std::sort(members.begin(), members.end(), [&](size_t a, size_t b) {
-      return boxes[a].lo[axis] + boxes[a].hi[axis] < boxes[b].lo[axis] + boxes[b].hi[axis];
+      const float ka = boxes[a].lo[axis] + boxes[a].hi[axis], kb = boxes[b].lo[axis] + boxes[b].hi[axis];
+      return ka < kb || (ka == kb && a < b);
     });
     const size_t guard = out_.nodes.size();
     GpuNode record;
     record.header = glm::uvec4(kOpGuard, static_cast<std::uint32_t>(material), 0, 0);
     out_.nodes.push_back(record);
-    guards_.push_back(guard);
     const std::vector<size_t> left(members.begin(), members.begin() + static_cast<long>(members.size() / 2));
     const std::vector<size_t> right(members.begin() + static_cast<long>(members.size() / 2), members.end());
-    emitGroup(node, left, boxes, worldFromNode, scale, material);
-    emitGroup(node, right, boxes, worldFromNode, scale, material);
-    out_.nodes.push_back(operatorRecord(node, scale));
+    emitGroup(node, left, boxes, scratch, scale, material);
+    emitGroup(node, right, boxes, scratch, scale, material);
+    append(operatorRecord(node, scale));
     --depth_;
-    out_.nodes[guard].header.z = static_cast<std::uint32_t>(out_.nodes.size());
+    closeGuard(guard, unionChain_);
+  }
+
+  void append(const GpuNode& record) {
+    out_.nodes.push_back(record);
+    if (options_.guards) walker_.add(record);
+  }
+
+  // The guard at `index` ends here: it gets the index past its subtree, the subtree's box
+  // (the walker's top) and the margin within which the walk evaluates the subtree anyway
+  // (so that rays cross into the box in steps that do not shrink towards its face).
+  void closeGuard(size_t index, bool cullable) {
+    GpuNode& guard = out_.nodes[index];
+    guard.header.z = static_cast<std::uint32_t>(out_.nodes.size());
+    const sdf::Bounds& b = walker_.top();
+    const bool usable = !b.infinite() && b.lo.x <= b.hi.x && b.lo.y <= b.hi.y && b.lo.z <= b.hi.z;
+    guard.header.w = usable && cullable && domains_ == 0 ? kGuardCullable : 0u;
+    guard.p0 = glm::vec4(usable ? b.lo : glm::vec3(0.0f), usable ? 0.0f : -1.0f);
+    guard.p1 = glm::vec4(usable ? b.hi : glm::vec3(0.0f), usable ? 0.05f * glm::length(b.hi - b.lo) : 0.0f);
+  }
+
+  // Twist and bend end records get their child's extent (in the domain's frame) as a capped cylinder about the warp's axis (p1 = radius, axial min, axial max):
+  // outside it the distance to it is a far larger safe step than the Lipschitz-corrected
+  // one, which shrinks like 1 / (k r).
+  void boundWarp(GpuNode& end, size_t childBegin) const {
+    constexpr float kHuge = 1e30f;
+    sdf::BoundsWalker own;  // the naive walk keeps no boxes: the child's records once more
+    if (!options_.guards)
+      for (size_t i = childBegin; i < out_.nodes.size(); ++i) own.add(out_.nodes[i]);
+    const sdf::Bounds child = options_.guards ? walker_.top() : own.empty() ? sdf::Bounds::everything() : own.top();
+    const int u = 0, v = end.header.z == kDomainTwist ? 2 : 1, w = end.header.z == kDomainTwist ? 1 : 2;
+    const float ru = std::max(std::abs(child.lo[u]), std::abs(child.hi[u]));
+    const float rv = std::max(std::abs(child.lo[v]), std::abs(child.hi[v]));
+    const float r = std::sqrt(ru * ru + rv * rv);
+    end.p1 = std::isfinite(r) && std::isfinite(child.lo[w]) && std::isfinite(child.hi[w])
+                 ? glm::vec4(r, child.lo[w], child.hi[w], 0.0f)
+                 : glm::vec4(kHuge, -kHuge, kHuge, 0.0f);
   }
 
   void push() {
@@ -441,49 +534,11 @@ class Flattener {
   double t_;
   GpuScene& out_;
   FlattenOptions options_;
-  std::vector<size_t> guards_;
+  sdf::BoundsWalker walker_;  // with guards: the box of every value on the shader's stack
+  bool unionChain_ = true;    // the node emitted now reaches the root through unions alone
   int depth_ = 0;
   int domains_ = 0;
 };
-
-// Each guard gets its subtree's box (the bounds of the subtree's last record) and the margin
-// within which the walk evaluates the subtree anyway (so that rays cross into the box in
-// steps that do not shrink towards its face).
-void fillGuards(GpuScene& gpu, const std::vector<size_t>& guards) {
-  if (guards.empty()) return;
-  const std::vector<sdf::Bounds> bounds = sdf::nodeBounds(gpu);
-  for (size_t g : guards) {
-    GpuNode& guard = gpu.nodes[g];
-    const sdf::Bounds& b = bounds[guard.header.z - 1];
-    const bool usable = !b.infinite() && b.lo.x <= b.hi.x && b.lo.y <= b.hi.y && b.lo.z <= b.hi.z;
-    guard.p0 = glm::vec4(usable ? b.lo : glm::vec3(0.0f), usable ? 0.0f : -1.0f);
-    guard.p1 = glm::vec4(usable ? b.hi : glm::vec3(0.0f), usable ? 0.05f * glm::length(b.hi - b.lo) : 0.0f);
-  }
-}
-
-// Twist and bend end records get their child's extent as a capped cylinder about the
-// warp's axis (p1 = radius, axial min, axial max): outside it the distance to it is a far
-// larger safe step than the Lipschitz-corrected one, which shrinks like 1 / (k r).
-void boundWarpedDomains(GpuScene& gpu) {
-  bool any = false;
-  for (const GpuNode& n : gpu.nodes)
-    any = any || (n.header.x == kOpDomainEnd && (n.header.z == kDomainTwist || n.header.z == kDomainBend));
-  if (!any) return;
-  const std::vector<sdf::Bounds> bounds = sdf::nodeBounds(gpu);
-  constexpr float kHuge = 1e30f;
-  for (size_t i = 1; i < gpu.nodes.size(); ++i) {
-    GpuNode& n = gpu.nodes[i];
-    if (n.header.x != kOpDomainEnd || (n.header.z != kDomainTwist && n.header.z != kDomainBend)) continue;
-    const sdf::Bounds& child = bounds[i - 1];  // in the domain's frame
-    const int u = 0, v = n.header.z == kDomainTwist ? 2 : 1, w = n.header.z == kDomainTwist ? 1 : 2;
-    const float ru = std::max(std::abs(child.lo[u]), std::abs(child.hi[u]));
-    const float rv = std::max(std::abs(child.lo[v]), std::abs(child.hi[v]));
-    const float r = std::sqrt(ru * ru + rv * rv);
-    n.p1 = std::isfinite(r) && std::isfinite(child.lo[w]) && std::isfinite(child.hi[w])
-               ? glm::vec4(r, child.lo[w], child.hi[w], 0.0f)
-               : glm::vec4(kHuge, -kHuge, kHuge, 0.0f);
-  }
-}
 
 }  // namespace
 
@@ -499,9 +554,11 @@ glm::mat4 nodeTransform(const scene::Scene& scene, const scene::Transform& trans
     m = glm::rotate(m, glm::radians(scene.evaluate(transform.angleDegrees, timeSeconds)), glm::normalize(axis));
   } else {
     // Applied to the object X first, then Y, then Z: worldFromObject = T * Rz * Ry * Rx * S.
-    m = glm::rotate(m, glm::radians(scene.evaluate(rot[2], timeSeconds)), glm::vec3(0, 0, 1));
-    m = glm::rotate(m, glm::radians(scene.evaluate(rot[1], timeSeconds)), glm::vec3(0, 1, 0));
-    m = glm::rotate(m, glm::radians(scene.evaluate(rot[0], timeSeconds)), glm::vec3(1, 0, 0));
+    // A zero angle is the identity: skipped, since most nodes turn about one axis or none.
+    const glm::vec3 axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    for (int i = 2; i >= 0; --i)
+      if (const float degrees = scene.evaluate(rot[static_cast<size_t>(i)], timeSeconds); degrees != 0.0f)
+        m = glm::rotate(m, glm::radians(degrees), axes[i]);
   }
   scaleOut = std::max(scene.evaluate(transform.scale, timeSeconds), 1e-6f);
   return glm::scale(m, glm::vec3(scaleOut));
@@ -579,8 +636,6 @@ GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const Flatt
                                   std::to_string(f.pos.column) + ": function '" + f.name + "'");
   Flattener flattener(scene, timeSeconds, out, options);
   flattener.emit(scene.root, glm::mat4(1.0f), 1.0f, 0, true);
-  boundWarpedDomains(out);
-  fillGuards(out, flattener.guards());
   if (out.maxStackDepth > kGpuMaxStack)
     throw scene::SceneError(scene.file, scene.root.pos,
                             "the scene tree nests too deeply: the shader's stack holds " +

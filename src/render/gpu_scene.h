@@ -81,8 +81,13 @@ enum GpuOp : std::uint32_t {
   // bound of the subtree's distance, and jumps over the subtree. Guards sit only where a
   // smaller value can only make the scene's distance smaller (no smooth blend, onion or
   // subtracted child above them), so every step stays safe.
+  // header.w = kGuardCullable: the subtree's value reaches the root through unions alone, in
+  // the world frame, so where a tile's camera rays cannot meet its box the renderer's cone
+  // pre-pass may drop it for those rays (a union without one member is the same surface
+  // along rays that never meet that member).
   kOpGuard = 120,
 };
+inline constexpr std::uint32_t kGuardCullable = 1u;
 
 // header.z of domain records; p0 and p1 as noted (the same in both records).
 enum DomainKind : std::uint32_t {

@@ -63,6 +63,8 @@ Renderer::~Renderer() {
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
   if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
+  if (coneTexture_) glDeleteTextures(1, &coneTexture_);
+  if (cullBuffer_) glDeleteBuffers(1, &cullBuffer_);
 }
 
 void Renderer::resize(int width, int height) {
@@ -75,7 +77,8 @@ void Renderer::resize(int width, int height) {
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
   if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
-  colorTexture_ = surfaceTexture_ = primaryTexture_ = 0;
+  if (coneTexture_) glDeleteTextures(1, &coneTexture_);
+  colorTexture_ = surfaceTexture_ = primaryTexture_ = coneTexture_ = 0;
   width_ = height_ = 0;
   for (unsigned* texture : {&colorTexture_, &surfaceTexture_, &primaryTexture_}) {
     glCreateTextures(GL_TEXTURE_2D, 1, texture);
@@ -83,6 +86,13 @@ void Renderer::resize(int width, int height) {
     glTextureParameteri(*texture, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(*texture, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   }
+  const int tilesX = (width + kConeTile - 1) / kConeTile, tilesY = (height + kConeTile - 1) / kConeTile;
+  glCreateTextures(GL_TEXTURE_2D, 1, &coneTexture_);
+  glTextureStorage2D(coneTexture_, 1, GL_R32F, tilesX, tilesY);
+  if (cullBuffer_) glDeleteBuffers(1, &cullBuffer_);
+  glCreateBuffers(1, &cullBuffer_);
+  glNamedBufferData(cullBuffer_, static_cast<GLsizeiptr>(tilesX) * tilesY * kTileSlotWords * sizeof(GLuint), nullptr,
+                    GL_DYNAMIC_COPY);
   if (glGetError() == GL_OUT_OF_MEMORY)
     throw std::runtime_error("not enough GPU memory for a " + std::to_string(width) + "x" +
                              std::to_string(height) + " image");
@@ -174,6 +184,8 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glBindImageTexture(0, colorTexture_, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   glBindImageTexture(1, surfaceTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
   glBindImageTexture(2, primaryTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+  glBindImageTexture(3, coneTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32F);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, cullBuffer_);
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2
   // grid where a pixel differs from a neighbour). The naive path traces the grid everywhere.
@@ -182,6 +194,18 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   const GLuint groupsY = static_cast<GLuint>((end.y - origin.y + workGroup_.y - 1) / workGroup_.y);
   renderStartSeconds_ = nowSeconds();
   if (timer_) timer_->begin();
+  // Accelerated: the cone pre-pass first, one invocation a tile, for the camera rays' start.
+  glUniform1i(u("uUseConeStart"), 0);
+  if (accelerated_) {
+    // The image's tiles that hold pixels of the region (tiles are the image's, not the region's).
+    const int tilesX = (end.x - 1) / kConeTile - origin.x / kConeTile + 1;
+    const int tilesY = (end.y - 1) / kConeTile - origin.y / kConeTile + 1;
+    glUniform1i(u("uPass"), 3);
+    glDispatchCompute(static_cast<GLuint>((tilesX + workGroup_.x - 1) / workGroup_.x),
+                      static_cast<GLuint>((tilesY + workGroup_.y - 1) / workGroup_.y), 1);
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    glUniform1i(u("uUseConeStart"), 1);
+  }
   glUniform1i(u("uPass"), adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);
   if (adaptive) {
@@ -220,6 +244,27 @@ std::vector<float> Renderer::readTexture(unsigned texture) const {
                     pixels.data());
   gpu::checkGlError("glGetTextureImage", __FILE__, __LINE__);
   return pixels;
+}
+
+std::vector<float> Renderer::readConeStart() const {
+  const int w = (width_ + kConeTile - 1) / kConeTile, h = (height_ + kConeTile - 1) / kConeTile;
+  std::vector<float> tiles(static_cast<size_t>(w) * h);
+  glGetTextureImage(coneTexture_, 0, GL_RED, GL_FLOAT, static_cast<GLsizei>(tiles.size() * sizeof(float)), tiles.data());
+  gpu::checkGlError("glGetTextureImage", __FILE__, __LINE__);
+  return tiles;
+}
+
+std::vector<std::vector<unsigned>> Renderer::readTileCulls() const {
+  const size_t tiles = static_cast<size_t>((width_ + kConeTile - 1) / kConeTile) * ((height_ + kConeTile - 1) / kConeTile);
+  std::vector<GLuint> words(tiles * kTileSlotWords);
+  glGetNamedBufferSubData(cullBuffer_, 0, static_cast<GLsizeiptr>(words.size() * sizeof(GLuint)), words.data());
+  gpu::checkGlError("glGetNamedBufferSubData", __FILE__, __LINE__);
+  std::vector<std::vector<unsigned>> lists(tiles);
+  for (size_t i = 0; i < tiles; ++i) {
+    const GLuint* slot = &words[i * kTileSlotWords];  // count, pre-pass evaluations, indices
+    lists[i].assign(slot + 2, slot + 2 + std::min<GLuint>(slot[0], kCullCapacity));
+  }
+  return lists;
 }
 
 std::vector<float> Renderer::readColor() const { return readTexture(colorTexture_); }

@@ -39,6 +39,16 @@ struct FrameStats {
                                          // the acceleration's guards save)
 };
 
+// The accelerated renderer's cone pre-pass works on tiles of this many pixels a side (keep in
+// sync with CONE_TILE in shaders/raymarch.comp.glsl).
+inline constexpr int kConeTile = 8;
+// A tile's start distance where its cone reaches the far limit untouched: its rays all miss.
+inline constexpr float kConeAllMiss = 3.0e38f;
+// Per tile, the most guarded subtrees the cone pre-pass culls for the tile's camera rays (keep
+// in sync with CULL_CAPACITY in shaders/sdf.lib.glsl).
+inline constexpr int kCullCapacity = 48;
+inline constexpr int kTileSlotWords = kCullCapacity + 2;  // count, pre-pass evaluations, indices
+
 // Largest image side the renderer accepts (further capped by GL_MAX_TEXTURE_SIZE).
 inline constexpr int kMaxImageSide = 8192;
 
@@ -55,10 +65,12 @@ class Renderer {
   int height() const { return height_; }
 
   // Accelerated (the default): bounding-box guards skip subtrees far from the point
-  // (render::kOpGuard), and with AA in the shaded view the 2x2 grid is traced only where a
-  // pixel's centre ray differs from a neighbour's (object, depth, normal or colour). Naive:
-  // every record at every step and the grid at every pixel, the baseline. Guards take effect
-  // at the next uploadScene.
+  // (render::kOpGuard); a cone pre-pass gives the camera rays of each kConeTile-pixel tile a
+  // safe distance to start at and drops, for those rays, the subtrees under unions whose boxes
+  // they cannot meet (per-tile culling); and with AA in the shaded view the 2x2 grid is traced only
+  // where a pixel's centre ray differs from a neighbour's (object, depth, normal or colour).
+  // Naive: every record at every step, every ray from the camera and the grid at every
+  // pixel, the baseline. Guards take effect at the next uploadScene.
   void setAccelerated(bool accelerated) { accelerated_ = accelerated; }
   bool accelerated() const { return accelerated_; }
 
@@ -91,6 +103,13 @@ class Renderer {
   std::vector<float> readSurface() const;
   // One pixel of the surface image (x from the left, y from the bottom): picking.
   glm::vec4 surfaceAt(int x, int y) const;
+  // The last accelerated render's cone start distances: one per kConeTile-pixel tile of the
+  // image, rows bottom to top, ceil(width / kConeTile) a row (kConeAllMiss: every ray
+  // misses); tiles outside the last render's region keep older values.
+  std::vector<float> readConeStart() const;
+  // The last accelerated render's culled lists: per tile (as readConeStart), the record
+  // indices of the guards (kGuardCullable) whose subtrees its camera rays skipped.
+  std::vector<std::vector<unsigned>> readTileCulls() const;
   // Fills both output images with `value` (tests poison them to prove every pixel is written).
   void fillOutputs(float value);
 
@@ -107,6 +126,8 @@ class Renderer {
   unsigned colorTexture_ = 0;
   unsigned surfaceTexture_ = 0;
   unsigned primaryTexture_ = 0;  // adaptive AA: the primary pass's colour and object id
+  unsigned coneTexture_ = 0;     // the cone pre-pass's start distance per tile (R32F)
+  unsigned cullBuffer_ = 0;      // per tile: culled guards, pre-pass evaluations (kTileSlotWords)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
   bool accelerated_ = true;

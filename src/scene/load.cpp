@@ -880,8 +880,7 @@ SceneError::SceneError(const std::string& file_, json::SourcePos pos_, const std
       pos(pos_),
       message(message_) {}
 
-float Scene::evaluate(const Number& number, double timeSeconds) const {
-  if (number.expression < 0) return number.value;
+float Scene::evaluateExpression(const Number& number, double timeSeconds) const {
   variables_.resize(1 + parameters.size());
   variables_[0] = timeSeconds;
   for (size_t i = 0; i < parameters.size(); ++i) variables_[i + 1] = parameters[i].value;

@@ -200,7 +200,10 @@ struct Scene {
   std::vector<CustomFunction> functions;
 
   // NOTE: not thread-safe (fills a scratch list of variable values).
-  float evaluate(const Number& number, double timeSeconds) const;
+  float evaluate(const Number& number, double timeSeconds) const {
+    return number.expression < 0 ? number.value : evaluateExpression(number, timeSeconds);  // constants inline
+  }
+  float evaluateExpression(const Number& number, double timeSeconds) const;
   // Index into `parameters`, or -1.
   int findParameter(const std::string& name) const;
   // True if some number depends on time: the viewer re-uploads every frame only then.

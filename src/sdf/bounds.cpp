@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <glm/gtc/matrix_inverse.hpp>
+
 namespace raymarch::sdf {
 namespace {
 
@@ -93,20 +95,19 @@ Bounds toWorld(const GpuNode& node, Box box) {
   for (int i = 0; i < 3; ++i)
     if (std::isinf(box.lo[i]) || std::isinf(box.hi[i])) return Bounds::everything();
   if (box.lo.x > box.hi.x || box.lo.y > box.hi.y || box.lo.z > box.hi.z) return {box.lo, box.hi};
-  // worldFromObject: the inverse of the stored 3x4 objectFromWorld rows.
+  // worldFromObject: the inverse of the stored 3x4 objectFromWorld rows. The box's centre
+  // maps to the centre, its half-size through |M| (the 8 corners' hull, Arvo 1990).
   glm::mat4 objectFromWorld(1.0f);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 4; ++c) objectFromWorld[c][r] = node.objectFromWorld[r][c];
-  const glm::mat4 worldFromObject = glm::inverse(objectFromWorld);
-  Bounds out{glm::vec3(kInfinity), glm::vec3(-kInfinity)};
-  for (int corner = 0; corner < 8; ++corner) {
-    const glm::vec3 q((corner & 1) ? box.hi.x : box.lo.x, (corner & 2) ? box.hi.y : box.lo.y,
-                      (corner & 4) ? box.hi.z : box.lo.z);
-    const glm::vec3 w = glm::vec3(worldFromObject * glm::vec4(q, 1.0f));
-    out.lo = glm::min(out.lo, w);
-    out.hi = glm::max(out.hi, w);
-  }
-  // NOTE: padded for the rounding of the inverse and of the corners' transform.
+  const glm::mat4 worldFromObject = glm::affineInverse(objectFromWorld);
+  const glm::mat3 linear(worldFromObject);
+  glm::mat3 absolute;
+  for (int c = 0; c < 3; ++c) absolute[c] = glm::abs(linear[c]);
+  const glm::vec3 centre = glm::vec3(worldFromObject * glm::vec4(0.5f * (box.lo + box.hi), 1.0f));
+  const glm::vec3 half = absolute * (0.5f * (box.hi - box.lo));
+  Bounds out{centre - half, centre + half};
+  // NOTE: padded for the rounding of the inverse and of the box's transform.
   const float pad = 1e-5f * (glm::length(out.hi - out.lo) + glm::length(out.hi + out.lo)) + 1e-6f;
   out.lo -= pad;
   out.hi += pad;
@@ -173,6 +174,78 @@ Box domainBox(const GpuNode& node, Bounds child, float& lipschitz) {
   }
 }
 
+}  // namespace
+
+void BoundsWalker::push(Bounds bounds, float lipschitz) {
+  stack_.push_back(bounds);
+  lipschitz_.push_back(lipschitz);
+}
+
+bool BoundsWalker::add(const GpuNode& node) {
+  auto grown = [](Bounds b, float amount) {
+    b.lo -= amount;
+    b.hi += amount;
+    return b;
+  };
+  const std::uint32_t op = node.header.x;
+  if (op < kOpUnion) {
+    Box box;
+    // A custom function's declared bound travels in header.w (the shader divides by it).
+    push(objectBox(node, box) ? toWorld(node, box) : Bounds::everything(),
+         op == kOpCustom ? glm::uintBitsToFloat(node.header.w) : 1.0f);
+    return true;
+  }
+  if (op == kOpDomainBegin || op == kOpGuard) return false;  // the subtree's not known yet
+  if (op == kOpDomainEnd) {
+    if (stack_.empty()) return false;
+    float own = 1.0f;
+    const Box box = domainBox(node, stack_.back(), own);
+    stack_.back() = toWorld(node, box);
+    lipschitz_.back() *= own;
+    return true;
+  }
+  if (op == kOpOnion || op == kOpRound) {
+    if (stack_.empty()) return false;
+    stack_.back() = grown(stack_.back(), node.p0.x);  // onion, round: d <= r + thickness
+    return true;
+  }
+  if (stack_.size() < 2) return false;
+  const Bounds b = stack_.back();
+  const float lb = lipschitz_.back();
+  stack_.pop_back();
+  lipschitz_.pop_back();
+  Bounds& a = stack_.back();
+  lipschitz_.back() = std::max(lipschitz_.back(), lb);
+  // Chamfer and round blends: |grad| <= sqrt(2) where both children's gradients align.
+  if (op >= kOpChamferUnion) lipschitz_.back() *= 1.41421356f;
+  switch (op) {
+    case kOpIntersection:
+    case kOpSmoothIntersection:  // smooth max >= max
+    case kOpChamferIntersection:  // chamfer and round max >= max too
+    case kOpRoundIntersection:
+      a = {glm::max(a.lo, b.lo), glm::min(a.hi, b.hi)};
+      break;
+    case kOpSubtraction:
+    case kOpSmoothSubtraction:  // max(a, -b) >= a, smoothly too
+    case kOpChamferSubtraction:
+    case kOpRoundSubtraction: break;
+    case kOpSmoothUnion:  // where smin <= r, some child is <= r + k/4
+      a = grown(hull(a, b), 0.25f * node.p0.x);
+      break;
+    // Where raw (a + b - r) / sqrt(2) <= 0, or r - |u| <= 0, min(a, b) <= r / 2.
+    // NOTE: the node's value is raw / sqrt(2), so a parent that grows this box by s (round,
+    // onion) should grow it by sqrt(2) s: such a box is an estimate, as the ellipsoid's.
+    case kOpChamferUnion:
+    case kOpRoundUnion:
+      a = grown(hull(a, b), 0.5f * node.p0.x);
+      break;
+    default: a = hull(a, b); break;  // union, morph
+  }
+  return true;
+}
+
+namespace {
+
 struct Walk {
   std::vector<Bounds> bounds;
   std::vector<float> lipschitz;
@@ -183,69 +256,12 @@ Walk walk(const GpuScene& gpu) {
   Walk out;
   out.bounds.reserve(gpu.nodes.size());
   out.lipschitz.reserve(gpu.nodes.size());
-  std::vector<Bounds> stack;
-  std::vector<float> lipschitz;  // per stack entry
-  auto grown = [](Bounds b, float amount) {
-    b.lo -= amount;
-    b.hi += amount;
-    return b;
-  };
+  BoundsWalker walker;
   for (const GpuNode& node : gpu.nodes) {
-    const std::uint32_t op = node.header.x;
-    if (op < kOpUnion) {
-      Box box;
-      stack.push_back(objectBox(node, box) ? toWorld(node, box) : Bounds::everything());
-      // A custom function's declared bound travels in header.w (the shader divides by it).
-      lipschitz.push_back(op == kOpCustom ? glm::uintBitsToFloat(node.header.w) : 1.0f);
-    } else if (op == kOpDomainBegin || op == kOpGuard) {
-      out.bounds.push_back(Bounds::everything());  // the subtree's not known yet
-      out.lipschitz.push_back(1.0f);
-      continue;
-    } else if (op == kOpDomainEnd) {
-      if (stack.empty()) break;
-      float own = 1.0f;
-      const Box box = domainBox(node, stack.back(), own);
-      stack.back() = toWorld(node, box);
-      lipschitz.back() *= own;
-    } else if (op == kOpOnion || op == kOpRound) {
-      if (stack.empty()) break;
-      stack.back() = grown(stack.back(), node.p0.x);  // onion, round: d <= r + thickness
-    } else {
-      if (stack.size() < 2) break;
-      const Bounds b = stack.back();
-      const float lb = lipschitz.back();
-      stack.pop_back();
-      lipschitz.pop_back();
-      Bounds& a = stack.back();
-      lipschitz.back() = std::max(lipschitz.back(), lb);
-      // Chamfer and round blends: |grad| <= sqrt(2) where both children's gradients align.
-      if (op >= kOpChamferUnion) lipschitz.back() *= 1.41421356f;
-      switch (op) {
-        case kOpIntersection:
-        case kOpSmoothIntersection:  // smooth max >= max
-        case kOpChamferIntersection:  // chamfer and round max >= max too
-        case kOpRoundIntersection:
-          a = {glm::max(a.lo, b.lo), glm::min(a.hi, b.hi)};
-          break;
-        case kOpSubtraction:
-        case kOpSmoothSubtraction:  // max(a, -b) >= a, smoothly too
-        case kOpChamferSubtraction:
-        case kOpRoundSubtraction: break;
-        case kOpSmoothUnion:  // where smin <= r, some child is <= r + k/4
-          a = grown(hull(a, b), 0.25f * node.p0.x);
-          break;
-        // Where raw (a + b - r) / sqrt(2) <= 0, or r - |u| <= 0, min(a, b) <= r / 2.
-        // NOTE: the node's value is raw / sqrt(2), so a parent that grows this box by s (round,
-        // onion) should grow it by sqrt(2) s: such a box is an estimate, as the ellipsoid's.
-        case kOpChamferUnion:
-        case kOpRoundUnion:
-          a = grown(hull(a, b), 0.5f * node.p0.x);
-          break;
-        default: a = hull(a, b); break;  // union, morph
-      }
-    }
-    out.bounds.push_back(stack.back());
-    out.lipschitz.push_back(lipschitz.back());
+    const bool known = walker.add(node);
+    if (!known && node.header.x != kOpDomainBegin && node.header.x != kOpGuard) break;  // malformed
+    out.bounds.push_back(known ? walker.top() : Bounds::everything());
+    out.lipschitz.push_back(known ? walker.topLipschitz() : 1.0f);
   }
   return out;
 }

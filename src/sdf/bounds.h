@@ -43,6 +43,27 @@ Bounds primitiveBounds(const render::GpuNode& node);
 // the thickness or radius.
 std::vector<Bounds> nodeBounds(const render::GpuScene& gpu);
 
+// nodeBounds and lipschitzBounds one record at a time, for code that emits records (the
+// flattener fills guard boxes as it goes). add() returns false for records that leave the
+// stack as it was (domain begin, guard); top() is then the last value's box, unchanged.
+class BoundsWalker {
+ public:
+  bool add(const render::GpuNode& node);
+  // A subtree whose box is known already (a child flattened on its own, spliced in).
+  void push(Bounds bounds, float lipschitz);
+  void pop() {
+    stack_.pop_back();
+    lipschitz_.pop_back();
+  }
+  const Bounds& top() const { return stack_.back(); }
+  float topLipschitz() const { return lipschitz_.back(); }
+  bool empty() const { return stack_.empty(); }
+
+ private:
+  std::vector<Bounds> stack_;
+  std::vector<float> lipschitz_;  // per stack entry
+};
+
 // The Lipschitz bound of the raw distance of each record (same order as gpu.nodes) over
 // its bounding box: 1 for exact primitives and operators, the declared bound for
 // displacement (1 + L), 1 + |rate| r for twist and bend (r: the farthest the child's box
