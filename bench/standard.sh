@@ -13,7 +13,7 @@ frames="${FRAMES:-10}"
 mkdir -p "$out"
 {
   echo "== reference scene, 1920x1080, AA, 2 bounces"
-  timeout 300 "$bin" bench scenes/thesis.json --time 1 --size 1920x1080 --aa on --bounces 2 --frames "$frames" \
+  timeout 300 "$bin" bench scenes/thesis.json --time 1 --size 1920x1080 --aa on --bounces 2 --frames "$frames" --parts \
     --json "$out/thesis_1080p.json"
   echo "== reference scene, 3840x2160, AA, 2 bounces"
   timeout 300 "$bin" bench scenes/thesis.json --time 1 --size 3840x2160 --aa on --bounces 2 --frames "$frames" \
@@ -25,7 +25,7 @@ mkdir -p "$out"
     "$bin" generate --primitives $n -o "$out/generated_$n.json" >/dev/null
     # NOTE: the naive walk of 100 000 primitives costs seconds a frame even on a big GPU.
     f=$frames; [ $n -ge 10000 ] && f=3
-    timeout 400 "$bin" bench "$out/generated_$n.json" --size 1920x1080 --aa off --frames "$f" \
+    timeout 400 "$bin" bench "$out/generated_$n.json" --size 1920x1080 --aa off --frames "$f" --parts \
       --json "$out/generated_$n.bench.json"
   done
   # The scaling plot of the issue; `|| true` so a plotting failure never loses the measurements.

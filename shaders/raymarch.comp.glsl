@@ -33,6 +33,8 @@ layout(rgba32f, binding = 2) uniform image2D uPrimary;
 // of the region), so a still rendered in bands gets the same tiles as one dispatch.
 layout(r32f, binding = 3) uniform image2D uConeStart;
 uniform int uUseConeStart;  // 1: camera rays start at their tile's distance
+uniform int uUseTileCulls;  // 1: the pre-pass lists culled subtrees, camera rays skip them
+uniform int uPrePass;       // 1: the pre-pass ran for this frame
 uniform int uPass;  // 0: the whole image as set (the naive path), 1: primary, 2: refine, 3: cone
 const int CONE_TILE = 8;
 // A tile whose cone reaches uMaxDistance without touching a surface: its rays all miss.
@@ -382,7 +384,7 @@ float cameraStart(ivec2 pixel) {
 // Where the cone pre-pass ran, the pixel's camera rays use its tile's culled list.
 void selectTileCulls(ivec2 pixel) {
   gTileCullCount = 0;
-  if (uUseConeStart != 1) return;
+  if (uPrePass != 1 || uUseTileCulls != 1) return;
   uint base = tileIndex(pixel / CONE_TILE);
   gTileCullCount = int(tileCulls[base]);
   gTileCullBase = base + 2u;
@@ -391,7 +393,7 @@ void selectTileCulls(ivec2 pixel) {
 // The pre-pass's scene evaluations for this pixel's tile, shared among the tile's pixels in
 // the region: the Cost view then sums to the frame's counters.
 float tileEvaluationShare(ivec2 pixel) {
-  if (uUseConeStart != 1) return 0.0;
+  if (uPrePass != 1) return 0.0;
   ivec2 lo = max(pixel / CONE_TILE * CONE_TILE, uRegionOrigin);
   ivec2 hi = min(pixel / CONE_TILE * CONE_TILE + CONE_TILE, uRegionEnd);
   return float(tileCulls[tileIndex(pixel / CONE_TILE) + 1u]) / float((hi.x - lo.x) * (hi.y - lo.y));
@@ -431,7 +433,7 @@ bool coneMissesSphere(vec3 o, vec3 axis, float spread, float t0, float t1, vec3 
 // up to CULL_CAPACITY. Guards that meet the cone are entered; other subtrees skipped whole.
 void cullTile(uint base, vec3 axis, float spread, float start) {
   int count = 0;
-  if (start < CONE_ALL_MISS) {
+  if (uUseTileCulls == 1 && start < CONE_ALL_MISS) {
     float margin = 1e-3 + 2.0 * uHitEpsilon * uMaxDistance;
     for (int i = 0; i < uNodeCount && count < CULL_CAPACITY; ++i) {
       uvec4 header = nodes[i].header;

@@ -70,7 +70,7 @@ const uint GUARD_CULLABLE = 1u;
 // the cullable guards whose boxes no camera ray of the tile can meet. While gCullCount > 0 the walk drops those subtrees (a union without them is the same
 // surface along those rays), reading the list from gCullBase with a cursor, since the walk
 // only moves forward.
-const int CULL_CAPACITY = 48;
+const int CULL_CAPACITY = 96;
 const int TILE_SLOT = CULL_CAPACITY + 2;
 const float CULLED_DISTANCE = 1.0e30;
 layout(std430, binding = 7) buffer TileCulls { uint tileCulls[]; };

@@ -34,9 +34,9 @@ struct Rendered {
   render::FrameStats stats;
 };
 
-Rendered renderWith(const scene::Scene& s, bool accelerated, int w, int h, double t = 0.0) {
+Rendered renderWith(const scene::Scene& s, const render::Acceleration& acceleration, int w, int h, double t = 0.0) {
   render::Renderer& r = test::renderer();
-  r.setAccelerated(accelerated);
+  r.setAcceleration(acceleration);
   r.resize(w, h);
   r.uploadScene(s, t);
   render::RenderSettings settings = s.settings;
@@ -45,6 +45,10 @@ Rendered renderWith(const scene::Scene& s, bool accelerated, int w, int h, doubl
   Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
   r.setAccelerated(true);
   return out;
+}
+
+Rendered renderWith(const scene::Scene& s, bool accelerated, int w, int h, double t = 0.0) {
+  return renderWith(s, accelerated ? render::Acceleration{} : render::Acceleration::none(), w, h, t);
 }
 
 // Share of colour components that differ by more than 3/255.
@@ -326,6 +330,29 @@ TEST(Acceleration, TileCullingDropsOnlySubtreesTheTileCannotSee) {
   EXPECT_GT(rays, 1000);
   EXPECT_LE(differingShare(naive.color, fast.color), 0.015);
   EXPECT_LE(differingShare(naive.surface, fast.surface), 0.01);
+}
+
+// Each part of the acceleration alone, and culling without the cone start, keeps the naive
+// image, and each does its share of the work: guards cut primitive evaluations, the cone
+// start cuts camera-ray steps, tile culling cuts primitive evaluations further (and steps: a
+// culled member's box distance no longer shortens them).
+TEST(Acceleration, EachPartAloneKeepsTheImage) {
+  const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
+  const int w = 48, h = 27;
+  const Rendered naive = renderWith(s, render::Acceleration::none(), w, h);
+  const Rendered guards = renderWith(s, {true, false, false, false}, w, h);
+  const Rendered cone = renderWith(s, {true, true, false, false}, w, h);
+  const Rendered culled = renderWith(s, {true, false, true, false}, w, h);
+  const Rendered all = renderWith(s, render::Acceleration{}, w, h);
+  for (const Rendered* r : {&guards, &cone, &culled, &all}) {
+    EXPECT_LE(differingShare(naive.color, r->color), 0.015);
+    EXPECT_LE(differingShare(naive.surface, r->surface), 0.01);
+  }
+  EXPECT_LT(guards.stats.meanPrimitivesPerPixel, 0.67 * naive.stats.meanPrimitivesPerPixel);
+  EXPECT_LT(cone.stats.meanStepsPerPixel, guards.stats.meanStepsPerPixel);
+  EXPECT_LT(culled.stats.meanPrimitivesPerPixel, guards.stats.meanPrimitivesPerPixel);
+  // A culled subtree gives no box distance at all, so steps can only grow longer, not shorter.
+  EXPECT_LE(culled.stats.meanStepsPerPixel, guards.stats.meanStepsPerPixel);
 }
 
 // The cone pre-pass: every tile's start distance lies before the first hit of each of its

@@ -156,7 +156,7 @@ TEST(Cli, BenchReportsBothModesAsJson) {
   const std::string jsonPath = test::outputPath("bench.json");
   fs::remove(jsonPath);
   const RunResult r = runRaymarch("bench " + test::sourcePath("scenes/sphere.json") + " " + scenePath +
-                                  " --size 24x16 --frames 2 --aa off --json " + jsonPath);
+                                  " --size 24x16 --frames 2 --aa off --parts --json " + jsonPath);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("naive/accelerated:"), std::string::npos) << r.out;
   const json::Value top = json::parse(readFile(jsonPath));
@@ -174,6 +174,17 @@ TEST(Cli, BenchReportsBothModesAsJson) {
     EXPECT_GT(s.find("speedup")->number, 0.0);
     EXPECT_GE(s.find("rebuild_ms")->number, 0.0);
   }
+  // --parts: guards alone, then the cone start, then tile culling (AA off: the last is the
+  // accelerated row), each with its own results.
+  for (const json::Value& s : top.find("scenes")->items) {
+    const json::Value* parts = s.find("parts");
+    ASSERT_NE(parts, nullptr);
+    ASSERT_EQ(parts->items.size(), 3u);
+    EXPECT_EQ(parts->items[0].find("name")->string, "+guards");
+    EXPECT_EQ(parts->items[2].find("name")->string, "+tile culling");
+    EXPECT_GT(parts->items[1].find("result")->find("median_ms")->number, 0.0);
+  }
+  EXPECT_NE(r.out.find("+cone start"), std::string::npos) << r.out;
   // The primitive count (the x axis of bench/plot.py): the sphere; 20 and the floor.
   EXPECT_EQ(top.find("scenes")->items[0].find("primitives")->number, 1);
   EXPECT_EQ(top.find("scenes")->items[1].find("primitives")->number, 21);

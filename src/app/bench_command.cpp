@@ -30,8 +30,8 @@ double median(std::vector<double> values) {
 }
 
 ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const BenchOptions& options,
-                   const render::RenderSettings& settings, bool accelerated, bool llvmpipe) {
-  renderer.setAccelerated(accelerated);
+                   const render::RenderSettings& settings, const render::Acceleration& acceleration, bool llvmpipe) {
+  renderer.setAcceleration(acceleration);
   renderer.uploadScene(scene, options.timeSeconds);
   const render::FrameInput frame{scene.camera, scene.sky, settings};
   renderer.render(frame);  // warm-up: first-use costs (buffer residency, caches)
@@ -48,8 +48,22 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   const double cameraRays = static_cast<double>(options.width) * options.height * (settings.supersample ? 4.0 : 1.0);
   out.raysPerSecond = cameraRays / (out.medianMs / 1000.0);
   out.stats = renderer.lastStats();
+  renderer.setAccelerated(true);
   return out;
 }
+
+// `--parts`: the acceleration built up one part at a time, each row adding one to the last
+// (the last row is the accelerated mode).
+struct Part {
+  const char* name;
+  render::Acceleration acceleration;
+};
+const Part kParts[] = {
+    {"+guards", {true, false, false, false}},
+    {"+cone start", {true, true, false, false}},
+    {"+tile culling", {true, true, true, false}},
+    {"+adaptive AA", {true, true, true, true}},
+};
 
 std::string jsonString(const std::string& text) {
   std::string out = "\"";
@@ -124,7 +138,7 @@ int benchCommand(const BenchOptions& options) {
   std::printf("renderer: %s (%s)\n", info.renderer.c_str(), info.vendor.c_str());
   std::printf("%dx%d, median of %d frames after one warm-up frame, naive then accelerated\n", options.width,
               options.height, options.frames);
-  std::printf("%-28s %-11s %11s %12s %8s %10s %12s\n", "scene", "mode", "ms", "rays/s", "steps", "SDF evals",
+  std::printf("%-28s %-13s %11s %12s %8s %10s %12s\n", "scene", "mode", "ms", "rays/s", "steps", "SDF evals",
               "primitives");
   render::Renderer renderer(info);
   renderer.resize(options.width, options.height);
@@ -135,13 +149,24 @@ int benchCommand(const BenchOptions& options) {
     render::RenderSettings settings = scenes[i].settings;
     if (options.aa) settings.supersample = *options.aa;
     if (options.bounces) settings.bounces = *options.bounces;
-    const ModeResult naive = measure(renderer, scenes[i], options, settings, false, llvmpipe);
-    const ModeResult fast = measure(renderer, scenes[i], options, settings, true, llvmpipe);
-    const double speedup = naive.medianMs / fast.medianMs;
-    for (const auto& [name, m] : {std::pair{"naive", naive}, std::pair{"accelerated", fast}})
-      std::printf("%-28s %-11s %11.3f %12.4g %8.1f %10.1f %12.1f\n", options.scenePaths[i].c_str(), name, m.medianMs,
+    auto row = [&](const char* name, const ModeResult& m) {
+      std::printf("%-28s %-13s %11.3f %12.4g %8.1f %10.1f %12.1f\n", options.scenePaths[i].c_str(), name, m.medianMs,
                   m.raysPerSecond, m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel,
                   m.stats.meanPrimitivesPerPixel);
+    };
+    const ModeResult naive = measure(renderer, scenes[i], options, settings, render::Acceleration::none(), llvmpipe);
+    row("naive", naive);
+    std::string partsJson;
+    for (const Part& part : kParts) {
+      if (!options.parts || part.acceleration.adaptiveAA) continue;  // the last is the accelerated row
+      const ModeResult m = measure(renderer, scenes[i], options, settings, part.acceleration, llvmpipe);
+      row(part.name, m);
+      partsJson += std::string(partsJson.empty() ? "" : ", ") + "{\"name\": " + jsonString(part.name) +
+                   ", \"result\": " + modeJson(m) + "}";
+    }
+    const ModeResult fast = measure(renderer, scenes[i], options, settings, render::Acceleration{}, llvmpipe);
+    row("accelerated", fast);
+    const double speedup = naive.medianMs / fast.medianMs;
     const double rebuild = rebuildMs(scenes[i], options.timeSeconds);
     std::printf("%-28s naive/accelerated: %.2fx time, %.1fx primitive evaluations%s; structure rebuild %.3g ms (CPU)\n",
                 "", speedup, naive.stats.meanPrimitivesPerPixel / std::max(fast.stats.meanPrimitivesPerPixel, 1e-9),
@@ -149,7 +174,8 @@ int benchCommand(const BenchOptions& options) {
     json += std::string(i ? ", " : "") + "{\"scene\": " + jsonString(options.scenePaths[i]) +
             ", \"primitives\": " + std::to_string(primitiveCount(scenes[i], options.timeSeconds)) +
             ", \"naive\": " + modeJson(naive) + ", \"accelerated\": " + modeJson(fast) +
-            ", \"speedup\": " + jsonNumber(speedup) + ", \"rebuild_ms\": " + jsonNumber(rebuild) + "}";
+            ", \"speedup\": " + jsonNumber(speedup) + ", \"rebuild_ms\": " + jsonNumber(rebuild) +
+            (options.parts ? ", \"parts\": [" + partsJson + "]" : "") + "}";
   }
   json += "]}\n";
   if (!options.jsonPath.empty()) {

@@ -42,11 +42,13 @@ struct BenchOptions {
   std::optional<int> bounces;
   gpu::DevicePreference device = gpu::DevicePreference::Any;
   std::string jsonPath;  // also write the results as JSON when set
+  bool parts = false;    // also each part of the acceleration, added one at a time
 };
 
-// Renders each scene naive, then accelerated, after a warm-up frame, and prints (and writes
-// as JSON) the median time, camera rays per second, steps, SDF and primitive evaluations per
-// pixel, and the ratio naive / accelerated.
+// Renders each scene naive, then accelerated (with `parts`, also guards alone, then adding the
+// cone start, tile culling), after a warm-up frame each, and prints (and writes as JSON) the
+// median time, camera rays per second, steps, SDF and primitive evaluations per pixel, and
+// the ratio naive / accelerated.
 int benchCommand(const BenchOptions& options);
 int infoCommand(gpu::DevicePreference device);
 

@@ -102,7 +102,7 @@ void Renderer::resize(int width, int height) {
 
 void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   FlattenOptions options;
-  options.guards = accelerated_;
+  options.guards = acceleration_.guards;
   const GpuScene gpu = flattenScene(scene, timeSeconds, options);
   if (program_.id() == 0 || gpu.shaderCode != sceneCode_) {  // a new structure: the only reason
     try {
@@ -189,14 +189,17 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2
   // grid where a pixel differs from a neighbour). The naive path traces the grid everywhere.
-  const bool adaptive = accelerated_ && s.supersample && s.view == DebugView::Shaded;
+  const bool adaptive = acceleration_.adaptiveAA && s.supersample && s.view == DebugView::Shaded;
   const GLuint groupsX = static_cast<GLuint>((end.x - origin.x + workGroup_.x - 1) / workGroup_.x);
   const GLuint groupsY = static_cast<GLuint>((end.y - origin.y + workGroup_.y - 1) / workGroup_.y);
   renderStartSeconds_ = nowSeconds();
   if (timer_) timer_->begin();
-  // Accelerated: the cone pre-pass first, one invocation a tile, for the camera rays' start.
+  // Accelerated: the cone pre-pass first, one invocation a tile, for the camera rays' start
+  // and their tile's culled subtrees.
   glUniform1i(u("uUseConeStart"), 0);
-  if (accelerated_) {
+  glUniform1i(u("uUseTileCulls"), acceleration_.tileCulling && acceleration_.guards ? 1 : 0);
+  glUniform1i(u("uPrePass"), 0);
+  if (acceleration_.coneStart || acceleration_.tileCulling) {
     // The image's tiles that hold pixels of the region (tiles are the image's, not the region's).
     const int tilesX = (end.x - 1) / kConeTile - origin.x / kConeTile + 1;
     const int tilesY = (end.y - 1) / kConeTile - origin.y / kConeTile + 1;
@@ -204,7 +207,8 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glDispatchCompute(static_cast<GLuint>((tilesX + workGroup_.x - 1) / workGroup_.x),
                       static_cast<GLuint>((tilesY + workGroup_.y - 1) / workGroup_.y), 1);
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
-    glUniform1i(u("uUseConeStart"), 1);
+    glUniform1i(u("uUseConeStart"), acceleration_.coneStart ? 1 : 0);
+    glUniform1i(u("uPrePass"), 1);
   }
   glUniform1i(u("uPass"), adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);

@@ -46,8 +46,19 @@ inline constexpr int kConeTile = 8;
 inline constexpr float kConeAllMiss = 3.0e38f;
 // Per tile, the most guarded subtrees the cone pre-pass culls for the tile's camera rays (keep
 // in sync with CULL_CAPACITY in shaders/sdf.lib.glsl).
-inline constexpr int kCullCapacity = 48;
+inline constexpr int kCullCapacity = 96;
 inline constexpr int kTileSlotWords = kCullCapacity + 2;  // count, pre-pass evaluations, indices
+
+// The parts of the accelerated renderer, each measurable on its own (`raymarch bench
+// --parts`). The default is all of them; none() is the naive baseline.
+struct Acceleration {
+  bool guards = true;       // bounding-box guards, and a BVH over wide unions (at upload)
+  bool coneStart = true;    // camera rays start at their tile's cone pre-pass distance
+  bool tileCulling = true;  // camera rays skip the subtrees their tile's cone cannot meet
+  bool adaptiveAA = true;   // with AA in the shaded view, the 2x2 grid only at edges
+  static Acceleration none() { return {false, false, false, false}; }
+  bool any() const { return guards || coneStart || tileCulling || adaptiveAA; }
+};
 
 // Largest image side the renderer accepts (further capped by GL_MAX_TEXTURE_SIZE).
 inline constexpr int kMaxImageSide = 8192;
@@ -71,8 +82,11 @@ class Renderer {
   // where a pixel's centre ray differs from a neighbour's (object, depth, normal or colour).
   // Naive: every record at every step, every ray from the camera and the grid at every
   // pixel, the baseline. Guards take effect at the next uploadScene.
-  void setAccelerated(bool accelerated) { accelerated_ = accelerated; }
-  bool accelerated() const { return accelerated_; }
+  void setAccelerated(bool accelerated) { acceleration_ = accelerated ? Acceleration{} : Acceleration::none(); }
+  bool accelerated() const { return acceleration_.any(); }
+  // Parts of it alone (tile culling needs guards: without them there is nothing to cull).
+  void setAcceleration(const Acceleration& acceleration) { acceleration_ = acceleration; }
+  const Acceleration& acceleration() const { return acceleration_; }
 
   // Flattens the scene at time t into the storage buffers. Compiles the shader only when
   // the scene's generated GLSL (its displacement expressions) differs from the last.
@@ -130,7 +144,7 @@ class Renderer {
   unsigned cullBuffer_ = 0;      // per tile: culled guards, pre-pass evaluations (kTileSlotWords)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
-  bool accelerated_ = true;
+  Acceleration acceleration_;
   std::string sceneCode_;  // the scene.lib.glsl the program was compiled with
   int statsPixels_ = 0;                  // pixels of the frame the counters belong to
   int nodeCount_ = 0;
