@@ -67,9 +67,9 @@ const uint GUARD_CULLABLE = 1u;
 
 // Per-tile culling (raymarch.comp.glsl's cone pre-pass): for each tile a slot of TILE_SLOT
 // words, the count, the pre-pass's scene evaluations, then the record indices, ascending, of
-// the cullable guards whose boxes no camera ray of the tile can meet. While gCullCount > 0 the walk drops those subtrees (a union without them is the same
-// surface along those rays), reading the list from gCullBase with a cursor, since the walk
-// only moves forward.
+// the cullable guards whose boxes no camera ray of the tile can meet. While gCullCount > 0
+// the walk drops those subtrees (a union without them is the same surface along those
+// rays), reading the list from gCullBase with a cursor, since the walk only moves forward.
 const int CULL_CAPACITY = 96;
 const int TILE_SLOT = CULL_CAPACITY + 2;
 const float CULLED_DISTANCE = 1.0e30;

@@ -389,9 +389,10 @@ class Flattener {
     guard.p1 = glm::vec4(usable ? b.hi : glm::vec3(0.0f), usable ? 0.05f * glm::length(b.hi - b.lo) : 0.0f);
   }
 
-  // Twist and bend end records get their child's extent (in the domain's frame) as a capped cylinder about the warp's axis (p1 = radius, axial min, axial max):
-  // outside it the distance to it is a far larger safe step than the Lipschitz-corrected
-  // one, which shrinks like 1 / (k r).
+  // Twist and bend end records get their child's extent (in the domain's frame) as a capped
+  // cylinder about the warp's axis (p1 = radius, axial min, axial max): outside it the
+  // distance to it is a far larger safe step than the Lipschitz-corrected one, which shrinks
+  // like 1 / (k r).
   void boundWarp(GpuNode& end, size_t childBegin) const {
     constexpr float kHuge = 1e30f;
     sdf::BoundsWalker own;  // the naive walk keeps no boxes: the child's records once more

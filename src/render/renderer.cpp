@@ -91,8 +91,8 @@ void Renderer::resize(int width, int height) {
   glTextureStorage2D(coneTexture_, 1, GL_R32F, tilesX, tilesY);
   if (cullBuffer_) glDeleteBuffers(1, &cullBuffer_);
   glCreateBuffers(1, &cullBuffer_);
-  glNamedBufferData(cullBuffer_, static_cast<GLsizeiptr>(tilesX) * tilesY * kTileSlotWords * sizeof(GLuint), nullptr,
-                    GL_DYNAMIC_COPY);
+  glNamedBufferData(cullBuffer_, static_cast<GLsizeiptr>(tilesX) * tilesY * kTileSlotWords * sizeof(GLuint),
+                    nullptr, GL_DYNAMIC_COPY);
   if (glGetError() == GL_OUT_OF_MEMORY)
     throw std::runtime_error("not enough GPU memory for a " + std::to_string(width) + "x" +
                              std::to_string(height) + " image");
@@ -253,13 +253,15 @@ std::vector<float> Renderer::readTexture(unsigned texture) const {
 std::vector<float> Renderer::readConeStart() const {
   const int w = (width_ + kConeTile - 1) / kConeTile, h = (height_ + kConeTile - 1) / kConeTile;
   std::vector<float> tiles(static_cast<size_t>(w) * h);
-  glGetTextureImage(coneTexture_, 0, GL_RED, GL_FLOAT, static_cast<GLsizei>(tiles.size() * sizeof(float)), tiles.data());
+  glGetTextureImage(coneTexture_, 0, GL_RED, GL_FLOAT, static_cast<GLsizei>(tiles.size() * sizeof(float)),
+                    tiles.data());
   gpu::checkGlError("glGetTextureImage", __FILE__, __LINE__);
   return tiles;
 }
 
 std::vector<std::vector<unsigned>> Renderer::readTileCulls() const {
-  const size_t tiles = static_cast<size_t>((width_ + kConeTile - 1) / kConeTile) * ((height_ + kConeTile - 1) / kConeTile);
+  const size_t tiles =
+      static_cast<size_t>((width_ + kConeTile - 1) / kConeTile) * ((height_ + kConeTile - 1) / kConeTile);
   std::vector<GLuint> words(tiles * kTileSlotWords);
   glGetNamedBufferSubData(cullBuffer_, 0, static_cast<GLsizeiptr>(words.size() * sizeof(GLuint)), words.data());
   gpu::checkGlError("glGetNamedBufferSubData", __FILE__, __LINE__);
