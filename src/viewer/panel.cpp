@@ -160,11 +160,24 @@ void Viewer::State::drawPanel() {
     ImGui::Checkbox("2x2 supersampling", &r.supersample);
     ImGui::SameLine();
     ImGui::Checkbox("vsync", &options.vsync);
-    // Accelerated: bounding-box guards and edge-adaptive AA; naive: the whole tree at every step.
+    // Accelerated: guards, cone start, tile culling, edge-adaptive AA (each can be switched
+    // alone under "parts", to see what it does in the steps and cost views); naive: the whole
+    // tree at every step.
     bool accelerated = renderer->accelerated();
     if (ImGui::Checkbox("accelerated (off: naive)", &accelerated)) {
       renderer->setAccelerated(accelerated);
       uploadNeeded = true;  // the guards are part of the uploaded records
+    }
+    if (ImGui::TreeNode("parts")) {
+      render::Acceleration parts = renderer->acceleration();
+      bool changed = ImGui::Checkbox("guards and BVH", &parts.guards);
+      const bool guardsChanged = changed;
+      changed |= ImGui::Checkbox("cone start", &parts.coneStart);
+      changed |= ImGui::Checkbox("tile culling (needs guards)", &parts.tileCulling);
+      changed |= ImGui::Checkbox("adaptive AA", &parts.adaptiveAA);
+      if (changed) renderer->setAcceleration(parts);
+      uploadNeeded = uploadNeeded || guardsChanged;
+      ImGui::TreePop();
     }
     ImGui::SliderInt("bounces", &r.bounces, 0, render::kMaxBounces);
     int shadows = r.shadows == render::ShadowMode::Soft ? 0 : 1;
