@@ -96,24 +96,27 @@ std::string modeJson(const ModeResult& m) {
          ", \"primitive_evaluations_per_pixel\": " + jsonNumber(m.stats.meanPrimitivesPerPixel) + "}";
 }
 
-// Primitive records of the scene as the naive walk sees it (the x axis of a scaling plot).
-size_t primitiveCount(const scene::Scene& scene, double timeSeconds) {
-  const render::GpuScene gpu = render::flattenScene(scene, timeSeconds);
-  return static_cast<size_t>(std::count_if(gpu.nodes.begin(), gpu.nodes.end(),
-                                           [](const render::GpuNode& n) { return n.header.x < render::kOpUnion; }));
-}
+// A full rebuild of the accelerated structure (records, bounds, hierarchy, guard boxes): its
+// CPU time, what an edit that moves a primitive costs before the upload (median of 5), and
+// the scene's primitive records (the x axis of a scaling plot; guards are not primitives).
+struct Rebuild {
+  double ms = 0.0;
+  size_t primitives = 0;
+};
 
-// The CPU time of a full rebuild of the accelerated structure (records, bounds, hierarchy,
-// guard boxes), what an edit that moves a primitive costs before the upload: median of 5.
-double rebuildMs(const scene::Scene& scene, double timeSeconds) {
+Rebuild measureRebuild(const scene::Scene& scene, double timeSeconds) {
   using Clock = std::chrono::steady_clock;
   std::vector<double> ms;
+  Rebuild out;
   for (int i = 0; i < 5; ++i) {
     const Clock::time_point start = Clock::now();
     const render::GpuScene gpu = render::flattenScene(scene, timeSeconds, {.guards = true});
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    out.primitives = static_cast<size_t>(std::count_if(
+        gpu.nodes.begin(), gpu.nodes.end(), [](const render::GpuNode& n) { return n.header.x < render::kOpUnion; }));
   }
-  return median(ms);
+  out.ms = median(ms);
+  return out;
 }
 
 }  // namespace
@@ -167,14 +170,14 @@ int benchCommand(const BenchOptions& options) {
     const ModeResult fast = measure(renderer, scenes[i], options, settings, render::Acceleration{}, llvmpipe);
     row("accelerated", fast);
     const double speedup = naive.medianMs / fast.medianMs;
-    const double rebuild = rebuildMs(scenes[i], options.timeSeconds);
+    const Rebuild rebuild = measureRebuild(scenes[i], options.timeSeconds);
     std::printf("%-28s naive/accelerated: %.2fx time, %.1fx primitive evaluations%s; structure rebuild %.3g ms (CPU)\n",
                 "", speedup, naive.stats.meanPrimitivesPerPixel / std::max(fast.stats.meanPrimitivesPerPixel, 1e-9),
-                naive.timerQuery ? "" : " (times: dispatch to glFinish)", rebuild);
+                naive.timerQuery ? "" : " (times: dispatch to glFinish)", rebuild.ms);
     json += std::string(i ? ", " : "") + "{\"scene\": " + jsonString(options.scenePaths[i]) +
-            ", \"primitives\": " + std::to_string(primitiveCount(scenes[i], options.timeSeconds)) +
+            ", \"primitives\": " + std::to_string(rebuild.primitives) +
             ", \"naive\": " + modeJson(naive) + ", \"accelerated\": " + modeJson(fast) +
-            ", \"speedup\": " + jsonNumber(speedup) + ", \"rebuild_ms\": " + jsonNumber(rebuild) +
+            ", \"speedup\": " + jsonNumber(speedup) + ", \"rebuild_ms\": " + jsonNumber(rebuild.ms) +
             (options.parts ? ", \"parts\": [" + partsJson + "]" : "") + "}";
   }
   json += "]}\n";
