@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Renders the foundation's reference frames on a GPU and runs the GPU-side tests there.
+# Renders the foundation's reference frames on a GPU (bench/gpu_tests.sh runs the tests there,
+# bench/standard.sh the naive-against-accelerated measurements).
 # Expects a portable build (cmake --preset gpu-portable) copied with its libraries into
 # .gpu/ (see docs/gpu.md); writes logs and images into $1 (default: ./gpu-out).
 #
@@ -11,10 +12,15 @@ bin=.gpu/raymarch
 {
   nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv 2>&1
   "$bin" info --gpu
+  # The driver's compiled program (NVIDIA: its assembly as text), for the operation count.
+  mkdir -p "$out/binary"
+  RAYMARCH_PROGRAM_BINARY_DIR="$out/binary" "$bin" render scenes/thesis.json -o /tmp/binary_probe.png --size 64x64 --gpu
   echo "== single frame, as the issue asks"
   "$bin" render scenes/thesis.json -o "$out/thesis_gpu_1080.png" --size 1080x1080 --time 1 --bounces 2 --gpu
   echo "== same frame, median of 20 after the first"
   "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_1080_repeat.png --size 1080x1080 --time 1 --bounces 2 --gpu --repeat 20
+  echo "== same frame naive (plain sphere tracing, the baseline), median of 5"
+  "$bin" render scenes/thesis.json -o "$out/thesis_gpu_1080_naive.png" --size 1080x1080 --time 1 --bounces 2 --gpu --repeat 5 --naive
   echo "== 1920x1080 AA 2 bounces, median of 20"
   "$bin" render scenes/thesis.json -o /tmp/thesis_gpu_1920.png --size 1920x1080 --time 1 --bounces 2 --gpu --repeat 20
   echo "== 3840x2160 AA 2 bounces, median of 10"
@@ -26,15 +32,4 @@ bin=.gpu/raymarch
     echo "-- $s"
     timeout 120 "$bin" render "scenes/$s.json" -o "$out/${s}_gpu.png" --size 1920x1080 --gpu --repeat 5
   done
-  echo "== generated scenes, 960x540 AA off, median of 3: naive (every primitive at every step) then accelerated (guards)"
-  for n in 100 1000 10000; do
-    "$bin" generate --primitives $n -o "/tmp/generated_$n.json"
-    for mode in --naive ""; do
-      echo "-- $n primitives ${mode:-accelerated}"
-      timeout 150 "$bin" render "/tmp/generated_$n.json" -o "$out/generated_${n}${mode}_gpu.png" --size 960x540 --aa off --gpu --repeat 3 $mode
-    done
-  done
 } 2>&1 | tee "$out/render.log"
-echo "== GPU-side tests (the CLI and glslang tests need the build tree and run on CI instead)"
-RAYMARCH_SOURCE_DIR=$PWD RAYMARCH_TEST_OUTPUT_DIR="$out/tests" .gpu/raymarch_tests \
-  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:DebugView*:Sdf*:Domain*:Material*:CustomFunction*:Acceleration*:FrameStats*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30

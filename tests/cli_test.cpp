@@ -124,6 +124,9 @@ std::vector<BadInput> badInputs() {
       {"bench_bad_size", "bench " + sphere + " --size 0x8", "--size 0x8 is out of range"},
       {"bench_unwritable_json", "bench " + sphere + " --size 8x8 --json /proc/raymarch_bench.json",
        "cannot write '/proc/raymarch_bench.json'"},
+      {"bench_negative_naive_frames", "bench " + sphere + " --size 8x8 --naive-frames -1", "--naive-frames"},
+      {"bench_quality_without_naive", "bench " + sphere + " --size 8x8 --naive-frames 0 --quality",
+       "--quality needs the naive mode (--naive-frames 0 leaves it out)"},
   };
 }
 
@@ -192,6 +195,43 @@ TEST(Cli, BenchReportsBothModesAsJson) {
   const json::Value& generated = top.find("scenes")->items[1];
   EXPECT_LT(generated.find("accelerated")->find("primitive_evaluations_per_pixel")->number,
             0.5 * generated.find("naive")->find("primitive_evaluations_per_pixel")->number);
+}
+
+// --naive-frames 0 leaves the naive mode out (null in the JSON, no ratio); --quality gives
+// each mode's PSNR against a 16-sample naive render, which the 2x2 grid comes closer to than
+// one ray a pixel.
+TEST(Cli, BenchLeavesTheNaiveModeOutAndMeasuresTheImage) {
+  const std::string sphere = test::sourcePath("scenes/sphere.json");
+  const std::string jsonPath = test::outputPath("bench_no_naive.json");
+  fs::remove(jsonPath);
+  RunResult r = runRaymarch("bench " + sphere + " --size 16x16 --frames 1 --naive-frames 0 --json " + jsonPath);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("naive mode left out"), std::string::npos) << r.out;
+  json::Value top = json::parse(readFile(jsonPath));
+  EXPECT_EQ(top.find("naive_frames")->number, 0);
+  const json::Value& alone = top.find("scenes")->items.at(0);
+  EXPECT_TRUE(alone.find("naive")->isNull());
+  EXPECT_TRUE(alone.find("speedup")->isNull());
+  EXPECT_GT(alone.find("accelerated")->find("median_ms")->number, 0.0);
+
+  auto psnr = [&](const char* aa) {
+    fs::remove(jsonPath);
+    const RunResult q = runRaymarch("bench " + sphere + " --size 24x24 --frames 1 --quality --aa " + aa +
+                                    " --json " + jsonPath);
+    EXPECT_EQ(q.exitCode, 0) << q.err;
+    EXPECT_NE(q.out.find("PSNR against the 16-sample naive render"), std::string::npos) << q.out;
+    const json::Value* db = json::parse(readFile(jsonPath)).find("scenes")->items.at(0).find("psnr_db");
+    EXPECT_NE(db, nullptr);
+    return std::pair{db->find("naive")->number, db->find("accelerated")->number};
+  };
+  const auto [gridNaive, gridFast] = psnr("on");
+  const auto [oneNaive, oneFast] = psnr("off");
+  for (double db : {gridNaive, gridFast, oneNaive, oneFast}) {
+    EXPECT_GT(db, 15.0) << "the same sphere";
+    EXPECT_LT(db, 60.0) << "not the reference itself: its silhouette has 16 rays a pixel";
+  }
+  EXPECT_GT(gridNaive, oneNaive + 1.0);
+  EXPECT_GT(gridFast, oneFast + 1.0);
 }
 
 TEST(Cli, GenerateWritesASceneThatRenders) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -30,14 +31,15 @@ double median(std::vector<double> values) {
 }
 
 ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const BenchOptions& options,
-                   const render::RenderSettings& settings, const render::Acceleration& acceleration, bool llvmpipe) {
+                   const render::RenderSettings& settings, const render::Acceleration& acceleration, bool llvmpipe,
+                   int frames) {
   renderer.setAcceleration(acceleration);
   renderer.uploadScene(scene, options.timeSeconds);
   const render::FrameInput frame{scene.camera, scene.sky, settings};
   renderer.render(frame);  // warm-up: first-use costs (buffer residency, caches)
   renderer.finishMs();
   std::vector<double> gpuMs, wallMs;
-  for (int i = 0; i < options.frames; ++i) {
+  for (int i = 0; i < frames; ++i) {
     renderer.render(frame);
     gpuMs.push_back(renderer.lastGpuMs());
     wallMs.push_back(renderer.finishMs());
@@ -49,6 +51,56 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   out.raysPerSecond = cameraRays / (out.medianMs / 1000.0);
   out.stats = renderer.lastStats();
   renderer.setAccelerated(true);
+  return out;
+}
+
+// `--quality`: the "same or better image", as PSNR (dB, over the gamma-encoded RGB
+// clamped to [0, 1], as shown) of the naive and the accelerated frame against a naive render
+// at twice the size with the 2x2 grid, each 2x2 block averaged in linear light (16 camera rays
+// a pixel). The reference costs one naive frame of four times the pixels.
+struct Quality {
+  double naiveDb = 0.0;
+  double acceleratedDb = 0.0;
+};
+
+std::vector<float> frameColor(render::Renderer& renderer, const scene::Scene& scene, double timeSeconds,
+                              const render::RenderSettings& settings, const render::Acceleration& acceleration) {
+  renderer.setAcceleration(acceleration);
+  renderer.uploadScene(scene, timeSeconds);
+  renderer.render({scene.camera, scene.sky, settings});
+  std::vector<float> color = renderer.readColor();
+  renderer.setAccelerated(true);
+  return color;
+}
+
+Quality measureQuality(render::Renderer& renderer, const scene::Scene& scene, const BenchOptions& options,
+                       const render::RenderSettings& settings) {
+  const int w = options.width, h = options.height;
+  render::RenderSettings fine = settings;
+  fine.supersample = true;
+  renderer.resize(2 * w, 2 * h);
+  const std::vector<float> big = frameColor(renderer, scene, options.timeSeconds, fine, render::Acceleration::none());
+  renderer.resize(w, h);
+  const double gamma = 2.2;
+  std::vector<double> reference(static_cast<size_t>(w) * h * 3, 0.0);
+  for (int y = 0; y < 2 * h; ++y)
+    for (int x = 0; x < 2 * w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double v = std::clamp(big[(static_cast<size_t>(y) * 2 * w + x) * 4 + c], 0.0f, 1.0f);
+        reference[(static_cast<size_t>(y / 2) * w + x / 2) * 3 + c] += 0.25 * std::pow(v, gamma);
+      }
+  for (double& v : reference) v = std::pow(v, 1.0 / gamma);
+  auto psnr = [&](const std::vector<float>& image) {
+    double se = 0.0;
+    for (size_t i = 0; i < reference.size(); ++i) {
+      const double d = std::clamp(image[i / 3 * 4 + i % 3], 0.0f, 1.0f) - reference[i];
+      se += d * d;
+    }
+    return 10.0 * std::log10(1.0 / std::max(se / static_cast<double>(reference.size()), 1e-20));
+  };
+  Quality out;
+  out.naiveDb = psnr(frameColor(renderer, scene, options.timeSeconds, settings, render::Acceleration::none()));
+  out.acceleratedDb = psnr(frameColor(renderer, scene, options.timeSeconds, settings, render::Acceleration{}));
   return out;
 }
 
@@ -139,14 +191,15 @@ int benchCommand(const BenchOptions& options) {
   const gpu::ContextInfo& info = context->info();
   const bool llvmpipe = info.renderer.find("llvmpipe") != std::string::npos;
   std::printf("renderer: %s (%s)\n", info.renderer.c_str(), info.vendor.c_str());
-  std::printf("%dx%d, median of %d frames after one warm-up frame, naive then accelerated\n", options.width,
-              options.height, options.frames);
+  std::printf("%dx%d, median of %d frames (naive: %d) after one warm-up frame each, naive then accelerated\n",
+              options.width, options.height, options.frames, options.naiveFrames.value_or(options.frames));
   std::printf("%-28s %-13s %11s %12s %8s %10s %12s\n", "scene", "mode", "ms", "rays/s", "steps", "SDF evals",
               "primitives");
   render::Renderer renderer(info);
   renderer.resize(options.width, options.height);
   std::string json = "{\"renderer\": " + jsonString(info.renderer) + ", \"width\": " + std::to_string(options.width) +
                      ", \"height\": " + std::to_string(options.height) + ", \"frames\": " + std::to_string(options.frames) +
+                     ", \"naive_frames\": " + std::to_string(options.naiveFrames.value_or(options.frames)) +
                      ", \"scenes\": [";
   for (size_t i = 0; i < scenes.size(); ++i) {
     render::RenderSettings settings = scenes[i].settings;
@@ -156,29 +209,48 @@ int benchCommand(const BenchOptions& options) {
       std::printf("%-28s %-13s %11.3f %12.4g %8.1f %10.1f %12.1f\n", options.scenePaths[i].c_str(), name, m.medianMs,
                   m.raysPerSecond, m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel,
                   m.stats.meanPrimitivesPerPixel);
+      std::fflush(stdout);  // a long run cut short keeps the rows it measured
     };
-    const ModeResult naive = measure(renderer, scenes[i], options, settings, render::Acceleration::none(), llvmpipe);
-    row("naive", naive);
+    const int naiveFrames = options.naiveFrames.value_or(options.frames);
+    std::optional<ModeResult> naive;
+    if (naiveFrames > 0) {
+      naive = measure(renderer, scenes[i], options, settings, render::Acceleration::none(), llvmpipe, naiveFrames);
+      row("naive", *naive);
+    }
     std::string partsJson;
     for (const Part& part : kParts) {
       if (!options.parts || part.acceleration.adaptiveAA) continue;  // the last is the accelerated row
-      const ModeResult m = measure(renderer, scenes[i], options, settings, part.acceleration, llvmpipe);
+      const ModeResult m = measure(renderer, scenes[i], options, settings, part.acceleration, llvmpipe, options.frames);
       row(part.name, m);
       partsJson += std::string(partsJson.empty() ? "" : ", ") + "{\"name\": " + jsonString(part.name) +
                    ", \"result\": " + modeJson(m) + "}";
     }
-    const ModeResult fast = measure(renderer, scenes[i], options, settings, render::Acceleration{}, llvmpipe);
+    const ModeResult fast =
+        measure(renderer, scenes[i], options, settings, render::Acceleration{}, llvmpipe, options.frames);
     row("accelerated", fast);
-    const double speedup = naive.medianMs / fast.medianMs;
+    const double speedup = naive ? naive->medianMs / fast.medianMs : std::nan("");
     const Rebuild rebuild = measureRebuild(scenes[i], options.timeSeconds);
-    std::printf("%-28s naive/accelerated: %.2fx time, %.1fx primitive evaluations%s; structure rebuild %.3g ms (CPU)\n",
-                "", speedup, naive.stats.meanPrimitivesPerPixel / std::max(fast.stats.meanPrimitivesPerPixel, 1e-9),
-                naive.timerQuery ? "" : " (times: dispatch to glFinish)", rebuild.ms);
+    if (naive)
+      std::printf("%-28s naive/accelerated: %.2fx time, %.1fx primitive evaluations%s", "", speedup,
+                  naive->stats.meanPrimitivesPerPixel / std::max(fast.stats.meanPrimitivesPerPixel, 1e-9),
+                  naive->timerQuery ? "" : " (times: dispatch to glFinish)");
+    else
+      std::printf("%-28s naive mode left out (--naive-frames 0)", "");
+    std::printf("; structure rebuild %.3g ms (CPU)\n", rebuild.ms);
+    std::string qualityJson;
+    if (options.quality) {
+      const Quality q = measureQuality(renderer, scenes[i], options, settings);
+      std::printf("%-28s PSNR against the 16-sample naive render: naive %.2f dB, accelerated %.2f dB\n", "", q.naiveDb,
+                  q.acceleratedDb);
+      qualityJson = ", \"psnr_db\": {\"reference\": \"naive, twice the size, 2x2 grid (16 rays a pixel)\", \"naive\": " +
+                    jsonNumber(q.naiveDb) + ", \"accelerated\": " + jsonNumber(q.acceleratedDb) + "}";
+    }
+    std::fflush(stdout);
     json += std::string(i ? ", " : "") + "{\"scene\": " + jsonString(options.scenePaths[i]) +
             ", \"primitives\": " + std::to_string(rebuild.primitives) +
-            ", \"naive\": " + modeJson(naive) + ", \"accelerated\": " + modeJson(fast) +
+            ", \"naive\": " + (naive ? modeJson(*naive) : "null") + ", \"accelerated\": " + modeJson(fast) +
             ", \"speedup\": " + jsonNumber(speedup) + ", \"rebuild_ms\": " + jsonNumber(rebuild.ms) +
-            (options.parts ? ", \"parts\": [" + partsJson + "]" : "") + "}";
+            (options.parts ? ", \"parts\": [" + partsJson + "]" : "") + qualityJson + "}";
   }
   json += "]}\n";
   if (!options.jsonPath.empty()) {

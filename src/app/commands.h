@@ -43,6 +43,12 @@ struct BenchOptions {
   gpu::DevicePreference device = gpu::DevicePreference::Any;
   std::string jsonPath;  // also write the results as JSON when set
   bool parts = false;    // also each part of the acceleration, added one at a time
+  // Frames of the naive mode (unset: `frames`); 0 leaves the naive mode out, for scene sizes
+  // whose naive frame costs minutes.
+  std::optional<int> naiveFrames;
+  // Also the PSNR of the naive and the accelerated image against a high-sample naive render
+  // (twice the size with the 2x2 grid, averaged down: 16 camera rays a pixel).
+  bool quality = false;
 };
 
 // Renders each scene naive, then accelerated (with `parts`, also guards alone, then adding the

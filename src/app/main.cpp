@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
   std::string benchSize = "1920x1080";
   std::string benchAa;
   int benchBounces = -1;
+  int benchNaiveFrames = -1;
   bool benchGpu = false, benchCpu = false;
   CLI::App* benchCmd =
       app.add_subcommand("bench", "Render each scene naive and accelerated side by side and report the times");
@@ -109,6 +110,12 @@ int main(int argc, char** argv) {
   benchCmd->add_option("--frames", bench.frames, "Frames per mode after the warm-up; the median is reported")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
+  auto* benchNaiveFramesOption =
+      benchCmd->add_option("--naive-frames", benchNaiveFrames,
+                           "Frames of the naive mode (default: --frames); 0 leaves it out, for sizes where it takes minutes")
+          ->check(CLI::Range(0, 10000));
+  benchCmd->add_flag("--quality", bench.quality,
+                     "Also the PSNR of both images against a 16-sample naive render (twice the size, 2x2 grid)");
   benchCmd->add_option("--time", bench.timeSeconds, "Scene time t in seconds");
   benchCmd->add_option("--aa", benchAa, "2x2 supersampling: on or off (default: each scene's)");
   auto* benchBouncesOption = benchCmd->add_option("--bounces", benchBounces, "Reflection bounces, 0 to 5 (default: each scene's)");
@@ -179,6 +186,8 @@ int main(int argc, char** argv) {
           return fail("--bounces must be 0 to 5, got " + std::to_string(benchBounces));
         bench.bounces = benchBounces;
       }
+      if (*benchNaiveFramesOption) bench.naiveFrames = benchNaiveFrames;
+      if (bench.quality && bench.naiveFrames == 0) return fail("--quality needs the naive mode (--naive-frames 0 leaves it out)");
       bench.device = benchGpu ? DevicePreference::Gpu : benchCpu ? DevicePreference::Cpu : DevicePreference::Any;
       return raymarch::app::benchCommand(bench);
     }

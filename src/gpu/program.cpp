@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <utility>
 #include <regex>
 #include <map>
@@ -43,14 +46,37 @@ GLuint compileStage(GLenum stage, const std::string& name, const std::string& so
   throw ShaderError(formatCompileError(name, source, log));
 }
 
+// RAYMARCH_PROGRAM_BINARY_DIR=DIR writes each linked program's driver binary there as
+// NAME.N.bin (glGetProgramBinary): NVIDIA's holds its compiled assembly as text, which is
+// how the operation count of the main kernel in docs/performance.md was read. Off by default.
+void dumpBinary(const std::string& name, GLuint program) {
+  const char* dir = std::getenv("RAYMARCH_PROGRAM_BINARY_DIR");
+  if (!dir || !*dir) return;
+  GLint length = 0;
+  glGetProgramiv(program, GL_PROGRAM_BINARY_LENGTH, &length);
+  if (length <= 0) return;
+  std::vector<char> binary(static_cast<size_t>(length));
+  GLenum format = 0;
+  glGetProgramBinary(program, length, nullptr, &format, binary.data());
+  static int serial = 0;
+  std::string file;
+  for (char c : name) file += std::isalnum(static_cast<unsigned char>(c)) || c == '.' ? c : '_';
+  std::ofstream(std::string(dir) + "/" + file + "." + std::to_string(serial++) + ".bin", std::ios::binary)
+      .write(binary.data(), static_cast<std::streamsize>(binary.size()));
+}
+
 GLuint link(const std::string& name, std::initializer_list<GLuint> shaders) {
   GLuint program = glCreateProgram();
   for (GLuint shader : shaders) glAttachShader(program, shader);
+  if (std::getenv("RAYMARCH_PROGRAM_BINARY_DIR")) glProgramParameteri(program, GL_PROGRAM_BINARY_RETRIEVABLE_HINT, GL_TRUE);
   glLinkProgram(program);
   for (GLuint shader : shaders) glDeleteShader(shader);
   GLint ok = GL_FALSE;
   glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (ok == GL_TRUE) return program;
+  if (ok == GL_TRUE) {
+    dumpBinary(name, program);
+    return program;
+  }
   GLint length = 0;
   glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
   std::string log(static_cast<size_t>(std::max(length, 1)), '\0');
