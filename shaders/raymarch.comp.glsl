@@ -25,7 +25,8 @@ layout(rgba32f, binding = 0) uniform writeonly image2D uColor;
 // the refine pass.
 layout(rgba32f, binding = 1) uniform image2D uSurface;
 // Edge-adaptive anti-aliasing (render::Renderer, accelerated mode): the primary pass writes
-// one centre ray's colour (gamma-encoded) and object id + 1 (0: a miss) here, the refine pass
+// one centre ray's colour (gamma-encoded) and object id + 1 (0: a miss; negative where
+// its surface pattern is minified) here, the refine pass
 // reads it and traces the 2x2 grid only where a pixel differs from a neighbour.
 layout(rgba32f, binding = 2) uniform image2D uPrimary;
 // Accelerated: the cone pre-pass's safe starting distance of each tile's camera rays (pass 3
@@ -264,6 +265,7 @@ struct FirstHit {
   uint object;    // node record index of the nearest primitive
   float shadow;   // the first light's shadow factor
   int steps;      // sphere-tracing steps of the camera ray, hit or miss
+  float cell;     // the surface pattern's cell as the ray sees it (size * |cos|; 0: none)
 };
 
 // One camera ray with its reflection chain; `first` gets what its first hit tells.
@@ -280,6 +282,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
   float t = march(origin, dir, tStart, uMaxSteps, uMaxDistance, matIndex, first.object, first.steps);
   gCullCount = 0;
   first.shadow = 1.0;
+  first.cell = 0.0;
   if (t < 0.0) {
     first.surface = vec4(0.0, 0.0, 0.0, -1.0);
     return sky(dir);
@@ -288,6 +291,9 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
   vec3 n = sceneNormal(p, dir);
   first.surface = vec4(n, t);
   Material m = materials[matIndex];
+  // Noise has octaves down to a quarter of its size.
+  if (m.pattern.x != 0.0)
+    first.cell = (m.pattern.x == PATTERN_NOISE ? 0.25 : 1.0) * m.pattern.y * abs(dot(n, dir));
   vec3 color = shade(p, n, dir, m, first.shadow);
   vec3 previous = color;
   // The reference design's chain (each bounce adds its colour times the previous one over
@@ -468,11 +474,22 @@ void coneTile(ivec2 tile) {
   tileCulls[base + 1u] = gEvaluations;  // the pre-pass's work for this tile
 }
 
+// Whether a surface pattern is minified at the primary hit: fewer than two pixels across a
+// cell (the pixel's footprint t * angle against the cell as seen, size * |cos|), where one
+// ray a pixel aliases (the far checker floor). The primary pass marks such pixels.
+bool patternMinified(ivec2 pixel, FirstHit first) {
+  if (first.cell <= 0.0 || first.surface.w < 0.0) return false;
+  float angle = length(cameraRay(vec2(pixel) + vec2(1.5, 0.5)) - cameraRay(vec2(pixel) + 0.5));
+  return first.cell < 2.0 * first.surface.w * angle;
+}
+
 // Refine pass: does this pixel's primary sample differ from a neighbour's (within the region)
 // in object, normal or colour (by more than 0.1, 26/255), or is the depth not linear across
-// it (a step, not the steady growth of a tilted plane)? Then it gets the 2x2 grid.
+// it (a step, not the steady growth of a tilted plane), or is its pattern minified (object id
+// stored negative)? Then it gets the 2x2 grid.
 bool isEdge(ivec2 pixel) {
   vec4 mine = imageLoad(uPrimary, pixel);
+  if (mine.a < 0.0) return true;
   vec4 surface = imageLoad(uSurface, pixel);
   const ivec2 around[4] = ivec2[4](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1));
   float t[4];
@@ -538,8 +555,10 @@ void main() {
         color = debugColor(first, float(cameraSteps) / cameraRays, float(gEvaluations) + tileEvaluationShare(pixel));
       imageStore(uColor, pixel, vec4(color, 1.0));
       imageStore(uSurface, pixel, first.surface);
-      if (uPass == 1)
-        imageStore(uPrimary, pixel, vec4(color, first.surface.w < 0.0 ? 0.0 : float(first.object + 1u)));
+      if (uPass == 1) {
+        float id = first.surface.w < 0.0 ? 0.0 : float(first.object + 1u);
+        imageStore(uPrimary, pixel, vec4(color, patternMinified(pixel, first) ? -id : id));
+      }
     }
     addToGroup(0, cameraSteps);
     addToGroup(2, gEvaluations);

@@ -8,6 +8,21 @@
 
 #define MAX_STACK 16
 #define MAX_DOMAINS 8
+
+// The distance stack lives in shared memory where the including shader defines
+// SDF_SHARED_STACK as its work group's invocation count: entry k of invocation j at
+// k * SDF_SHARED_STACK + j, so a warp's pushes fall on consecutive banks. A per-invocation
+// array indexed at run time goes to local memory instead, which on NVIDIA means the L1 and
+// L2 caches at every push and pop (the H100 measurements of docs/performance.md).
+#ifdef SDF_SHARED_STACK
+shared float sdfStackD[MAX_STACK * SDF_SHARED_STACK];
+shared uint sdfStackM[MAX_STACK * SDF_SHARED_STACK];
+#define STACK_D(k) sdfStackD[(k) * SDF_SHARED_STACK + int(gl_LocalInvocationIndex)]
+#define STACK_M(k) sdfStackM[(k) * SDF_SHARED_STACK + int(gl_LocalInvocationIndex)]
+#else
+#define STACK_D(k) stackD[k]
+#define STACK_M(k) stackM[k]
+#endif
 #define NO_MATERIAL 0xffffffffu
 // A stack entry packs the material index (low 16 bits; flattenScene enforces the limit) with
 // the node record index of the primitive that gave the distance (high 16 bits).
@@ -408,8 +423,10 @@ float primitiveDistance(Node node, vec3 pWorld) {
 // Scene distance at p; `material` receives the nearest surface's material index and
 // `object` the node record index (modulo 65536) of the primitive that gave the distance.
 float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
+#ifndef SDF_SHARED_STACK
   float stackD[MAX_STACK];
   uint stackM[MAX_STACK];  // material | object << OBJECT_SHIFT
+#endif
   vec3 saved[MAX_DOMAINS];
   int top = 0;
   int domains = 0;
@@ -420,15 +437,15 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     uint op = node.header.x;
     if (op < OP_UNION) {
       ++gPrimitiveEvaluations;
-      stackD[top] = primitiveDistance(node, p);
-      stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
+      STACK_D(top) = primitiveDistance(node, p);
+      STACK_M(top) = node.header.y | (uint(i) << OBJECT_SHIFT);
       ++top;
     } else if (op == OP_GUARD) {
       if (cullCursor < gCullCount && node.header.w == GUARD_CULLABLE) {
         while (cullCursor < gCullCount && tileCulls[gCullBase + uint(cullCursor)] < uint(i)) ++cullCursor;
         if (cullCursor < gCullCount && tileCulls[gCullBase + uint(cullCursor)] == uint(i)) {
-          stackD[top] = CULLED_DISTANCE;
-          stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
+          STACK_D(top) = CULLED_DISTANCE;
+          STACK_M(top) = node.header.y | (uint(i) << OBJECT_SHIFT);
           ++top;
           i = int(node.header.z) - 1;
           continue;
@@ -439,8 +456,8 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
         vec3 q = abs(p - (lo + hi) * 0.5) - (hi - lo) * 0.5;
         float box = length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
         if (box > max(node.p1.w, gGuardMinimum)) {
-          stackD[top] = box;
-          stackM[top] = node.header.y | (uint(i) << OBJECT_SHIFT);
+          STACK_D(top) = box;
+          STACK_M(top) = node.header.y | (uint(i) << OBJECT_SHIFT);
           ++top;
           i = int(node.header.z) - 1;  // past the subtree (the loop adds one)
         }
@@ -451,67 +468,67 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       p = domainWarp(node, vec3(dot(node.objectFromWorld[0], pw), dot(node.objectFromWorld[1], pw),
                                 dot(node.objectFromWorld[2], pw)));
     } else if (op == OP_DOMAIN_END) {
-      float d = stackD[top - 1];
+      float d = STACK_D(top - 1);
       uint kind = node.header.z;
       if (kind == DOMAIN_TWIST) d = warpedDistance(d, node.p0.x, length(p.xz), p.y, node.p1.xyz);
       else if (kind == DOMAIN_BEND) d = warpedDistance(d, node.p0.x, length(p.xy), p.z, node.p1.xyz);
       else if (kind == DOMAIN_DISPLACE) d = (d + sceneDisplace(node.header.w, p)) / (1.0 + node.p0.x);
-      stackD[top - 1] = d * node.extra.x;
+      STACK_D(top - 1) = d * node.extra.x;
       p = saved[--domains];
     } else if (op == OP_ONION || op == OP_ROUND) {
-      float d = stackD[top - 1];
-      stackD[top - 1] = op == OP_ONION ? abs(d) - node.p0.x : d - node.p0.x;
+      float d = STACK_D(top - 1);
+      STACK_D(top - 1) = op == OP_ONION ? abs(d) - node.p0.x : d - node.p0.x;
     } else {
-      float b = stackD[top - 1];
-      uint mb = stackM[top - 1];
-      float a = stackD[top - 2];
-      uint ma = stackM[top - 2];
+      float b = STACK_D(top - 1);
+      uint mb = STACK_M(top - 1);
+      float a = STACK_D(top - 2);
+      uint ma = STACK_M(top - 2);
       --top;
       if (op == OP_UNION) {
         bool takeA = a <= b;
-        stackD[top - 1] = takeA ? a : b;
-        stackM[top - 1] = takeA ? ma : mb;
+        STACK_D(top - 1) = takeA ? a : b;
+        STACK_M(top - 1) = takeA ? ma : mb;
       } else if (op == OP_MORPH) {
         float f = node.p0.x;
-        stackD[top - 1] = mix(a, b, f);
+        STACK_D(top - 1) = mix(a, b, f);
         // The blend counts as the child whose material it takes without one of its own.
         uint taken = f < 0.5 ? ma : mb;
-        stackM[top - 1] = node.header.y != NO_MATERIAL
+        STACK_M(top - 1) = node.header.y != NO_MATERIAL
                               ? (taken & ~MATERIAL_MASK) | node.header.y
                               : taken;
       } else if (op == OP_INTERSECTION || op == OP_SMOOTH_INTERSECTION) {
         // The farther child gives the surface (the smooth blend's weight on it is >= 0.5).
         bool takeA = a >= b;
-        stackD[top - 1] = op == OP_INTERSECTION ? (takeA ? a : b) : opSmoothMax(a, b, node.p0.x);
-        stackM[top - 1] = takeA ? ma : mb;
+        STACK_D(top - 1) = op == OP_INTERSECTION ? (takeA ? a : b) : opSmoothMax(a, b, node.p0.x);
+        STACK_M(top - 1) = takeA ? ma : mb;
       } else if (op == OP_SUBTRACTION || op == OP_SMOOTH_SUBTRACTION) {
         // The first child's material; the object is the child that gives the surface.
         bool takeA = a >= -b;
-        stackD[top - 1] = op == OP_SUBTRACTION ? (takeA ? a : -b) : opSmoothMax(a, -b, node.p0.x);
-        stackM[top - 1] = ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK);
+        STACK_D(top - 1) = op == OP_SUBTRACTION ? (takeA ? a : -b) : opSmoothMax(a, -b, node.p0.x);
+        STACK_M(top - 1) = ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK);
       } else if (op == OP_SMOOTH_UNION) {
         bool takeA = a <= b;
-        stackD[top - 1] = opSmoothMin(a, b, node.p0.x);
-        stackM[top - 1] = takeA ? ma : mb;
+        STACK_D(top - 1) = opSmoothMin(a, b, node.p0.x);
+        STACK_M(top - 1) = takeA ? ma : mb;
       } else if (op == OP_CHAMFER_UNION || op == OP_ROUND_UNION) {
         bool takeA = a <= b;
         float r = node.p0.x;
         // Divided by the blend's Lipschitz bound sqrt(2): the same surface, a safe step.
-        stackD[top - 1] = (op == OP_CHAMFER_UNION ? opChamferMin(a, b, r) : opRoundMin(a, b, r)) * 0.70710678;
-        stackM[top - 1] = takeA ? ma : mb;
+        STACK_D(top - 1) = (op == OP_CHAMFER_UNION ? opChamferMin(a, b, r) : opRoundMin(a, b, r)) * 0.70710678;
+        STACK_M(top - 1) = takeA ? ma : mb;
       } else {  // chamfer and round intersection and subtraction
         bool subtract = op == OP_CHAMFER_SUBTRACTION || op == OP_ROUND_SUBTRACTION;
         float c = subtract ? -b : b;
         bool takeA = a >= c;
         float r = node.p0.x;
-        stackD[top - 1] = ((op == OP_CHAMFER_INTERSECTION || op == OP_CHAMFER_SUBTRACTION)
+        STACK_D(top - 1) = ((op == OP_CHAMFER_INTERSECTION || op == OP_CHAMFER_SUBTRACTION)
                                ? opChamferMax(a, c, r) : opRoundMax(a, c, r)) * 0.70710678;
-        stackM[top - 1] = subtract ? ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK)
+        STACK_M(top - 1) = subtract ? ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK)
                                    : (takeA ? ma : mb);
       }
     }
   }
-  material = stackM[0] & MATERIAL_MASK;
-  object = stackM[0] >> OBJECT_SHIFT;
-  return stackD[0];
+  material = STACK_M(0) & MATERIAL_MASK;
+  object = STACK_M(0) >> OBJECT_SHIFT;
+  return STACK_D(0);
 }

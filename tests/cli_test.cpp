@@ -125,6 +125,7 @@ std::vector<BadInput> badInputs() {
       {"bench_unwritable_json", "bench " + sphere + " --size 8x8 --json /proc/raymarch_bench.json",
        "cannot write '/proc/raymarch_bench.json'"},
       {"bench_negative_naive_frames", "bench " + sphere + " --size 8x8 --naive-frames -1", "--naive-frames"},
+      {"bench_zero_bands", "bench " + sphere + " --size 8x8 --bands 0", "--bands"},
       {"bench_quality_without_naive", "bench " + sphere + " --size 8x8 --naive-frames 0 --quality",
        "--quality needs the naive mode (--naive-frames 0 leaves it out)"},
   };
@@ -197,10 +198,11 @@ TEST(Cli, BenchReportsBothModesAsJson) {
             0.5 * generated.find("naive")->find("primitive_evaluations_per_pixel")->number);
 }
 
-// --naive-frames 0 leaves the naive mode out (null in the JSON, no ratio); --quality gives
+// --naive-frames 0 leaves the naive mode out (null in the JSON, no ratio); --bands splits
+// each frame into dispatches of horizontal bands with the same work; --quality gives
 // each mode's PSNR against a 16-sample naive render, which the 2x2 grid comes closer to than
 // one ray a pixel.
-TEST(Cli, BenchLeavesTheNaiveModeOutAndMeasuresTheImage) {
+TEST(Cli, BenchLeavesTheNaiveModeOutBandsAndMeasuresTheImage) {
   const std::string sphere = test::sourcePath("scenes/sphere.json");
   const std::string jsonPath = test::outputPath("bench_no_naive.json");
   fs::remove(jsonPath);
@@ -213,6 +215,22 @@ TEST(Cli, BenchLeavesTheNaiveModeOutAndMeasuresTheImage) {
   EXPECT_TRUE(alone.find("naive")->isNull());
   EXPECT_TRUE(alone.find("speedup")->isNull());
   EXPECT_GT(alone.find("accelerated")->find("median_ms")->number, 0.0);
+
+  // --bands: the same rays in several dispatches, so the same work counts.
+  auto counts = [&](int bands) {
+    fs::remove(jsonPath);
+    const RunResult b = runRaymarch("bench " + sphere + " --size 16x16 --frames 1 --aa off --bands " +
+                                    std::to_string(bands) + " --json " + jsonPath);
+    EXPECT_EQ(b.exitCode, 0) << b.err;
+    const json::Value scene = json::parse(readFile(jsonPath)).find("scenes")->items.at(0);
+    std::vector<double> out;
+    for (const char* mode : {"naive", "accelerated"})
+      for (const char* key : {"steps_per_pixel", "sdf_evaluations_per_pixel", "primitive_evaluations_per_pixel"})
+        out.push_back(scene.find(mode)->find(key)->number);
+    return out;
+  };
+  const std::vector<double> whole = counts(1), banded = counts(5);
+  for (size_t k = 0; k < whole.size(); ++k) EXPECT_NEAR(banded[k], whole[k], 1e-6 * whole[k]) << k;
 
   auto psnr = [&](const char* aa) {
     fs::remove(jsonPath);

@@ -19,6 +19,7 @@ namespace raymarch::app {
 namespace {
 
 struct ModeResult {
+  bool failed = false;  // the driver did not finish a frame (see frameFailed)
   double medianMs = 0.0;
   bool timerQuery = false;  // false: dispatch-to-glFinish wall time (llvmpipe, no timer)
   double raysPerSecond = 0.0;
@@ -30,27 +31,77 @@ double median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
+// One frame, in `bands` horizontal bands of the image (one dispatch set each, whole tile rows;
+// at most one a tile row) when above 1:
+// a driver may stop a dispatch that runs for seconds (a naive frame of thousands of
+// primitives). Tiles are the image's, so the bands trace the rays of one dispatch; only
+// adaptive AA's edge test stops at a band's border. Returns the summed GPU ms (-1 without
+// timer queries) and the work counts over the whole image.
+struct Frame {
+  double gpuMs = 0.0;
+  double wallMs = 0.0;
+  render::FrameStats stats;
+};
+
+Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, int bands) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
+  Frame out;
+  const int w = renderer.width(), h = renderer.height();
+  // Band borders on tile rows, so that the cone pre-pass runs once a tile.
+  const int tileRows = (h + render::kConeTile - 1) / render::kConeTile;
+  bands = std::clamp(bands, 1, tileRows);
+  for (int b = 0; b < bands; ++b) {
+    const int y0 = std::min(h, tileRows * b / bands * render::kConeTile);
+    const int y1 = b + 1 == bands ? h : std::min(h, tileRows * (b + 1) / bands * render::kConeTile);
+    if (bands == 1)
+      renderer.render(input);
+    else
+      renderer.render(input, {0, y0, w, y1 - y0});
+    const double ms = renderer.lastGpuMs();
+    out.gpuMs = out.gpuMs < 0.0 || ms < 0.0 ? -1.0 : out.gpuMs + ms;
+    const render::FrameStats band = renderer.lastStats();
+    const double share = static_cast<double>(y1 - y0) / h;
+    out.stats.meanStepsPerPixel += band.meanStepsPerPixel * share;
+    out.stats.meanEvaluationsPerPixel += band.meanEvaluationsPerPixel * share;
+    out.stats.meanPrimitivesPerPixel += band.meanPrimitivesPerPixel * share;
+  }
+  renderer.finishMs();
+  out.wallMs = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  return out;
+}
+
+// A frame the driver did not finish: no work counted (every frame evaluates the scene at
+// least once a pixel), or a timer reading far past the wall time it took.
+bool frameFailed(const Frame& f) {
+  return f.stats.meanEvaluationsPerPixel <= 0.0 || (f.gpuMs >= 0.0 && f.gpuMs > 2.0 * f.wallMs + 1.0);
+}
+
 ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const BenchOptions& options,
                    const render::RenderSettings& settings, const render::Acceleration& acceleration, bool llvmpipe,
                    int frames) {
   renderer.setAcceleration(acceleration);
   renderer.uploadScene(scene, options.timeSeconds);
-  const render::FrameInput frame{scene.camera, scene.sky, settings};
-  renderer.render(frame);  // warm-up: first-use costs (buffer residency, caches)
-  renderer.finishMs();
-  std::vector<double> gpuMs, wallMs;
-  for (int i = 0; i < frames; ++i) {
-    renderer.render(frame);
-    gpuMs.push_back(renderer.lastGpuMs());
-    wallMs.push_back(renderer.finishMs());
-  }
+  const render::FrameInput input{scene.camera, scene.sky, settings};
   ModeResult out;
+  Frame frame = renderFrame(renderer, input, options.bands);  // warm-up: first-use costs (buffer residency, caches)
+  std::vector<double> gpuMs, wallMs;
+  for (int i = 0; i < frames && !frameFailed(frame); ++i) {
+    frame = renderFrame(renderer, input, options.bands);
+    gpuMs.push_back(frame.gpuMs);
+    wallMs.push_back(frame.wallMs);
+  }
+  renderer.setAccelerated(true);
+  if (frameFailed(frame)) {
+    out.failed = true;
+    out.medianMs = std::nan("");
+    return out;
+  }
   out.timerQuery = gpuMs.front() >= 0.0 && !(llvmpipe && median(gpuMs) < 0.001);
   out.medianMs = out.timerQuery ? median(gpuMs) : median(wallMs);
   const double cameraRays = static_cast<double>(options.width) * options.height * (settings.supersample ? 4.0 : 1.0);
   out.raysPerSecond = cameraRays / (out.medianMs / 1000.0);
-  out.stats = renderer.lastStats();
-  renderer.setAccelerated(true);
+  out.stats = frame.stats;
   return out;
 }
 
@@ -141,6 +192,7 @@ std::string jsonNumber(double value) {
 }
 
 std::string modeJson(const ModeResult& m) {
+  if (m.failed) return "{\"median_ms\": null, \"error\": \"frame not finished\"}";
   return std::string("{\"median_ms\": ") + jsonNumber(m.medianMs) + ", \"timing\": \"" +
          (m.timerQuery ? "timer query" : "dispatch to glFinish") + "\", \"rays_per_second\": " +
          jsonNumber(m.raysPerSecond) + ", \"steps_per_pixel\": " + jsonNumber(m.stats.meanStepsPerPixel) +
@@ -191,8 +243,9 @@ int benchCommand(const BenchOptions& options) {
   const gpu::ContextInfo& info = context->info();
   const bool llvmpipe = info.renderer.find("llvmpipe") != std::string::npos;
   std::printf("renderer: %s (%s)\n", info.renderer.c_str(), info.vendor.c_str());
-  std::printf("%dx%d, median of %d frames (naive: %d) after one warm-up frame each, naive then accelerated\n",
-              options.width, options.height, options.frames, options.naiveFrames.value_or(options.frames));
+  std::printf("%dx%d, median of %d frames (naive: %d) after one warm-up frame each, naive then accelerated%s\n",
+              options.width, options.height, options.frames, options.naiveFrames.value_or(options.frames),
+              options.bands > 1 ? (", in " + std::to_string(options.bands) + " bands").c_str() : "");
   std::printf("%-28s %-13s %11s %12s %8s %10s %12s\n", "scene", "mode", "ms", "rays/s", "steps", "SDF evals",
               "primitives");
   render::Renderer renderer(info);
@@ -200,12 +253,19 @@ int benchCommand(const BenchOptions& options) {
   std::string json = "{\"renderer\": " + jsonString(info.renderer) + ", \"width\": " + std::to_string(options.width) +
                      ", \"height\": " + std::to_string(options.height) + ", \"frames\": " + std::to_string(options.frames) +
                      ", \"naive_frames\": " + std::to_string(options.naiveFrames.value_or(options.frames)) +
+                     ", \"bands\": " + std::to_string(options.bands) +
                      ", \"scenes\": [";
   for (size_t i = 0; i < scenes.size(); ++i) {
     render::RenderSettings settings = scenes[i].settings;
     if (options.aa) settings.supersample = *options.aa;
     if (options.bounces) settings.bounces = *options.bounces;
     auto row = [&](const char* name, const ModeResult& m) {
+      if (m.failed) {
+        std::printf("%-28s %-13s frame not finished: the driver stopped it or lost the context (try --bands)\n",
+                    options.scenePaths[i].c_str(), name);
+        std::fflush(stdout);
+        return;
+      }
       std::printf("%-28s %-13s %11.3f %12.4g %8.1f %10.1f %12.1f\n", options.scenePaths[i].c_str(), name, m.medianMs,
                   m.raysPerSecond, m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel,
                   m.stats.meanPrimitivesPerPixel);
@@ -230,7 +290,9 @@ int benchCommand(const BenchOptions& options) {
     row("accelerated", fast);
     const double speedup = naive ? naive->medianMs / fast.medianMs : std::nan("");
     const Rebuild rebuild = measureRebuild(scenes[i], options.timeSeconds);
-    if (naive)
+    if (naive && (naive->failed || fast.failed))
+      std::printf("%-28s naive/accelerated: no ratio, a mode did not finish", "");
+    else if (naive)
       std::printf("%-28s naive/accelerated: %.2fx time, %.1fx primitive evaluations%s", "", speedup,
                   naive->stats.meanPrimitivesPerPixel / std::max(fast.stats.meanPrimitivesPerPixel, 1e-9),
                   naive->timerQuery ? "" : " (times: dispatch to glFinish)");
@@ -253,11 +315,13 @@ int benchCommand(const BenchOptions& options) {
             (options.parts ? ", \"parts\": [" + partsJson + "]" : "") + qualityJson + "}";
   }
   json += "]}\n";
+  const bool anyFailed = json.find("\"frame not finished\"") != std::string::npos;
   if (!options.jsonPath.empty()) {
     util::writeFileAtomically(options.jsonPath, json);
     std::printf("wrote %s\n", options.jsonPath.c_str());
   }
-  return 0;
+  if (anyFailed) std::fprintf(stderr, "raymarch: error: some frames were not finished (see above)\n");
+  return anyFailed ? 1 : 0;
 }
 
 }  // namespace raymarch::app

@@ -49,6 +49,7 @@ struct BenchOptions {
   // Also the PSNR of the naive and the accelerated image against a high-sample naive render
   // (twice the size with the 2x2 grid, averaged down: 16 camera rays a pixel).
   bool quality = false;
+  int bands = 1;  // each frame in this many horizontal bands, one dispatch set each
 };
 
 // Renders each scene naive, then accelerated (with `parts`, also guards alone, then adding the

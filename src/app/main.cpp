@@ -114,6 +114,10 @@ int main(int argc, char** argv) {
       benchCmd->add_option("--naive-frames", benchNaiveFrames,
                            "Frames of the naive mode (default: --frames); 0 leaves it out, for sizes where it takes minutes")
           ->check(CLI::Range(0, 10000));
+  benchCmd->add_option("--bands", bench.bands,
+                       "Render each frame in N horizontal bands, one dispatch each (for frames a driver stops)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
   benchCmd->add_flag("--quality", bench.quality,
                      "Also the PSNR of both images against a 16-sample naive render (twice the size, 2x2 grid)");
   benchCmd->add_option("--time", bench.timeSeconds, "Scene time t in seconds");

@@ -3,6 +3,7 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -47,8 +48,16 @@ glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits) {
 
 Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   workGroup_ = chooseWorkGroupSize(info.limits);
-  const std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
-                              "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
+  std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
+                        "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
+  // The scene walk's distance stack (sdf.lib.glsl) in shared memory: 8 bytes an entry and
+  // invocation, 8 KiB for an 8x8 group. RAYMARCH_SCENE_STACK=local keeps it in a local array
+  // instead (the layout before 2026-12-15: on NVIDIA local memory, cache traffic at every push
+  // and pop), for measuring the two side by side.
+  const char* stack = std::getenv("RAYMARCH_SCENE_STACK");
+  const bool shared = !(stack && std::string(stack) == "local");
+  if (shared)
+    defines += "#define SDF_SHARED_STACK " + std::to_string(workGroup_.x * workGroup_.y) + "\n";
   defines_ = defines;
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
