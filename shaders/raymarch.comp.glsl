@@ -233,7 +233,10 @@ vec3 albedo(Material m, vec3 p) {
 
 // `firstShadow` gets the first light's shadow factor (1 without lights).
 vec3 shade(vec3 p, vec3 n, vec3 viewDir, Material m, out float firstShadow) {
-  vec3 base = albedo(m, p);
+  // The pattern is read a thousandth of a cell inside the surface: a hit point on a cell
+  // boundary (a checker floor at y = 0) lands within the hit tolerance on either side of it,
+  // and the cell would flip from pixel to pixel with the driver's rounding.
+  vec3 base = albedo(m, p - n * (1e-3 * m.pattern.y));
   vec3 color = vec3(0.0);
   firstShadow = 1.0;
   for (int i = 0; i < uLightCount; ++i) {

@@ -10,10 +10,11 @@
 #define MAX_DOMAINS 8
 
 // The distance stack lives in shared memory where the including shader defines
-// SDF_SHARED_STACK as its work group's invocation count: entry k of invocation j at
-// k * SDF_SHARED_STACK + j, so a warp's pushes fall on consecutive banks. A per-invocation
-// array indexed at run time goes to local memory instead, which on NVIDIA means the L1 and
-// L2 caches at every push and pop (the H100 measurements of docs/performance.md).
+// SDF_SHARED_STACK as its work group's invocation count (render::Renderer does with
+// RAYMARCH_SCENE_STACK=shared): entry k of invocation j at k * SDF_SHARED_STACK + j, so a
+// warp's pushes fall on consecutive banks. Otherwise it is a per-invocation array indexed at
+// run time, which NVIDIA puts in local memory (through the L1 and L2 caches at every push
+// and pop; see docs/performance.md).
 #ifdef SDF_SHARED_STACK
 shared float sdfStackD[MAX_STACK * SDF_SHARED_STACK];
 shared uint sdfStackM[MAX_STACK * SDF_SHARED_STACK];

@@ -7,7 +7,9 @@
 // start distances that never pass a ray's first hit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -183,6 +185,55 @@ TEST(Acceleration, SameImageAsNaiveWithLessWork) {
     EXPECT_LT(fast.stats.meanPrimitivesPerPixel, 0.67 * naive.stats.meanPrimitivesPerPixel)
         << "naive " << naive.stats.meanPrimitivesPerPixel << ", accelerated " << fast.stats.meanPrimitivesPerPixel;
   }
+}
+
+// A checker far finer than a pixel (a floor of 0.02 cells seen from 10 units up) in two
+// colours closer than the neighbour test's 0.1: one ray a pixel aliases, and the neighbour
+// test alone keeps single rays there (7% of components off without the pattern test). The primary pass marks the pattern as minified and
+// every floor pixel gets the 2x2 grid: the adaptive image is the naive grid's.
+TEST(Acceleration, AdaptiveAntiAliasingRefinesMinifiedPatterns) {
+  const scene::Scene s = scene::parseScene(R"({"camera": {"position": [0.3, 10, 0.2], "forward": [0, -1, 0], "up": [0, 0, -1]},
+      "materials": {"m": {"specular": 0, "pattern": {"type": "checker", "size": 0.02, "colors": [[0.5, 0.5, 0.5], [0.56, 0.56, 0.56]]}}},
+      "lights": [{"position": [0, 50, 0], "attenuation": [1, 0, 0]}],
+      "render": {"aa": true, "bounces": 0, "shadows": "hard"},
+      "scene": {"type": "plane", "material": "m"}})",
+                                           "fine_checker.json");
+  auto frame = [&](bool accelerated) {
+    render::Renderer& r = test::renderer();
+    r.setAccelerated(accelerated);
+    r.resize(40, 40);
+    r.uploadScene(s, 0.0);
+    r.render({s.camera, s.sky, s.settings});
+    Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
+    r.setAccelerated(true);
+    return out;
+  };
+  const Rendered naive = frame(false), fast = frame(true);
+  std::set<int> levels;
+  for (size_t i = 0; i < naive.color.size(); i += 4) levels.insert(static_cast<int>(naive.color[i] * 255.0f));
+  EXPECT_GE(levels.size(), 3u) << "the grid mixes the two colours in different shares";
+  EXPECT_LT(differingShare(fast.color, naive.color), 0.005);
+}
+
+// The scene walk's two stack layouts (a local array; shared memory with
+// RAYMARCH_SCENE_STACK=shared) give the same distances, so the same picture.
+TEST(Acceleration, SharedMemoryStackGivesTheSameImage) {
+  const scene::Scene s = scene::parseScene(kNested, "nested.json");
+  const Rendered local = renderWith(s, true, 48, 32);
+  setenv("RAYMARCH_SCENE_STACK", "shared", 1);
+  render::Renderer shared(test::glContext().info());
+  unsetenv("RAYMARCH_SCENE_STACK");
+  shared.resize(48, 32);
+  shared.uploadScene(s, 0.0);
+  render::RenderSettings settings = s.settings;
+  settings.supersample = false;
+  shared.render({s.camera, s.sky, settings});
+  const std::vector<float> color = shared.readColor();
+  ASSERT_EQ(color.size(), local.color.size());
+  float largest = 0.0f;
+  for (size_t i = 0; i < color.size(); ++i) largest = std::max(largest, std::abs(color[i] - local.color[i]));
+  EXPECT_LT(largest, 1e-5f);
+  EXPECT_EQ(shared.lastStats().meanPrimitivesPerPixel, local.stats.meanPrimitivesPerPixel);
 }
 
 // Edge-adaptive AA keeps the image: against a 16-sample reference (the naive path at twice

@@ -74,9 +74,11 @@ float edge(float x, float size) {
   return std::min(f, 1.0f - f) * size;
 }
 
+// The floor is y = 0, a checker cell boundary: the shader reads the pattern a thousandth of
+// a cell below the surface (y = -0.0015, cell -1), whichever side of 0 the hit rounded to.
 TEST(Material, PatternsMatchTheirClosedForms) {
   expectTwoColourPattern(R"("type": "checker", "size": 1.5)", 1.5f,
-                         [](glm::vec3 p) { return parity(std::floor(p.x / 1.5f) + std::floor(p.y / 1.5f) + std::floor(p.z / 1.5f), 1.0f) == 0.0f; },
+                         [](glm::vec3 p) { return parity(std::floor(p.x / 1.5f) - 1.0f + std::floor(p.z / 1.5f), 1.0f) == 0.0f; },
                          [](glm::vec3 p) { return std::min(edge(p.x, 1.5f), edge(p.z, 1.5f)); });
   expectTwoColourPattern(R"("type": "stripes", "size": 0.7, "axis": "z")", 0.7f,
                          [](glm::vec3 p) { return parity(p.z, 0.7f) == 0.0f; },

@@ -50,12 +50,14 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   workGroup_ = chooseWorkGroupSize(info.limits);
   std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
                         "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
-  // The scene walk's distance stack (sdf.lib.glsl) in shared memory: 8 bytes an entry and
-  // invocation, 8 KiB for an 8x8 group. RAYMARCH_SCENE_STACK=local keeps it in a local array
-  // instead (the layout before 2026-12-15: on NVIDIA local memory, cache traffic at every push
-  // and pop), for measuring the two side by side.
+  // The scene walk's distance stack (sdf.lib.glsl): a local array per invocation, or with
+  // RAYMARCH_SCENE_STACK=shared in shared memory (8 bytes an entry and invocation, 8 KiB for
+  // an 8x8 group). NOTE: on NVIDIA the local array is local memory (the H100's compiled
+  // kernel of 2026-12-15 holds 58 vec4 of it), cache traffic at every push and pop; the
+  // shared layout is meant to remove that but has not run on a GPU yet (same speed and image
+  // on llvmpipe), so it stays opt-in until an A/B run on the H100 says which is faster.
   const char* stack = std::getenv("RAYMARCH_SCENE_STACK");
-  const bool shared = !(stack && std::string(stack) == "local");
+  const bool shared = stack && std::string(stack) == "shared";
   if (shared)
     defines += "#define SDF_SHARED_STACK " + std::to_string(workGroup_.x * workGroup_.y) + "\n";
   defines_ = defines;
