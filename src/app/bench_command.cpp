@@ -31,18 +31,18 @@ double median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
-// One frame, in `bands` horizontal bands of the image (one dispatch set each, whole tile rows;
-// at most one a tile row) when above 1:
-// a driver may stop a dispatch that runs for seconds (a naive frame of thousands of
-// primitives). Tiles are the image's, so the bands trace the rays of one dispatch; only
-// adaptive AA's edge test stops at a band's border. Returns the summed GPU ms (-1 without
-// timer queries) and the work counts over the whole image.
+// One measured frame: summed GPU ms (-1 without timer queries), wall ms, work counts over the
+// whole image.
 struct Frame {
   double gpuMs = 0.0;
   double wallMs = 0.0;
   render::FrameStats stats;
 };
 
+// One frame, in `bands` horizontal bands of the image (one dispatch set each, whole tile rows,
+// at most one a tile row) when above 1: a driver may stop a dispatch that runs for seconds (a
+// naive frame of thousands of primitives). Tiles are the image's, so the bands trace the rays
+// of one dispatch; only adaptive AA's edge test stops at a band's border.
 Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, int bands) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point start = Clock::now();
@@ -132,7 +132,7 @@ Quality measureQuality(render::Renderer& renderer, const scene::Scene& scene, co
   renderer.resize(2 * w, 2 * h);
   const std::vector<float> big = frameColor(renderer, scene, options.timeSeconds, fine, render::Acceleration::none());
   renderer.resize(w, h);
-  const double gamma = 2.2;
+  const double gamma = settings.gamma;  // the shader's encoding of the shown image
   std::vector<double> reference(static_cast<size_t>(w) * h * 3, 0.0);
   for (int y = 0; y < 2 * h; ++y)
     for (int x = 0; x < 2 * w; ++x)
@@ -255,12 +255,14 @@ int benchCommand(const BenchOptions& options) {
                      ", \"naive_frames\": " + std::to_string(options.naiveFrames.value_or(options.frames)) +
                      ", \"bands\": " + std::to_string(options.bands) +
                      ", \"scenes\": [";
+  bool anyFailed = false;
   for (size_t i = 0; i < scenes.size(); ++i) {
     render::RenderSettings settings = scenes[i].settings;
     if (options.aa) settings.supersample = *options.aa;
     if (options.bounces) settings.bounces = *options.bounces;
     auto row = [&](const char* name, const ModeResult& m) {
       if (m.failed) {
+        anyFailed = true;
         std::printf("%-28s %-13s frame not finished: the driver stopped it or lost the context (try --bands)\n",
                     options.scenePaths[i].c_str(), name);
         std::fflush(stdout);
@@ -315,7 +317,6 @@ int benchCommand(const BenchOptions& options) {
             (options.parts ? ", \"parts\": [" + partsJson + "]" : "") + qualityJson + "}";
   }
   json += "]}\n";
-  const bool anyFailed = json.find("\"frame not finished\"") != std::string::npos;
   if (!options.jsonPath.empty()) {
     util::writeFileAtomically(options.jsonPath, json);
     std::printf("wrote %s\n", options.jsonPath.c_str());
