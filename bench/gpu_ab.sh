@@ -1,27 +1,45 @@
 #!/usr/bin/env bash
-# A/B of the scene walk's stack layouts on a GPU (RAYMARCH_SCENE_STACK=local, the default,
-# against shared): the reference scene at 1920x1080 (AA, 2 bounces) and generated scenes of
-# 100 to 10 000 primitives, accelerated, each layout in its own process on the same machine,
-# plus each layout's compiled program (RAYMARCH_PROGRAM_BINARY_DIR; on NVIDIA its assembly,
-# where `TEMP lmem0[N]` is the local memory an invocation). Writes into $1 (default: ./ab-out).
+# A/B of the scene walk's variants on a GPU, each variant in its own process on the same
+# machine, so that the numbers compare:
+#   - this build against an older one (optional third argument): before/after;
+#   - the interpreter trimmed to the scene's opcodes (the default) against every opcode
+#     (RAYMARCH_WALK_OPS=all);
+#   - the scene stack in local memory (the default) against shared memory
+#     (RAYMARCH_SCENE_STACK=shared).
+# Each variant: the reference scene at 1920x1080 (AA, 2 bounces; naive and accelerated, with
+# --parts, so the compiled walk's own share shows) and generated scenes of 100 and 10 000
+# primitives at 1920x1080 (accelerated), and its compiled programs (RAYMARCH_PROGRAM_BINARY_DIR;
+# on NVIDIA the assembly as text) with a summary of their size and local memory. Writes into $1.
 #
-#   bash bench/gpu_ab.sh "$OUT" [path/to/raymarch]    # on the GPU machine: .gpu/raymarch
+#   bash bench/gpu_ab.sh "$OUT" [.gpu/raymarch] [.gpu/raymarch_old]
 set -uo pipefail
 out="${1:-ab-out}"
 bin="${2:-.gpu/raymarch}"
+old="${3:-}"
 frames="${FRAMES:-5}"
 mkdir -p "$out"
 {
-  for n in 100 1000 10000; do "$bin" generate --primitives $n -o "$out/generated_$n.json" >/dev/null; done
-  for stack in local shared; do
-    echo "== scene stack: $stack"
-    mkdir -p "$out/binary_$stack"
-    RAYMARCH_SCENE_STACK=$stack RAYMARCH_PROGRAM_BINARY_DIR="$out/binary_$stack" \
-      "$bin" render scenes/thesis.json -o "$out/probe_$stack.png" --size 64x64 >/dev/null
-    RAYMARCH_SCENE_STACK=$stack timeout 120 "$bin" bench scenes/thesis.json --time 1 --size 1920x1080 --aa on \
-      --bounces 2 --frames "$frames" --quality --json "$out/thesis_$stack.json"
-    RAYMARCH_SCENE_STACK=$stack timeout 120 "$bin" bench "$out"/generated_{100,1000,10000}.json --size 1920x1080 \
-      --aa off --frames "$frames" --naive-frames 0 --json "$out/generated_$stack.json"
-  done
-  rm -f "$out"/generated_{100,1000,10000}.json
+  for n in 100 10000; do "$bin" generate --primitives $n -o "/tmp/ab_generated_$n.json" >/dev/null; done
+  variant() {  # label binary env...
+    local label=$1 b=$2
+    shift 2
+    echo "== $label"
+    mkdir -p "$out/binary_$label"
+    env "$@" RAYMARCH_PROGRAM_BINARY_DIR="$out/binary_$label" "$b" render scenes/thesis.json -o /tmp/probe.png --size 64x64 >/dev/null
+    env "$@" RAYMARCH_PROGRAM_BINARY_DIR="$out/binary_$label" "$b" render scenes/thesis.json -o /tmp/probe.png --size 64x64 --naive >/dev/null
+    env "$@" RAYMARCH_PROGRAM_BINARY_DIR="$out/binary_$label" "$b" render /tmp/ab_generated_100.json -o /tmp/probe.png --size 64x64 >/dev/null
+    for f in "$out/binary_$label"/*; do
+      [ -f "$f" ] || continue
+      echo "$f: $(wc -c <"$f") bytes, $(grep -c ';' "$f") statements, $(grep -o 'TEMP lmem[0-9]*\[[0-9]*\]' "$f" | head -3 | tr '\n' ' ')"
+    done
+    env "$@" timeout 150 "$b" bench scenes/thesis.json --time 1 --size 1920x1080 --aa on --bounces 2 --frames "$frames" \
+      --naive-frames 3 --parts --json "$out/thesis_$label.json"
+    env "$@" timeout 150 "$b" bench /tmp/ab_generated_100.json /tmp/ab_generated_10000.json --size 1920x1080 --aa off \
+      --frames "$frames" --naive-frames 0 --json "$out/generated_$label.json"
+  }
+  variant new "$bin" RAYMARCH_WALK_OPS=listed
+  variant new_all_ops "$bin" RAYMARCH_WALK_OPS=all
+  variant new_shared_stack "$bin" RAYMARCH_SCENE_STACK=shared
+  [ -n "$old" ] && variant old "$old" RAYMARCH_SCENE_STACK=local
+  rm -f /tmp/ab_generated_*.json
 } 2>&1 | tee "$out/ab.log"

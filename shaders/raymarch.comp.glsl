@@ -125,12 +125,18 @@ float sceneDistance(vec3 p) {
 
 // The gradient is taken a little back along the incoming ray: at the hit point itself the
 // central differences of an unsigned distance (triangle, quad, segment) cancel out.
+// NOTE: one call site in a loop, not six: every call of sceneDistance is a copy of the whole
+// scene walk in the compiled program (Mesa inlines them all; the program's size and its
+// compile time grow with the count). The sums are exactly d(p + e) - d(p - e) per axis.
 vec3 sceneNormal(vec3 hit, vec3 dir) {
   vec3 p = hit - dir * (2.0 * uNormalEpsilon);
-  vec2 e = vec2(uNormalEpsilon, 0.0);
-  return normalize(vec3(sceneDistance(p + e.xyy) - sceneDistance(p - e.xyy),
-                        sceneDistance(p + e.yxy) - sceneDistance(p - e.yxy),
-                        sceneDistance(p + e.yyx) - sceneDistance(p - e.yyx)));
+  vec3 gradient = vec3(0.0);
+  for (int k = 0; k < 6; ++k) {
+    vec3 axis = vec3(k / 2 == 0 ? 1.0 : 0.0, k / 2 == 1 ? 1.0 : 0.0, k / 2 == 2 ? 1.0 : 0.0);
+    float side = (k & 1) == 0 ? 1.0 : -1.0;
+    gradient += axis * (side * sceneDistance(p + axis * (side * uNormalEpsilon)));
+  }
+  return normalize(gradient);
 }
 
 // Sphere tracing. Returns the distance t of the hit, or -1 when the ray misses; `steps`
@@ -276,52 +282,59 @@ struct FirstHit {
 int gTileCullCount = 0;
 uint gTileCullBase = 0u;
 
+// NOTE: the camera ray and its bounces share one loop (one call of march, sceneNormal and
+// shade), so that the program holds one copy of each (see sceneNormal).
 vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
-  uint matIndex;
-  // Only the camera ray itself stays in its tile's cone: normals, shadows and reflections
-  // see the whole scene.
-  gCullCount = gTileCullCount;
-  gCullBase = gTileCullBase;
-  float t = march(origin, dir, tStart, uMaxSteps, uMaxDistance, matIndex, first.object, first.steps);
-  gCullCount = 0;
   first.shadow = 1.0;
   first.cell = 0.0;
-  if (t < 0.0) {
-    first.surface = vec4(0.0, 0.0, 0.0, -1.0);
-    return sky(dir);
-  }
-  vec3 p = origin + dir * t;
-  vec3 n = sceneNormal(p, dir);
-  first.surface = vec4(n, t);
-  Material m = materials[matIndex];
-  // Noise has octaves down to a quarter of its size.
-  if (m.pattern.x != 0.0)
-    first.cell = (m.pattern.x == PATTERN_NOISE ? 0.25 : 1.0) * m.pattern.y * abs(dot(n, dir));
-  vec3 color = shade(p, n, dir, m, first.shadow);
-  vec3 previous = color;
+  first.surface = vec4(0.0, 0.0, 0.0, -1.0);
+  vec3 color = vec3(0.0);
+  vec3 previous = vec3(1.0);
   // The reference design's chain (each bounce adds its colour times the previous one over
   // the bounce index), weighted by the product of the reflectivities so far (1 there).
-  float weight = m.color.a;
-  for (int bounce = 1; bounce <= uBounces && weight > 0.0; ++bounce) {
-    dir = reflect(dir, n);
-    origin = p + n * uShadowOffset;
-    uint unusedObject;
-    int unusedSteps;
-    float tb = march(origin, dir, 0.0, uReflectionMaxSteps, uReflectionMaxDistance, matIndex,
-                     unusedObject, unusedSteps);
-    // NOTE: a miss ends the chain with the sky; the origin never moves backwards.
-    if (tb < 0.0) {
+  float weight = 1.0;
+  for (int bounce = 0; bounce <= uBounces; ++bounce) {
+    bool camera = bounce == 0;
+    // Only the camera ray itself stays in its tile's cone: normals, shadows and reflections
+    // see the whole scene.
+    gCullCount = camera ? gTileCullCount : 0;
+    gCullBase = gTileCullBase;
+    uint matIndex, object;
+    int steps;
+    float t = march(origin, dir, camera ? tStart : 0.0, camera ? uMaxSteps : uReflectionMaxSteps,
+                    camera ? uMaxDistance : uReflectionMaxDistance, matIndex, object, steps);
+    gCullCount = 0;
+    if (camera) {
+      first.object = object;
+      first.steps = steps;
+    }
+    if (t < 0.0) {
+      if (camera) return sky(dir);
+      // NOTE: a miss ends the chain with the sky; the origin never moves backwards.
       color += weight * sky(dir) * previous / float(bounce);
       break;
     }
-    p = origin + dir * tb;
-    n = sceneNormal(p, dir);
-    m = materials[matIndex];
-    float unusedShadow;
-    vec3 hit = shade(p, n, dir, m, unusedShadow);
-    color += weight * hit * previous / float(bounce);
+    vec3 p = origin + dir * t;
+    vec3 n = sceneNormal(p, dir);
+    Material m = materials[matIndex];
+    float shadow;
+    vec3 hit = shade(p, n, dir, m, shadow);
+    if (camera) {
+      first.surface = vec4(n, t);
+      first.shadow = shadow;
+      // Noise has octaves down to a quarter of its size.
+      if (m.pattern.x != 0.0)
+        first.cell = (m.pattern.x == PATTERN_NOISE ? 0.25 : 1.0) * m.pattern.y * abs(dot(n, dir));
+      color = hit;
+      weight = m.color.a;
+    } else {
+      color += weight * hit * previous / float(bounce);
+      weight *= m.color.a;
+    }
     previous = hit;
-    weight *= m.color.a;
+    if (!(weight > 0.0)) break;
+    dir = reflect(dir, n);
+    origin = p + n * uShadowOffset;
   }
   return color;
 }
@@ -408,20 +421,22 @@ float tileEvaluationShare(ivec2 pixel) {
   return float(tileCulls[tileIndex(pixel / CONE_TILE) + 1u]) / float((hi.x - lo.x) * (hi.y - lo.y));
 }
 
-// The 2x2 grid at quarter-pixel offsets (linear colour); the first sample gives the surface
-// data; `steps` gets the camera rays' steps.
-vec3 supersampled(ivec2 pixel, out FirstHit first, out uint steps) {
+// `samples` camera rays of the pixel (linear colour): 4, the 2x2 grid at quarter-pixel
+// offsets, or 1 through its centre; the first sample gives the surface data; `steps` gets
+// the camera rays' steps. NOTE: one call of radiance for both (see sceneNormal).
+vec3 pixelColor(ivec2 pixel, int samples, out FirstHit first, out uint steps) {
   const vec2 offsets[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.25, 0.75), vec2(0.75, 0.75));
   vec3 color = vec3(0.0);
   steps = 0u;
   float tStart = cameraStart(pixel);
-  for (int s = 0; s < 4; ++s) {
+  for (int s = 0; s < samples; ++s) {
     FirstHit sampleHit;
-    color += radiance(uCameraPosition, cameraRay(vec2(pixel) + offsets[s]), tStart, sampleHit);
+    vec2 offset = samples == 4 ? offsets[s] : vec2(0.5);
+    color += radiance(uCameraPosition, cameraRay(vec2(pixel) + offset), tStart, sampleHit);
     steps += uint(sampleHit.steps);
     if (s == 0) first = sampleHit;
   }
-  return color * 0.25;
+  return samples == 4 ? color * 0.25 : color;
 }
 
 // Whether no ray of the cone (apex o, unit axis, spread as in coneStart) meets the sphere
@@ -539,18 +554,13 @@ void main() {
     float cameraRays = 1.0;
     bool refine = uPass != 2 || isEdge(pixel);
     selectTileCulls(pixel);
-    if (uPass == 2 && refine) {
-      color = supersampled(pixel, first, cameraSteps);
+    // Pass 2 traces the grid where refine, and leaves a flat pixel the primary pass's colour;
+    // the naive path traces the fixed grid everywhere with AA.
+    int samples = uPass == 2 ? (refine ? 4 : 0) : (uSupersample == 1 && uPass == 0 ? 4 : 1);
+    if (samples > 0) color = pixelColor(pixel, samples, first, cameraSteps);
+    if (uPass == 0) cameraRays = float(samples);
+    if (uPass == 2 && refine)
       imageStore(uColor, pixel, vec4(pow(max(color, vec3(0.0)), vec3(uInvGamma)), 1.0));
-    } else if (uPass == 2) {
-      // A flat pixel keeps the primary pass's colour.
-    } else if (uSupersample == 1 && uPass == 0) {
-      color = supersampled(pixel, first, cameraSteps);  // the fixed 2x2 grid everywhere
-      cameraRays = 4.0;
-    } else {
-      color = radiance(uCameraPosition, cameraRay(vec2(pixel) + 0.5), cameraStart(pixel), first);
-      cameraSteps = uint(first.steps);
-    }
     if (uPass < 2) {
       if (uDebugView == VIEW_SHADED)
         color = pow(max(color, vec3(0.0)), vec3(uInvGamma));

@@ -328,22 +328,25 @@ float sdMandelbulb(vec3 p, float power, float iterations) {
 
 // ---- domain operators (src/sdf/primitives.h has the C++ twins and the reasoning) ----
 
-vec3 domainWarp(Node node, vec3 q) {
-  uint kind = node.header.z;
-  vec3 a = node.p0.xyz;
-  if (kind == DOMAIN_ELONGATE) return q - clamp(q, -a, a);
-  if (kind == DOMAIN_REPEAT) return q - a * clamp(floor(q / a + 0.5), -node.p1.xyz, node.p1.xyz);
-  if (kind == DOMAIN_MIRROR) return q - 2.0 * min(dot(q, a) - node.p0.w, 0.0) * a;
-  if (kind == DOMAIN_SYMMETRY) return mix(q, abs(q), a);
-  if (kind == DOMAIN_TWIST) {
-    float c = cos(node.p0.x * q.y), s = sin(node.p0.x * q.y);
-    return vec3(c * q.x - s * q.z, q.y, s * q.x + c * q.z);
-  }
-  if (kind == DOMAIN_BEND) {
-    float c = cos(node.p0.x * q.x), s = sin(node.p0.x * q.x);
-    return vec3(c * q.x - s * q.y, s * q.x + c * q.y, q.z);
-  }
-  return q;  // displace
+// Each domain kind's warp of the point q (already in the node's frame); a and b are the
+// record's p0 and p1. Macros, so that the compiled walk (render::compiledWalkCode) names the
+// one it needs and the interpreter's branches share the text.
+#define DOMAIN_WARP_0(q, a, b) ((q) - clamp((q), -(a).xyz, (a).xyz))
+#define DOMAIN_WARP_1(q, a, b) ((q) - (a).xyz * clamp(floor((q) / (a).xyz + 0.5), -(b).xyz, (b).xyz))
+#define DOMAIN_WARP_2(q, a, b) ((q) - 2.0 * min(dot((q), (a).xyz) - (a).w, 0.0) * (a).xyz)
+#define DOMAIN_WARP_3(q, a, b) mix((q), abs(q), (a).xyz)
+#define DOMAIN_WARP_4(q, a, b) twistWarp((q), (a).x)
+#define DOMAIN_WARP_5(q, a, b) bendWarp((q), (a).x)
+#define DOMAIN_WARP_6(q, a, b) (q)
+
+vec3 twistWarp(vec3 q, float rate) {
+  float c = cos(rate * q.y), s = sin(rate * q.y);
+  return vec3(c * q.x - s * q.z, q.y, s * q.x + c * q.z);
+}
+
+vec3 bendWarp(vec3 q, float rate) {
+  float c = cos(rate * q.x), s = sin(rate * q.x);
+  return vec3(c * q.x - s * q.y, s * q.x + c * q.y, q.z);
 }
 
 // The surface is at least D away where (1 + k (r + D)) D = |g| (twist and bend stretch space
@@ -386,41 +389,278 @@ float opRoundMax(float a, float b, float r) {
   return min(-r, max(a, b)) + length(max(vec2(r + a, r + b), 0.0));
 }
 
-float primitiveDistance(Node node, vec3 pWorld) {
-  vec4 pw = vec4(pWorld, 1.0);
-  vec3 p = vec3(dot(node.objectFromWorld[0], pw), dot(node.objectFromWorld[1], pw),
-                dot(node.objectFromWorld[2], pw));
-  float d;
-  uint op = node.header.x;
-  vec4 a = node.p0;
-  vec4 b = node.p1;
-  if (op == OP_SPHERE) d = sdSphere(p, a.x);
-  else if (op == OP_BOX) d = sdBox(p, a.xyz);
-  else if (op == OP_PLANE) d = sdPlane(p, a.xyz, a.w);
-  else if (op == OP_TORUS) d = sdTorus(p, a.xy);
-  else if (op == OP_CAPSULE) d = sdCapsule(p, a.xyz, b.xyz, b.w);
-  else if (op == OP_ROUNDED_BOX) d = sdRoundedBox(p, a.xyz, a.w);
-  else if (op == OP_BOX_FRAME) d = sdBoxFrame(p, a.xyz, a.w);
-  else if (op == OP_CAPPED_TORUS) d = sdCappedTorus(p, a.xy, a.z, a.w);
-  else if (op == OP_LINK) d = sdLink(p, a.x, a.y, a.z);
-  else if (op == OP_CYLINDER) d = sdCylinder(p, a.x);
-  else if (op == OP_CAPPED_CYLINDER) d = sdCappedCylinder(p, a.x, a.y);
-  else if (op == OP_ROUNDED_CYLINDER) d = sdRoundedCylinder(p, a.x, a.y, a.z);
-  else if (op == OP_CAPPED_CONE) d = sdCappedCone(p, a.x, a.y, a.z);
-  else if (op == OP_ROUND_CONE) d = sdRoundCone(p, a.x, a.y, a.z);
-  else if (op == OP_ELLIPSOID) d = sdEllipsoid(p, a.xyz);
-  else if (op == OP_OCTAHEDRON) d = sdOctahedron(p, a.x);
-  else if (op == OP_PYRAMID) d = sdPyramid(p, a.x);
-  else if (op == OP_TRIANGULAR_PRISM) d = sdTriangularPrism(p, a.xy);
-  else if (op == OP_HEXAGONAL_PRISM) d = sdHexagonalPrism(p, a.xy);
-  // Triangle and quad: a at the origin, b on +x, in the frame flattenScene built.
-  else if (op == OP_MANDELBULB) d = sdMandelbulb(p, a.x, a.y);
-  else if (op == OP_CUSTOM) d = sceneCustom(node.header.z, p, a, b);
-  else if (op == OP_TRIANGLE) d = udTriangle(p, vec3(0.0), vec3(a.x, 0.0, 0.0), vec3(a.y, a.z, 0.0));
-  else d = udQuad(p, vec3(0.0), vec3(a.x, 0.0, 0.0), vec3(a.w, b.x, b.y), vec3(a.y, a.z, 0.0));
-  return d * node.extra.x;
+// Each primitive's distance at p (in its own frame) from its record's p0 (a), p1 (b) and
+// header.z (fn: a custom function's index), before the record's distance scale. Macros for the same reason as
+// DOMAIN_WARP_n; the number is the opcode.
+#define PRIM_0(p, a, b, fn) sdSphere(p, (a).x)
+#define PRIM_1(p, a, b, fn) sdBox(p, (a).xyz)
+#define PRIM_2(p, a, b, fn) sdPlane(p, (a).xyz, (a).w)
+#define PRIM_3(p, a, b, fn) sdTorus(p, (a).xy)
+#define PRIM_4(p, a, b, fn) sdCapsule(p, (a).xyz, (b).xyz, (b).w)
+#define PRIM_5(p, a, b, fn) sdRoundedBox(p, (a).xyz, (a).w)
+#define PRIM_6(p, a, b, fn) sdBoxFrame(p, (a).xyz, (a).w)
+#define PRIM_7(p, a, b, fn) sdCappedTorus(p, (a).xy, (a).z, (a).w)
+#define PRIM_8(p, a, b, fn) sdLink(p, (a).x, (a).y, (a).z)
+#define PRIM_9(p, a, b, fn) sdCylinder(p, (a).x)
+#define PRIM_10(p, a, b, fn) sdCappedCylinder(p, (a).x, (a).y)
+#define PRIM_11(p, a, b, fn) sdRoundedCylinder(p, (a).x, (a).y, (a).z)
+#define PRIM_12(p, a, b, fn) sdCappedCone(p, (a).x, (a).y, (a).z)
+#define PRIM_13(p, a, b, fn) sdRoundCone(p, (a).x, (a).y, (a).z)
+#define PRIM_14(p, a, b, fn) sdEllipsoid(p, (a).xyz)
+#define PRIM_15(p, a, b, fn) sdOctahedron(p, (a).x)
+#define PRIM_16(p, a, b, fn) sdPyramid(p, (a).x)
+#define PRIM_17(p, a, b, fn) sdTriangularPrism(p, (a).xy)
+#define PRIM_18(p, a, b, fn) sdHexagonalPrism(p, (a).xy)
+// Triangle and quad: a at the origin, b on +x, in the frame flattenScene built.
+#define PRIM_19(p, a, b, fn) udTriangle(p, vec3(0.0), vec3((a).x, 0.0, 0.0), vec3((a).y, (a).z, 0.0))
+#define PRIM_20(p, a, b, fn) udQuad(p, vec3(0.0), vec3((a).x, 0.0, 0.0), vec3((a).w, (b).x, (b).y), vec3((a).y, (a).z, 0.0))
+#define PRIM_21(p, a, b, fn) sdMandelbulb(p, (a).x, (a).y)
+#define PRIM_22(p, a, b, fn) sceneCustom(fn, p, a, b)
+
+// Record i's objectFromWorld applied to p (the point in the record's frame).
+vec3 nodePoint(int i, vec3 p) {
+  vec4 pw = vec4(p, 1.0);
+  return vec3(dot(nodes[i].objectFromWorld[0], pw), dot(nodes[i].objectFromWorld[1], pw),
+              dot(nodes[i].objectFromWorld[2], pw));
 }
 
+// Which records the interpreter handles: every opcode and domain kind, unless the program
+// defines WALK_OPS_LISTED and a WALK_OP_<opcode> / WALK_DOMAIN_<kind> for each the scene
+// holds (render::walkOpDefines). NVIDIA's compiler turns the interpreter's short branches into
+// predicated code that runs every branch at every record, so the ones a scene never reaches
+// are left out of its program.
+#ifndef WALK_OPS_LISTED
+#define WALK_OP_0
+#define WALK_OP_1
+#define WALK_OP_2
+#define WALK_OP_3
+#define WALK_OP_4
+#define WALK_OP_5
+#define WALK_OP_6
+#define WALK_OP_7
+#define WALK_OP_8
+#define WALK_OP_9
+#define WALK_OP_10
+#define WALK_OP_11
+#define WALK_OP_12
+#define WALK_OP_13
+#define WALK_OP_14
+#define WALK_OP_15
+#define WALK_OP_16
+#define WALK_OP_17
+#define WALK_OP_18
+#define WALK_OP_19
+#define WALK_OP_20
+#define WALK_OP_21
+#define WALK_OP_22
+#define WALK_OP_100
+#define WALK_OP_101
+#define WALK_OP_102
+#define WALK_OP_103
+#define WALK_OP_104
+#define WALK_OP_105
+#define WALK_OP_106
+#define WALK_OP_107
+#define WALK_OP_108
+#define WALK_OP_110
+#define WALK_OP_111
+#define WALK_OP_112
+#define WALK_OP_113
+#define WALK_OP_114
+#define WALK_OP_115
+#define WALK_OP_116
+#define WALK_OP_117
+#define WALK_DOMAIN_0
+#define WALK_DOMAIN_1
+#define WALK_DOMAIN_2
+#define WALK_DOMAIN_3
+#define WALK_DOMAIN_4
+#define WALK_DOMAIN_5
+#define WALK_DOMAIN_6
+#endif
+
+// The primitive record i (opcode op) at the world (or enclosing domain's) point.
+float primitiveDistance(int i, uint op, vec3 pWorld) {
+  vec3 p = nodePoint(i, pWorld);
+  vec4 a = nodes[i].p0;
+  vec4 b = nodes[i].p1;
+  uint z = nodes[i].header.z;
+  float d = 1e30;
+#ifdef WALK_OP_0
+  if (op == 0u) d = PRIM_0(p, a, b, z);
+#endif
+#ifdef WALK_OP_1
+  if (op == 1u) d = PRIM_1(p, a, b, z);
+#endif
+#ifdef WALK_OP_2
+  if (op == 2u) d = PRIM_2(p, a, b, z);
+#endif
+#ifdef WALK_OP_3
+  if (op == 3u) d = PRIM_3(p, a, b, z);
+#endif
+#ifdef WALK_OP_4
+  if (op == 4u) d = PRIM_4(p, a, b, z);
+#endif
+#ifdef WALK_OP_5
+  if (op == 5u) d = PRIM_5(p, a, b, z);
+#endif
+#ifdef WALK_OP_6
+  if (op == 6u) d = PRIM_6(p, a, b, z);
+#endif
+#ifdef WALK_OP_7
+  if (op == 7u) d = PRIM_7(p, a, b, z);
+#endif
+#ifdef WALK_OP_8
+  if (op == 8u) d = PRIM_8(p, a, b, z);
+#endif
+#ifdef WALK_OP_9
+  if (op == 9u) d = PRIM_9(p, a, b, z);
+#endif
+#ifdef WALK_OP_10
+  if (op == 10u) d = PRIM_10(p, a, b, z);
+#endif
+#ifdef WALK_OP_11
+  if (op == 11u) d = PRIM_11(p, a, b, z);
+#endif
+#ifdef WALK_OP_12
+  if (op == 12u) d = PRIM_12(p, a, b, z);
+#endif
+#ifdef WALK_OP_13
+  if (op == 13u) d = PRIM_13(p, a, b, z);
+#endif
+#ifdef WALK_OP_14
+  if (op == 14u) d = PRIM_14(p, a, b, z);
+#endif
+#ifdef WALK_OP_15
+  if (op == 15u) d = PRIM_15(p, a, b, z);
+#endif
+#ifdef WALK_OP_16
+  if (op == 16u) d = PRIM_16(p, a, b, z);
+#endif
+#ifdef WALK_OP_17
+  if (op == 17u) d = PRIM_17(p, a, b, z);
+#endif
+#ifdef WALK_OP_18
+  if (op == 18u) d = PRIM_18(p, a, b, z);
+#endif
+#ifdef WALK_OP_19
+  if (op == 19u) d = PRIM_19(p, a, b, z);
+#endif
+#ifdef WALK_OP_20
+  if (op == 20u) d = PRIM_20(p, a, b, z);
+#endif
+#ifdef WALK_OP_21
+  if (op == 21u) d = PRIM_21(p, a, b, z);
+#endif
+#ifdef WALK_OP_22
+  if (op == 22u) d = PRIM_22(p, a, b, z);
+#endif
+  return d * nodes[i].extra.x;
+}
+
+// Tile culling (see TileCulls): whether the guard record i is on the tile's culled list,
+// moving the cursor along the ascending list.
+bool walkCulled(int i, inout int cursor) {
+  if (cursor >= gCullCount || nodes[i].header.w != GUARD_CULLABLE) return false;
+  while (cursor < gCullCount && tileCulls[gCullBase + uint(cursor)] < uint(i)) ++cursor;
+  return cursor < gCullCount && tileCulls[gCullBase + uint(cursor)] == uint(i);
+}
+
+// The guard record i's box distance where the walk may skip its subtree there, else -1.
+float guardSkipDistance(int i, vec3 p) {
+  vec4 p0 = nodes[i].p0, p1 = nodes[i].p1;
+  if (p0.w < 0.0) return -1.0;
+  vec3 q = abs(p - (p0.xyz + p1.xyz) * 0.5) - (p1.xyz - p0.xyz) * 0.5;
+  float box = length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
+  return box > max(p1.w, gGuardMinimum) ? box : -1.0;
+}
+
+// The end of a domain (kind) at the warped point p: the child's distance d finished.
+float domainFinish(uint kind, int i, float d, vec3 p) {
+#ifdef WALK_DOMAIN_4
+  if (kind == DOMAIN_TWIST) d = warpedDistance(d, nodes[i].p0.x, length(p.xz), p.y, nodes[i].p1.xyz);
+#endif
+#ifdef WALK_DOMAIN_5
+  if (kind == DOMAIN_BEND) d = warpedDistance(d, nodes[i].p0.x, length(p.xy), p.z, nodes[i].p1.xyz);
+#endif
+#ifdef WALK_DOMAIN_6
+  if (kind == DOMAIN_DISPLACE) d = (d + sceneDisplace(nodes[i].header.w, p)) / (1.0 + nodes[i].p0.x);
+#endif
+  return d * nodes[i].extra.x;
+}
+
+// Operator record i (opcode op) combines a (with its material and object word ma) and b
+// into a; r is the record's p0.x, own its material (NO_MATERIAL: none).
+void walkCombine(uint op, float r, uint own, inout float a, inout uint ma, float b, uint mb) {
+#ifdef WALK_OP_100
+  if (op == OP_UNION) {
+    bool takeA = a <= b;
+    a = takeA ? a : b;
+    ma = takeA ? ma : mb;
+    return;
+  }
+#endif
+#ifdef WALK_OP_101
+  if (op == OP_MORPH) {
+    // The blend counts as the child whose material it takes without one of its own.
+    uint taken = r < 0.5 ? ma : mb;
+    a = mix(a, b, r);
+    ma = own != NO_MATERIAL ? (taken & ~MATERIAL_MASK) | own : taken;
+    return;
+  }
+#endif
+#if defined(WALK_OP_102) || defined(WALK_OP_105)
+  if (op == OP_INTERSECTION || op == OP_SMOOTH_INTERSECTION) {
+    // The farther child gives the surface (the smooth blend's weight on it is >= 0.5).
+    bool takeA = a >= b;
+    a = op == OP_INTERSECTION ? (takeA ? a : b) : opSmoothMax(a, b, r);
+    ma = takeA ? ma : mb;
+    return;
+  }
+#endif
+#if defined(WALK_OP_103) || defined(WALK_OP_106)
+  if (op == OP_SUBTRACTION || op == OP_SMOOTH_SUBTRACTION) {
+    // The first child's material; the object is the child that gives the surface.
+    bool takeA = a >= -b;
+    a = op == OP_SUBTRACTION ? (takeA ? a : -b) : opSmoothMax(a, -b, r);
+    ma = ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK);
+    return;
+  }
+#endif
+#ifdef WALK_OP_104
+  if (op == OP_SMOOTH_UNION) {
+    bool takeA = a <= b;
+    a = opSmoothMin(a, b, r);
+    ma = takeA ? ma : mb;
+    return;
+  }
+#endif
+#if defined(WALK_OP_112) || defined(WALK_OP_115)
+  if (op == OP_CHAMFER_UNION || op == OP_ROUND_UNION) {
+    bool takeA = a <= b;
+    // Divided by the blend's Lipschitz bound sqrt(2): the same surface, a safe step.
+    a = (op == OP_CHAMFER_UNION ? opChamferMin(a, b, r) : opRoundMin(a, b, r)) * 0.70710678;
+    ma = takeA ? ma : mb;
+    return;
+  }
+#endif
+#if defined(WALK_OP_113) || defined(WALK_OP_114) || defined(WALK_OP_116) || defined(WALK_OP_117)
+  {  // chamfer and round intersection and subtraction
+    bool subtract = op == OP_CHAMFER_SUBTRACTION || op == OP_ROUND_SUBTRACTION;
+    float c = subtract ? -b : b;
+    bool takeA = a >= c;
+    a = ((op == OP_CHAMFER_INTERSECTION || op == OP_CHAMFER_SUBTRACTION) ? opChamferMax(a, c, r)
+                                                                         : opRoundMax(a, c, r)) * 0.70710678;
+    ma = subtract ? ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK) : (takeA ? ma : mb);
+  }
+#endif
+}
+
+// The scene walk: the shipped interpreter of the records, or where the program defines
+// WALK_COMPILED, the scene's own straight-line walk (render::compiledWalkCode), included here.
+#include "scene_walk.lib.glsl"
+
+#ifndef WALK_COMPILED
 // Scene distance at p; `material` receives the nearest surface's material index and
 // `object` the node record index (modulo 65536) of the primitive that gave the distance.
 float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
@@ -434,102 +674,64 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   vec3 p = pWorld;
   int cullCursor = 0;
   for (int i = 0; i < uNodeCount; ++i) {
-    Node node = nodes[i];
-    uint op = node.header.x;
+    // Only the header first: the rest of the record is read where the opcode needs it.
+    uvec4 header = nodes[i].header;
+    uint op = header.x;
     if (op < OP_UNION) {
       ++gPrimitiveEvaluations;
-      STACK_D(top) = primitiveDistance(node, p);
-      STACK_M(top) = node.header.y | (uint(i) << OBJECT_SHIFT);
+      STACK_D(top) = primitiveDistance(i, op, p);
+      STACK_M(top) = header.y | (uint(i) << OBJECT_SHIFT);
       ++top;
     } else if (op == OP_GUARD) {
-      if (cullCursor < gCullCount && node.header.w == GUARD_CULLABLE) {
-        while (cullCursor < gCullCount && tileCulls[gCullBase + uint(cullCursor)] < uint(i)) ++cullCursor;
-        if (cullCursor < gCullCount && tileCulls[gCullBase + uint(cullCursor)] == uint(i)) {
-          STACK_D(top) = CULLED_DISTANCE;
-          STACK_M(top) = node.header.y | (uint(i) << OBJECT_SHIFT);
-          ++top;
-          i = int(node.header.z) - 1;
-          continue;
-        }
-      }
-      if (node.p0.w >= 0.0) {
-        vec3 lo = node.p0.xyz, hi = node.p1.xyz;
-        vec3 q = abs(p - (lo + hi) * 0.5) - (hi - lo) * 0.5;
-        float box = length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
-        if (box > max(node.p1.w, gGuardMinimum)) {
-          STACK_D(top) = box;
-          STACK_M(top) = node.header.y | (uint(i) << OBJECT_SHIFT);
-          ++top;
-          i = int(node.header.z) - 1;  // past the subtree (the loop adds one)
-        }
+      float skip = walkCulled(i, cullCursor) ? CULLED_DISTANCE : guardSkipDistance(i, p);
+      if (skip >= 0.0) {
+        STACK_D(top) = skip;
+        STACK_M(top) = header.y | (uint(i) << OBJECT_SHIFT);
+        ++top;
+        i = int(header.z) - 1;  // past the subtree (the loop adds one)
       }
     } else if (op == OP_DOMAIN_BEGIN) {
       saved[domains++] = p;
-      vec4 pw = vec4(p, 1.0);
-      p = domainWarp(node, vec3(dot(node.objectFromWorld[0], pw), dot(node.objectFromWorld[1], pw),
-                                dot(node.objectFromWorld[2], pw)));
+      vec3 q = nodePoint(i, p);
+      vec4 a = nodes[i].p0, b = nodes[i].p1;
+      uint kind = header.z;
+#ifdef WALK_DOMAIN_0
+      if (kind == DOMAIN_ELONGATE) q = DOMAIN_WARP_0(q, a, b);
+#endif
+#ifdef WALK_DOMAIN_1
+      if (kind == DOMAIN_REPEAT) q = DOMAIN_WARP_1(q, a, b);
+#endif
+#ifdef WALK_DOMAIN_2
+      if (kind == DOMAIN_MIRROR) q = DOMAIN_WARP_2(q, a, b);
+#endif
+#ifdef WALK_DOMAIN_3
+      if (kind == DOMAIN_SYMMETRY) q = DOMAIN_WARP_3(q, a, b);
+#endif
+#ifdef WALK_DOMAIN_4
+      if (kind == DOMAIN_TWIST) q = DOMAIN_WARP_4(q, a, b);
+#endif
+#ifdef WALK_DOMAIN_5
+      if (kind == DOMAIN_BEND) q = DOMAIN_WARP_5(q, a, b);
+#endif
+      p = q;
     } else if (op == OP_DOMAIN_END) {
-      float d = STACK_D(top - 1);
-      uint kind = node.header.z;
-      if (kind == DOMAIN_TWIST) d = warpedDistance(d, node.p0.x, length(p.xz), p.y, node.p1.xyz);
-      else if (kind == DOMAIN_BEND) d = warpedDistance(d, node.p0.x, length(p.xy), p.z, node.p1.xyz);
-      else if (kind == DOMAIN_DISPLACE) d = (d + sceneDisplace(node.header.w, p)) / (1.0 + node.p0.x);
-      STACK_D(top - 1) = d * node.extra.x;
+      STACK_D(top - 1) = domainFinish(header.z, i, STACK_D(top - 1), p);
       p = saved[--domains];
     } else if (op == OP_ONION || op == OP_ROUND) {
       float d = STACK_D(top - 1);
-      STACK_D(top - 1) = op == OP_ONION ? abs(d) - node.p0.x : d - node.p0.x;
+      float r = nodes[i].p0.x;
+      STACK_D(top - 1) = op == OP_ONION ? abs(d) - r : d - r;
     } else {
-      float b = STACK_D(top - 1);
-      uint mb = STACK_M(top - 1);
       float a = STACK_D(top - 2);
       uint ma = STACK_M(top - 2);
+      walkCombine(op, nodes[i].p0.x, header.y, a, ma, STACK_D(top - 1), STACK_M(top - 1));
       --top;
-      if (op == OP_UNION) {
-        bool takeA = a <= b;
-        STACK_D(top - 1) = takeA ? a : b;
-        STACK_M(top - 1) = takeA ? ma : mb;
-      } else if (op == OP_MORPH) {
-        float f = node.p0.x;
-        STACK_D(top - 1) = mix(a, b, f);
-        // The blend counts as the child whose material it takes without one of its own.
-        uint taken = f < 0.5 ? ma : mb;
-        STACK_M(top - 1) = node.header.y != NO_MATERIAL
-                              ? (taken & ~MATERIAL_MASK) | node.header.y
-                              : taken;
-      } else if (op == OP_INTERSECTION || op == OP_SMOOTH_INTERSECTION) {
-        // The farther child gives the surface (the smooth blend's weight on it is >= 0.5).
-        bool takeA = a >= b;
-        STACK_D(top - 1) = op == OP_INTERSECTION ? (takeA ? a : b) : opSmoothMax(a, b, node.p0.x);
-        STACK_M(top - 1) = takeA ? ma : mb;
-      } else if (op == OP_SUBTRACTION || op == OP_SMOOTH_SUBTRACTION) {
-        // The first child's material; the object is the child that gives the surface.
-        bool takeA = a >= -b;
-        STACK_D(top - 1) = op == OP_SUBTRACTION ? (takeA ? a : -b) : opSmoothMax(a, -b, node.p0.x);
-        STACK_M(top - 1) = ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK);
-      } else if (op == OP_SMOOTH_UNION) {
-        bool takeA = a <= b;
-        STACK_D(top - 1) = opSmoothMin(a, b, node.p0.x);
-        STACK_M(top - 1) = takeA ? ma : mb;
-      } else if (op == OP_CHAMFER_UNION || op == OP_ROUND_UNION) {
-        bool takeA = a <= b;
-        float r = node.p0.x;
-        // Divided by the blend's Lipschitz bound sqrt(2): the same surface, a safe step.
-        STACK_D(top - 1) = (op == OP_CHAMFER_UNION ? opChamferMin(a, b, r) : opRoundMin(a, b, r)) * 0.70710678;
-        STACK_M(top - 1) = takeA ? ma : mb;
-      } else {  // chamfer and round intersection and subtraction
-        bool subtract = op == OP_CHAMFER_SUBTRACTION || op == OP_ROUND_SUBTRACTION;
-        float c = subtract ? -b : b;
-        bool takeA = a >= c;
-        float r = node.p0.x;
-        STACK_D(top - 1) = ((op == OP_CHAMFER_INTERSECTION || op == OP_CHAMFER_SUBTRACTION)
-                               ? opChamferMax(a, c, r) : opRoundMax(a, c, r)) * 0.70710678;
-        STACK_M(top - 1) = subtract ? ((takeA ? ma : mb) & ~MATERIAL_MASK) | (ma & MATERIAL_MASK)
-                                   : (takeA ? ma : mb);
-      }
+      STACK_D(top - 1) = a;
+      STACK_M(top - 1) = ma;
     }
   }
   material = STACK_M(0) & MATERIAL_MASK;
   object = STACK_M(0) >> OBJECT_SHIFT;
   return STACK_D(0);
 }
+#endif

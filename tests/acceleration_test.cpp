@@ -173,17 +173,24 @@ TEST(Acceleration, SameImageAsNaiveWithLessWork) {
     SCOPED_TRACE(text.substr(0, 60));
     const scene::Scene s = scene::parseScene(text, "scene.json");
     const Rendered naive = renderWith(s, false, 48, 27);
-    const Rendered fast = renderWith(s, true, 48, 27);
-    double sum = 0.0;
-    for (size_t i = 0; i < naive.color.size(); ++i) sum += std::abs(naive.color[i] - fast.color[i]);
-    // NOTE: box distances are smaller steps than the shapes' own, so near boxes a ray takes
-    // more steps; a reflected ray that ran out of its 256 steps in one mode and not the other
-    // changes a pixel.
-    EXPECT_LE(differingShare(naive.color, fast.color), 0.015);
-    EXPECT_LT(sum / static_cast<double>(naive.color.size()), 0.5 / 255.0);
-    EXPECT_LE(differingShare(naive.surface, fast.surface), 0.01);
-    EXPECT_LT(fast.stats.meanPrimitivesPerPixel, 0.67 * naive.stats.meanPrimitivesPerPixel)
-        << "naive " << naive.stats.meanPrimitivesPerPixel << ", accelerated " << fast.stats.meanPrimitivesPerPixel;
+    // The accelerated mode, and its interpreter (the gallery and csg scenes are small enough
+    // for the compiled walk, which leaves the union hierarchy out).
+    render::Acceleration interpreter;
+    interpreter.compiledWalk = false;
+    const Rendered interpreted = renderWith(s, interpreter, 48, 27);
+    const Rendered compiled = renderWith(s, true, 48, 27);
+    for (const Rendered* fast : {&interpreted, &compiled}) {
+      double sum = 0.0;
+      for (size_t i = 0; i < naive.color.size(); ++i) sum += std::abs(naive.color[i] - fast->color[i]);
+      // NOTE: box distances are smaller steps than the shapes' own, so near boxes a ray takes
+      // more steps; a reflected ray that ran out of its 256 steps in one mode and not the
+      // other changes a pixel.
+      EXPECT_LE(differingShare(naive.color, fast->color), 0.015);
+      EXPECT_LT(sum / static_cast<double>(naive.color.size()), 0.5 / 255.0);
+      EXPECT_LE(differingShare(naive.surface, fast->surface), 0.01);
+    }
+    EXPECT_LT(interpreted.stats.meanPrimitivesPerPixel, 0.67 * naive.stats.meanPrimitivesPerPixel)
+        << "naive " << naive.stats.meanPrimitivesPerPixel << ", accelerated " << interpreted.stats.meanPrimitivesPerPixel;
   }
 }
 
@@ -391,9 +398,9 @@ TEST(Acceleration, EachPartAloneKeepsTheImage) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 48, h = 27;
   const Rendered naive = renderWith(s, render::Acceleration::none(), w, h);
-  const Rendered guards = renderWith(s, {true, false, false, false}, w, h);
-  const Rendered cone = renderWith(s, {true, true, false, false}, w, h);
-  const Rendered culled = renderWith(s, {true, false, true, false}, w, h);
+  const Rendered guards = renderWith(s, {true, false, false, false, false}, w, h);
+  const Rendered cone = renderWith(s, {true, true, false, false, false}, w, h);
+  const Rendered culled = renderWith(s, {true, false, true, false, false}, w, h);
   const Rendered all = renderWith(s, render::Acceleration{}, w, h);
   for (const Rendered* r : {&guards, &cone, &culled, &all}) {
     EXPECT_LE(differingShare(naive.color, r->color), 0.015);

@@ -178,14 +178,15 @@ TEST(Cli, BenchReportsBothModesAsJson) {
     EXPECT_GT(s.find("speedup")->number, 0.0);
     EXPECT_GE(s.find("rebuild_ms")->number, 0.0);
   }
-  // --parts: guards alone, then the cone start, then tile culling (AA off: the last is the
-  // accelerated row), each with its own results.
+  // --parts: guards alone, then the cone start, tile culling, adaptive AA (off here: the same
+  // as the row before), each with its own results; the compiled walk's row is the accelerated one.
   for (const json::Value& s : top.find("scenes")->items) {
     const json::Value* parts = s.find("parts");
     ASSERT_NE(parts, nullptr);
-    ASSERT_EQ(parts->items.size(), 3u);
+    ASSERT_EQ(parts->items.size(), 4u);
     EXPECT_EQ(parts->items[0].find("name")->string, "+guards");
     EXPECT_EQ(parts->items[2].find("name")->string, "+tile culling");
+    EXPECT_EQ(parts->items[3].find("name")->string, "+adaptive AA");
     EXPECT_GT(parts->items[1].find("result")->find("median_ms")->number, 0.0);
   }
   EXPECT_NE(r.out.find("+cone start"), std::string::npos) << r.out;

@@ -162,10 +162,11 @@ struct Part {
   render::Acceleration acceleration;
 };
 const Part kParts[] = {
-    {"+guards", {true, false, false, false}},
-    {"+cone start", {true, true, false, false}},
-    {"+tile culling", {true, true, true, false}},
-    {"+adaptive AA", {true, true, true, true}},
+    {"+guards", {true, false, false, false, false}},
+    {"+cone start", {true, true, false, false, false}},
+    {"+tile culling", {true, true, true, false, false}},
+    {"+adaptive AA", {true, true, true, true, false}},
+    {"+compiled walk", {true, true, true, true, true}},
 };
 
 std::string jsonString(const std::string& text) {
@@ -281,7 +282,7 @@ int benchCommand(const BenchOptions& options) {
     }
     std::string partsJson;
     for (const Part& part : kParts) {
-      if (!options.parts || part.acceleration.adaptiveAA) continue;  // the last is the accelerated row
+      if (!options.parts || part.acceleration.compiledWalk) continue;  // the last is the accelerated row
       const ModeResult m = measure(renderer, scenes[i], options, settings, part.acceleration, llvmpipe, options.frames);
       row(part.name, m);
       partsJson += std::string(partsJson.empty() ? "" : ", ") + "{\"name\": " + jsonString(part.name) +

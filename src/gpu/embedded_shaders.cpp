@@ -12,12 +12,15 @@ std::string_view embeddedShader(const std::string& name) {
   return it->second;
 }
 
-std::string expandIncludes(const std::string& source,
-                           const std::function<std::string(const std::string&)>& load) {
+namespace {
+
+// `source` is source string `own`; `next` is the number the next included file gets.
+std::string expandInto(const std::string& source, const std::function<std::string(const std::string&)>& load,
+                       int own, int& next, int level) {
+  if (level > 8) throw std::runtime_error("#include nests more than 8 files deep");
   std::istringstream in(source);
   std::string out;
   int lineNumber = 0;
-  int stringNumber = 0;
   for (std::string line; std::getline(in, line);) {
     ++lineNumber;
     if (line.rfind("#include", 0) != 0) {
@@ -30,15 +33,23 @@ std::string expandIncludes(const std::string& source,
       throw std::runtime_error("line " + std::to_string(lineNumber) +
                                ": expected #include \"file\", got: " + line);
     const std::string name = line.substr(open + 1, close - open - 1);
-    std::string text = load(name);
+    const int number = next++;
+    std::string text = expandInto(load(name), load, number, next, level + 1);
     if (!text.empty() && text.back() != '\n') text += '\n';
-    ++stringNumber;
     // The marker comment keeps the file's line count and names the source string.
-    out += "// begin \"" + name + "\" as source string " + std::to_string(stringNumber) + "\n";
-    out += "#line 1 " + std::to_string(stringNumber) + "\n" + text;
-    out += "#line " + std::to_string(lineNumber + 1) + " 0\n";
+    out += "// begin \"" + name + "\" as source string " + std::to_string(number) + "\n";
+    out += "#line 1 " + std::to_string(number) + "\n" + text;
+    out += "#line " + std::to_string(lineNumber + 1) + " " + std::to_string(own) + "\n";
   }
   return out;
+}
+
+}  // namespace
+
+std::string expandIncludes(const std::string& source,
+                           const std::function<std::string(const std::string&)>& load) {
+  int next = 1;
+  return expandInto(source, load, 0, next, 0);
 }
 
 std::string embeddedProgramSource(const std::string& name) {

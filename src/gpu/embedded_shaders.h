@@ -21,8 +21,8 @@ std::string_view embeddedShader(const std::string& name);
 // `source` with each line `#include "name"` replaced by load(name), between #line directives
 // that give the included text its own source-string number (1, 2, ...) and restore the
 // including file's line numbers after it, so that a compile error names the right line of
-// the right file (formatCompileError reads them back). One level: included files do not
-// include. Throws std::runtime_error for a malformed #include.
+// the right file (formatCompileError reads them back). Included files may include (numbered
+// in the order met, 8 levels at most). Throws std::runtime_error for a malformed #include.
 std::string expandIncludes(const std::string& source,
                            const std::function<std::string(const std::string&)>& load);
 

@@ -179,7 +179,7 @@ class Flattener {
       return;
     }
 
-    if (options_.guards && guardable && node.type == NodeType::Union &&
+    if (options_.guards && options_.hierarchy && guardable && node.type == NodeType::Union &&
         node.children.size() >= static_cast<size_t>(kHierarchyMinChildren)) {
       emitUnionHierarchy(node, worldFromNode, scale, material);
       return;
@@ -620,9 +620,12 @@ std::string sceneCompileError(const scene::Scene& scene, const std::string& deta
   return details;
 }
 
-std::string programSourceWithSceneCode(const std::string& name, const std::string& sceneCode) {
+std::string programSourceWithSceneCode(const std::string& name, const std::string& sceneCode,
+                                       const std::string& walkCode) {
   return gpu::expandIncludes(std::string(gpu::embeddedShader(name)), [&](const std::string& included) {
-    return included == "scene.lib.glsl" ? sceneCode : std::string(gpu::embeddedShader(included));
+    if (included == "scene.lib.glsl") return sceneCode;
+    if (included == "scene_walk.lib.glsl" && !walkCode.empty()) return walkCode;
+    return std::string(gpu::embeddedShader(included));
   });
 }
 

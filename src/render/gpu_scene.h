@@ -164,6 +164,10 @@ struct GpuScene {
 struct FlattenOptions {
   bool guards = false;     // the accelerated walk: bounding-box guards on subtrees
   int minPrimitives = 4;   // the smallest subtree a guard is worth its box test for
+  // With guards: wide unions regrouped into a hierarchy of guarded groups by their boxes.
+  // Off for a compiled walk (render::compiledWalkCode), whose code must not depend on where
+  // the primitives are.
+  bool hierarchy = true;
 };
 
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options = {});
@@ -182,8 +186,10 @@ std::string sceneShaderCode(const scene::Scene& scene);
 // followed by `details` (the driver's whole log and source excerpt).
 std::string sceneCompileError(const scene::Scene& scene, const std::string& details);
 
-// The program source `name` (an embedded shader) with `sceneCode` as its scene.lib.glsl.
-std::string programSourceWithSceneCode(const std::string& name, const std::string& sceneCode);
+// The program source `name` (an embedded shader) with `sceneCode` as its scene.lib.glsl and,
+// unless empty, `walkCode` as its scene_walk.lib.glsl (render::compiledWalkCode).
+std::string programSourceWithSceneCode(const std::string& name, const std::string& sceneCode,
+                                       const std::string& walkCode = "");
 
 // worldFromObject of one node's own transform at time t (translate * rotate * scale).
 glm::mat4 nodeTransform(const scene::Scene& scene, const scene::Transform& transform,

@@ -12,6 +12,7 @@
 #include "gpu/gl_check.h"
 #include "render/camera.h"
 #include "render/gpu_scene.h"
+#include "render/walk_code.h"
 
 namespace raymarch::render {
 namespace {
@@ -111,19 +112,49 @@ void Renderer::resize(int width, int height) {
   height_ = height;
 }
 
+gpu::Program& Renderer::programFor(const std::string& defines, const std::string& source) {
+  // NOTE: a handful: naive and accelerated of the scene, and of the one before it.
+  constexpr size_t kCachedPrograms = 4;
+  const std::string key = defines + '\0' + source;
+  for (size_t i = 0; i < programs_.size(); ++i)
+    if (programs_[i].key == key) {
+      std::rotate(programs_.begin() + static_cast<long>(i), programs_.begin() + static_cast<long>(i) + 1, programs_.end());
+      return *programs_.back().program;
+    }
+  auto program = std::make_unique<gpu::Program>(gpu::Program::compute(kShaderName, source, defines));
+  if (programs_.size() >= kCachedPrograms) programs_.erase(programs_.begin());
+  programs_.push_back({key, std::move(program)});
+  return *programs_.back().program;
+}
+
+namespace {
+
+int primitiveCount(const scene::Node& node) {
+  int count = scene::isPrimitive(node.type) ? 1 : 0;
+  for (const scene::Node& child : node.children) count += primitiveCount(child);
+  return count;
+}
+
+}  // namespace
+
 void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   FlattenOptions options;
   options.guards = acceleration_.guards;
+  const bool compiled = acceleration_.compiledWalk && primitiveCount(scene.root) <= kCompiledWalkMaxPrimitives;
+  options.hierarchy = !compiled;
   const GpuScene gpu = flattenScene(scene, timeSeconds, options);
-  if (program_.id() == 0 || gpu.shaderCode != sceneCode_) {  // a new structure: the only reason
-    try {
-      program_ = gpu::Program::compute(kShaderName, programSourceWithSceneCode(kShaderName, gpu.shaderCode),
-                                       defines_);
-    } catch (const gpu::ShaderError& error) {
-      throw gpu::ShaderError(sceneCompileError(scene, error.what()));
-    }
-    sceneCode_ = gpu.shaderCode;
+  // RAYMARCH_WALK_OPS=all: the interpreter of every opcode, as before it was trimmed to the
+  // scene's (for an A/B measurement; the image is the same).
+  const char* ops = std::getenv("RAYMARCH_WALK_OPS");
+  const bool allOps = ops && std::string(ops) == "all";
+  const std::string defines = defines_ + (compiled || allOps ? "" : walkOpDefines(gpu));
+  try {
+    program_ = &programFor(defines, programSourceWithSceneCode(kShaderName, gpu.shaderCode,
+                                                               compiled ? compiledWalkCode(gpu) : ""));
+  } catch (const gpu::ShaderError& error) {
+    throw gpu::ShaderError(sceneCompileError(scene, error.what()));
   }
+  compiledWalk_ = compiled;
   const std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
   uploadBuffer(buffers_[kVariablesBuffer], variables);
   uploadBuffer(buffers_[0], gpu.nodes);
@@ -148,13 +179,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   const glm::vec3& up = basis.up;
   const glm::vec3& forward = basis.forward;
 
-  if (program_.id() == 0) {  // rendering before any scene: the default scene code
-    program_ = gpu::Program::compute(kShaderName, gpu::embeddedProgramSource(kShaderName), defines_);
-    sceneCode_ = std::string(gpu::embeddedShader("scene.lib.glsl"));
-  }
-  const GLuint p = program_.id();
+  if (!program_)  // rendering before any scene: the default scene code
+    program_ = &programFor(defines_, gpu::embeddedProgramSource(kShaderName));
+  const GLuint p = program_->id();
   glUseProgram(p);
-  auto u = [&](const char* name) { return program_.uniform(name); };
+  auto u = [&](const char* name) { return program_->uniform(name); };
   glUniform2i(u("uResolution"), width_, height_);
   glUniform2i(u("uRegionOrigin"), origin.x, origin.y);
   glUniform2i(u("uRegionEnd"), end.x, end.y);

@@ -56,8 +56,12 @@ struct Acceleration {
   bool coneStart = true;    // camera rays start at their tile's cone pre-pass distance
   bool tileCulling = true;  // camera rays skip the subtrees their tile's cone cannot meet
   bool adaptiveAA = true;   // with AA in the shaded view, the 2x2 grid only at edges
-  static Acceleration none() { return {false, false, false, false}; }
-  bool any() const { return guards || coneStart || tileCulling || adaptiveAA; }
+  // Scenes of up to kCompiledWalkMaxPrimitives primitives: the tree compiled into the
+  // shader's code (render::compiledWalkCode) instead of interpreted record by record, with
+  // guards on the scene's own subtrees but no union hierarchy (at upload).
+  bool compiledWalk = true;
+  static Acceleration none() { return {false, false, false, false, false}; }
+  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk; }
 };
 
 // Largest image side the renderer accepts (further capped by GL_MAX_TEXTURE_SIZE).
@@ -87,9 +91,14 @@ class Renderer {
   // Parts of it alone (tile culling needs guards: without them there is nothing to cull).
   void setAcceleration(const Acceleration& acceleration) { acceleration_ = acceleration; }
   const Acceleration& acceleration() const { return acceleration_; }
+  // Whether the last uploadScene compiled the scene's tree into its walk (compiledWalk on and
+  // the scene small enough).
+  bool walkCompiled() const { return compiledWalk_; }
 
   // Flattens the scene at time t into the storage buffers. Compiles the shader only when
-  // the scene's generated GLSL (its displacement expressions) differs from the last.
+  // the scene's generated GLSL (its displacement expressions, the opcodes its records use,
+  // a compiled walk) is one the renderer has not compiled yet (it keeps the last few
+  // programs, so that naive and accelerated frames alternate without compiles).
   void uploadScene(const scene::Scene& scene, double timeSeconds);
 
   // Renders one frame, in frame.settings.view; the GPU time is measured with a timer query.
@@ -132,8 +141,17 @@ class Renderer {
  private:
   std::vector<float> readTexture(unsigned texture) const;
 
+  // The program for `defines` and `source`, from the cache or compiled.
+  gpu::Program& programFor(const std::string& defines, const std::string& source);
+
   gpu::ContextInfo info_;
-  gpu::Program program_;
+  struct CachedProgram {
+    std::string key;  // defines and source
+    std::unique_ptr<gpu::Program> program;
+  };
+  std::vector<CachedProgram> programs_;  // most recently used last
+  gpu::Program* program_ = nullptr;  // in programs_
+  bool compiledWalk_ = false;
   glm::ivec2 workGroup_{8, 8};
   int width_ = 0;
   int height_ = 0;
@@ -145,7 +163,6 @@ class Renderer {
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
   Acceleration acceleration_;
-  std::string sceneCode_;  // the scene.lib.glsl the program was compiled with
   int statsPixels_ = 0;                  // pixels of the frame the counters belong to
   int nodeCount_ = 0;
   int lightCount_ = 0;

@@ -175,8 +175,10 @@ void Viewer::State::drawPanel() {
       changed |= ImGui::Checkbox("cone start", &parts.coneStart);
       changed |= ImGui::Checkbox("tile culling (needs guards)", &parts.tileCulling);
       changed |= ImGui::Checkbox("adaptive AA", &parts.adaptiveAA);
+      const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
+      changed |= walkChanged;
       if (changed) renderer->setAcceleration(parts);
-      uploadNeeded = uploadNeeded || guardsChanged;
+      uploadNeeded = uploadNeeded || guardsChanged || walkChanged;
       ImGui::TreePop();
     }
     ImGui::SliderInt("bounces", &r.bounces, 0, render::kMaxBounces);
