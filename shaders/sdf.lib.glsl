@@ -668,6 +668,11 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   float stackD[MAX_STACK];
   uint stackM[MAX_STACK];  // material | object << OBJECT_SHIFT
 #endif
+  // The top entry lives in registers (topD, topM), entries 0 to top - 2 in the stack: a push
+  // spills the old top, an operator reads one entry and combines it into the top, so a union
+  // chain costs one store and one load per member instead of six.
+  float topD = CULLED_DISTANCE;
+  uint topM = NO_MATERIAL;
   vec3 saved[MAX_DOMAINS];
   int top = 0;
   int domains = 0;
@@ -677,17 +682,17 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     // Only the header first: the rest of the record is read where the opcode needs it.
     uvec4 header = nodes[i].header;
     uint op = header.x;
+    bool push = false;
+    float pushD = 0.0;
     if (op < OP_UNION) {
       ++gPrimitiveEvaluations;
-      STACK_D(top) = primitiveDistance(i, op, p);
-      STACK_M(top) = header.y | (uint(i) << OBJECT_SHIFT);
-      ++top;
+      pushD = primitiveDistance(i, op, p);
+      push = true;
     } else if (op == OP_GUARD) {
       float skip = walkCulled(i, cullCursor) ? CULLED_DISTANCE : guardSkipDistance(i, p);
       if (skip >= 0.0) {
-        STACK_D(top) = skip;
-        STACK_M(top) = header.y | (uint(i) << OBJECT_SHIFT);
-        ++top;
+        pushD = skip;
+        push = true;
         i = int(header.z) - 1;  // past the subtree (the loop adds one)
       }
     } else if (op == OP_DOMAIN_BEGIN) {
@@ -715,23 +720,30 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
 #endif
       p = q;
     } else if (op == OP_DOMAIN_END) {
-      STACK_D(top - 1) = domainFinish(header.z, i, STACK_D(top - 1), p);
+      topD = domainFinish(header.z, i, topD, p);
       p = saved[--domains];
     } else if (op == OP_ONION || op == OP_ROUND) {
-      float d = STACK_D(top - 1);
       float r = nodes[i].p0.x;
-      STACK_D(top - 1) = op == OP_ONION ? abs(d) - r : d - r;
+      topD = op == OP_ONION ? abs(topD) - r : topD - r;
     } else {
       float a = STACK_D(top - 2);
       uint ma = STACK_M(top - 2);
-      walkCombine(op, nodes[i].p0.x, header.y, a, ma, STACK_D(top - 1), STACK_M(top - 1));
+      walkCombine(op, nodes[i].p0.x, header.y, a, ma, topD, topM);
       --top;
-      STACK_D(top - 1) = a;
-      STACK_M(top - 1) = ma;
+      topD = a;
+      topM = ma;
+    }
+    if (push) {
+      // NOTE: at top == 0 this stores the initial values into entry 0, which nothing reads.
+      STACK_D(max(top - 1, 0)) = topD;
+      STACK_M(max(top - 1, 0)) = topM;
+      topD = pushD;
+      topM = header.y | (uint(i) << OBJECT_SHIFT);
+      ++top;
     }
   }
-  material = STACK_M(0) & MATERIAL_MASK;
-  object = STACK_M(0) >> OBJECT_SHIFT;
-  return STACK_D(0);
+  material = topM & MATERIAL_MASK;
+  object = topM >> OBJECT_SHIFT;
+  return topD;
 }
 #endif
