@@ -44,9 +44,14 @@ RunResult runRaymarch(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, readFile(out), readFile(err)};
 }
 
+// NOTE: every process of the test binary writes these at start (the parameter lists are
+// built then), so under `ctest -j` one process could read a file another was rewriting:
+// written aside and renamed over, it is always whole.
 std::string writeScene(const std::string& name, const std::string& text) {
   const std::string path = test::outputPath(name);
-  std::ofstream(path) << text;
+  const std::string aside = path + "." + std::to_string(::getpid()) + ".tmp";
+  std::ofstream(aside) << text;
+  fs::rename(aside, path);
   return path;
 }
 
