@@ -217,6 +217,33 @@ TEST(Walk, TrimmedInterpreterGivesTheFullOnesImage) {
   EXPECT_EQ(trimmed.color, full.color);
 }
 
+// The programs the renderer builds for a scene pass glslangValidator (the reference compiler,
+// stricter than Mesa's; NVIDIA's is stricter too): the compiled walk of every kind of record
+// and of the shipped scenes, and the interpreter trimmed to each scene's opcodes.
+TEST(Walk, GeneratedProgramsPassGlslangValidator) {
+  std::vector<std::pair<std::string, scene::Scene>> scenes;
+  scenes.emplace_back("every", scene::parseScene(kEveryRecord, "every.json"));
+  for (const char* name : {"thesis", "showcase", "custom", "mandelbulb"})
+    scenes.emplace_back(name, scene::loadScene(test::sourcePath(std::string("scenes/") + name + ".json")));
+  for (const auto& [name, s] : scenes) {
+    for (bool compiled : {true, false}) {
+      render::FlattenOptions options;
+      options.guards = true;
+      options.hierarchy = !compiled;
+      const render::GpuScene gpu = render::flattenScene(s, 0.0, options);
+      const std::string source = gpu::injectDefines(
+          render::programSourceWithSceneCode("raymarch.comp.glsl", gpu.shaderCode,
+                                             compiled ? render::compiledWalkCode(gpu) : ""),
+          "#define LOCAL_SIZE_X 8\n#define LOCAL_SIZE_Y 8\n" + (compiled ? std::string() : render::walkOpDefines(gpu)));
+      const std::string path = test::outputPath("walk_" + name + (compiled ? "_compiled" : "_trimmed") + ".comp.glsl");
+      std::ofstream(path) << source;
+      const std::string log = test::outputPath("walk_glslang.txt");
+      EXPECT_EQ(std::system(("glslangValidator -S comp " + path + " >" + log + " 2>&1").c_str()), 0)
+          << path << ": see " << log;
+    }
+  }
+}
+
 // Each call of sceneDistance in the main shader is a whole copy of the scene walk in the
 // program (Mesa inlines every one): the shader keeps them to the camera march, the normal,
 // the shadow ray and the cone pre-pass. Forty-nine copies made llvmpipe's compile a minute.
