@@ -4,8 +4,8 @@
 #   - this build against an older one (optional third argument): before/after;
 #   - the interpreter trimmed to the scene's opcodes (the default) against every opcode
 #     (RAYMARCH_WALK_OPS=all);
-#   - the scene stack in local memory (the default) against shared memory
-#     (RAYMARCH_SCENE_STACK=shared).
+#   - the scene stack in shared memory (the default) against local memory
+#     (RAYMARCH_SCENE_STACK=local).
 # Each variant: the reference scene at 1920x1080 (AA, 2 bounces; naive and accelerated, with
 # --parts, so the compiled walk's own share shows) and generated scenes of 100 and 10 000
 # primitives at 1920x1080 (accelerated), and its compiled programs (RAYMARCH_PROGRAM_BINARY_DIR;
@@ -38,8 +38,8 @@ mkdir -p "$out"
       --frames "$frames" --naive-frames 0 --json "$out/generated_$label.json"
   }
   variant new "$bin" RAYMARCH_WALK_OPS=listed
+  [ -n "$old" ] && variant old "$old" RAYMARCH_SCENE_STACK=local  # local: the old default
   variant new_all_ops "$bin" RAYMARCH_WALK_OPS=all
-  variant new_shared_stack "$bin" RAYMARCH_SCENE_STACK=shared
-  [ -n "$old" ] && variant old "$old" RAYMARCH_SCENE_STACK=local
+  variant new_local_stack "$bin" RAYMARCH_SCENE_STACK=local
   rm -f /tmp/ab_generated_*.json
 } 2>&1 | tee "$out/ab.log"

@@ -10,8 +10,8 @@
 #define MAX_DOMAINS 8
 
 // The distance stack lives in shared memory where the including shader defines
-// SDF_SHARED_STACK as its work group's invocation count (render::Renderer does with
-// RAYMARCH_SCENE_STACK=shared): entry k of invocation j at k * SDF_SHARED_STACK + j, so a
+// SDF_SHARED_STACK as its work group's invocation count (render::Renderer does, unless
+// RAYMARCH_SCENE_STACK=local): entry k of invocation j at k * SDF_SHARED_STACK + j, so a
 // warp's pushes fall on consecutive banks. Otherwise it is a per-invocation array indexed at
 // run time, which NVIDIA puts in local memory (through the L1 and L2 caches at every push
 // and pop; see docs/performance.md).

@@ -222,25 +222,30 @@ TEST(Acceleration, AdaptiveAntiAliasingRefinesMinifiedPatterns) {
   EXPECT_LT(differingShare(fast.color, naive.color), 0.005);
 }
 
-// The scene walk's two stack layouts (a local array; shared memory with
-// RAYMARCH_SCENE_STACK=shared) give the same distances, so the same picture.
-TEST(Acceleration, SharedMemoryStackGivesTheSameImage) {
+// The interpreter's two stack layouts (shared memory, the default; a local array with
+// RAYMARCH_SCENE_STACK=local) give the same distances, so the same picture.
+TEST(Acceleration, LocalAndSharedStacksGiveTheSameImage) {
   const scene::Scene s = scene::parseScene(kNested, "nested.json");
-  const Rendered local = renderWith(s, true, 48, 32);
-  setenv("RAYMARCH_SCENE_STACK", "shared", 1);
-  render::Renderer shared(test::glContext().info());
+  render::Acceleration interpreter;
+  interpreter.compiledWalk = false;  // the compiled walk keeps no stack
+  const Rendered shared = renderWith(s, interpreter, 48, 32);
+  setenv("RAYMARCH_SCENE_STACK", "local", 1);
+  render::Renderer local(test::glContext().info());
   unsetenv("RAYMARCH_SCENE_STACK");
-  shared.resize(48, 32);
-  shared.uploadScene(s, 0.0);
+  local.setAcceleration(interpreter);
+  local.resize(48, 32);
+  local.uploadScene(s, 0.0);
+  EXPECT_FALSE(local.walkCompiled());
   render::RenderSettings settings = s.settings;
   settings.supersample = false;
-  shared.render({s.camera, s.sky, settings});
-  const std::vector<float> color = shared.readColor();
-  ASSERT_EQ(color.size(), local.color.size());
+  local.render({s.camera, s.sky, settings});
+  const std::vector<float> color = local.readColor();
+  ASSERT_EQ(color.size(), shared.color.size());
   float largest = 0.0f;
-  for (size_t i = 0; i < color.size(); ++i) largest = std::max(largest, std::abs(color[i] - local.color[i]));
+  for (size_t i = 0; i < color.size(); ++i) largest = std::max(largest, std::abs(color[i] - shared.color[i]));
   EXPECT_LT(largest, 1e-5f);
-  EXPECT_EQ(shared.lastStats().meanPrimitivesPerPixel, local.stats.meanPrimitivesPerPixel);
+  EXPECT_GT(shared.stats.meanPrimitivesPerPixel, 0.0);
+  EXPECT_EQ(local.lastStats().meanPrimitivesPerPixel, shared.stats.meanPrimitivesPerPixel);
 }
 
 // Edge-adaptive AA keeps the image: against a 16-sample reference (the naive path at twice

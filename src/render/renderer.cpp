@@ -51,15 +51,14 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   workGroup_ = chooseWorkGroupSize(info.limits);
   std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
                         "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
-  // The scene walk's distance stack (sdf.lib.glsl): a local array per invocation, or with
-  // RAYMARCH_SCENE_STACK=shared in shared memory (8 bytes an entry and invocation, 8 KiB for
-  // an 8x8 group). NOTE: on NVIDIA the local array is local memory (the H100's compiled
-  // kernel of 2026-12-15 holds 58 vec4 of it), cache traffic at every push and pop; the
-  // shared layout is meant to remove that but has not run on a GPU yet (same speed and image
-  // on llvmpipe), so it stays opt-in until an A/B run on the H100 says which is faster.
+  // The interpreter's stack (sdf.lib.glsl) in shared memory (8 bytes an entry and
+  // invocation, 8 KiB for an 8x8 group), or with RAYMARCH_SCENE_STACK=local a local array per
+  // invocation. NOTE: measured on an H200 (2026-12-16, bench/gpu_ab.sh): NVIDIA puts the local
+  // array in local memory, 174 vec4 an invocation for the four copies of the walk, and the
+  // naive reference frame took 579 ms with it against 104 ms in shared memory.
   const char* stack = std::getenv("RAYMARCH_SCENE_STACK");
-  const bool shared = stack && std::string(stack) == "shared";
-  if (shared)
+  const bool local = stack && std::string(stack) == "local";
+  if (!local)
     defines += "#define SDF_SHARED_STACK " + std::to_string(workGroup_.x * workGroup_.y) + "\n";
   defines_ = defines;
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
