@@ -111,16 +111,19 @@ void Renderer::resize(int width, int height) {
   height_ = height;
 }
 
-gpu::Program& Renderer::programFor(const std::string& defines, const std::string& source) {
-  // NOTE: a handful: naive and accelerated of the scene, and of the one before it.
+gpu::Program& Renderer::programFor(const std::string& defines, const std::string& sceneCode,
+                                   const std::string& walkCode) {
+  // NOTE: a handful: naive and accelerated of the scene, and of the one before it. Keyed by
+  // the parts, so that an upload per frame (an animated scene) never expands the source.
   constexpr size_t kCachedPrograms = 4;
-  const std::string key = defines + '\0' + source;
+  const std::string key = defines + '\0' + sceneCode + '\0' + walkCode;
   for (size_t i = 0; i < programs_.size(); ++i)
     if (programs_[i].key == key) {
       std::rotate(programs_.begin() + static_cast<long>(i), programs_.begin() + static_cast<long>(i) + 1, programs_.end());
       return *programs_.back().program;
     }
-  auto program = std::make_unique<gpu::Program>(gpu::Program::compute(kShaderName, source, defines));
+  auto program = std::make_unique<gpu::Program>(gpu::Program::compute(
+      kShaderName, programSourceWithSceneCode(kShaderName, sceneCode, walkCode), defines));
   if (programs_.size() >= kCachedPrograms) programs_.erase(programs_.begin());
   programs_.push_back({key, std::move(program)});
   return *programs_.back().program;
@@ -148,8 +151,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   const bool allOps = ops && std::string(ops) == "all";
   const std::string defines = defines_ + (compiled || allOps ? "" : walkOpDefines(gpu));
   try {
-    program_ = &programFor(defines, programSourceWithSceneCode(kShaderName, gpu.shaderCode,
-                                                               compiled ? compiledWalkCode(gpu) : ""));
+    program_ = &programFor(defines, gpu.shaderCode, compiled ? compiledWalkCode(gpu) : "");
   } catch (const gpu::ShaderError& error) {
     throw gpu::ShaderError(sceneCompileError(scene, error.what()));
   }
@@ -179,7 +181,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   const glm::vec3& forward = basis.forward;
 
   if (!program_)  // rendering before any scene: the default scene code
-    program_ = &programFor(defines_, gpu::embeddedProgramSource(kShaderName));
+    program_ = &programFor(defines_, std::string(gpu::embeddedShader("scene.lib.glsl")), "");
   const GLuint p = program_->id();
   glUseProgram(p);
   auto u = [&](const char* name) { return program_->uniform(name); };

@@ -141,12 +141,13 @@ class Renderer {
  private:
   std::vector<float> readTexture(unsigned texture) const;
 
-  // The program for `defines` and `source`, from the cache or compiled.
-  gpu::Program& programFor(const std::string& defines, const std::string& source);
+  // The program for `defines`, the scene's code and walk (empty: the shipped one), from the
+  // cache or compiled.
+  gpu::Program& programFor(const std::string& defines, const std::string& sceneCode, const std::string& walkCode);
 
   gpu::ContextInfo info_;
   struct CachedProgram {
-    std::string key;  // defines and source
+    std::string key;  // defines, scene code and walk code
     std::unique_ptr<gpu::Program> program;
   };
   std::vector<CachedProgram> programs_;  // most recently used last
