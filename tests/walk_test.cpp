@@ -15,7 +15,6 @@
 #include "gpu/embedded_shaders.h"
 #include "gpu/program.h"
 #include "render/gpu_scene.h"
-#include "render/point_evaluator.h"
 #include "render/renderer.h"
 #include "render/walk_code.h"
 #include "scene/scene.h"

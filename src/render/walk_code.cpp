@@ -4,7 +4,6 @@
 #include <initializer_list>
 #include <set>
 #include <stdexcept>
-#include <utility>
 #include <vector>
 
 namespace raymarch::render {
