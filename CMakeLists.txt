@@ -16,6 +16,7 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 find_package(glfw3 3.3 REQUIRED)
 find_package(glm REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
 
 # Warnings as errors on our own code only.
@@ -34,7 +35,7 @@ add_library(raymarch_core STATIC ${RAYMARCH_CORE_SOURCES})
 target_include_directories(raymarch_core PUBLIC src)
 target_include_directories(raymarch_core SYSTEM PUBLIC ${STB_INCLUDE_DIR})
 target_compile_options(raymarch_core PRIVATE ${RAYMARCH_WARNINGS})
-target_link_libraries(raymarch_core PUBLIC raymarch_shaders PkgConfig::EPOXY PkgConfig::EGL PkgConfig::IMGUI glfw glm::glm ${CMAKE_DL_LIBS})
+target_link_libraries(raymarch_core PUBLIC raymarch_shaders PkgConfig::EPOXY PkgConfig::EGL PkgConfig::IMGUI glfw glm::glm Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_definitions(raymarch_core PUBLIC GLM_FORCE_CXX17)
 
 file(GLOB RAYMARCH_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)

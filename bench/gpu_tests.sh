@@ -9,4 +9,4 @@ out="${1:-gpu-out}"
 mkdir -p "$out"
 echo "== GPU-side tests (the CLI and glslang tests need the build tree and run on CI instead)"
 RAYMARCH_SOURCE_DIR=$PWD RAYMARCH_TEST_OUTPUT_DIR="$out/tests" .gpu/raymarch_tests \
-  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:DebugView*:Sdf*:Domain*:Material*:CustomFunction*:Acceleration*:Walk*:FrameStats*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30
+  --gtest_filter='Analytic*:Golden*:Renderer*:Scene*:DebugView*:Sdf*:Domain*:Material*:CustomFunction*:Acceleration*:Grid*:Walk*:FrameStats*:Shaders.CompileError*' 2>&1 | tee "$out/tests.log" | tail -30

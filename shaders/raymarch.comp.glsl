@@ -151,7 +151,7 @@ float march(vec3 origin, vec3 dir, float tStart, int maxSteps, float maxDistance
   for (int i = 0; i < maxSteps; ++i) {
     float d = sceneDistance(origin + dir * t, material, object);
     steps = i + 1;
-    if (d < uHitEpsilon * t) return t;
+    if (d < uHitEpsilon * t && !gGridBound) return t;
     t += d;
     if (t > maxDistance) break;
   }
@@ -184,8 +184,11 @@ float shadowFactor(vec3 origin, vec3 toLight, float lightDistance) {
     gGuardMinimum = uSoftShadows == 1 ? t / uShadowK : 0.0;
     float h = sceneDistance(origin + toLight * t);
     gGuardMinimum = 0.0;
-    if (h < uHitEpsilon * max(t, 1.0)) return uUmbra;
-    if (uSoftShadows == 1 && t > 0.0) res = min(res, uShadowK * h / t);
+    // The members' grid's bound is a safe step, not a distance the penumbra may read.
+    if (!gGridBound) {
+      if (h < uHitEpsilon * max(t, 1.0)) return uUmbra;
+      if (uSoftShadows == 1 && t > 0.0) res = min(res, uShadowK * h / t);
+    }
     t += h;
   }
   return max(res, uUmbra);

@@ -96,6 +96,9 @@ uint gCullBase = 0u;
 // Guards skip a subtree only where the point is farther than this from its box (soft shadow
 // rays raise it to t/k, so that the penumbra estimate never sees a box instead of a shape).
 float gGuardMinimum = 0.0;
+// Whether the last sdfSceneDistance returned the members' grid's bound (SDF_GRID): a safe
+// step, not a surface's distance, so no hit and no penumbra sample.
+bool gGridBound = false;
 // Primitive distance evaluations so far (the renderer's work counter; the caller resets it).
 uint gPrimitiveEvaluations = 0u;
 // header.z of domain records (render::DomainKind).
@@ -661,9 +664,9 @@ void walkCombine(uint op, float r, uint own, inout float a, inout uint ma, float
 #include "scene_walk.lib.glsl"
 
 #ifndef WALK_COMPILED
-// Scene distance at p; `material` receives the nearest surface's material index and
-// `object` the node record index (modulo 65536) of the primitive that gave the distance.
-float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
+// The interpreter: records [begin, end) from an empty stack at the world point; returns the
+// distance and sets `word` to its material | object << OBJECT_SHIFT.
+float walkRecords(int begin, int end, vec3 pWorld, out uint word) {
 #ifndef SDF_SHARED_STACK
   float stackD[MAX_STACK];
   uint stackM[MAX_STACK];  // material | object << OBJECT_SHIFT
@@ -678,7 +681,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   int domains = 0;
   vec3 p = pWorld;
   int cullCursor = 0;
-  for (int i = 0; i < uNodeCount; ++i) {
+  for (int i = begin; i < end; ++i) {
     // Only the header first: the rest of the record is read where the opcode needs it.
     uvec4 header = nodes[i].header;
     uint op = header.x;
@@ -742,8 +745,75 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       ++top;
     }
   }
-  material = topM & MATERIAL_MASK;
-  object = topM >> OBJECT_SHIFT;
+  word = topM;
   return topD;
 }
+
+#ifdef SDF_GRID
+// The members' grid (render::SceneGrid, src/render/scene_grid.h): per cell the record ranges
+// of the top-level union's members near it; entries [0, uGridGlobals) are the unbounded
+// members, evaluated everywhere.
+struct GridCell {
+  uint offset;
+  uint count;
+  float clearance;  // every unlisted member is at least exit(p) + clearance away
+  uint unused;
+};
+layout(std430, binding = 8) readonly buffer GridCells { GridCell gridCells[]; };
+layout(std430, binding = 9) readonly buffer GridEntries { uvec2 gridEntries[]; };
+uniform vec3 uGridOrigin;
+uniform float uGridCell;
+uniform ivec3 uGridDims;
+uniform float uGridMargin;
+uniform int uGridGlobals;
+
+float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
+  vec3 g = (pWorld - uGridOrigin) / uGridCell;
+  vec3 dims = vec3(uGridDims);
+  float bound;
+  uint offset = 0u;
+  int count = 0;
+  if (any(lessThan(g, vec3(0.0))) || any(greaterThanEqual(g, dims))) {
+    // Outside the grid: every bounded member lies margin inside its box.
+    bound = length(max(max(-g, g - dims), 0.0)) * uGridCell + uGridMargin;
+  } else {
+    ivec3 c = min(ivec3(g), uGridDims - 1);
+    GridCell cell = gridCells[(c.z * uGridDims.y + c.y) * uGridDims.x + c.x];
+    vec3 f = g - vec3(c);
+    vec3 toFace = min(f, 1.0 - f);
+    bound = max(min(toFace.x, min(toFace.y, toFace.z)), 0.0) * uGridCell + cell.clearance;
+    offset = cell.offset;
+    count = int(cell.count);
+  }
+  float best = CULLED_DISTANCE;
+  uint bestWord = NO_MATERIAL;
+  for (int k = 0; k < uGridGlobals + count; ++k) {
+    uvec2 range = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
+    uint word;
+    float d = walkRecords(int(range.x), int(range.y), pWorld, word);
+    if (d < best) {
+      best = d;
+      bestWord = word;
+    }
+  }
+  gGridBound = bound < best;
+  if (gGridBound) {
+    best = bound;
+    bestWord = NO_MATERIAL;
+  }
+  material = bestWord & MATERIAL_MASK;
+  object = bestWord >> OBJECT_SHIFT;
+  return best;
+}
+#else
+// Scene distance at p; `material` receives the nearest surface's material index and
+// `object` the node record index (modulo 65536) of the primitive that gave the distance.
+float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
+  uint word;
+  float d = walkRecords(0, uNodeCount, pWorld, word);
+  material = word & MATERIAL_MASK;
+  object = word >> OBJECT_SHIFT;
+  return d;
+}
+#endif
 #endif

@@ -354,7 +354,10 @@ TEST(Acceleration, TileCullingDropsOnlySubtreesTheTileCannotSee) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 61, h = 45;
   const Rendered naive = renderWith(s, false, w, h, 1.0);
-  const Rendered fast = renderWith(s, true, w, h, 1.0);
+  // Without the members' grid, which takes this scene otherwise and culls nothing.
+  render::Acceleration culling;
+  culling.grid = false;
+  const Rendered fast = renderWith(s, culling, w, h, 1.0);
   const std::vector<std::vector<unsigned>> culls = test::renderer().readTileCulls();
   const std::vector<float> start = test::renderer().readConeStart();
   const render::GpuScene gpu = render::flattenScene(s, 1.0, {.guards = true});
@@ -396,22 +399,25 @@ TEST(Acceleration, TileCullingDropsOnlySubtreesTheTileCannotSee) {
 }
 
 // Each part of the acceleration alone, and culling without the cone start, keeps the naive
-// image, and each does its share of the work: guards cut primitive evaluations, the cone
+// image, and each does its share of the work: guards and the members' grid cut primitive
+// evaluations, the cone
 // start cuts camera-ray steps, tile culling cuts primitive evaluations further (and steps: a
 // culled member's box distance no longer shortens them).
 TEST(Acceleration, EachPartAloneKeepsTheImage) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 48, h = 27;
   const Rendered naive = renderWith(s, render::Acceleration::none(), w, h);
-  const Rendered guards = renderWith(s, {true, false, false, false, false}, w, h);
-  const Rendered cone = renderWith(s, {true, true, false, false, false}, w, h);
-  const Rendered culled = renderWith(s, {true, false, true, false, false}, w, h);
+  const Rendered guards = renderWith(s, {true, false, false, false, false, false}, w, h);
+  const Rendered cone = renderWith(s, {true, true, false, false, false, false}, w, h);
+  const Rendered culled = renderWith(s, {true, false, true, false, false, false}, w, h);
+  const Rendered grid = renderWith(s, {false, false, false, false, false, true}, w, h);
   const Rendered all = renderWith(s, render::Acceleration{}, w, h);
-  for (const Rendered* r : {&guards, &cone, &culled, &all}) {
+  for (const Rendered* r : {&guards, &cone, &culled, &grid, &all}) {
     EXPECT_LE(differingShare(naive.color, r->color), 0.015);
     EXPECT_LE(differingShare(naive.surface, r->surface), 0.01);
   }
   EXPECT_LT(guards.stats.meanPrimitivesPerPixel, 0.67 * naive.stats.meanPrimitivesPerPixel);
+  EXPECT_LT(grid.stats.meanPrimitivesPerPixel, 0.5 * naive.stats.meanPrimitivesPerPixel);
   EXPECT_LT(cone.stats.meanStepsPerPixel, guards.stats.meanStepsPerPixel);
   EXPECT_LT(culled.stats.meanPrimitivesPerPixel, guards.stats.meanPrimitivesPerPixel);
   // A culled subtree gives no box distance at all, so steps can only grow longer, not shorter.

@@ -67,6 +67,7 @@ Rendered render(const scene::Scene& s, bool compiledWalk, int w, int h) {
   render::Renderer& r = test::renderer();
   render::Acceleration acceleration;
   acceleration.compiledWalk = compiledWalk;
+  acceleration.grid = false;  // the interpreter on the whole tree, as the compiled walk has it
   r.setAcceleration(acceleration);
   r.resize(w, h);
   r.uploadScene(s, 0.0);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -162,11 +163,12 @@ struct Part {
   render::Acceleration acceleration;
 };
 const Part kParts[] = {
-    {"+guards", {true, false, false, false, false}},
-    {"+cone start", {true, true, false, false, false}},
-    {"+tile culling", {true, true, true, false, false}},
-    {"+adaptive AA", {true, true, true, true, false}},
-    {"+compiled walk", {true, true, true, true, true}},
+    {"+guards", {true, false, false, false, false, false}},
+    {"+cone start", {true, true, false, false, false, false}},
+    {"+tile culling", {true, true, true, false, false, false}},
+    {"+adaptive AA", {true, true, true, true, false, false}},
+    {"+compiled walk", {true, true, true, true, true, false}},
+    {"+members' grid", {true, true, true, true, true, true}},
 };
 
 std::string jsonString(const std::string& text) {
@@ -201,7 +203,8 @@ std::string modeJson(const ModeResult& m) {
          ", \"primitive_evaluations_per_pixel\": " + jsonNumber(m.stats.meanPrimitivesPerPixel) + "}";
 }
 
-// A full rebuild of the accelerated structure (records, bounds, hierarchy, guard boxes): its
+// A full rebuild of the accelerated structure (records, bounds, guard boxes, the members' grid
+// or the hierarchy, as render::prepareScene builds them): its
 // CPU time, what an edit that moves a primitive costs before the upload (median of 5), and
 // the scene's primitive records (the x axis of a scaling plot; guards are not primitives).
 struct Rebuild {
@@ -215,8 +218,9 @@ Rebuild measureRebuild(const scene::Scene& scene, double timeSeconds) {
   Rebuild out;
   for (int i = 0; i < 5; ++i) {
     const Clock::time_point start = Clock::now();
-    const render::GpuScene gpu = render::flattenScene(scene, timeSeconds, {.guards = true});
+    const render::PreparedScene prepared = render::prepareScene(scene, timeSeconds, render::Acceleration{});
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    const render::GpuScene& gpu = prepared.gpu;
     out.primitives = static_cast<size_t>(std::count_if(
         gpu.nodes.begin(), gpu.nodes.end(), [](const render::GpuNode& n) { return n.header.x < render::kOpUnion; }));
   }
@@ -282,7 +286,7 @@ int benchCommand(const BenchOptions& options) {
     }
     std::string partsJson;
     for (const Part& part : kParts) {
-      if (!options.parts || part.acceleration.compiledWalk) continue;  // the last is the accelerated row
+      if (!options.parts || &part == &kParts[std::size(kParts) - 1]) continue;  // the last is the accelerated row
       const ModeResult m = measure(renderer, scenes[i], options, settings, part.acceleration, llvmpipe, options.frames);
       row(part.name, m);
       partsJson += std::string(partsJson.empty() ? "" : ", ") + "{\"name\": " + jsonString(part.name) +

@@ -122,6 +122,11 @@ class Flattener {
     emitNode(node, worldFromParent, parentScale, inheritedMaterial, guardable);
     unionChain_ = chain;
     if (guarded) closeGuard(guard, chain);
+    // A member of the top-level union (GpuScene::members); a hierarchy would reorder them.
+    if (chain && domains_ == 0 && node.type != NodeType::Union && options_.guards && !options_.hierarchy) {
+      const sdf::Bounds& b = walker_.top();
+      out_.members.push_back({static_cast<std::uint32_t>(guard), static_cast<std::uint32_t>(out_.nodes.size()), b.lo, b.hi});
+    }
   }
 
  private:

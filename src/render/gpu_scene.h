@@ -140,8 +140,21 @@ struct GpuPointLight {
 };
 static_assert(sizeof(GpuPointLight) == 80);
 
+// One member of the scene's top-level union (see render::topLevelMembers): its records
+// [begin, end), a guard before them included, and its box as sdf::Bounds gives it (an
+// infinite coordinate where it is unbounded).
+struct GpuMember {
+  std::uint32_t begin = 0;
+  std::uint32_t end = 0;
+  glm::vec3 lo{0.0f};
+  glm::vec3 hi{0.0f};
+};
+
 struct GpuScene {
   std::vector<GpuNode> nodes;
+  // Filled with guards and no hierarchy (FlattenOptions), which is what the members' grid
+  // (render::buildSceneGrid) takes: the boxes come from the flattening's own bounds.
+  std::vector<GpuMember> members;
   std::vector<GpuMaterial> materials;
   std::vector<GpuPointLight> lights;
   int maxStackDepth = 0;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <chrono>
+#include <utility>
 #include <stdexcept>
 #include <string>
 
@@ -28,11 +29,11 @@ constexpr GLuint kVariablesBuffer = 4;  // bound at 6, as in scene.lib.glsl
 // Three 64-bit (low, high) pairs: camera-ray steps, scene evaluations, primitive evaluations.
 constexpr int kCounterWords = 6;
 
-template <typename T>
-void uploadBuffer(unsigned buffer, const std::vector<T>& records) {
+template <typename T, typename Allocator>
+void uploadBuffer(unsigned buffer, const std::vector<T, Allocator>& records) {
   // NOTE: a zero-sized storage buffer cannot be bound, so an empty list uploads one record.
-  const std::vector<T> one(1);
-  const std::vector<T>& data = records.empty() ? one : records;
+  const std::vector<T, Allocator> one(1);
+  const std::vector<T, Allocator>& data = records.empty() ? one : records;
   GL_CHECK(glNamedBufferData(buffer, static_cast<GLsizeiptr>(data.size() * sizeof(T)), data.data(),
                              GL_DYNAMIC_DRAW));
 }
@@ -64,6 +65,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
   glCreateBuffers(kBufferCount, buffers_);
+  glCreateBuffers(2, gridBuffers_);
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_READ);
   if (info.timerQueries) timer_ = std::make_unique<gpu::GpuTimer>();
@@ -71,6 +73,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
 
 Renderer::~Renderer() {
   glDeleteBuffers(kBufferCount, buffers_);
+  glDeleteBuffers(2, gridBuffers_);
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
   if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
@@ -139,23 +142,68 @@ int primitiveCount(const scene::Node& node) {
 
 }  // namespace
 
-void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
+namespace {
+
+// RAYMARCH_GRID_CELLS and RAYMARCH_GRID_MARGIN (GridOptions), for measurements.
+GridOptions gridOptions() {
+  GridOptions options;
+  auto read = [](const char* name, float& value) {
+    const char* text = std::getenv(name);
+    if (!text) return;
+    char* end = nullptr;
+    const float parsed = std::strtof(text, &end);
+    if (end != text && parsed > 0.0f) value = parsed;
+  };
+  read("RAYMARCH_GRID_CELLS", options.cellsPerMember);
+  read("RAYMARCH_GRID_MARGIN", options.marginShare);
+  return options;
+}
+
+}  // namespace
+
+PreparedScene prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration) {
+  PreparedScene out;
   FlattenOptions options;
-  options.guards = acceleration_.guards;
-  const bool compiled = acceleration_.compiledWalk && primitiveCount(scene.root) <= kCompiledWalkMaxPrimitives;
-  options.hierarchy = !compiled;
-  const GpuScene gpu = flattenScene(scene, timeSeconds, options);
+  options.guards = acceleration.guards;
+  out.compiledWalk = acceleration.compiledWalk && primitiveCount(scene.root) <= kCompiledWalkMaxPrimitives;
+  // The grid's members keep their own guards, but no union hierarchy: the grid takes its place.
+  options.hierarchy = false;
+  if (!out.compiledWalk && acceleration.grid) {
+    out.gpu = flattenScene(scene, timeSeconds, options);
+    out.grid = buildSceneGrid(out.gpu, gridOptions());
+    if (out.grid.usable()) return out;
+  }
+  // NOTE: a scene the grid does not take is flattened a second time, with the hierarchy.
+  options.hierarchy = !out.compiledWalk;
+  out.gpu = flattenScene(scene, timeSeconds, options);
+  return out;
+}
+
+void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
+  PreparedScene prepared = prepareScene(scene, timeSeconds, acceleration_);
+  const GpuScene& gpu = prepared.gpu;
+  const bool compiled = prepared.compiledWalk;
+  const bool grid = prepared.grid.usable();
   // RAYMARCH_WALK_OPS=all: the interpreter of every opcode, as before it was trimmed to the
   // scene's (for an A/B measurement; the image is the same).
   const char* ops = std::getenv("RAYMARCH_WALK_OPS");
   const bool allOps = ops && std::string(ops) == "all";
-  const std::string defines = defines_ + (compiled || allOps ? "" : walkOpDefines(gpu));
+  const std::string defines =
+      defines_ + (grid ? "#define SDF_GRID\n" : "") + (compiled || allOps ? "" : walkOpDefines(gpu));
   try {
     program_ = &programFor(defines, gpu.shaderCode, compiled ? compiledWalkCode(gpu) : "");
   } catch (const gpu::ShaderError& error) {
     throw gpu::ShaderError(sceneCompileError(scene, error.what()));
   }
   compiledWalk_ = compiled;
+  grid_ = std::move(prepared.grid);
+  if (grid) {
+    uploadBuffer(gridBuffers_[0], grid_.cells);
+    uploadBuffer(gridBuffers_[1], grid_.entries);
+    if (glGetError() == GL_OUT_OF_MEMORY) throw std::runtime_error("not enough GPU memory for the scene's grid");
+    grid_.cells = {};
+    grid_.entries = {};
+  }
   const std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
   uploadBuffer(buffers_[kVariablesBuffer], variables);
   uploadBuffer(buffers_[0], gpu.nodes);
@@ -227,6 +275,16 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glBindImageTexture(2, primaryTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
   glBindImageTexture(3, coneTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, cullBuffer_);
+  const bool grid = grid_.usable();
+  if (grid) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, gridBuffers_[0]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, gridBuffers_[1]);
+    glUniform3fv(u("uGridOrigin"), 1, &grid_.origin.x);
+    glUniform1f(u("uGridCell"), grid_.cellSize);
+    glUniform3i(u("uGridDims"), grid_.dims.x, grid_.dims.y, grid_.dims.z);
+    glUniform1f(u("uGridMargin"), grid_.margin);
+    glUniform1i(u("uGridGlobals"), static_cast<GLint>(grid_.globals));
+  }
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2
   // grid where a pixel differs from a neighbour). The naive path traces the grid everywhere.
@@ -238,7 +296,9 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   // Accelerated: the cone pre-pass first, one invocation a tile, for the camera rays' start
   // and their tile's culled subtrees.
   glUniform1i(u("uUseConeStart"), 0);
-  glUniform1i(u("uUseTileCulls"), acceleration_.tileCulling && acceleration_.guards ? 1 : 0);
+  // NOTE: not with the grid: its members are never cullable guards, and the pre-pass would
+  // scan every record of the scene for them at every tile.
+  glUniform1i(u("uUseTileCulls"), acceleration_.tileCulling && acceleration_.guards && !grid ? 1 : 0);
   glUniform1i(u("uPrePass"), 0);
   if (acceleration_.coneStart || acceleration_.tileCulling) {
     // The image's tiles that hold pixels of the region (tiles are the image's, not the region's).

@@ -19,6 +19,8 @@
 #include "gpu/context.h"
 #include "gpu/program.h"
 #include "gpu/timer.h"
+#include "render/gpu_scene.h"
+#include "render/scene_grid.h"
 #include "render/settings.h"
 #include "scene/scene.h"
 
@@ -60,9 +62,23 @@ struct Acceleration {
   // shader's code (render::compiledWalkCode) instead of interpreted record by record, with
   // guards on the scene's own subtrees but no union hierarchy (at upload).
   bool compiledWalk = true;
-  static Acceleration none() { return {false, false, false, false, false}; }
-  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk; }
+  // Larger scenes whose root is a union of at least GridOptions::minMembers bounded members:
+  // a uniform grid of those members (render::SceneGrid), each step walking only the members
+  // near its cell; guards stay inside members, tile culling is off (nothing left to cull).
+  bool grid = true;
+  static Acceleration none() { return {false, false, false, false, false, false}; }
+  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid; }
 };
+
+// What an upload with `acceleration` builds on the CPU: the records, and the members' grid
+// where it is used (compiled walks and small scenes have none). Its time is what a parameter
+// edit costs before the upload (`raymarch bench` reports it as the rebuild).
+struct PreparedScene {
+  GpuScene gpu;
+  SceneGrid grid;
+  bool compiledWalk = false;
+};
+PreparedScene prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration);
 
 // Largest image side the renderer accepts (further capped by GL_MAX_TEXTURE_SIZE).
 inline constexpr int kMaxImageSide = 8192;
@@ -94,6 +110,8 @@ class Renderer {
   // Whether the last uploadScene compiled the scene's tree into its walk (compiledWalk on and
   // the scene small enough).
   bool walkCompiled() const { return compiledWalk_; }
+  // The members' grid of the last uploadScene (not usable() where none was built).
+  const SceneGrid& grid() const { return grid_; }
 
   // Flattens the scene at time t into the storage buffers. Compiles the shader only when
   // the scene's generated GLSL (its displacement expressions, the opcodes its records use,
@@ -153,6 +171,8 @@ class Renderer {
   std::vector<CachedProgram> programs_;  // most recently used last
   gpu::Program* program_ = nullptr;  // in programs_
   bool compiledWalk_ = false;
+  SceneGrid grid_;  // cells and entries are uploaded, then dropped (the sizes stay)
+  unsigned gridBuffers_[2] = {0, 0};  // cells, entries
   glm::ivec2 workGroup_{8, 8};
   int width_ = 0;
   int height_ = 0;

@@ -177,8 +177,10 @@ void Viewer::State::drawPanel() {
       changed |= ImGui::Checkbox("adaptive AA", &parts.adaptiveAA);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
+      const bool gridChanged = ImGui::Checkbox("members' grid (large scenes)", &parts.grid);
+      changed |= gridChanged;
       if (changed) renderer->setAcceleration(parts);
-      uploadNeeded = uploadNeeded || guardsChanged || walkChanged;
+      uploadNeeded = uploadNeeded || guardsChanged || walkChanged || gridChanged;
       ImGui::TreePop();
     }
     ImGui::SliderInt("bounces", &r.bounces, 0, render::kMaxBounces);

@@ -1,0 +1,285 @@
+#include "render/scene_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <thread>
+#include <utility>
+
+#include "sdf/bounds.h"
+
+namespace raymarch::render {
+namespace {
+
+// A value of the postfix walk: its records [begin, end), and for a union of members (a
+// composite) the members themselves.
+struct Value {
+  std::uint32_t begin = 0, end = 0;
+  bool composite = false;
+  std::vector<RecordRange> members;
+};
+
+void appendMembers(std::vector<RecordRange>& out, Value& value) {
+  if (!value.composite) {
+    out.push_back({value.begin, value.end});
+    return;
+  }
+  if (out.empty()) {
+    out = std::move(value.members);
+    return;
+  }
+  out.insert(out.end(), value.members.begin(), value.members.end());
+}
+
+// Replays the shader's stack over records [begin, end) (guard subtrees one value each).
+// NOTE: inside a domain the point is not the world's, so a union there is one member.
+Value parseRange(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::uint32_t end) {
+  std::vector<Value> stack;
+  std::vector<std::pair<std::uint32_t, size_t>> domains;  // begin record, stack size there
+  for (std::uint32_t i = begin; i < end; ++i) {
+    const std::uint32_t op = nodes[i].header.x;
+    if (op < kOpUnion) {
+      stack.push_back({i, i + 1, false, {}});
+    } else if (op == kOpGuard) {
+      const std::uint32_t past = std::min<std::uint32_t>(nodes[i].header.z, end);
+      Value inside = parseRange(nodes, i + 1, past);
+      if (!inside.composite) inside.begin = i;  // the guard stays with its subtree
+      stack.push_back(std::move(inside));
+      i = past - 1;
+    } else if (op == kOpDomainBegin) {
+      domains.push_back({i, stack.size()});
+    } else if (op == kOpDomainEnd) {
+      if (domains.empty() || stack.empty()) return {begin, end, false, {}};
+      stack.back() = {domains.back().first, i + 1, false, {}};
+      domains.pop_back();
+    } else if (op == kOpOnion || op == kOpRound) {
+      if (stack.empty()) return {begin, end, false, {}};
+      stack.back() = {stack.back().begin, i + 1, false, {}};
+    } else {
+      if (stack.size() < 2) return {begin, end, false, {}};
+      Value b = std::move(stack.back());
+      stack.pop_back();
+      Value& a = stack.back();
+      if (op == kOpUnion) {
+        Value joined{a.begin, i + 1, true, {}};
+        appendMembers(joined.members, a);
+        appendMembers(joined.members, b);
+        a = std::move(joined);
+      } else {
+        a = {a.begin, i + 1, false, {}};
+      }
+    }
+  }
+  if (stack.size() != 1) return {begin, end, false, {}};
+  return std::move(stack.back());
+}
+
+struct Box {
+  glm::vec3 lo, hi;
+};
+
+// The member's box, as sdf::Bounds promises it (where its distance is <= r, p lies in the box
+// grown by r), with an inverted axis (an empty intersection) made ordinary: the inverted box
+// grown by r lies inside the ordinary one grown by r. False where it is unbounded.
+// `walker` is left empty (one walker serves every member, without allocations).
+bool memberBox(const GpuScene& gpu, RecordRange range, sdf::BoundsWalker& walker, Box& box) {
+  for (std::uint32_t i = range.begin; i < range.end; ++i) walker.add(gpu.nodes[i]);
+  if (walker.empty()) return false;
+  const sdf::Bounds b = walker.top();
+  while (!walker.empty()) walker.pop();
+  if (b.infinite()) return false;
+  box = {glm::min(b.lo, b.hi), glm::max(b.lo, b.hi)};
+  return std::isfinite(box.lo.x) && std::isfinite(box.lo.y) && std::isfinite(box.lo.z) &&
+         std::isfinite(box.hi.x) && std::isfinite(box.hi.y) && std::isfinite(box.hi.z);
+}
+
+// Chessboard distance (in blocks) of every block to the nearest touched one (touched: 0), by
+// the two raster passes of a 3x3x3 mask, which is exact for this metric.
+std::vector<std::uint16_t> chessboardDistance(const std::vector<std::uint8_t>& touched, glm::ivec3 dims) {
+  const auto cap = static_cast<std::uint16_t>(std::min(dims.x + dims.y + dims.z, 60000));
+  std::vector<std::uint16_t> d(touched.size());
+  for (size_t i = 0; i < touched.size(); ++i) d[i] = touched[i] ? 0 : cap;
+  auto at = [&](int x, int y, int z) { return (static_cast<size_t>(z) * dims.y + y) * dims.x + x; };
+  for (int pass = 0; pass < 2; ++pass) {
+    const int step = pass == 0 ? 1 : -1;
+    const int x0 = pass == 0 ? 0 : dims.x - 1, y0 = pass == 0 ? 0 : dims.y - 1, z0 = pass == 0 ? 0 : dims.z - 1;
+    for (int z = z0; z >= 0 && z < dims.z; z += step)
+      for (int y = y0; y >= 0 && y < dims.y; y += step)
+        for (int x = x0; x >= 0 && x < dims.x; x += step) {
+          std::uint16_t& here = d[at(x, y, z)];
+          if (here == 0) continue;
+          // The 13 neighbours already visited in this pass's order.
+          for (int dz = -1; dz <= 0; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
+                const int nx = x + step * dx, ny = y + step * dy, nz = z + step * dz;
+                if (nx < 0 || ny < 0 || nz < 0 || nx >= dims.x || ny >= dims.y || nz >= dims.z) continue;
+                here = std::min<std::uint16_t>(here, static_cast<std::uint16_t>(d[at(nx, ny, nz)] + 1));
+              }
+        }
+  }
+  return d;
+}
+
+}  // namespace
+
+std::vector<RecordRange> topLevelMembers(const GpuScene& gpu) {
+  const auto count = static_cast<std::uint32_t>(gpu.nodes.size());
+  if (count == 0) return {};
+  Value root = parseRange(gpu.nodes, 0, count);
+  std::vector<RecordRange> members;
+  appendMembers(members, root);
+  std::sort(members.begin(), members.end(), [](RecordRange a, RecordRange b) { return a.begin < b.begin; });
+  return members;
+}
+
+SceneGrid buildSceneGrid(const GpuScene& gpu, const GridOptions& options) {
+  SceneGrid grid;
+  std::vector<RecordRange> bounded;
+  std::vector<Box> boxes;
+  std::vector<glm::uvec2> globals;
+  Box all{glm::vec3(std::numeric_limits<float>::max()), glm::vec3(-std::numeric_limits<float>::max())};
+  // The members and boxes the flattening found, or (records without them) found here.
+  std::vector<RecordRange> members;
+  std::vector<Box> found;
+  std::vector<bool> finite;
+  if (!gpu.members.empty()) {
+    for (const GpuMember& m : gpu.members) {
+      members.push_back({m.begin, m.end});
+      found.push_back({glm::min(m.lo, m.hi), glm::max(m.lo, m.hi)});
+      finite.push_back(std::isfinite(m.lo.x) && std::isfinite(m.lo.y) && std::isfinite(m.lo.z) &&
+                       std::isfinite(m.hi.x) && std::isfinite(m.hi.y) && std::isfinite(m.hi.z));
+    }
+  } else {
+    members = topLevelMembers(gpu);
+    sdf::BoundsWalker walker;
+    for (const RecordRange& m : members) {
+      Box box{glm::vec3(0.0f), glm::vec3(0.0f)};
+      finite.push_back(memberBox(gpu, m, walker, box));
+      found.push_back(box);
+    }
+  }
+  for (size_t k = 0; k < members.size(); ++k) {
+    const RecordRange& m = members[k];
+    const Box& box = found[k];
+    if (!finite[k]) {
+      globals.push_back({m.begin, m.end});
+      continue;
+    }
+    bounded.push_back(m);
+    boxes.push_back(box);
+    all.lo = glm::min(all.lo, box.lo);
+    all.hi = glm::max(all.hi, box.hi);
+  }
+  if (bounded.size() < options.minMembers) return grid;
+
+  // The cell side for about cellsPerMember cells a member over the members' box, then made
+  // larger until the grid (grown by the margin) fits the limits.
+  const glm::vec3 extent = glm::max(all.hi - all.lo, glm::vec3(1e-3f * std::max({all.hi.x - all.lo.x,
+                                                                               all.hi.y - all.lo.y,
+                                                                               all.hi.z - all.lo.z, 1e-3f})));
+  float cell = std::cbrt(extent.x * extent.y * extent.z /
+                         (options.cellsPerMember * static_cast<float>(bounded.size())));
+  glm::ivec3 dims;
+  float margin;
+  for (;;) {
+    margin = options.marginShare * cell;
+    const glm::vec3 size = extent + 2.0f * margin;
+    const glm::vec3 cells = glm::ceil(size / cell);
+    const float most = std::max({cells.x, cells.y, cells.z});
+    if (most > static_cast<float>(options.maxCellsPerAxis)) {
+      cell *= most / static_cast<float>(options.maxCellsPerAxis) * 1.001f;
+      continue;
+    }
+    const double total = static_cast<double>(cells.x) * cells.y * cells.z;
+    if (total > static_cast<double>(options.maxCells)) {
+      cell *= static_cast<float>(std::cbrt(total / static_cast<double>(options.maxCells))) * 1.001f;
+      continue;
+    }
+    dims = glm::max(glm::ivec3(cells), glm::ivec3(1));
+    break;
+  }
+  grid.origin = all.lo - margin;
+  grid.cellSize = cell;
+  grid.dims = dims;
+  grid.margin = margin;
+  grid.members = bounded.size();
+  grid.globals = static_cast<std::uint32_t>(globals.size());
+
+  const size_t cellCount = static_cast<size_t>(dims.x) * dims.y * dims.z;
+  auto cellRange = [&](const Box& box, float grow, glm::ivec3& lo, glm::ivec3& hi) {
+    lo = glm::clamp(glm::ivec3(glm::floor((box.lo - grow - grid.origin) / cell)), glm::ivec3(0), dims - 1);
+    hi = glm::clamp(glm::ivec3(glm::floor((box.hi + grow - grid.origin) / cell)), glm::ivec3(0), dims - 1);
+  };
+  auto index = [&](int x, int y, int z) { return (static_cast<size_t>(z) * dims.y + y) * dims.x + x; };
+
+  // Lists: counted, then filled (each cell's members in record order), each pass in slabs of
+  // z on a few threads (a slab's cells are its own). Blocks of kBlock^3 cells a box touches
+  // (ungrown) give the empty cells' clearance.
+  constexpr int kBlock = 4;
+  const glm::ivec3 blockDims = (dims + kBlock - 1) / kBlock;
+  std::vector<std::uint8_t> touched(static_cast<size_t>(blockDims.x) * blockDims.y * blockDims.z, 0);
+  for (const Box& box : boxes) {
+    glm::ivec3 lo, hi;
+    cellRange(box, 0.0f, lo, hi);
+    lo /= kBlock;
+    hi /= kBlock;
+    for (int z = lo.z; z <= hi.z; ++z)
+      for (int y = lo.y; y <= hi.y; ++y)
+        for (int x = lo.x; x <= hi.x; ++x) touched[(static_cast<size_t>(z) * blockDims.y + y) * blockDims.x + x] = 1;
+  }
+  const std::vector<std::uint16_t> kb = chessboardDistance(touched, blockDims);
+
+  const int threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, std::min(8, dims.z));
+  auto inSlabs = [&](const auto& work) {  // work(z0, z1) for slabs covering [0, dims.z)
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work, dims.z * t / threads, dims.z * (t + 1) / threads);
+    work(0, dims.z / threads);
+    for (std::thread& thread : pool) thread.join();
+  };
+  std::vector<std::uint32_t> counts(cellCount, 0);
+  std::vector<glm::ivec3> ranges(boxes.size() * 2);
+  for (size_t m = 0; m < boxes.size(); ++m) cellRange(boxes[m], margin, ranges[2 * m], ranges[2 * m + 1]);
+  inSlabs([&](int z0, int z1) {
+    for (size_t m = 0; m < boxes.size(); ++m) {
+      const glm::ivec3 lo = ranges[2 * m], hi = ranges[2 * m + 1];
+      for (int z = std::max(lo.z, z0); z <= std::min(hi.z, z1 - 1); ++z)
+        for (int y = lo.y; y <= hi.y; ++y)
+          for (int x = lo.x; x <= hi.x; ++x) ++counts[index(x, y, z)];
+    }
+  });
+  grid.cells.resize(cellCount);
+  std::uint32_t offset = grid.globals;
+  for (size_t i = 0; i < cellCount; ++i) {
+    grid.cells[i] = {offset, 0, margin, 0};
+    offset += counts[i];
+  }
+  grid.entries.resize(offset);
+  std::copy(globals.begin(), globals.end(), grid.entries.begin());
+  inSlabs([&](int z0, int z1) {
+    for (size_t m = 0; m < boxes.size(); ++m) {
+      const glm::ivec3 lo = ranges[2 * m], hi = ranges[2 * m + 1];
+      const glm::uvec2 entry(bounded[m].begin, bounded[m].end);
+      for (int z = std::max(lo.z, z0); z <= std::min(hi.z, z1 - 1); ++z)
+        for (int y = lo.y; y <= hi.y; ++y)
+          for (int x = lo.x; x <= hi.x; ++x) {
+            GpuGridCell& c = grid.cells[index(x, y, z)];
+            grid.entries[c.offset + c.count++] = entry;
+          }
+    }
+    // Clearances: margin where members are listed; in an empty cell of a block kb blocks (on
+    // some axis) from the nearest touched one, every box is also at least exit(p) +
+    // (kb - 1) kBlock cells away.
+    for (int z = z0; z < z1; ++z)
+      for (int y = 0; y < dims.y; ++y)
+        for (int x = 0; x < dims.x; ++x) {
+          GpuGridCell& c = grid.cells[index(x, y, z)];
+          const std::uint16_t k = kb[(static_cast<size_t>(z / kBlock) * blockDims.y + y / kBlock) * blockDims.x + x / kBlock];
+          if (c.count == 0 && k > 1) c.clearance = std::max(margin, static_cast<float>((k - 1) * kBlock) * cell);
+        }
+  });
+  return grid;
+}
+
+}  // namespace raymarch::render

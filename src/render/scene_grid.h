@@ -1,0 +1,103 @@
+// A uniform grid over the members of the scene's top-level union, for scenes too large for a
+// walk of the whole tree at every step (render::Acceleration::grid).
+//
+//   const raymarch::render::GpuScene gpu = raymarch::render::flattenScene(scene, t);
+//   const raymarch::render::SceneGrid grid = raymarch::render::buildSceneGrid(gpu);
+//   if (grid.usable()) ...  // upload grid.cells and grid.entries beside gpu.nodes
+//
+// The root union, with the plain unions under it (in the world frame, no domain between),
+// is the min of its members: the largest subtrees that reach the root through unions alone,
+// each a range of the flattened records that the interpreter walks on its own. Each cell of
+// the grid lists the members whose boxes (sdf::Bounds) come within `margin` of it. At a point
+// p of a cell the scene's distance is then the min of the listed members' distances and of
+// a bound for all the others: their boxes lie farther than margin outside the cell, so they
+// are at least exit(p) + margin away (exit: p's distance to the cell's nearest face), which
+// never lets a step shrink below margin. Empty cells far from every box get a larger
+// clearance (from the chessboard distance to the nearest block of 4^3 cells a box touches). Unbounded
+// members (a floor plane) are evaluated everywhere. Outside the grid's box (the members'
+// boxes grown by margin) the bound is the distance to that box plus margin.
+//
+// The result is the naive distance wherever that is below the bound, and a lower bound of it
+// elsewhere: sphere tracing takes the same hits, and the shader marks a bound (no surface
+// there) so that hit tests and soft shadows never read one as a surface.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <new>
+#include <utility>
+#include <vector>
+
+#include "render/gpu_scene.h"
+
+namespace raymarch::render {
+
+// One record range [begin, end) of GpuScene::nodes: a member the interpreter walks alone.
+struct RecordRange {
+  std::uint32_t begin = 0;
+  std::uint32_t end = 0;
+};
+
+// The members of the top-level union (see above), in record order. A root that is not a
+// union gives one member, the whole scene.
+std::vector<RecordRange> topLevelMembers(const GpuScene& gpu);
+
+// std430 record of one cell (keep in sync with GridCell in shaders/sdf.lib.glsl).
+struct GpuGridCell {
+  std::uint32_t offset = 0;  // first entry in SceneGrid::entries
+  std::uint32_t count = 0;   // listed members
+  float clearance = 0.0f;    // every unlisted member is at least exit(p) + clearance away
+  std::uint32_t unused = 0;
+};
+static_assert(sizeof(GpuGridCell) == 16);
+
+struct GridOptions {
+  // Target cells per bounded member, and the margin as a share of a cell's side; both
+  // measured on an NVIDIA H200 (docs/performance.md). RAYMARCH_GRID_CELLS and
+  // RAYMARCH_GRID_MARGIN override them in the renderer, for such measurements.
+  float cellsPerMember = 8.0f;
+  float marginShare = 0.5f;
+  // Fewer bounded members than this: no grid (the tree walk with guards serves better).
+  std::size_t minMembers = 8;
+  int maxCellsPerAxis = 512;
+  std::size_t maxCells = std::size_t{1} << 22;
+};
+
+// An allocator that leaves new elements uninitialised (resize() of a list that is written
+// in full right after: at 100 000 members it saves zeroing 20 MB of a 50 ms rebuild).
+template <typename T>
+struct UninitialisedAllocator : std::allocator<T> {
+  template <typename U>
+  struct rebind {
+    using other = UninitialisedAllocator<U>;
+  };
+  template <typename U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
+struct SceneGrid {
+  glm::vec3 origin{0.0f};  // the grid box's low corner
+  float cellSize = 0.0f;
+  glm::ivec3 dims{0};
+  float margin = 0.0f;
+  std::size_t members = 0;  // bounded members in the grid
+  // Record ranges: the unbounded members first (globals of them), then each cell's list.
+  std::vector<glm::uvec2, UninitialisedAllocator<glm::uvec2>> entries;
+  std::uint32_t globals = 0;
+  std::vector<GpuGridCell, UninitialisedAllocator<GpuGridCell>> cells;  // x fastest, then y, then z
+  bool usable() const { return cellSize > 0.0f; }  // cells may be dropped after upload
+};
+
+// The grid of gpu's top-level members; not usable() where the scene has fewer than
+// options.minMembers bounded members (then the tree walk with guards serves better).
+SceneGrid buildSceneGrid(const GpuScene& gpu, const GridOptions& options = {});
+
+}  // namespace raymarch::render

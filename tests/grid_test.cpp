@@ -1,0 +1,320 @@
+// The members' grid (render::SceneGrid): the top-level union's members as record ranges, the
+// bound it promises for every member a cell does not list (checked on the CPU at random
+// points against each member's own distance), which scenes get one, and rendered: the naive
+// image (at most 1.5% of colour components off by more than 3/255, as the other fast paths),
+// a parameter edit that moves members, and grazing rays along a thin slab that the grid holds.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "render/camera.h"
+#include "render/gpu_scene.h"
+#include "render/renderer.h"
+#include "render/scene_grid.h"
+#include "scene/generate.h"
+#include "scene/scene.h"
+#include "sdf/bounds.h"
+#include "sdf/evaluate.h"
+#include "support/gl_test.h"
+
+namespace raymarch {
+namespace {
+
+// Nine members: the floor, a capsule, four primitives of a plain group (a union in a union),
+// a smooth cluster, a subtraction and a twisted group (a domain: one member, unions inside).
+const char* kMembers = R"({
+  "camera": {"position": [0, 3, 9], "lookAt": [0, 0.5, 0]},
+  "lights": [{"position": [3, 8, 6], "attenuation": [1, 0, 0]}],
+  "scene": {"type": "union", "children": [
+    {"type": "plane", "offset": -1},
+    {"type": "capsule", "a": [-1, 1.5, 0], "b": [1, 1.5, 0], "radius": 0.15},
+    {"type": "union", "translate": [-2.5, 0, 0], "children": [
+      {"type": "sphere", "radius": 0.4, "translate": [-0.5, 0, -0.5]}, {"type": "box", "halfSize": [0.3, 0.3, 0.3], "translate": [0.5, 0, -0.5]},
+      {"type": "torus", "majorRadius": 0.3, "minorRadius": 0.1, "translate": [-0.5, 0, 0.5]}, {"type": "octahedron", "size": 0.4, "translate": [0.5, 0, 0.5]}]},
+    {"type": "smoothUnion", "radius": 0.3, "children": [
+      {"type": "sphere", "radius": 0.5, "translate": [-0.4, 0, 0]}, {"type": "sphere", "radius": 0.5, "translate": [0.4, 0, 0]}]},
+    {"type": "subtraction", "translate": [2.5, 0, 0], "children": [
+      {"type": "box", "halfSize": [0.6, 0.6, 0.6]}, {"type": "sphere", "radius": 0.75}]},
+    {"type": "twist", "rate": 0.8, "translate": [0, 0, -2.5], "children": [{"type": "union", "children": [
+      {"type": "box", "halfSize": [0.2, 1, 0.2], "translate": [-0.4, 0, 0]}, {"type": "box", "halfSize": [0.2, 1, 0.2], "translate": [0.4, 0, 0]}]}]}
+  ]}})";
+
+// The records [begin, end) as a scene of their own (naive records hold no jumps).
+render::GpuScene memberScene(const render::GpuScene& gpu, render::RecordRange m) {
+  render::GpuScene sub;
+  sub.nodes.assign(gpu.nodes.begin() + m.begin, gpu.nodes.begin() + m.end);
+  sub.displacements = gpu.displacements;
+  sub.variables = gpu.variables;
+  return sub;
+}
+
+TEST(Grid, MembersAreTheTopLevelUnionsMembers) {
+  const scene::Scene s = scene::parseScene(kMembers, "members.json");
+  for (bool guards : {false, true}) {
+    SCOPED_TRACE(guards ? "guarded records" : "naive records");
+    const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = guards, .hierarchy = false});
+    const std::vector<render::RecordRange> members = render::topLevelMembers(gpu);
+    ASSERT_EQ(members.size(), 9u);
+    // Disjoint, in order, and every record outside them joins them.
+    std::vector<int> owner(gpu.nodes.size(), -1);
+    for (size_t k = 0; k < members.size(); ++k) {
+      ASSERT_LT(members[k].begin, members[k].end);
+      if (k > 0) {
+        ASSERT_GE(members[k].begin, members[k - 1].end);
+      }
+      for (std::uint32_t i = members[k].begin; i < members[k].end; ++i) owner[i] = static_cast<int>(k);
+    }
+    for (size_t i = 0; i < gpu.nodes.size(); ++i) {
+      if (owner[i] < 0) {  // or a guard over a group of them (the members keep no use for it)
+        EXPECT_TRUE(gpu.nodes[i].header.x == render::kOpUnion || (guards && gpu.nodes[i].header.x == render::kOpGuard))
+            << "record " << i;
+      }
+    }
+    // Primitives alone, then the smooth cluster, the subtraction and the domain whole.
+    int primitives = 0;
+    for (const render::RecordRange& m : members) {
+      const render::GpuNode& last = gpu.nodes[m.end - 1];
+      if (m.end - m.begin == 1) {
+        ++primitives;
+        EXPECT_LT(last.header.x, render::kOpUnion);
+      }
+    }
+    EXPECT_EQ(primitives, 6);  // the floor, the capsule and the group's four
+    EXPECT_EQ(gpu.nodes[members.back().end - 1].header.x, render::kOpDomainEnd);
+    // The flattening records the same members as it goes (with guards, which give it boxes).
+    ASSERT_EQ(gpu.members.size(), guards ? members.size() : 0u);
+    for (size_t k = 0; k < gpu.members.size(); ++k) {
+      EXPECT_EQ(gpu.members[k].begin, members[k].begin);
+      EXPECT_EQ(gpu.members[k].end, members[k].end);
+    }
+  }
+  // A root that is not a union is one member, the whole scene.
+  const scene::Scene blob = scene::parseScene(R"({"scene": {"type": "smoothUnion", "radius": 0.2, "children": [
+      {"type": "sphere", "radius": 1}, {"type": "sphere", "radius": 1, "translate": [1, 0, 0]}]}})", "blob.json");
+  const render::GpuScene gpu = render::flattenScene(blob, 0.0);
+  const std::vector<render::RecordRange> one = render::topLevelMembers(gpu);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].begin, 0u);
+  EXPECT_EQ(one[0].end, gpu.nodes.size());
+}
+
+// At random points in and around the grid, every member its cell leaves out is at least
+// exit(p) + clearance away (outside the grid: the distance to its box plus the margin), so
+// the grid's distance never exceeds the naive one and equals it wherever that is below the
+// bound.
+TEST(Grid, UnlistedMembersLieBeyondTheBound) {
+  const scene::Scene s = scene::parseScene(scene::generateScene(300, 7), "generated.json");
+  const render::GpuScene gpu = render::flattenScene(s, 0.0);
+  const render::SceneGrid grid = render::buildSceneGrid(gpu);
+  ASSERT_TRUE(grid.usable());
+  const std::vector<render::RecordRange> members = render::topLevelMembers(gpu);
+  EXPECT_EQ(grid.globals, 1u);  // the floor
+  EXPECT_EQ(grid.members + grid.globals, members.size());
+  std::vector<render::GpuScene> scenes;
+  for (const render::RecordRange& m : members) scenes.push_back(memberScene(gpu, m));
+
+  const glm::vec3 size = glm::vec3(grid.dims) * grid.cellSize;
+  std::mt19937 random(5);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  int inside = 0, exact = 0, bounded = 0;
+  for (int n = 0; n < 1500; ++n) {
+    const glm::vec3 f(unit(random), unit(random), unit(random));
+    const glm::vec3 p = grid.origin - 2.0f + f * (size + 4.0f);
+    const glm::vec3 g = (p - grid.origin) / grid.cellSize;
+    float bound;
+    std::vector<glm::uvec2> listed(grid.entries.begin(), grid.entries.begin() + grid.globals);
+    if (glm::any(glm::lessThan(g, glm::vec3(0.0f))) || glm::any(glm::greaterThanEqual(g, glm::vec3(grid.dims)))) {
+      bound = glm::length(glm::max(glm::max(-g, g - glm::vec3(grid.dims)), 0.0f)) * grid.cellSize + grid.margin;
+    } else {
+      ++inside;
+      const glm::ivec3 c = glm::min(glm::ivec3(g), grid.dims - 1);
+      const render::GpuGridCell& cell = grid.cells[(static_cast<size_t>(c.z) * grid.dims.y + c.y) * grid.dims.x + c.x];
+      const glm::vec3 q = g - glm::vec3(c), toFace = glm::min(q, 1.0f - q);
+      bound = std::max(std::min({toFace.x, toFace.y, toFace.z}), 0.0f) * grid.cellSize + cell.clearance;
+      EXPECT_GE(cell.clearance, grid.margin);
+      listed.insert(listed.end(), grid.entries.begin() + cell.offset, grid.entries.begin() + cell.offset + cell.count);
+    }
+    float fromListed = sdf::kInfinity;
+    for (size_t k = 0; k < members.size(); ++k) {
+      const float d = sdf::distance(scenes[k], p);
+      const bool isListed = std::any_of(listed.begin(), listed.end(), [&](glm::uvec2 e) { return e.x == members[k].begin; });
+      if (isListed)
+        fromListed = std::min(fromListed, d);
+      else
+        ASSERT_GE(d, bound - 1e-4f) << "member " << k << " at (" << p.x << ", " << p.y << ", " << p.z << ")";
+    }
+    const float naive = sdf::distance(gpu, p);
+    const float fast = std::min(fromListed, bound);
+    ASSERT_LE(fast, naive + 1e-5f);
+    if (naive < bound) {
+      ASSERT_NEAR(fast, naive, 1e-5f);
+      ++exact;
+    } else {
+      ++bounded;
+    }
+  }
+  EXPECT_GT(inside, 500);
+  EXPECT_GT(exact, 100);
+  EXPECT_GT(bounded, 100);
+}
+
+// The grid from the members and boxes the flattening recorded is the one built from the
+// records alone.
+TEST(Grid, FlatteningsMembersGiveTheSameGrid) {
+  const scene::Scene s = scene::parseScene(scene::generateScene(500, 4), "generated.json");
+  render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
+  ASSERT_FALSE(gpu.members.empty());
+  const render::SceneGrid recorded = render::buildSceneGrid(gpu);
+  gpu.members.clear();
+  const render::SceneGrid found = render::buildSceneGrid(gpu);
+  ASSERT_TRUE(recorded.usable());
+  EXPECT_EQ(recorded.dims, found.dims);
+  EXPECT_EQ(recorded.origin, found.origin);
+  EXPECT_EQ(recorded.cellSize, found.cellSize);
+  ASSERT_EQ(recorded.entries.size(), found.entries.size());
+  EXPECT_TRUE(std::equal(recorded.entries.begin(), recorded.entries.end(), found.entries.begin()));
+  ASSERT_EQ(recorded.cells.size(), found.cells.size());
+  for (size_t i = 0; i < found.cells.size(); ++i) {
+    ASSERT_EQ(recorded.cells[i].offset, found.cells[i].offset);
+    ASSERT_EQ(recorded.cells[i].count, found.cells[i].count);
+    ASSERT_EQ(recorded.cells[i].clearance, found.cells[i].clearance);
+  }
+}
+
+TEST(Grid, OnlyWideTopLevelUnionsGetOne) {
+  const scene::Scene wide = scene::parseScene(scene::generateScene(40, 2), "generated.json");
+  EXPECT_TRUE(render::buildSceneGrid(render::flattenScene(wide, 0.0)).usable());
+  // Fewer bounded members than asked for: the tree walk serves them.
+  const scene::Scene few = scene::parseScene(kMembers, "members.json");
+  render::GridOptions options;
+  options.minMembers = 9;
+  EXPECT_FALSE(render::buildSceneGrid(render::flattenScene(few, 0.0), options).usable());
+  // One smooth union of everything: a single member, nothing to leave out.
+  std::string blob = R"({"scene": {"type": "smoothUnion", "radius": 0.2, "children": [)";
+  for (int i = 0; i < 20; ++i)
+    blob += std::string(i ? ", " : "") + R"({"type": "sphere", "radius": 0.3, "translate": [)" + std::to_string(i) + ", 0, 0]}";
+  blob += "]}}";
+  EXPECT_FALSE(render::buildSceneGrid(render::flattenScene(scene::parseScene(blob, "blob.json"), 0.0)).usable());
+}
+
+struct Rendered {
+  std::vector<float> color;
+  std::vector<float> surface;
+  render::FrameStats stats;
+  bool grid = false;
+};
+
+Rendered renderWith(const scene::Scene& s, const render::Acceleration& acceleration, int w, int h) {
+  render::Renderer& r = test::renderer();
+  r.setAcceleration(acceleration);
+  r.resize(w, h);
+  r.uploadScene(s, 0.0);
+  render::RenderSettings settings = s.settings;
+  settings.supersample = false;
+  r.render({s.camera, s.sky, settings});
+  Rendered out{r.readColor(), r.readSurface(), r.lastStats(), r.grid().usable()};
+  r.setAccelerated(true);
+  return out;
+}
+
+// The accelerated mode with its interpreter (small scenes would get a compiled walk).
+render::Acceleration withGrid() {
+  render::Acceleration a;
+  a.compiledWalk = false;
+  return a;
+}
+
+double differingShare(const std::vector<float>& a, const std::vector<float>& b) {
+  int differ = 0;
+  for (size_t i = 0; i < a.size(); ++i) differ += std::abs(a[i] - b[i]) > 3.0f / 255.0f;
+  return static_cast<double>(differ) / static_cast<double>(a.size());
+}
+
+// NOTE: generated scenes stay small: on llvmpipe a naive ray ends after 65535 loop
+// iterations (see Acceleration.SameImageAsNaiveWithLessWork), which would spoil the reference.
+TEST(Grid, SameImageAsNaive) {
+  for (const std::string& text : {std::string(kMembers), scene::generateScene(48, 11)}) {
+    SCOPED_TRACE(text.substr(0, 60));
+    const scene::Scene s = scene::parseScene(text, "scene.json");
+    const Rendered naive = renderWith(s, render::Acceleration::none(), 64, 36);
+    const Rendered fast = renderWith(s, withGrid(), 64, 36);
+    ASSERT_TRUE(fast.grid);
+    double sum = 0.0;
+    for (size_t i = 0; i < naive.color.size(); ++i) sum += std::abs(naive.color[i] - fast.color[i]);
+    EXPECT_LE(differingShare(naive.color, fast.color), 0.015);
+    EXPECT_LT(sum / static_cast<double>(naive.color.size()), 0.5 / 255.0);
+    EXPECT_LE(differingShare(naive.surface, fast.surface), 0.01);
+    EXPECT_LT(fast.stats.meanPrimitivesPerPixel, 0.5 * naive.stats.meanPrimitivesPerPixel);
+  }
+}
+
+// A parameter slides a row of twelve spheres (twelve members) sideways: the next upload
+// rebuilds the grid, and the image follows the naive one.
+TEST(Grid, ParameterEditThatMovesMembersRebuildsTheGrid) {
+  std::string text = R"({"parameters": {"shift": {"default": 0, "min": -3, "max": 3}},
+      "camera": {"position": [0, 1.5, 6], "lookAt": [0, 0, 0], "fovDegrees": 60},
+      "scene": {"type": "union", "children": [{"type": "plane", "offset": -1},
+        {"type": "union", "translate": ["shift", 0, 0], "children": [)";
+  for (int i = 0; i < 12; ++i)
+    text += std::string(i ? ", " : "") + R"({"type": "sphere", "radius": 0.3, "translate": [)" +
+            std::to_string(-2.75 + 0.5 * i) + ", 0, " + std::to_string(i % 2 ? 0.4 : -0.4) + "]}";
+  text += "]}]}}";
+  scene::Scene moved = scene::parseScene(text, "move.json");
+  render::Renderer& r = test::renderer();
+  r.setAcceleration(withGrid());
+  r.resize(48, 32);
+  render::RenderSettings settings = moved.settings;
+  settings.supersample = false;
+  r.uploadScene(moved, 0.0);
+  ASSERT_TRUE(r.grid().usable());
+  const glm::vec3 originBefore = r.grid().origin;
+  r.render({moved.camera, moved.sky, settings});
+  const std::vector<float> before = r.readSurface();
+  moved.parameters[0].value = 1.5f;
+  r.uploadScene(moved, 0.0);
+  EXPECT_NEAR(r.grid().origin.x, originBefore.x + 1.5f, 1e-3f) << "the grid moved with its members";
+  r.render({moved.camera, moved.sky, settings});
+  const std::vector<float> after = r.readSurface();
+  r.setAccelerated(true);
+  const Rendered naive = renderWith(moved, render::Acceleration::none(), 48, 32);
+  EXPECT_LE(differingShare(after, naive.surface), 0.01);
+  EXPECT_GT(differingShare(after, before), 0.02) << "the row moved";
+}
+
+// A slab 0.02 thick among nine members, seen at 3 degrees: every ray the closed form says
+// hits its top face hits it through the grid, whose cells are far larger than the slab.
+TEST(Grid, GrazingRaysDoNotTunnelThroughAThinSlab) {
+  std::string text = R"({
+      "camera": {"position": [0, 0.3, 6], "forward": [0, -0.0524, -1]},
+      "render": {"maxSteps": 2000},
+      "scene": {"type": "union", "children": [{"type": "box", "halfSize": [2, 0.01, 8]})";
+  for (int i = 0; i < 8; ++i)
+    text += R"(, {"type": "sphere", "radius": 0.05, "translate": [)" + std::to_string(i % 2 ? 3 : -3) + ", " +
+            std::to_string(0.5 * (i / 2)) + ", " + std::to_string(-8 + 4 * (i / 2)) + "]}";
+  text += "]}}";
+  const scene::Scene s = scene::parseScene(text, "slab.json");
+  const int w = 64, h = 48;
+  const Rendered f = renderWith(s, withGrid(), w, h);
+  ASSERT_TRUE(f.grid);
+  int expectedHits = 0, missed = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const glm::vec3 d = render::cameraRayDirection(s.camera, w, h, x + 0.5f, y + 0.5f);
+      if (d.y >= 0.0f) continue;
+      const float t = (0.01f - 0.3f) / d.y;  // the slab's top face y = 0.01
+      const glm::vec3 p = s.camera.position + d * t;
+      if (std::abs(p.x) > 1.9f || p.z < -7.9f || p.z > 7.9f) continue;  // clear of its edges
+      ++expectedHits;
+      const float got = f.surface[(static_cast<size_t>(y) * w + x) * 4 + 3];
+      if (std::abs(got - t) > 1e-2f * t) ++missed;
+    }
+  EXPECT_GT(expectedHits, 200);
+  EXPECT_EQ(missed, 0);
+}
+
+}  // namespace
+}  // namespace raymarch
