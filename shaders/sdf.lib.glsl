@@ -790,7 +790,17 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   for (int k = 0; k < uGridGlobals + count; ++k) {
     uvec2 range = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
     uint word;
-    float d = walkRecords(int(range.x), int(range.y), pWorld, word);
+    float d;
+    if (range.y == range.x + 1u) {
+      // A member of one record is a primitive: called directly, without the interpreter.
+      int i = int(range.x);
+      uvec4 header = nodes[i].header;
+      ++gPrimitiveEvaluations;
+      d = primitiveDistance(i, header.x, pWorld);
+      word = header.y | (uint(i) << OBJECT_SHIFT);
+    } else {
+      d = walkRecords(int(range.x), int(range.y), pWorld, word);
+    }
     if (d < best) {
       best = d;
       bestWord = word;
