@@ -216,9 +216,13 @@ Rebuild measureRebuild(const scene::Scene& scene, double timeSeconds) {
   using Clock = std::chrono::steady_clock;
   std::vector<double> ms;
   Rebuild out;
+  // As the renderer rebuilds at an edit: into the lists of the last build (a first, untimed
+  // build gives them their memory).
+  render::PreparedScene prepared;
+  render::prepareScene(scene, timeSeconds, render::Acceleration{}, prepared);
   for (int i = 0; i < 5; ++i) {
     const Clock::time_point start = Clock::now();
-    const render::PreparedScene prepared = render::prepareScene(scene, timeSeconds, render::Acceleration{});
+    render::prepareScene(scene, timeSeconds, render::Acceleration{}, prepared);
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
     const render::GpuScene& gpu = prepared.gpu;
     out.primitives = static_cast<size_t>(std::count_if(

@@ -8,6 +8,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "gpu/embedded_shaders.h"
 #include "sdf/bounds.h"
@@ -636,6 +637,18 @@ std::string programSourceWithSceneCode(const std::string& name, const std::strin
 
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options) {
   GpuScene out;
+  flattenScene(scene, timeSeconds, options, out);
+  return out;
+}
+
+void flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options, GpuScene& out) {
+  std::vector<GpuNode> nodes = std::move(out.nodes);
+  std::vector<GpuMember> members = std::move(out.members);
+  nodes.clear();
+  members.clear();
+  out = GpuScene{};
+  out.nodes = std::move(nodes);
+  out.members = std::move(members);
   out.shaderCode = sceneShaderCode(scene);
   out.variables.push_back(timeSeconds);
   for (const scene::Parameter& p : scene.parameters) out.variables.push_back(p.value);
@@ -671,7 +684,6 @@ GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const Flatt
     g.attenuation = glm::vec4(l.attenuation, 0.0f);
     out.lights.push_back(g);
   }
-  return out;
 }
 
 }  // namespace raymarch::render

@@ -184,6 +184,9 @@ struct FlattenOptions {
 };
 
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options = {});
+// The same into `out`, whose record lists keep their memory: a rebuild per edit then touches
+// no fresh pages (at 100 000 primitives, tens of milliseconds of page faults on a VM).
+void flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options, GpuScene& out);
 
 // The scene's generated GLSL, in place of shaders/scene.lib.glsl: the variables buffer,
 // sceneDisplace(index, p) with one branch per displacement expression, and the scene's

@@ -163,27 +163,33 @@ GridOptions gridOptions() {
 
 PreparedScene prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration) {
   PreparedScene out;
+  prepareScene(scene, timeSeconds, acceleration, out);
+  return out;
+}
+
+void prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration, PreparedScene& out) {
   FlattenOptions options;
   options.guards = acceleration.guards;
   out.compiledWalk = acceleration.compiledWalk && primitiveCount(scene.root) <= kCompiledWalkMaxPrimitives;
   // The grid's members keep their own guards, but no union hierarchy: the grid takes its place.
   options.hierarchy = false;
+  out.grid.cellSize = 0.0f;  // not usable() unless built below
   if (!out.compiledWalk && acceleration.grid) {
-    out.gpu = flattenScene(scene, timeSeconds, options);
-    out.grid = buildSceneGrid(out.gpu, gridOptions());
-    if (out.grid.usable()) return out;
+    flattenScene(scene, timeSeconds, options, out.gpu);
+    buildSceneGrid(out.gpu, gridOptions(), out.grid);
+    if (out.grid.usable()) return;
   }
   // NOTE: a scene the grid does not take is flattened a second time, with the hierarchy.
   options.hierarchy = !out.compiledWalk;
-  out.gpu = flattenScene(scene, timeSeconds, options);
-  return out;
+  flattenScene(scene, timeSeconds, options, out.gpu);
 }
 
 void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
-  PreparedScene prepared = prepareScene(scene, timeSeconds, acceleration_);
-  const GpuScene& gpu = prepared.gpu;
-  const bool compiled = prepared.compiledWalk;
-  const bool grid = prepared.grid.usable();
+  // NOTE: prepared_ keeps its lists' memory from upload to upload (an edit per frame).
+  prepareScene(scene, timeSeconds, acceleration_, prepared_);
+  const GpuScene& gpu = prepared_.gpu;
+  const bool compiled = prepared_.compiledWalk;
+  const bool grid = prepared_.grid.usable();
   // RAYMARCH_WALK_OPS=all: the interpreter of every opcode, as before it was trimmed to the
   // scene's (for an A/B measurement; the image is the same).
   const char* ops = std::getenv("RAYMARCH_WALK_OPS");
@@ -196,13 +202,10 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
     throw gpu::ShaderError(sceneCompileError(scene, error.what()));
   }
   compiledWalk_ = compiled;
-  grid_ = std::move(prepared.grid);
   if (grid) {
-    uploadBuffer(gridBuffers_[0], grid_.cells);
-    uploadBuffer(gridBuffers_[1], grid_.entries);
+    uploadBuffer(gridBuffers_[0], prepared_.grid.cells);
+    uploadBuffer(gridBuffers_[1], prepared_.grid.entries);
     if (glGetError() == GL_OUT_OF_MEMORY) throw std::runtime_error("not enough GPU memory for the scene's grid");
-    grid_.cells = {};
-    grid_.entries = {};
   }
   const std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
   uploadBuffer(buffers_[kVariablesBuffer], variables);
@@ -275,15 +278,15 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glBindImageTexture(2, primaryTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
   glBindImageTexture(3, coneTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, cullBuffer_);
-  const bool grid = grid_.usable();
+  const bool grid = prepared_.grid.usable();
   if (grid) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, gridBuffers_[0]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, gridBuffers_[1]);
-    glUniform3fv(u("uGridOrigin"), 1, &grid_.origin.x);
-    glUniform1f(u("uGridCell"), grid_.cellSize);
-    glUniform3i(u("uGridDims"), grid_.dims.x, grid_.dims.y, grid_.dims.z);
-    glUniform1f(u("uGridMargin"), grid_.margin);
-    glUniform1i(u("uGridGlobals"), static_cast<GLint>(grid_.globals));
+    glUniform3fv(u("uGridOrigin"), 1, &prepared_.grid.origin.x);
+    glUniform1f(u("uGridCell"), prepared_.grid.cellSize);
+    glUniform3i(u("uGridDims"), prepared_.grid.dims.x, prepared_.grid.dims.y, prepared_.grid.dims.z);
+    glUniform1f(u("uGridMargin"), prepared_.grid.margin);
+    glUniform1i(u("uGridGlobals"), static_cast<GLint>(prepared_.grid.globals));
   }
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2

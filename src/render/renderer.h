@@ -79,6 +79,8 @@ struct PreparedScene {
   bool compiledWalk = false;
 };
 PreparedScene prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration);
+// The same into `out`, reusing its lists' memory (what the renderer does at every upload).
+void prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration, PreparedScene& out);
 
 // Largest image side the renderer accepts (further capped by GL_MAX_TEXTURE_SIZE).
 inline constexpr int kMaxImageSide = 8192;
@@ -111,7 +113,7 @@ class Renderer {
   // the scene small enough).
   bool walkCompiled() const { return compiledWalk_; }
   // The members' grid of the last uploadScene (not usable() where none was built).
-  const SceneGrid& grid() const { return grid_; }
+  const SceneGrid& grid() const { return prepared_.grid; }
 
   // Flattens the scene at time t into the storage buffers. Compiles the shader only when
   // the scene's generated GLSL (its displacement expressions, the opcodes its records use,
@@ -171,7 +173,7 @@ class Renderer {
   std::vector<CachedProgram> programs_;  // most recently used last
   gpu::Program* program_ = nullptr;  // in programs_
   bool compiledWalk_ = false;
-  SceneGrid grid_;  // cells and entries are uploaded, then dropped (the sizes stay)
+  PreparedScene prepared_;  // the last upload's records and grid, kept for their memory
   unsigned gridBuffers_[2] = {0, 0};  // cells, entries
   glm::ivec2 workGroup_{8, 8};
   int width_ = 0;

@@ -122,6 +122,16 @@ std::vector<std::uint16_t> chessboardDistance(const std::vector<std::uint8_t>& t
   return d;
 }
 
+// buildSceneGrid's lists besides the grid's own, kept from build to build (one set a thread).
+struct GridScratch {
+  std::vector<RecordRange> members, bounded;
+  std::vector<Box> found, boxes;
+  std::vector<bool> finite;
+  std::vector<std::uint32_t> counts;
+  std::vector<glm::ivec3> ranges;
+};
+thread_local GridScratch gridScratch;
+
 }  // namespace
 
 std::vector<RecordRange> topLevelMembers(const GpuScene& gpu) {
@@ -136,14 +146,36 @@ std::vector<RecordRange> topLevelMembers(const GpuScene& gpu) {
 
 SceneGrid buildSceneGrid(const GpuScene& gpu, const GridOptions& options) {
   SceneGrid grid;
-  std::vector<RecordRange> bounded;
-  std::vector<Box> boxes;
+  buildSceneGrid(gpu, options, grid);
+  return grid;
+}
+
+void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& grid) {
+  // NOTE: the lists keep their memory from build to build, and so do the scratch lists.
+  auto keptCells = std::move(grid.cells);
+  auto keptEntries = std::move(grid.entries);
+  grid = SceneGrid{};
+  grid.cells = std::move(keptCells);
+  grid.entries = std::move(keptEntries);
+  grid.cells.clear();
+  grid.entries.clear();
+  // NOTE: references, so that the worker threads below use these lists, not their own.
+  GridScratch& scratch = gridScratch;
+  std::vector<RecordRange>& bounded = scratch.bounded;
+  std::vector<Box>& boxes = scratch.boxes;
+  std::vector<std::uint32_t>& counts = scratch.counts;
+  std::vector<glm::ivec3>& ranges = scratch.ranges;
+  bounded.clear();
+  boxes.clear();
   std::vector<glm::uvec2> globals;
   Box all{glm::vec3(std::numeric_limits<float>::max()), glm::vec3(-std::numeric_limits<float>::max())};
   // The members and boxes the flattening found, or (records without them) found here.
-  std::vector<RecordRange> members;
-  std::vector<Box> found;
-  std::vector<bool> finite;
+  std::vector<RecordRange>& members = scratch.members;
+  std::vector<Box>& found = scratch.found;
+  std::vector<bool>& finite = scratch.finite;
+  members.clear();
+  found.clear();
+  finite.clear();
   if (!gpu.members.empty()) {
     for (const GpuMember& m : gpu.members) {
       members.push_back({m.begin, m.end});
@@ -172,7 +204,7 @@ SceneGrid buildSceneGrid(const GpuScene& gpu, const GridOptions& options) {
     all.lo = glm::min(all.lo, box.lo);
     all.hi = glm::max(all.hi, box.hi);
   }
-  if (bounded.size() < options.minMembers) return grid;
+  if (bounded.size() < options.minMembers) return;
 
   // The cell side for about cellsPerMember cells a member over the members' box, then made
   // larger until the grid (grown by the margin) fits the limits.
@@ -238,8 +270,8 @@ SceneGrid buildSceneGrid(const GpuScene& gpu, const GridOptions& options) {
     work(0, dims.z / threads);
     for (std::thread& thread : pool) thread.join();
   };
-  std::vector<std::uint32_t> counts(cellCount, 0);
-  std::vector<glm::ivec3> ranges(boxes.size() * 2);
+  counts.assign(cellCount, 0);
+  ranges.resize(boxes.size() * 2);
   for (size_t m = 0; m < boxes.size(); ++m) cellRange(boxes[m], margin, ranges[2 * m], ranges[2 * m + 1]);
   inSlabs([&](int z0, int z1) {
     for (size_t m = 0; m < boxes.size(); ++m) {
@@ -279,7 +311,6 @@ SceneGrid buildSceneGrid(const GpuScene& gpu, const GridOptions& options) {
           if (c.count == 0 && k > 1) c.clearance = std::max(margin, static_cast<float>((k - 1) * kBlock) * cell);
         }
   });
-  return grid;
 }
 
 }  // namespace raymarch::render

@@ -99,5 +99,7 @@ struct SceneGrid {
 // The grid of gpu's top-level members; not usable() where the scene has fewer than
 // options.minMembers bounded members (then the tree walk with guards serves better).
 SceneGrid buildSceneGrid(const GpuScene& gpu, const GridOptions& options = {});
+// The same into `out`, whose lists keep their memory (as flattenScene's second form).
+void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& out);
 
 }  // namespace raymarch::render
