@@ -12,6 +12,7 @@
 
 #include "render/camera.h"
 #include "render/gpu_scene.h"
+#include "render/renderer.h"
 #include "scene/generate.h"
 #include "scene/scene.h"
 #include "sdf/evaluate.h"
@@ -179,22 +180,31 @@ TEST(Generate, HundredThousandPrimitivesFlattenWithinTheShaderStack) {
   const Clock::time_point generated = Clock::now();
   const scene::Scene scene = scene::parseScene(text, "generated.json");
   const Clock::time_point parsed = Clock::now();
-  double plainMs = 1e30, rebuildMs = 1e30;
+  double plainMs = 1e30, rebuildMs = 1e30, gridMs = 1e30;
   render::GpuScene gpu, guarded;
+  // The accelerated upload's own rebuild: records with guards and the members' grid, into
+  // the lists of the build before (as the renderer does at an edit).
+  render::PreparedScene prepared;
   for (int i = 0; i < 3; ++i) {
     const Clock::time_point a = Clock::now();
     gpu = render::flattenScene(scene, 0.0);
     const Clock::time_point b = Clock::now();
-    guarded = render::flattenScene(scene, 0.0, {.guards = true});  // a full rebuild
+    guarded = render::flattenScene(scene, 0.0, {.guards = true});  // with the hierarchy
     const Clock::time_point c = Clock::now();
+    render::prepareScene(scene, 0.0, render::Acceleration{}, prepared);
+    const Clock::time_point d = Clock::now();
     plainMs = std::min(plainMs, ms(a, b));
     rebuildMs = std::min(rebuildMs, ms(b, c));
+    gridMs = std::min(gridMs, ms(c, d));
   }
   std::printf("100000 primitives, %.1f MB of text: generate %.0f ms, parse %.0f ms, flatten %.1f ms, "
-              "accelerated rebuild %.1f ms (%zu guards); stack depth %d\n",
+              "with guards and the hierarchy %.1f ms (%zu guards), the accelerated upload's (members' grid) "
+              "%.1f ms; stack depth %d\n",
               text.size() / 1e6, ms(start, generated), ms(generated, parsed), plainMs, rebuildMs,
-              guarded.nodes.size() - gpu.nodes.size(), guarded.maxStackDepth);
+              guarded.nodes.size() - gpu.nodes.size(), gridMs, guarded.maxStackDepth);
   EXPECT_LT(rebuildMs, 3.0 * plainMs);
+  EXPECT_TRUE(prepared.grid.usable());
+  EXPECT_LT(gridMs, 3.0 * plainMs);
   EXPECT_LE(guarded.maxStackDepth, 10);
   EXPECT_EQ(censusOf(scene).primitives, scene::kGenerateMaxPrimitives);
   EXPECT_LE(gpu.maxStackDepth, 10);
