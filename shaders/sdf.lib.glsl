@@ -761,11 +761,72 @@ struct GridCell {
 };
 layout(std430, binding = 8) readonly buffer GridCells { GridCell gridCells[]; };
 layout(std430, binding = 9) readonly buffer GridEntries { uvec2 gridEntries[]; };
+// The members' BVH (soft-shadow rays): lo.w the first member (leaf) or the right child
+// (inner; the left child follows its parent), hi.w the leaf's member count (0: inner), as bits.
+struct GridBvhNode {
+  vec4 lo;
+  vec4 hi;
+};
+layout(std430, binding = 10) readonly buffer GridBvh { GridBvhNode gridBvh[]; };
+layout(std430, binding = 11) readonly buffer GridBvhMembers { uvec2 gridBvhMembers[]; };
 uniform vec3 uGridOrigin;
 uniform float uGridCell;
 uniform ivec3 uGridDims;
 uniform float uGridMargin;
 uniform int uGridGlobals;
+
+// One member (a record range) at the point: a one-record member is a primitive, called
+// directly, without the interpreter.
+float memberDistance(uvec2 range, vec3 pWorld, out uint word) {
+  if (range.y == range.x + 1u) {
+    int i = int(range.x);
+    uvec4 header = nodes[i].header;
+    ++gPrimitiveEvaluations;
+    word = header.y | (uint(i) << OBJECT_SHIFT);
+    return primitiveDistance(i, header.x, pWorld);
+  }
+  return walkRecords(int(range.x), int(range.y), pWorld, word);
+}
+
+#define GRID_BVH_STACK 32
+// Every member whose box comes within `threshold` of p, through the members' BVH: the
+// distance (min with `best`, the members already walked) exact where it is below the
+// threshold, a lower bound above it (the nearest unopened box, by the boxes' promise in the
+// chessboard metric; then gGridBound is set).
+float gridBvhDistance(vec3 p, float best, inout uint bestWord, float threshold) {
+  uint stack[GRID_BVH_STACK];
+  int top = 0;
+  stack[top++] = 0u;
+  float lower = CULLED_DISTANCE;
+  while (top > 0) {
+    uint n = stack[--top];
+    vec4 lo = gridBvh[n].lo, hi = gridBvh[n].hi;
+    vec3 q = max(max(lo.xyz - p, p - hi.xyz), 0.0);
+    float d = max(q.x, max(q.y, q.z));
+    if (d >= best) continue;  // nothing inside can come nearer
+    uint count = floatBitsToUint(hi.w);
+    if (d >= threshold || (count == 0u && top + 2 > GRID_BVH_STACK)) {
+      lower = min(lower, d);
+      continue;
+    }
+    uint first = floatBitsToUint(lo.w);
+    if (count == 0u) {
+      stack[top++] = first;   // the right child
+      stack[top++] = n + 1u;  // the left child, taken first
+      continue;
+    }
+    for (uint k = 0u; k < count; ++k) {
+      uint word;
+      float dm = memberDistance(gridBvhMembers[first + k], p, word);
+      if (dm < best) {
+        best = dm;
+        bestWord = word;
+      }
+    }
+  }
+  gGridBound = lower < best;
+  return min(best, lower);
+}
 
 float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   vec3 g = (pWorld - uGridOrigin) / uGridCell;
@@ -790,26 +851,22 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   for (int k = 0; k < uGridGlobals + count; ++k) {
     uvec2 range = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
     uint word;
-    float d;
-    if (range.y == range.x + 1u) {
-      // A member of one record is a primitive: called directly, without the interpreter.
-      int i = int(range.x);
-      uvec4 header = nodes[i].header;
-      ++gPrimitiveEvaluations;
-      d = primitiveDistance(i, header.x, pWorld);
-      word = header.y | (uint(i) << OBJECT_SHIFT);
-    } else {
-      d = walkRecords(int(range.x), int(range.y), pWorld, word);
-    }
+    float d = memberDistance(range, pWorld, word);
     if (d < best) {
       best = d;
       bestWord = word;
     }
   }
-  gGridBound = bound < best;
-  if (gGridBound) {
-    best = bound;
-    bestWord = NO_MATERIAL;
+  if (bound < best && bound < gGuardMinimum) {
+    // A soft-shadow ray's penumbra needs more than the cell's bound: the BVH, up to t/k.
+    best = gridBvhDistance(pWorld, best, bestWord, gGuardMinimum);
+    if (gGridBound) bestWord = NO_MATERIAL;
+  } else {
+    gGridBound = bound < best;
+    if (gGridBound) {
+      best = bound;
+      bestWord = NO_MATERIAL;
+    }
   }
   material = bestWord & MATERIAL_MASK;
   object = bestWord >> OBJECT_SHIFT;

@@ -160,6 +160,57 @@ TEST(Grid, UnlistedMembersLieBeyondTheBound) {
   EXPECT_GT(inside, 500);
   EXPECT_GT(exact, 100);
   EXPECT_GT(bounded, 100);
+
+  // The members' BVH (the soft-shadow query, as the shader walks it): every member appears
+  // once, each node's box holds its members' boxes, and the query's result is the naive
+  // distance wherever that is below the threshold, never above it.
+  ASSERT_FALSE(grid.bvh.empty());
+  EXPECT_EQ(grid.bvhMembers.size(), grid.members);
+  int exactBelow = 0;
+  for (int n = 0; n < 400; ++n) {
+    const glm::vec3 f(unit(random), unit(random), unit(random));
+    const glm::vec3 p = grid.origin - 2.0f + f * (size + 4.0f);
+    const float threshold = 0.5f + 3.0f * unit(random);
+    float best = sdf::kInfinity, lower = sdf::kInfinity;
+    std::vector<std::uint32_t> stack = {0u};
+    while (!stack.empty()) {
+      const std::uint32_t i = stack.back();
+      stack.pop_back();
+      const render::GpuGridBvhNode& node = grid.bvh[i];
+      const glm::vec3 q = glm::max(glm::max(glm::vec3(node.lo) - p, p - glm::vec3(node.hi)), 0.0f);
+      const float d = std::max({q.x, q.y, q.z});
+      if (d >= best) continue;
+      if (d >= threshold) {
+        lower = std::min(lower, d);
+        continue;
+      }
+      const std::uint32_t first = glm::floatBitsToUint(node.lo.w), count = glm::floatBitsToUint(node.hi.w);
+      if (count == 0) {
+        stack.push_back(first);
+        stack.push_back(i + 1);
+        continue;
+      }
+      for (std::uint32_t k = first; k < first + count; ++k) {
+        const glm::uvec2 e = grid.bvhMembers[k];
+        const auto m = std::find_if(members.begin(), members.end(), [&](render::RecordRange r) { return r.begin == e.x; });
+        ASSERT_NE(m, members.end());
+        best = std::min(best, sdf::distance(scenes[static_cast<size_t>(m - members.begin())], p));
+      }
+    }
+    // The floor is a global member: the shader's query starts from the listed ones and it.
+    const auto floor = std::find_if(members.begin(), members.end(),
+                                    [&](render::RecordRange r) { return r.begin == grid.entries[0].x; });
+    ASSERT_NE(floor, members.end());
+    best = std::min(best, sdf::distance(scenes[static_cast<size_t>(floor - members.begin())], p));
+    const float naive = sdf::distance(gpu, p);
+    const float fast = std::min(best, lower);
+    ASSERT_LE(fast, naive + 1e-5f);
+    if (naive < threshold) {
+      ASSERT_NEAR(fast, naive, 1e-5f);
+      ++exactBelow;
+    }
+  }
+  EXPECT_GT(exactBelow, 50);
 }
 
 // The grid from the members and boxes the flattening recorded is the one built from the
@@ -232,6 +283,25 @@ double differingShare(const std::vector<float>& a, const std::vector<float>& b) 
   int differ = 0;
   for (size_t i = 0; i < a.size(); ++i) differ += std::abs(a[i] - b[i]) > 3.0f / 255.0f;
   return static_cast<double>(differ) / static_cast<double>(a.size());
+}
+
+// Soft shadows through a cloud of 1 000 primitives, the grid against the tree walk with
+// guards (both accelerated: the naive walk of this many runs into llvmpipe's loop limit, see
+// below): the penumbra estimate min(k h / t) needs h exact up to t/k, which the grid's BVH
+// gives where its cells' bound does not. Without it, 6.3% of colour components were off by
+// more than 3/255 in the 10 000-primitive scene at 320x180, most at the shadow's outer edge
+// (harder, lighter); with it 3.1% (1.9% without reflections), inside the cloud. Here (160x90)
+// 1.8% without it (the test failed), 0.9% with it.
+TEST(Grid, SoftShadowsMatchTheTreeWalk) {
+  const scene::Scene s = scene::parseScene(scene::generateScene(1000, 1), "generated.json");
+  render::Acceleration treeWalk;
+  treeWalk.grid = false;
+  const Rendered walk = renderWith(s, treeWalk, 160, 90);
+  const Rendered fast = renderWith(s, withGrid(), 160, 90);
+  ASSERT_TRUE(fast.grid);
+  ASSERT_FALSE(walk.grid);
+  EXPECT_LE(differingShare(walk.color, fast.color), 0.015);
+  EXPECT_LE(differingShare(walk.surface, fast.surface), 0.01);
 }
 
 // NOTE: generated scenes stay small: on llvmpipe a naive ray ends after 65535 loop

@@ -65,7 +65,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
   glCreateBuffers(kBufferCount, buffers_);
-  glCreateBuffers(2, gridBuffers_);
+  glCreateBuffers(4, gridBuffers_);
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_READ);
   if (info.timerQueries) timer_ = std::make_unique<gpu::GpuTimer>();
@@ -73,7 +73,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
 
 Renderer::~Renderer() {
   glDeleteBuffers(kBufferCount, buffers_);
-  glDeleteBuffers(2, gridBuffers_);
+  glDeleteBuffers(4, gridBuffers_);
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
   if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
@@ -205,6 +205,8 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   if (grid) {
     uploadBuffer(gridBuffers_[0], prepared_.grid.cells);
     uploadBuffer(gridBuffers_[1], prepared_.grid.entries);
+    uploadBuffer(gridBuffers_[2], prepared_.grid.bvh);
+    uploadBuffer(gridBuffers_[3], prepared_.grid.bvhMembers);
     if (glGetError() == GL_OUT_OF_MEMORY) throw std::runtime_error("not enough GPU memory for the scene's grid");
   }
   const std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
@@ -282,6 +284,8 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   if (grid) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, gridBuffers_[0]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, gridBuffers_[1]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, gridBuffers_[2]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, gridBuffers_[3]);
     glUniform3fv(u("uGridOrigin"), 1, &prepared_.grid.origin.x);
     glUniform1f(u("uGridCell"), prepared_.grid.cellSize);
     glUniform3i(u("uGridDims"), prepared_.grid.dims.x, prepared_.grid.dims.y, prepared_.grid.dims.z);

@@ -174,7 +174,7 @@ class Renderer {
   gpu::Program* program_ = nullptr;  // in programs_
   bool compiledWalk_ = false;
   PreparedScene prepared_;  // the last upload's records and grid, kept for their memory
-  unsigned gridBuffers_[2] = {0, 0};  // cells, entries
+  unsigned gridBuffers_[4] = {0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members
   glm::ivec2 workGroup_{8, 8};
   int width_ = 0;
   int height_ = 0;

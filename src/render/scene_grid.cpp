@@ -127,10 +127,51 @@ struct GridScratch {
   std::vector<RecordRange> members, bounded;
   std::vector<Box> found, boxes;
   std::vector<bool> finite;
-  std::vector<std::uint32_t> counts;
+  std::vector<std::uint32_t> counts, order;
+  std::vector<std::uint64_t> keys;
   std::vector<glm::ivec3> ranges;
 };
 thread_local GridScratch gridScratch;
+
+// The members' BVH over order[begin, end) (indices into boxes, in Morton order of their
+// centres), depth first: each node halves its range, leaves of up to kBvhLeaf members.
+// Returns the node's box.
+constexpr size_t kBvhLeaf = 4;
+
+Box buildBvh(const std::vector<Box>& boxes, const std::vector<std::uint32_t>& order, size_t begin, size_t end,
+             std::vector<GpuGridBvhNode>& nodes) {
+  const size_t index = nodes.size();
+  nodes.emplace_back();
+  Box box{glm::vec3(std::numeric_limits<float>::max()), glm::vec3(-std::numeric_limits<float>::max())};
+  std::uint32_t first = 0, count = 0;
+  if (end - begin <= kBvhLeaf) {
+    for (size_t i = begin; i < end; ++i) {
+      box.lo = glm::min(box.lo, boxes[order[i]].lo);
+      box.hi = glm::max(box.hi, boxes[order[i]].hi);
+    }
+    first = static_cast<std::uint32_t>(begin);
+    count = static_cast<std::uint32_t>(end - begin);
+  } else {
+    const size_t middle = begin + (end - begin) / 2;
+    const Box left = buildBvh(boxes, order, begin, middle, nodes);
+    first = static_cast<std::uint32_t>(nodes.size());  // the right child
+    const Box right = buildBvh(boxes, order, middle, end, nodes);
+    box = {glm::min(left.lo, right.lo), glm::max(left.hi, right.hi)};
+  }
+  nodes[index].lo = glm::vec4(box.lo, glm::uintBitsToFloat(first));
+  nodes[index].hi = glm::vec4(box.hi, glm::uintBitsToFloat(count));
+  return box;
+}
+
+// The 10 low bits of v spread to every third bit (a Morton code's one axis).
+std::uint32_t spreadBits(std::uint32_t v) {
+  v &= 0x3ffu;
+  v = (v | (v << 16)) & 0x030000ffu;
+  v = (v | (v << 8)) & 0x0300f00fu;
+  v = (v | (v << 4)) & 0x030c30c3u;
+  v = (v | (v << 2)) & 0x09249249u;
+  return v;
+}
 
 }  // namespace
 
@@ -154,11 +195,17 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   // NOTE: the lists keep their memory from build to build, and so do the scratch lists.
   auto keptCells = std::move(grid.cells);
   auto keptEntries = std::move(grid.entries);
+  auto keptBvh = std::move(grid.bvh);
+  auto keptBvhMembers = std::move(grid.bvhMembers);
   grid = SceneGrid{};
   grid.cells = std::move(keptCells);
   grid.entries = std::move(keptEntries);
+  grid.bvh = std::move(keptBvh);
+  grid.bvhMembers = std::move(keptBvhMembers);
   grid.cells.clear();
   grid.entries.clear();
+  grid.bvh.clear();
+  grid.bvhMembers.clear();
   // NOTE: references, so that the worker threads below use these lists, not their own.
   GridScratch& scratch = gridScratch;
   std::vector<RecordRange>& bounded = scratch.bounded;
@@ -238,6 +285,25 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   grid.margin = margin;
   grid.members = bounded.size();
   grid.globals = static_cast<std::uint32_t>(globals.size());
+
+  // The BVH: members sorted by the Morton code of their box centres (10 bits an axis over
+  // the members' box; ties by index), then halved range by range.
+  std::vector<std::uint64_t>& keys = scratch.keys;
+  keys.resize(bounded.size());
+  const glm::vec3 toCode = 1023.0f / extent;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    const glm::uvec3 q(glm::clamp((0.5f * (boxes[i].lo + boxes[i].hi) - all.lo) * toCode, 0.0f, 1023.0f));
+    const std::uint32_t code = spreadBits(q.x) | (spreadBits(q.y) << 1) | (spreadBits(q.z) << 2);
+    keys[i] = (static_cast<std::uint64_t>(code) << 32) | i;
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t>& order = scratch.order;
+  order.resize(keys.size());
+  for (size_t i = 0; i < keys.size(); ++i) order[i] = static_cast<std::uint32_t>(keys[i]);
+  grid.bvh.reserve(2 * (order.size() / kBvhLeaf + 1));
+  buildBvh(boxes, order, 0, order.size(), grid.bvh);
+  grid.bvhMembers.resize(order.size());
+  for (size_t i = 0; i < order.size(); ++i) grid.bvhMembers[i] = {bounded[order[i]].begin, bounded[order[i]].end};
 
   const size_t cellCount = static_cast<size_t>(dims.x) * dims.y * dims.z;
   auto cellRange = [&](const Box& box, float grow, glm::ivec3& lo, glm::ivec3& hi) {

@@ -19,7 +19,9 @@
 //
 // The result is the naive distance wherever that is below the bound, and a lower bound of it
 // elsewhere: sphere tracing takes the same hits, and the shader marks a bound (no surface
-// there) so that hit tests and soft shadows never read one as a surface.
+// there) so that hit tests and soft shadows never read one as a surface. Soft-shadow rays,
+// whose penumbra needs the distance exact up to t/k, go through a BVH of the members' boxes
+// where the cell's bound falls short of that.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -52,6 +54,16 @@ struct GpuGridCell {
   std::uint32_t unused = 0;
 };
 static_assert(sizeof(GpuGridCell) == 16);
+
+// std430 node of the members' BVH (keep in sync with GridBvhNode in shaders/sdf.lib.glsl):
+// the box of its members; lo.w holds the bits of the first member (a leaf) or of the right
+// child (an inner node, whose left child follows it), hi.w the bits of the leaf's member count
+// (0: inner).
+struct GpuGridBvhNode {
+  glm::vec4 lo{0.0f};
+  glm::vec4 hi{0.0f};
+};
+static_assert(sizeof(GpuGridBvhNode) == 32);
 
 struct GridOptions {
   // Target cells per bounded member, and the margin as a share of a cell's side; both
@@ -93,6 +105,12 @@ struct SceneGrid {
   std::vector<glm::uvec2, UninitialisedAllocator<glm::uvec2>> entries;
   std::uint32_t globals = 0;
   std::vector<GpuGridCell, UninitialisedAllocator<GpuGridCell>> cells;  // x fastest, then y, then z
+  // A BVH over the bounded members (in Morton order of their centres, each node halving its
+  // range, leaves of up to 4), for soft-shadow rays:
+  // the penumbra estimate min(k h / t) needs h exact up to t/k, farther than the cell's bound
+  // reaches, so there the shader finds every member within t/k of the point through it.
+  std::vector<GpuGridBvhNode> bvh;
+  std::vector<glm::uvec2> bvhMembers;  // record ranges, in leaf order
   bool usable() const { return cellSize > 0.0f; }  // cells may be dropped after upload
 };
 
