@@ -180,8 +180,9 @@ float shadowFactor(vec3 origin, vec3 toLight, float lightDistance) {
   float res = 1.0;
   float t = 0.0;
   for (int i = 0; i < uShadowMaxSteps && t < lightDistance; ++i) {
-    // Guards may show a box instead of a shape only where k*h/t >= 1 (no penumbra there).
-    gGuardMinimum = uSoftShadows == 1 ? t / uShadowK : 0.0;
+    // Guards (and the members' grid) may give a lower bound instead of the distance only
+    // where k*h/t >= res: there the sample cannot lower the penumbra estimate.
+    gGuardMinimum = uSoftShadows == 1 ? res * t / uShadowK : 0.0;
     float h = sceneDistance(origin + toLight * t);
     gGuardMinimum = 0.0;
     // The members' grid's bound is a safe step, not a distance the penumbra may read.
