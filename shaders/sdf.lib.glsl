@@ -857,7 +857,11 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       bestWord = word;
     }
   }
+#ifdef SDF_GRID_NO_SHADOW_BVH
+  if (false) {  // RAYMARCH_GRID_SHADOW_BVH=off: the cell's bound alone (an A/B of the BVH's cost)
+#else
   if (bound < best && bound < gGuardMinimum) {
+#endif
     // A soft-shadow ray's penumbra needs more than the cell's bound: the BVH, up to t/k.
     best = gridBvhDistance(pWorld, best, bestWord, gGuardMinimum);
     if (gGridBound) bestWord = NO_MATERIAL;

@@ -179,7 +179,11 @@ TEST(Acceleration, SameImageAsNaiveWithLessWork) {
     interpreter.compiledWalk = false;
     const Rendered interpreted = renderWith(s, interpreter, 48, 27);
     const Rendered compiled = renderWith(s, true, 48, 27);
-    for (const Rendered* fast : {&interpreted, &compiled}) {
+    // And the opt-in members' grid (each of these scenes has enough top-level members).
+    render::Acceleration grid = interpreter;
+    grid.grid = true;
+    const Rendered gridded = renderWith(s, grid, 48, 27);
+    for (const Rendered* fast : {&interpreted, &compiled, &gridded}) {
       double sum = 0.0;
       for (size_t i = 0; i < naive.color.size(); ++i) sum += std::abs(naive.color[i] - fast->color[i]);
       // NOTE: box distances are smaller steps than the shapes' own, so near boxes a ray takes
@@ -354,10 +358,7 @@ TEST(Acceleration, TileCullingDropsOnlySubtreesTheTileCannotSee) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 61, h = 45;
   const Rendered naive = renderWith(s, false, w, h, 1.0);
-  // Without the members' grid, which takes this scene otherwise and culls nothing.
-  render::Acceleration culling;
-  culling.grid = false;
-  const Rendered fast = renderWith(s, culling, w, h, 1.0);
+  const Rendered fast = renderWith(s, true, w, h, 1.0);
   const std::vector<std::vector<unsigned>> culls = test::renderer().readTileCulls();
   const std::vector<float> start = test::renderer().readConeStart();
   const render::GpuScene gpu = render::flattenScene(s, 1.0, {.guards = true});

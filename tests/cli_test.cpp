@@ -184,13 +184,13 @@ TEST(Cli, BenchReportsBothModesAsJson) {
     EXPECT_GE(s.find("rebuild_ms")->number, 0.0);
   }
   // --parts: guards alone, then the cone start, tile culling, adaptive AA (off here: the same
-  // as the row before), the compiled walk, each with its own results; the members' grid's row
-  // is the accelerated one.
+  // as the row before), each with its own results; the compiled walk's row is the accelerated
+  // one; then the opt-in members' grid.
   for (const json::Value& s : top.find("scenes")->items) {
     const json::Value* parts = s.find("parts");
     ASSERT_NE(parts, nullptr);
     ASSERT_EQ(parts->items.size(), 5u);
-    EXPECT_EQ(parts->items[4].find("name")->string, "+compiled walk");
+    EXPECT_EQ(parts->items[4].find("name")->string, "members' grid");
     EXPECT_EQ(parts->items[0].find("name")->string, "+guards");
     EXPECT_EQ(parts->items[2].find("name")->string, "+tile culling");
     EXPECT_EQ(parts->items[3].find("name")->string, "+adaptive AA");

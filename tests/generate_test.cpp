@@ -182,8 +182,8 @@ TEST(Generate, HundredThousandPrimitivesFlattenWithinTheShaderStack) {
   const Clock::time_point parsed = Clock::now();
   double plainMs = 1e30, rebuildMs = 1e30, gridMs = 1e30;
   render::GpuScene gpu, guarded;
-  // The accelerated upload's own rebuild: records with guards and the members' grid, into
-  // the lists of the build before (as the renderer does at an edit).
+  // The accelerated upload's rebuild with the members' grid (opt-in): records with guards and
+  // the grid, into the lists of the build before (as the renderer does at an edit).
   render::PreparedScene prepared;
   for (int i = 0; i < 3; ++i) {
     const Clock::time_point a = Clock::now();
@@ -191,14 +191,14 @@ TEST(Generate, HundredThousandPrimitivesFlattenWithinTheShaderStack) {
     const Clock::time_point b = Clock::now();
     guarded = render::flattenScene(scene, 0.0, {.guards = true});  // with the hierarchy
     const Clock::time_point c = Clock::now();
-    render::prepareScene(scene, 0.0, render::Acceleration{}, prepared);
+    render::prepareScene(scene, 0.0, render::Acceleration::withGrid(), prepared);
     const Clock::time_point d = Clock::now();
     plainMs = std::min(plainMs, ms(a, b));
     rebuildMs = std::min(rebuildMs, ms(b, c));
     gridMs = std::min(gridMs, ms(c, d));
   }
   std::printf("100000 primitives, %.1f MB of text: generate %.0f ms, parse %.0f ms, flatten %.1f ms, "
-              "with guards and the hierarchy %.1f ms (%zu guards), the accelerated upload's (members' grid) "
+              "with guards and the hierarchy %.1f ms (%zu guards), with the members' grid instead "
               "%.1f ms; stack depth %d\n",
               text.size() / 1e6, ms(start, generated), ms(generated, parsed), plainMs, rebuildMs,
               guarded.nodes.size() - gpu.nodes.size(), gridMs, guarded.maxStackDepth);

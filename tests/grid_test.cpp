@@ -272,9 +272,10 @@ Rendered renderWith(const scene::Scene& s, const render::Acceleration& accelerat
   return out;
 }
 
-// The accelerated mode with its interpreter (small scenes would get a compiled walk).
+// The accelerated mode with the grid (opt-in) and its interpreter (small scenes would get a
+// compiled walk).
 render::Acceleration withGrid() {
-  render::Acceleration a;
+  render::Acceleration a = render::Acceleration::withGrid();
   a.compiledWalk = false;
   return a;
 }

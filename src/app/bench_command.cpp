@@ -168,8 +168,9 @@ const Part kParts[] = {
     {"+tile culling", {true, true, true, false, false, false}},
     {"+adaptive AA", {true, true, true, true, false, false}},
     {"+compiled walk", {true, true, true, true, true, false}},
-    {"+members' grid", {true, true, true, true, true, true}},
 };
+// Measured beside the parts: the opt-in members' grid (render::Acceleration::grid).
+const Part kGridPart = {"members' grid", render::Acceleration::withGrid()};
 
 std::string jsonString(const std::string& text) {
   std::string out = "\"";
@@ -294,6 +295,12 @@ int benchCommand(const BenchOptions& options) {
       const ModeResult m = measure(renderer, scenes[i], options, settings, part.acceleration, llvmpipe, options.frames);
       row(part.name, m);
       partsJson += std::string(partsJson.empty() ? "" : ", ") + "{\"name\": " + jsonString(part.name) +
+                   ", \"result\": " + modeJson(m) + "}";
+    }
+    if (options.parts) {
+      const ModeResult m = measure(renderer, scenes[i], options, settings, kGridPart.acceleration, llvmpipe, options.frames);
+      row(kGridPart.name, m);
+      partsJson += std::string(partsJson.empty() ? "" : ", ") + "{\"name\": " + jsonString(kGridPart.name) +
                    ", \"result\": " + modeJson(m) + "}";
     }
     const ModeResult fast =

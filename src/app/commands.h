@@ -28,6 +28,7 @@ struct RenderOptions {
   std::string cameraJson;        // replaces the scene's camera when set
   render::DebugView view = render::DebugView::Shaded;
   bool naive = false;            // plain sphere tracing of the whole tree, the baseline
+  bool grid = false;             // accelerated with the members' grid (render::Acceleration::grid)
 };
 
 int renderCommand(const RenderOptions& options);

@@ -56,6 +56,9 @@ int main(int argc, char** argv) {
   std::string renderView = "shaded";
   renderCmd->add_option("--view", renderView, "shaded, normals, depth, steps, object-id, shadow or cost");
   renderCmd->add_flag("--naive", render.naive, "Plain sphere tracing of the whole tree at every step (the baseline)");
+  renderCmd->add_flag("--grid", render.grid,
+                      "Accelerated with a uniform grid of the top-level union's members (scenes above 32 primitives; "
+                      "faster on llvmpipe, slower measured on an NVIDIA H200)")->excludes("--naive");
   auto* gpuFlag = renderCmd->add_flag("--gpu", gpu, "Require a hardware GPU");
   renderCmd->add_flag("--cpu", cpu, "Force Mesa's llvmpipe even where a GPU exists")->excludes(gpuFlag);
 

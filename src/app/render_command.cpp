@@ -72,6 +72,7 @@ int renderCommand(const RenderOptions& options) {
 
   render::Renderer renderer(info);
   renderer.setAccelerated(!options.naive);
+  if (options.grid && !options.naive) renderer.setAcceleration(render::Acceleration::withGrid());
   renderer.resize(options.width, options.height);
   renderer.uploadScene(scene, options.timeSeconds);
   std::vector<double> gpuMs, frameMs;

@@ -194,8 +194,13 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // scene's (for an A/B measurement; the image is the same).
   const char* ops = std::getenv("RAYMARCH_WALK_OPS");
   const bool allOps = ops && std::string(ops) == "all";
-  const std::string defines =
-      defines_ + (grid ? "#define SDF_GRID\n" : "") + (compiled || allOps ? "" : walkOpDefines(gpu));
+  // RAYMARCH_GRID_SHADOW_BVH=off: soft shadows read the grid's cells alone (a harder outer
+  // penumbra; for an A/B measurement of the BVH's cost).
+  const char* shadowBvh = std::getenv("RAYMARCH_GRID_SHADOW_BVH");
+  const bool noShadowBvh = shadowBvh && std::string(shadowBvh) == "off";
+  const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +
+                              (grid && noShadowBvh ? "#define SDF_GRID_NO_SHADOW_BVH\n" : "") +
+                              (compiled || allOps ? "" : walkOpDefines(gpu));
   try {
     program_ = &programFor(defines, gpu.shaderCode, compiled ? compiledWalkCode(gpu) : "");
   } catch (const gpu::ShaderError& error) {

@@ -65,8 +65,15 @@ struct Acceleration {
   // Larger scenes whose root is a union of at least GridOptions::minMembers bounded members:
   // a uniform grid of those members (render::SceneGrid), each step walking only the members
   // near its cell; guards stay inside members, tile culling is off (nothing left to cull).
-  bool grid = true;
+  // NOTE: opt-in: faster than the tree walk on llvmpipe (1.3x to 1.7x at 1 000 to 100 000
+  // primitives), slower on an NVIDIA H200 (0.6x to 0.8x), 2026-12-16, docs/performance.md.
+  bool grid = false;
   static Acceleration none() { return {false, false, false, false, false, false}; }
+  static Acceleration withGrid() {
+    Acceleration a;
+    a.grid = true;
+    return a;
+  }
   bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid; }
 };
 
