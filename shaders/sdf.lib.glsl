@@ -94,7 +94,7 @@ int gCullCount = 0;
 uint gCullBase = 0u;
 
 // Guards skip a subtree only where the point is farther than this from its box (soft shadow
-// rays raise it to t/k, so that the penumbra estimate never sees a box instead of a shape).
+// rays raise it to res t/k, res the penumbra estimate so far: a box distance there cannot lower it).
 float gGuardMinimum = 0.0;
 // Whether the last sdfSceneDistance returned the members' grid's bound (SDF_GRID): a safe
 // step, not a surface's distance, so no hit and no penumbra sample.
@@ -862,7 +862,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
 #else
   if (bound < best && bound < gGuardMinimum) {
 #endif
-    // A soft-shadow ray's penumbra needs more than the cell's bound: the BVH, up to t/k.
+    // A soft-shadow ray's penumbra needs more than the cell's bound: the BVH, up to res t/k.
     best = gridBvhDistance(pWorld, best, bestWord, gGuardMinimum);
     if (gGridBound) bestWord = NO_MATERIAL;
   } else {

@@ -36,7 +36,7 @@ class CpuUnsupported : public std::runtime_error {
 // Twist, bend and displace divide their child's distance by their Lipschitz bound, as the
 // shader does; `raw` skips that division (tests check the raw function against the bound).
 // Guards (render::kOpGuard) skip a subtree where p is farther from its box than both the
-// guard's margin and `guardMinimum` (the shader's gGuardMinimum: 0, or t/k in shadow rays).
+// guard's margin and `guardMinimum` (the shader's gGuardMinimum: 0, or res t/k in soft-shadow rays).
 Sample evaluate(const render::GpuScene& gpu, glm::vec3 p, bool raw = false, float guardMinimum = 0.0f);
 float distance(const render::GpuScene& gpu, glm::vec3 p);
 
