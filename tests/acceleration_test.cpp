@@ -327,13 +327,22 @@ TEST(Acceleration, GrazingRaysDoNotTunnelThroughAThinGuardedSlab) {
       "camera": {"position": [0, 0.3, 6], "forward": [0, -0.0524, -1]},
       "render": {"maxSteps": 2000},
       "scene": {"type": "union", "children": [{"type": "sphere", "radius": 0.1, "translate": [0, 5, -40]},
+        {"type": "sphere", "radius": 0.05, "translate": [3, 1, -4]}, {"type": "sphere", "radius": 0.05, "translate": [-3, 1, -4]},
+        {"type": "sphere", "radius": 0.05, "translate": [3, 1, 4]},
         {"type": "union", "children": [
           {"type": "box", "halfSize": [2, 0.01, 8]}, {"type": "sphere", "radius": 0.05, "translate": [3, 0, 0]},
           {"type": "sphere", "radius": 0.05, "translate": [-3, 0, 0]}, {"type": "sphere", "radius": 0.05, "translate": [0, 0, -9]}]}]}})",
                                            "slab.json");
   const int w = 64, h = 48;
-  for (bool accelerated : {false, true}) {
-    const Rendered f = renderWith(s, accelerated, w, h);
+  // Naive, accelerated (the slab in a guarded group), and with the members' grid (eight
+  // members, the slab one of them, in cells far larger than its thickness).
+  render::Acceleration grid = render::Acceleration::withGrid();
+  grid.compiledWalk = false;
+  const std::pair<const char*, render::Acceleration> modes[] = {
+      {"naive", render::Acceleration::none()}, {"accelerated", render::Acceleration{}}, {"members' grid", grid}};
+  for (const auto& [name, acceleration] : modes) {
+    const Rendered f = renderWith(s, acceleration, w, h);
+    EXPECT_EQ(test::renderer().grid().usable(), acceleration.grid) << name;
     int expectedHits = 0, missed = 0;
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
@@ -347,7 +356,7 @@ TEST(Acceleration, GrazingRaysDoNotTunnelThroughAThinGuardedSlab) {
         if (std::abs(got - t) > 1e-2f * t) ++missed;
       }
     EXPECT_GT(expectedHits, 200);
-    EXPECT_EQ(missed, 0) << (accelerated ? "accelerated" : "naive");
+    EXPECT_EQ(missed, 0) << name;
   }
 }
 

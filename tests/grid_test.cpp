@@ -2,7 +2,8 @@
 // bound it promises for every member a cell does not list (checked on the CPU at random
 // points against each member's own distance), which scenes get one, and rendered: the naive
 // image (at most 1.5% of colour components off by more than 3/255, as the other fast paths),
-// a parameter edit that moves members, and grazing rays along a thin slab that the grid holds.
+// and a parameter edit that moves members (grazing rays along a thin slab with the grid:
+// Acceleration.GrazingRaysDoNotTunnelThroughAThinGuardedSlab).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,7 +12,6 @@
 #include <string>
 #include <vector>
 
-#include "render/camera.h"
 #include "render/gpu_scene.h"
 #include "render/renderer.h"
 #include "render/scene_grid.h"
@@ -354,37 +354,6 @@ TEST(Grid, ParameterEditThatMovesMembersRebuildsTheGrid) {
   const Rendered naive = renderWith(moved, render::Acceleration::none(), 48, 32);
   EXPECT_LE(differingShare(after, naive.surface), 0.01);
   EXPECT_GT(differingShare(after, before), 0.02) << "the row moved";
-}
-
-// A slab 0.02 thick among nine members, seen at 3 degrees: every ray the closed form says
-// hits its top face hits it through the grid, whose cells are far larger than the slab.
-TEST(Grid, GrazingRaysDoNotTunnelThroughAThinSlab) {
-  std::string text = R"({
-      "camera": {"position": [0, 0.3, 6], "forward": [0, -0.0524, -1]},
-      "render": {"maxSteps": 2000},
-      "scene": {"type": "union", "children": [{"type": "box", "halfSize": [2, 0.01, 8]})";
-  for (int i = 0; i < 8; ++i)
-    text += R"(, {"type": "sphere", "radius": 0.05, "translate": [)" + std::to_string(i % 2 ? 3 : -3) + ", " +
-            std::to_string(0.5 * (i / 2)) + ", " + std::to_string(-8 + 4 * (i / 2)) + "]}";
-  text += "]}}";
-  const scene::Scene s = scene::parseScene(text, "slab.json");
-  const int w = 64, h = 48;
-  const Rendered f = renderWith(s, withGrid(), w, h);
-  ASSERT_TRUE(f.grid);
-  int expectedHits = 0, missed = 0;
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const glm::vec3 d = render::cameraRayDirection(s.camera, w, h, x + 0.5f, y + 0.5f);
-      if (d.y >= 0.0f) continue;
-      const float t = (0.01f - 0.3f) / d.y;  // the slab's top face y = 0.01
-      const glm::vec3 p = s.camera.position + d * t;
-      if (std::abs(p.x) > 1.9f || p.z < -7.9f || p.z > 7.9f) continue;  // clear of its edges
-      ++expectedHits;
-      const float got = f.surface[(static_cast<size_t>(y) * w + x) * 4 + 3];
-      if (std::abs(got - t) > 1e-2f * t) ++missed;
-    }
-  EXPECT_GT(expectedHits, 200);
-  EXPECT_EQ(missed, 0);
 }
 
 }  // namespace
