@@ -321,7 +321,7 @@ TEST(Acceleration, ParameterEditThatMovesPrimitivesRefitsTheBoxes) {
 }
 
 // A slab 0.02 thick, part of a guarded group, seen at 3 degrees: every ray the closed form
-// says hits its top face hits it, accelerated as naive.
+// says hits its top face hits it, naive, accelerated and with the members' grid.
 TEST(Acceleration, GrazingRaysDoNotTunnelThroughAThinGuardedSlab) {
   const scene::Scene s = scene::parseScene(R"({
       "camera": {"position": [0, 0.3, 6], "forward": [0, -0.0524, -1]},
