@@ -120,10 +120,17 @@ TEST(Grid, UnlistedMembersLieBeyondTheBound) {
   const glm::vec3 size = glm::vec3(grid.dims) * grid.cellSize;
   std::mt19937 random(5);
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  // Uniform in the grid's box grown by 2 on every side (the draws one statement at a time).
+  auto randomPoint = [&] {
+    glm::vec3 f;
+    f.x = unit(random);
+    f.y = unit(random);
+    f.z = unit(random);
+    return grid.origin - 2.0f + f * (size + 4.0f);
+  };
   int inside = 0, exact = 0, bounded = 0;
   for (int n = 0; n < 1500; ++n) {
-    const glm::vec3 f(unit(random), unit(random), unit(random));
-    const glm::vec3 p = grid.origin - 2.0f + f * (size + 4.0f);
+    const glm::vec3 p = randomPoint();
     const glm::vec3 g = (p - grid.origin) / grid.cellSize;
     float bound;
     std::vector<glm::uvec2> listed(grid.entries.begin(), grid.entries.begin() + grid.globals);
@@ -168,8 +175,7 @@ TEST(Grid, UnlistedMembersLieBeyondTheBound) {
   EXPECT_EQ(grid.bvhMembers.size(), grid.members);
   int exactBelow = 0;
   for (int n = 0; n < 400; ++n) {
-    const glm::vec3 f(unit(random), unit(random), unit(random));
-    const glm::vec3 p = grid.origin - 2.0f + f * (size + 4.0f);
+    const glm::vec3 p = randomPoint();
     const float threshold = 0.5f + 3.0f * unit(random);
     float best = sdf::kInfinity, lower = sdf::kInfinity;
     std::vector<std::uint32_t> stack = {0u};

@@ -104,7 +104,7 @@ struct SceneGrid {
   // Record ranges: the unbounded members first (globals of them), then each cell's list.
   std::vector<glm::uvec2, UninitialisedAllocator<glm::uvec2>> entries;
   std::uint32_t globals = 0;
-  std::vector<GpuGridCell, UninitialisedAllocator<GpuGridCell>> cells;  // x fastest, then y, then z
+  std::vector<GpuGridCell> cells;  // x fastest, then y, then z
   // A BVH over the bounded members (in Morton order of their centres, each node halving its
   // range, leaves of up to 4), for soft-shadow rays:
   // the penumbra estimate min(k h / t) needs h exact up to t/k, farther than the cell's bound
