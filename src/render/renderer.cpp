@@ -159,6 +159,15 @@ GridOptions gridOptions() {
   return options;
 }
 
+// kCompiledWalkMaxPrimitives, or RAYMARCH_COMPILED_WALK_MAX (for measurements).
+int compiledWalkLimit() {
+  const char* text = std::getenv("RAYMARCH_COMPILED_WALK_MAX");
+  if (!text) return kCompiledWalkMaxPrimitives;
+  char* end = nullptr;
+  const long parsed = std::strtol(text, &end, 10);
+  return end != text && parsed >= 0 && parsed < 10000000 ? static_cast<int>(parsed) : kCompiledWalkMaxPrimitives;
+}
+
 }  // namespace
 
 PreparedScene prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration) {
@@ -170,7 +179,7 @@ PreparedScene prepareScene(const scene::Scene& scene, double timeSeconds, const 
 void prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration, PreparedScene& out) {
   FlattenOptions options;
   options.guards = acceleration.guards;
-  out.compiledWalk = acceleration.compiledWalk && primitiveCount(scene.root) <= kCompiledWalkMaxPrimitives;
+  out.compiledWalk = acceleration.compiledWalk && primitiveCount(scene.root) <= compiledWalkLimit();
   // The grid's members keep their own guards, but no union hierarchy: the grid takes its place.
   options.hierarchy = false;
   out.grid.cellSize = 0.0f;  // not usable() unless built below
