@@ -1,4 +1,5 @@
 #version 450 core
+#extension GL_ARB_shader_group_vote : enable
 // raymarch: sphere tracing of a flattened SDF scene tree, classic Phong shading.
 //
 // The scene arrives in storage buffers (see src/render/gpu_scene.h for the C++ side):
@@ -123,41 +124,6 @@ float sceneDistance(vec3 p) {
   return sceneDistance(p, unusedMaterial, unusedObject);
 }
 
-// The gradient is taken a little back along the incoming ray: at the hit point itself the
-// central differences of an unsigned distance (triangle, quad, segment) cancel out.
-// NOTE: one call site in a loop, not six: every call of sceneDistance is a copy of the whole
-// scene walk in the compiled program (Mesa inlines them all; the program's size and its
-// compile time grow with the count). The sums are exactly d(p + e) - d(p - e) per axis.
-vec3 sceneNormal(vec3 hit, vec3 dir) {
-  vec3 p = hit - dir * (2.0 * uNormalEpsilon);
-  vec3 gradient = vec3(0.0);
-  for (int k = 0; k < 6; ++k) {
-    vec3 axis = vec3(k / 2 == 0 ? 1.0 : 0.0, k / 2 == 1 ? 1.0 : 0.0, k / 2 == 2 ? 1.0 : 0.0);
-    float side = (k & 1) == 0 ? 1.0 : -1.0;
-    gradient += axis * (side * sceneDistance(p + axis * (side * uNormalEpsilon)));
-  }
-  return normalize(gradient);
-}
-
-// Sphere tracing. Returns the distance t of the hit, or -1 when the ray misses; `steps`
-// gets the number of scene evaluations it made.
-float march(vec3 origin, vec3 dir, float tStart, int maxSteps, float maxDistance,
-            out uint material, out uint object, out int steps) {
-  float t = tStart;
-  material = NO_MATERIAL;
-  object = 0u;
-  steps = 0;
-  if (t > maxDistance) return -1.0;
-  for (int i = 0; i < maxSteps; ++i) {
-    float d = sceneDistance(origin + dir * t, material, object);
-    steps = i + 1;
-    if (d < uHitEpsilon * t && !gGridBound) return t;
-    t += d;
-    if (t > maxDistance) break;
-  }
-  return -1.0;
-}
-
 // Cone marching (after Fuller's cone tracing of SDF scenes): the axis of a cone from the
 // camera that holds every ray of the tile (sin of the half-angle, as a chord: |dir - axis|
 // <= spread) advances while no surface can come within the cone. At axis distance t the
@@ -173,26 +139,6 @@ float coneStart(vec3 origin, vec3 axis, float spread) {
     if (t > uMaxDistance) return CONE_ALL_MISS;
   }
   return t;
-}
-
-// Penumbra estimate res = min(res, k*h/t) along the normalised direction to the light.
-float shadowFactor(vec3 origin, vec3 toLight, float lightDistance) {
-  float res = 1.0;
-  float t = 0.0;
-  for (int i = 0; i < uShadowMaxSteps && t < lightDistance; ++i) {
-    // Guards (and the members' grid) may give a lower bound instead of the distance only
-    // where k*h/t >= res: there the sample cannot lower the penumbra estimate.
-    gGuardMinimum = uSoftShadows == 1 ? res * t / uShadowK : 0.0;
-    float h = sceneDistance(origin + toLight * t);
-    gGuardMinimum = 0.0;
-    // The members' grid's bound is a safe step, not a distance the penumbra may read.
-    if (!gGridBound) {
-      if (h < uHitEpsilon * max(t, 1.0)) return uUmbra;
-      if (uSoftShadows == 1 && t > 0.0) res = min(res, uShadowK * h / t);
-    }
-    t += h;
-  }
-  return max(res, uUmbra);
 }
 
 // Hash of a lattice point to [0, 1) (integer lowbias32 of the three coordinates).
@@ -241,34 +187,33 @@ vec3 albedo(Material m, vec3 p) {
   return m.color.rgb;
 }
 
-// `firstShadow` gets the first light's shadow factor (1 without lights).
-vec3 shade(vec3 p, vec3 n, vec3 viewDir, Material m, out float firstShadow) {
-  // The pattern is read a thousandth of a cell inside the surface: a hit point on a cell
-  // boundary (a checker floor at y = 0) lands within the hit tolerance on either side of it,
-  // and the cell would flip from pixel to pixel with the driver's rounding.
-  vec3 base = albedo(m, p - n * (1e-3 * m.pattern.y));
-  vec3 color = vec3(0.0);
-  firstShadow = 1.0;
-  for (int i = 0; i < uLightCount; ++i) {
-    PointLight light = lights[i];
-    bool directional = light.position.w == 0.0;
-    vec3 toLight = directional ? light.position.xyz : light.position.xyz - p;
-    float d = directional ? uMaxDistance : length(toLight);
-    vec3 l = directional ? toLight : toLight / d;
-    float attenuation =
-        directional ? 1.0
-                    : 1.0 / (light.attenuation.x + light.attenuation.y * d + light.attenuation.z * d * d);
-    float shadow = shadowFactor(p + n * uShadowOffset, l, d);
-    if (i == 0) firstShadow = shadow;
-    float diffuse = light.color.a * max(dot(n, l), 0.0);
-    float shininess = m.pattern.w < 0.0 ? light.specular.y : m.pattern.w;
-    float specular = m.pattern.z * light.specular.x *
-                     pow(max(dot(reflect(-l, n), -viewDir), 0.0), shininess);
-    color += attenuation * (light.ambient.rgb * base +
-                            shadow * light.color.rgb * (diffuse * base + specular));
-  }
-  return color;
+// A light as seen from p: the unit vector towards it, its distance (uMaxDistance for a
+// directional light) and its attenuation there.
+void lightGeometry(PointLight light, vec3 p, out vec3 l, out float distance, out float attenuation) {
+  bool directional = light.position.w == 0.0;
+  vec3 toLight = directional ? light.position.xyz : light.position.xyz - p;
+  distance = directional ? uMaxDistance : length(toLight);
+  l = directional ? toLight : toLight / distance;
+  attenuation = directional ? 1.0
+                            : 1.0 / (light.attenuation.x + light.attenuation.y * distance +
+                                     light.attenuation.z * distance * distance);
 }
+
+// Phong: one light's share of the colour at p (normal n, albedo base), its shadow factor given.
+vec3 lightShare(PointLight light, vec3 p, vec3 n, vec3 viewDir, Material m, vec3 base, float shadow) {
+  vec3 l;
+  float distance, attenuation;
+  lightGeometry(light, p, l, distance, attenuation);
+  float diffuse = light.color.a * max(dot(n, l), 0.0);
+  float shininess = m.pattern.w < 0.0 ? light.specular.y : m.pattern.w;
+  float specular = m.pattern.z * light.specular.x * pow(max(dot(reflect(-l, n), -viewDir), 0.0), shininess);
+  return attenuation * (light.ambient.rgb * base + shadow * light.color.rgb * (diffuse * base + specular));
+}
+
+// The albedo at a hit. The pattern is read a thousandth of a cell inside the surface: a hit
+// point on a cell boundary (a checker floor at y = 0) lands within the hit tolerance on
+// either side of it, and the cell would flip from pixel to pixel with the driver's rounding.
+vec3 surfaceAlbedo(Material m, vec3 p, vec3 n) { return albedo(m, p - n * (1e-3 * m.pattern.y)); }
 
 vec3 sky(vec3 dir) { return uSkyColor + uSkyGradient * dir.y; }
 
@@ -281,64 +226,220 @@ struct FirstHit {
   float cell;     // the surface pattern's cell as the ray sees it (size * |cos|; 0: none)
 };
 
-// One camera ray with its reflection chain; `first` gets what its first hit tells.
 // The camera ray's tile list (sdf.lib.glsl's per-tile culling; 0: none), set per pixel.
 int gTileCullCount = 0;
 uint gTileCullBase = 0u;
 
-// NOTE: the camera ray and its bounces share one loop (one call of march, sceneNormal and
-// shade), so that the program holds one copy of each (see sceneNormal).
+// Whether an invocation of radiance's loop takes another sphere-tracing, normal or shadow
+// step before the steps between them: only while every invocation of its SIMD group does (a
+// vote), so that the group takes those together and the steps' loop holds nothing else.
+// NOTE: llvmpipe runs both sides of every branch for all its 8 lanes; without the inner loop
+// it ran the shading of a hit (the albedo's pattern) at every step: 1.4x the reference
+// frame's time. Without the vote: one step a turn.
+#if defined(GL_ARB_shader_group_vote) && !defined(SDF_NO_STEP_VOTE)
+#define STEP_AGAIN(stepping) allInvocationsARB(stepping)
+#else
+#define STEP_AGAIN(stepping) false
+#endif
+
+// The phases of a camera ray's chain (radiance): sphere tracing, the normal's six samples, a
+// shadow ray; the others are steps between them that evaluate nothing.
+const int PHASE_MARCH_BEGIN = 0;
+const int PHASE_MARCH = 1;
+const int PHASE_HIT = 2;
+const int PHASE_MISS = 3;
+const int PHASE_NORMAL = 4;
+const int PHASE_SHADE_BEGIN = 5;
+const int PHASE_LIGHT_BEGIN = 6;
+const int PHASE_SHADOW = 7;
+const int PHASE_LIGHT_END = 8;
+const int PHASE_SHADE_END = 9;
+
+// One camera ray with its reflection chain; `first` gets what its first hit tells.
+// The chain of a bounce: sphere tracing from origin along dir (a hit where d < uHitEpsilon t,
+// a miss past the distance or step limit); at the hit the normal by central differences, taken
+// a little back along the incoming ray (at the hit point itself the differences of an unsigned
+// distance, a triangle's, cancel out); per light a shadow ray with the penumbra estimate
+// res = min(res, k h / t) (soft) or a hit test (hard); Phong shading; then the reflection.
+// NOTE: one loop and one call of sceneDistance for all of it, a state machine over the
+// phases: every call of sceneDistance is a copy of the whole scene walk in the compiled
+// program (compilers inline them all; the program's size and its compile time grow with the
+// count), and the invocations of a SIMD group in different phases still evaluate together.
 vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
   first.shadow = 1.0;
   first.cell = 0.0;
   first.surface = vec4(0.0, 0.0, 0.0, -1.0);
+  first.object = 0u;
+  first.steps = 0;
   vec3 color = vec3(0.0);
   vec3 previous = vec3(1.0);
   // The reference design's chain (each bounce adds its colour times the previous one over
   // the bounce index), weighted by the product of the reflectivities so far (1 there).
   float weight = 1.0;
-  for (int bounce = 0; bounce <= uBounces; ++bounce) {
-    bool camera = bounce == 0;
-    // Only the camera ray itself stays in its tile's cone: normals, shadows and reflections
-    // see the whole scene.
-    gCullCount = camera ? gTileCullCount : 0;
-    gCullBase = gTileCullBase;
-    uint matIndex, object;
-    int steps;
-    float t = march(origin, dir, camera ? tStart : 0.0, camera ? uMaxSteps : uReflectionMaxSteps,
-                    camera ? uMaxDistance : uReflectionMaxDistance, matIndex, object, steps);
-    gCullCount = 0;
-    if (camera) {
-      first.object = object;
-      first.steps = steps;
+  int bounce = 0;
+  int phase = PHASE_MARCH_BEGIN;
+  // Sphere tracing: the ray distance, steps taken, their limits, what the last step found.
+  float t = 0.0;
+  int steps = 0;
+  int maxSteps = 0;
+  float maxDistance = 0.0;
+  uint matIndex = NO_MATERIAL, object = 0u;
+  // The hit: its point, the normal's sample centre and gradient so far (k samples taken).
+  vec3 p = vec3(0.0), gradient = vec3(0.0), n = vec3(0.0), base = vec3(0.0);
+  int k = 0;
+  // The shadow ray of light `light`: origin, direction, light distance, penumbra, ray distance.
+  int light = 0;
+  vec3 lit = vec3(0.0);
+  vec3 shadowDir = vec3(0.0);
+  float lightDistance = 0.0, res = 1.0, shadowT = 0.0, lightShadow = 1.0;
+  int shadowSteps = 0;
+  for (;;) {
+    // The steps that evaluate nothing, until the next evaluation or the chain's end.
+    if (phase == PHASE_MARCH_BEGIN) {
+      bool camera = bounce == 0;
+      t = camera ? tStart : 0.0;
+      maxSteps = camera ? uMaxSteps : uReflectionMaxSteps;
+      maxDistance = camera ? uMaxDistance : uReflectionMaxDistance;
+      steps = 0;
+      matIndex = NO_MATERIAL;
+      object = 0u;
+      phase = t > maxDistance || maxSteps <= 0 ? PHASE_MISS : PHASE_MARCH;
     }
-    if (t < 0.0) {
-      if (camera) return sky(dir);
+    if (phase == PHASE_MISS) {
+      if (bounce == 0) {
+        first.object = object;
+        first.steps = steps;
+        return sky(dir);
+      }
       // NOTE: a miss ends the chain with the sky; the origin never moves backwards.
-      color += weight * sky(dir) * previous / float(bounce);
-      break;
+      return color + weight * sky(dir) * previous / float(bounce);
     }
-    vec3 p = origin + dir * t;
-    vec3 n = sceneNormal(p, dir);
-    Material m = materials[matIndex];
-    float shadow;
-    vec3 hit = shade(p, n, dir, m, shadow);
-    if (camera) {
-      first.surface = vec4(n, t);
-      first.shadow = shadow;
-      // Noise has octaves down to a quarter of its size.
-      if (m.pattern.x != 0.0)
-        first.cell = (m.pattern.x == PATTERN_NOISE ? 0.25 : 1.0) * m.pattern.y * abs(dot(n, dir));
-      color = hit;
-      weight = m.color.a;
-    } else {
-      color += weight * hit * previous / float(bounce);
-      weight *= m.color.a;
+    if (phase == PHASE_HIT) {
+      if (bounce == 0) {
+        first.object = object;
+        first.steps = steps;
+      }
+      p = origin + dir * t;
+      gradient = vec3(0.0);
+      k = 0;
+      phase = PHASE_NORMAL;
     }
-    previous = hit;
-    if (!(weight > 0.0)) break;
-    dir = reflect(dir, n);
-    origin = p + n * uShadowOffset;
+    if (phase == PHASE_SHADE_BEGIN) {
+      n = normalize(gradient);
+      base = surfaceAlbedo(materials[matIndex], p, n);
+      lit = vec3(0.0);
+      light = 0;
+      phase = PHASE_LIGHT_BEGIN;
+    }
+    // Light by light: its shadow ray (PHASE_SHADOW), then its share of the colour.
+    while (phase == PHASE_LIGHT_BEGIN || phase == PHASE_LIGHT_END) {
+      if (phase == PHASE_LIGHT_END) {
+        if (light == 0 && bounce == 0) first.shadow = lightShadow;
+        lit += lightShare(lights[light], p, n, dir, materials[matIndex], base, lightShadow);
+        ++light;
+      }
+      if (light >= uLightCount) {
+        phase = PHASE_SHADE_END;
+        break;
+      }
+      float attenuation;
+      lightGeometry(lights[light], p, shadowDir, lightDistance, attenuation);
+      res = 1.0;
+      shadowT = 0.0;
+      shadowSteps = 0;
+      if (uShadowMaxSteps > 0 && lightDistance > 0.0) {
+        phase = PHASE_SHADOW;
+      } else {  // a shadow ray of no steps
+        lightShadow = max(res, uUmbra);
+        phase = PHASE_LIGHT_END;
+      }
+    }
+    if (phase == PHASE_SHADE_END) {
+      Material m = materials[matIndex];
+      if (bounce == 0) {
+        first.surface = vec4(n, t);
+        // Noise has octaves down to a quarter of its size.
+        if (m.pattern.x != 0.0)
+          first.cell = (m.pattern.x == PATTERN_NOISE ? 0.25 : 1.0) * m.pattern.y * abs(dot(n, dir));
+        color = lit;
+        weight = m.color.a;
+      } else {
+        color += weight * lit * previous / float(bounce);
+        weight *= m.color.a;
+      }
+      previous = lit;
+      if (!(weight > 0.0) || bounce >= uBounces) return color;
+      dir = reflect(dir, n);
+      origin = p + n * uShadowOffset;
+      ++bounce;
+      phase = PHASE_MARCH_BEGIN;
+      continue;
+    }
+
+    // The one evaluation of the loop, repeated while no invocation of the SIMD group has
+    // reached a step above (STEP_AGAIN), which then all take together.
+    do {
+      vec3 q;
+      if (phase == PHASE_MARCH) {
+        q = origin + dir * t;
+      } else if (phase == PHASE_NORMAL) {
+        vec3 axis = vec3(k / 2 == 0 ? 1.0 : 0.0, k / 2 == 1 ? 1.0 : 0.0, k / 2 == 2 ? 1.0 : 0.0);
+        q = (p - dir * (2.0 * uNormalEpsilon)) + axis * ((k & 1) == 0 ? uNormalEpsilon : -uNormalEpsilon);
+      } else {
+        q = (p + n * uShadowOffset) + shadowDir * shadowT;
+      }
+      // Only the camera ray itself stays in its tile's cone: normals, shadows and reflections
+      // see the whole scene. Guards (and the members' grid) may give a shadow ray a lower bound
+      // instead of the distance only where k h / t >= res: there the sample cannot lower the
+      // penumbra estimate.
+      gCullCount = phase == PHASE_MARCH && bounce == 0 ? gTileCullCount : 0;
+      gCullBase = gTileCullBase;
+      gGuardMinimum = phase == PHASE_SHADOW && uSoftShadows == 1 ? res * shadowT / uShadowK : 0.0;
+      uint sampleMaterial, sampleObject;
+      float d = sceneDistance(q, sampleMaterial, sampleObject);
+      gGuardMinimum = 0.0;
+      gCullCount = 0;
+
+      if (phase == PHASE_MARCH) {
+        matIndex = sampleMaterial;
+        object = sampleObject;
+        ++steps;
+        if (d < uHitEpsilon * t && !gGridBound) {
+          phase = PHASE_HIT;
+        } else {
+          t += d;
+          if (t > maxDistance || steps >= maxSteps) phase = PHASE_MISS;
+        }
+      } else if (phase == PHASE_NORMAL) {
+        vec3 axis = vec3(k / 2 == 0 ? 1.0 : 0.0, k / 2 == 1 ? 1.0 : 0.0, k / 2 == 2 ? 1.0 : 0.0);
+        gradient += axis * ((k & 1) == 0 ? d : -d);
+        if (++k == 6) phase = PHASE_SHADE_BEGIN;
+      } else {
+        bool ended = false;
+        float shadow = 1.0;
+        // The members' grid's bound is a safe step, not a distance the penumbra may read.
+        if (!gGridBound) {
+          if (d < uHitEpsilon * max(shadowT, 1.0)) {
+            ended = true;
+            shadow = uUmbra;
+          } else if (uSoftShadows == 1 && shadowT > 0.0) {
+            res = min(res, uShadowK * d / shadowT);
+          }
+        }
+        if (!ended) {
+          shadowT += d;
+          ++shadowSteps;
+          if (shadowSteps >= uShadowMaxSteps || !(shadowT < lightDistance)) {
+            ended = true;
+            shadow = max(res, uUmbra);
+          }
+        }
+        if (ended) {
+          lightShadow = shadow;
+          phase = PHASE_LIGHT_END;
+        }
+      }
+    } while (STEP_AGAIN(phase == PHASE_MARCH || phase == PHASE_NORMAL || phase == PHASE_SHADOW));
   }
   return color;
 }

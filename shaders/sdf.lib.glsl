@@ -805,47 +805,15 @@ shared uint gridBvhStack[GRID_BVH_STACK * SDF_SHARED_STACK];
 #else
 #define BVH_STACK(k) bvhStack[k]
 #endif
-// Every member whose box comes within `threshold` of p, through the members' BVH: the
-// distance (min with `best`, the members already walked) exact where it is below the
-// threshold, a lower bound above it (the nearest unopened box, by the boxes' promise in the
-// chessboard metric; then gGridBound is set).
-float gridBvhDistance(vec3 p, float best, inout uint bestWord, float threshold) {
-#ifndef SDF_SHARED_STACK
-  uint bvhStack[GRID_BVH_STACK];
-#endif
-  int top = 0;
-  BVH_STACK(top++) = 0u;
-  float lower = CULLED_DISTANCE;
-  while (top > 0) {
-    uint n = BVH_STACK(--top);
-    vec4 lo = gridBvh[n].lo, hi = gridBvh[n].hi;
-    vec3 q = max(max(lo.xyz - p, p - hi.xyz), 0.0);
-    float d = max(q.x, max(q.y, q.z));
-    if (d >= best) continue;  // nothing inside can come nearer
-    uint count = floatBitsToUint(hi.w);
-    if (d >= threshold || (count == 0u && top + 2 > GRID_BVH_STACK)) {
-      lower = min(lower, d);
-      continue;
-    }
-    uint first = floatBitsToUint(lo.w);
-    if (count == 0u) {
-      BVH_STACK(top++) = first;   // the right child
-      BVH_STACK(top++) = n + 1u;  // the left child, taken first
-      continue;
-    }
-    for (uint k = 0u; k < count; ++k) {
-      uint word;
-      float dm = memberDistance(gridBvhMembers[first + k], p, word);
-      if (dm < best) {
-        best = dm;
-        bestWord = word;
-      }
-    }
-  }
-  gGridBound = lower < best;
-  return min(best, lower);
-}
-
+// The scene's distance from the grid: the cell's list (the unbounded members, then the
+// members near the cell), then, for a soft-shadow ray whose penumbra needs more than the
+// cell's bound (res t/k), every member whose box comes within that of p, through the members'
+// BVH. The distance is exact where it is below the bound (or res t/k), a lower bound above
+// it: the cell's, or the nearest unopened box's (by the boxes' promise, in the chessboard
+// metric); then gGridBound is set.
+// NOTE: one loop and one call of memberDistance for both (the BVH only finds the next leaf
+// member): with the BVH's members evaluated in a loop of their own, a second copy of the
+// member's walk, the kernel took 1.5x as long on an NVIDIA H100 (2026-12-16).
 float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   vec3 g = (pWorld - uGridOrigin) / uGridCell;
   vec3 dims = vec3(uGridDims);
@@ -866,8 +834,54 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   }
   float best = CULLED_DISTANCE;
   uint bestWord = NO_MATERIAL;
-  for (int k = 0; k < uGridGlobals + count; ++k) {
-    uvec2 range = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
+  int listed = uGridGlobals + count;
+  int k = 0;
+  bool bvh = false;
+  int top = 0;
+  uint leaf = 0u, leafEnd = 0u;
+  float lower = CULLED_DISTANCE;
+#ifndef SDF_SHARED_STACK
+  uint bvhStack[GRID_BVH_STACK];
+#endif
+  for (;;) {
+    uvec2 range;
+    if (k < listed) {
+      range = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
+      ++k;
+    } else {
+      if (!bvh) {
+#ifdef SDF_GRID_NO_SHADOW_BVH
+        break;  // RAYMARCH_GRID_SHADOW_BVH=off: the cell's bound alone (an A/B of the BVH's cost)
+#endif
+        if (!(bound < best && bound < gGuardMinimum)) break;
+        bvh = true;
+        BVH_STACK(top++) = 0u;
+      }
+      // Down the BVH to the next leaf within reach: boxes no nearer than the best so far
+      // are passed over, those beyond res t/k (or past the stack's depth) give the bound.
+      while (leaf == leafEnd && top > 0) {
+        uint n = BVH_STACK(--top);
+        vec4 lo = gridBvh[n].lo, hi = gridBvh[n].hi;
+        vec3 q = max(max(lo.xyz - pWorld, pWorld - hi.xyz), 0.0);
+        float d = max(q.x, max(q.y, q.z));
+        if (d >= best) continue;
+        uint members = floatBitsToUint(hi.w);
+        if (d >= gGuardMinimum || (members == 0u && top + 2 > GRID_BVH_STACK)) {
+          lower = min(lower, d);
+          continue;
+        }
+        uint first = floatBitsToUint(lo.w);
+        if (members == 0u) {
+          BVH_STACK(top++) = first;
+          BVH_STACK(top++) = n + 1u;
+          continue;
+        }
+        leaf = first;
+        leafEnd = first + members;
+      }
+      if (leaf == leafEnd) break;
+      range = gridBvhMembers[leaf++];
+    }
     uint word;
     float d = memberDistance(range, pWorld, word);
     if (d < best) {
@@ -875,21 +889,14 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       bestWord = word;
     }
   }
-#ifdef SDF_GRID_NO_SHADOW_BVH
-  if (false) {  // RAYMARCH_GRID_SHADOW_BVH=off: the cell's bound alone (an A/B of the BVH's cost)
-#else
-  if (bound < best && bound < gGuardMinimum) {
-#endif
-    // A soft-shadow ray's penumbra needs more than the cell's bound: the BVH, up to res t/k.
-    best = gridBvhDistance(pWorld, best, bestWord, gGuardMinimum);
-    if (gGridBound) bestWord = NO_MATERIAL;
+  if (bvh) {
+    gGridBound = lower < best;
+    best = min(best, lower);
   } else {
     gGridBound = bound < best;
-    if (gGridBound) {
-      best = bound;
-      bestWord = NO_MATERIAL;
-    }
+    best = gGridBound ? bound : best;
   }
+  if (gGridBound) bestWord = NO_MATERIAL;
   material = bestWord & MATERIAL_MASK;
   object = bestWord >> OBJECT_SHIFT;
   return best;

@@ -252,6 +252,37 @@ TEST(Acceleration, LocalAndSharedStacksGiveTheSameImage) {
   EXPECT_EQ(local.lastStats().meanPrimitivesPerPixel, shared.stats.meanPrimitivesPerPixel);
 }
 
+// radiance's loop takes a SIMD group's steps together (the vote, the default) or one a turn
+// (RAYMARCH_STEP_VOTE=off): the same rays in another order, so the same picture and the same
+// work, bounces, shadows and edge-adaptive AA's two passes included.
+TEST(Acceleration, StepsTakenTogetherOrOneATurnGiveTheSameImage) {
+  const scene::Scene s = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  render::RenderSettings settings = s.settings;
+  settings.bounces = 2;
+  settings.supersample = true;
+  auto frame = [&](render::Renderer& r, std::vector<float>& color) {
+    r.resize(48, 36);
+    r.uploadScene(s, 1.0);
+    r.render({s.camera, s.sky, settings});
+    color = r.readColor();
+    return r.lastStats();
+  };
+  std::vector<float> together, oneATurn;
+  const render::FrameStats a = frame(test::renderer(), together);
+  setenv("RAYMARCH_STEP_VOTE", "off", 1);
+  render::Renderer unvoted(test::glContext().info());
+  unsetenv("RAYMARCH_STEP_VOTE");
+  const render::FrameStats b = frame(unvoted, oneATurn);
+  ASSERT_EQ(together.size(), oneATurn.size());
+  float largest = 0.0f;
+  for (size_t i = 0; i < together.size(); ++i) largest = std::max(largest, std::abs(together[i] - oneATurn[i]));
+  EXPECT_LT(largest, 1e-6f);
+  EXPECT_GT(a.meanEvaluationsPerPixel, 100.0);  // two bounces with shadows: far more than the camera ray's steps
+  EXPECT_EQ(a.meanStepsPerPixel, b.meanStepsPerPixel);
+  EXPECT_EQ(a.meanEvaluationsPerPixel, b.meanEvaluationsPerPixel);
+  EXPECT_EQ(a.meanPrimitivesPerPixel, b.meanPrimitivesPerPixel);
+}
+
 // Edge-adaptive AA keeps the image: against a 16-sample reference (the naive path at twice
 // the size with its 2x2 grid, averaged down), the accelerated image's PSNR is within 1 dB
 // of the naive 2x2 image's, with fewer camera-ray steps.

@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   renderCmd->add_flag("--naive", render.naive, "Plain sphere tracing of the whole tree at every step (the baseline)");
   renderCmd->add_flag("--grid", render.grid,
                       "Accelerated with a uniform grid of the top-level union's members (scenes above 32 primitives; "
-                      "faster on llvmpipe, slower measured on NVIDIA H100 and H200)")->excludes("--naive");
+                      "on an NVIDIA H100 slower at 1 000, faster at 10 000 and more)")->excludes("--naive");
   auto* gpuFlag = renderCmd->add_flag("--gpu", gpu, "Require a hardware GPU");
   renderCmd->add_flag("--cpu", cpu, "Force Mesa's llvmpipe even where a GPU exists")->excludes(gpuFlag);
 

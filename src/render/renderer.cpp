@@ -61,6 +61,9 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   const bool local = stack && std::string(stack) == "local";
   if (!local)
     defines += "#define SDF_SHARED_STACK " + std::to_string(workGroup_.x * workGroup_.y) + "\n";
+  // RAYMARCH_STEP_VOTE=off: radiance's steps one a turn, without the vote (an A/B measurement).
+  const char* vote = std::getenv("RAYMARCH_STEP_VOTE");
+  if (vote && std::string(vote) == "off") defines += "#define SDF_NO_STEP_VOTE\n";
   defines_ = defines;
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.

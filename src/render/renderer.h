@@ -65,8 +65,9 @@ struct Acceleration {
   // Larger scenes whose root is a union of at least GridOptions::minMembers bounded members:
   // a uniform grid of those members (render::SceneGrid), each step walking only the members
   // near its cell; guards stay inside members, tile culling is off (nothing left to cull).
-  // NOTE: opt-in: faster than the tree walk on llvmpipe (1.3x to 1.7x at 1 000 to 100 000
-  // primitives), slower on NVIDIA H200 and H100 (0.4x to 0.8x), 2026-12-16, docs/performance.md.
+  // NOTE: opt-in: faster than the tree walk on llvmpipe (1.3x to 2.0x at 1 000 to 100 000
+  // primitives); on an NVIDIA H100 0.7x at 1 000, 1.11x and 1.18x at 10 000 and 100 000
+  // (2026-12-16, docs/performance.md).
   bool grid = false;
   static Acceleration none() { return {false, false, false, false, false, false}; }
   static Acceleration withGrid() {
