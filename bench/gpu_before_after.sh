@@ -8,7 +8,7 @@
 #   - the reference scene at 1920x1080 (AA, 2 bounces; naive and accelerated) and at 3840x2160
 #     (AA, 2 bounces; accelerated);
 #   - generated scenes of 100 to 100 000 primitives at 1920x1080 (AA off, soft shadows;
-#     accelerated), the 1 000 one also naive (one frame);
+#     accelerated: `bench`'s default, `default_N`; the 1 000 one also naive, one frame);
 #   - the members' grid on the 1 000 to 100 000 ones (`render --grid --repeat`).
 # VARIANTS="label:NAME=VALUE ..." adds runs of this build with those environment variables
 # (an A/B switch of the build), after the two; NAIVE=0 leaves out the naive 1 000 frame.
@@ -58,8 +58,8 @@ variant() {  # LABEL BINARY [NAME=VALUE]
   timed "${label}_thesis_4k" 200 env "$extra" "$b" bench scenes/thesis.json --time 1 --size "$big" --aa on --bounces 2 \
     --frames 5 --naive-frames 0 --json "$work/${label}_thesis_4k.json"
   for n in 100 1000 10000 100000; do
-    timed "${label}_tree_$n" 120 env "$extra" "$b" bench "$scenes/generated_$n.json" --size "$size" --aa off --frames "$frames" \
-      --naive-frames 0 --json "$work/${label}_tree_$n.json"
+    timed "${label}_default_$n" 120 env "$extra" "$b" bench "$scenes/generated_$n.json" --size "$size" --aa off --frames "$frames" \
+      --naive-frames 0 --json "$work/${label}_default_$n.json"
   done
   for n in 1000 10000 100000; do
     # NOTE: the full-size images of the first variant only (the results come back in 8 files).
@@ -68,7 +68,7 @@ variant() {  # LABEL BINARY [NAME=VALUE]
     timed "${label}_grid_$n" 150 env "$extra" "$b" render "$scenes/generated_$n.json" -o "$image" --size "$size" \
       --aa off --grid --repeat "$frames"
   done
-  [ "$label" = new ] && timeout 60 env "$extra" "$b" render "$scenes/generated_10000.json" -o "$work/${label}_tree_10000.png" \
+  [ "$label" = new ] && timeout 60 env "$extra" "$b" render "$scenes/generated_10000.json" -o "$work/${label}_default_10000.png" \
     --size "$size" --aa off >/dev/null 2>&1
   # The sizes the llvmpipe runs use, to hold those images against (llvmpipe cuts every loop of
   # an invocation short after 65 535 iterations in all; no GPU driver does).

@@ -75,8 +75,8 @@ layout(std430, binding = 1) readonly buffer Materials { Material materials[]; };
 layout(std430, binding = 2) readonly buffer Lights { PointLight lights[]; };
 // Frame counters as 64-bit (low, high) word pairs, zeroed by the renderer before each
 // dispatch: [0..1] camera-ray sphere-tracing steps, [2..3] scene evaluations, [4..5]
-// primitive evaluations.
-layout(std430, binding = 3) buffer FrameCounters { uint frameCounters[6]; };
+// primitive evaluations, [6..7] pixels whose chain was cut short (gChainCut).
+layout(std430, binding = 3) buffer FrameCounters { uint frameCounters[8]; };
 
 uniform ivec2 uResolution;
 uniform ivec2 uRegionOrigin;   // the pixels this dispatch writes: [origin, end)
@@ -108,6 +108,10 @@ uniform float uCostFullScale;    // scene evaluations the Cost heat map shows as
 
 // Scene evaluations (sceneDistance calls) of this invocation's pixel so far.
 uint gEvaluations = 0u;
+// Whether a camera ray's chain left radiance's loop without an end: only where the driver
+// cut the loop short (llvmpipe ends every loop of an invocation after 65 535 iterations in
+// all, LP_MAX_TGSI_LOOP_ITERATIONS); the pixel's colour is then wrong.
+bool gChainCut = false;
 
 #include "scene.lib.glsl"
 #include "sdf.lib.glsl"
@@ -293,7 +297,9 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
   vec3 shadowDir = vec3(0.0);
   float lightDistance = 0.0, res = 1.0, shadowT = 0.0, lightShadow = 1.0;
   int shadowSteps = 0;
-  for (;;) {
+  // NOTE: a bound no chain reaches (each turn takes a step), so that the code after the loop
+  // stays in the program: a loop without an exit would let the compiler drop it.
+  for (int turn = 0; turn < 0x40000000; ++turn) {
     // The steps that evaluate nothing, until the next evaluation or the chain's end.
     if (phase == PHASE_MARCH_BEGIN) {
       bool camera = bounce == 0;
@@ -441,6 +447,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
       }
     } while (STEP_AGAIN(phase == PHASE_MARCH || phase == PHASE_NORMAL || phase == PHASE_SHADOW));
   }
+  gChainCut = true;  // the loop above ends by a return, unless the driver cut it short
   return color;
 }
 
@@ -482,7 +489,7 @@ vec3 debugColor(FirstHit first, float meanSteps, float evaluations) {
 }
 
 // This work group's counters, as frameCounters: summed here, added to the frame's once.
-shared uint sGroupCounters[6];
+shared uint sGroupCounters[8];
 
 // Adds to the 64-bit pair at [low], [low + 1]: the one add that wraps the low word carries.
 void addToGroup(int low, uint value) {
@@ -637,7 +644,7 @@ bool isEdge(ivec2 pixel) {
 
 void main() {
   if (gl_LocalInvocationIndex == 0u)
-    for (int i = 0; i < 6; ++i) sGroupCounters[i] = 0u;
+    for (int i = 0; i < 8; ++i) sGroupCounters[i] = 0u;
   memoryBarrierShared();
   barrier();
 
@@ -681,6 +688,7 @@ void main() {
     addToGroup(0, cameraSteps);
     addToGroup(2, gEvaluations);
     addToGroup(4, gPrimitiveEvaluations);
+    addToGroup(6, gChainCut ? 1u : 0u);
   }
 
   memoryBarrierShared();
@@ -689,5 +697,6 @@ void main() {
     addGroupToFrame(0);
     addGroupToFrame(2);
     addGroupToFrame(4);
+    addGroupToFrame(6);
   }
 }

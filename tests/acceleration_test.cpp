@@ -448,7 +448,7 @@ TEST(Acceleration, EachPartAloneKeepsTheImage) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 48, h = 27;
   const Rendered naive = renderWith(s, render::Acceleration::none(), w, h);
-  const Rendered guards = renderWith(s, {true, false, false, false, false, false}, w, h);
+  const Rendered guards = renderWith(s, {true, false, false, false, false, false, false}, w, h);
   const Rendered cone = renderWith(s, {true, true, false, false, false, false}, w, h);
   const Rendered culled = renderWith(s, {true, false, true, false, false, false}, w, h);
   const Rendered grid = renderWith(s, {false, false, false, false, false, true}, w, h);

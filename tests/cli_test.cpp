@@ -184,16 +184,17 @@ TEST(Cli, BenchReportsBothModesAsJson) {
     EXPECT_GE(s.find("rebuild_ms")->number, 0.0);
   }
   // --parts: guards alone, then the cone start, tile culling, adaptive AA (off here: the same
-  // as the row before), each with its own results; the compiled walk's row is the accelerated
-  // one; then the opt-in members' grid.
+  // as the row before), the compiled walk, each with its own results; the grid of large scenes'
+  // row is the accelerated one; then the members' grid at any size.
   for (const json::Value& s : top.find("scenes")->items) {
     const json::Value* parts = s.find("parts");
     ASSERT_NE(parts, nullptr);
-    ASSERT_EQ(parts->items.size(), 5u);
-    EXPECT_EQ(parts->items[4].find("name")->string, "members' grid");
+    ASSERT_EQ(parts->items.size(), 6u);
+    EXPECT_EQ(parts->items[5].find("name")->string, "members' grid");
     EXPECT_EQ(parts->items[0].find("name")->string, "+guards");
     EXPECT_EQ(parts->items[2].find("name")->string, "+tile culling");
     EXPECT_EQ(parts->items[3].find("name")->string, "+adaptive AA");
+    EXPECT_EQ(parts->items[4].find("name")->string, "+compiled walk");
     EXPECT_GT(parts->items[1].find("result")->find("median_ms")->number, 0.0);
   }
   EXPECT_NE(r.out.find("+cone start"), std::string::npos) << r.out;
@@ -258,6 +259,27 @@ TEST(Cli, BenchLeavesTheNaiveModeOutBandsAndMeasuresTheImage) {
   }
   EXPECT_GT(gridNaive, oneNaive + 1.0);
   EXPECT_GT(gridFast, oneFast + 1.0);
+}
+
+// llvmpipe ends a pixel's loops after 65 535 iterations in all: the naive frame of 1 000
+// primitives (about 1 000 records a scene evaluation) runs into it at every pixel, and
+// `render` says how many pixels are wrong instead of writing them silently. The accelerated
+// frame stays below it, and a GPU has no such limit.
+TEST(Cli, RenderWarnsOfPixelsTheDriverCutShort) {
+  const std::string scenePath = test::outputPath("cli_generated_1000.json");
+  ASSERT_EQ(runRaymarch("generate --primitives 1000 -o " + scenePath).exitCode, 0);
+  const std::string imagePath = test::outputPath("cli_generated_1000.png");
+  const RunResult naive = runRaymarch("render " + scenePath + " -o " + imagePath + " --size 16x9 --aa off --naive");
+  ASSERT_EQ(naive.exitCode, 0) << naive.err;
+  const RunResult fast = runRaymarch("render " + scenePath + " -o " + imagePath + " --size 16x9 --aa off");
+  ASSERT_EQ(fast.exitCode, 0) << fast.err;
+  EXPECT_EQ(fast.err.find("warning"), std::string::npos) << fast.err;
+  if (naive.out.find("llvmpipe") == std::string::npos) {
+    EXPECT_EQ(naive.err.find("warning"), std::string::npos) << naive.err;
+    return;
+  }
+  EXPECT_NE(naive.err.find("warning: 144 of 144 pixels are wrong: the driver cut their rays short"), std::string::npos)
+      << naive.err;
 }
 
 TEST(Cli, GenerateWritesASceneThatRenders) {

@@ -292,6 +292,24 @@ double differingShare(const std::vector<float>& a, const std::vector<float>& b) 
   return static_cast<double>(differ) / static_cast<double>(a.size());
 }
 
+// The accelerated default takes the members' grid from kGridMinPrimitives primitives on (the
+// generated scene's floor counts as one), the tree walk below; gridLarge off keeps the tree
+// walk at any size, and `grid` takes the grid below the size too.
+TEST(Grid, TheDefaultFromTenThousandPrimitives) {
+  const scene::Scene small = scene::parseScene(scene::generateScene(1000, 1), "small.json");
+  const scene::Scene large = scene::parseScene(scene::generateScene(render::kGridMinPrimitives, 1), "large.json");
+  EXPECT_FALSE(render::prepareScene(small, 0.0, render::Acceleration{}).grid.usable());
+  const render::PreparedScene byDefault = render::prepareScene(large, 0.0, render::Acceleration{});
+  EXPECT_TRUE(byDefault.grid.usable());
+  EXPECT_FALSE(byDefault.compiledWalk);
+  EXPECT_GE(byDefault.grid.members, 100u);
+  render::Acceleration treeWalk;
+  treeWalk.gridLarge = false;
+  EXPECT_FALSE(render::prepareScene(large, 0.0, treeWalk).grid.usable());
+  EXPECT_FALSE(render::prepareScene(large, 0.0, render::Acceleration::none()).grid.usable());
+  EXPECT_TRUE(render::prepareScene(small, 0.0, render::Acceleration::withGrid()).grid.usable());
+}
+
 // Soft shadows through a cloud of 1 000 primitives, the grid against the tree walk with
 // guards (both accelerated: the naive walk of this many runs into llvmpipe's loop limit, see
 // below): the penumbra estimate min(k h / t) needs h exact up to t/k, which the grid's BVH

@@ -66,6 +66,7 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
     out.stats.meanStepsPerPixel += band.meanStepsPerPixel * share;
     out.stats.meanEvaluationsPerPixel += band.meanEvaluationsPerPixel * share;
     out.stats.meanPrimitivesPerPixel += band.meanPrimitivesPerPixel * share;
+    out.stats.cutPixels += band.cutPixels;
   }
   renderer.finishMs();
   out.wallMs = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -163,13 +164,14 @@ struct Part {
   render::Acceleration acceleration;
 };
 const Part kParts[] = {
-    {"+guards", {true, false, false, false, false, false}},
-    {"+cone start", {true, true, false, false, false, false}},
-    {"+tile culling", {true, true, true, false, false, false}},
-    {"+adaptive AA", {true, true, true, true, false, false}},
-    {"+compiled walk", {true, true, true, true, true, false}},
+    {"+guards", {true, false, false, false, false, false, false}},
+    {"+cone start", {true, true, false, false, false, false, false}},
+    {"+tile culling", {true, true, true, false, false, false, false}},
+    {"+adaptive AA", {true, true, true, true, false, false, false}},
+    {"+compiled walk", {true, true, true, true, true, false, false}},
+    {"+grid, large", {true, true, true, true, true, false, true}},
 };
-// Measured beside the parts: the opt-in members' grid (render::Acceleration::grid).
+// Measured beside the parts: the members' grid at any size (render::Acceleration::grid).
 const Part kGridPart = {"members' grid", render::Acceleration::withGrid()};
 
 std::string jsonString(const std::string& text) {
@@ -201,7 +203,8 @@ std::string modeJson(const ModeResult& m) {
          (m.timerQuery ? "timer query" : "dispatch to glFinish") + "\", \"rays_per_second\": " +
          jsonNumber(m.raysPerSecond) + ", \"steps_per_pixel\": " + jsonNumber(m.stats.meanStepsPerPixel) +
          ", \"sdf_evaluations_per_pixel\": " + jsonNumber(m.stats.meanEvaluationsPerPixel) +
-         ", \"primitive_evaluations_per_pixel\": " + jsonNumber(m.stats.meanPrimitivesPerPixel) + "}";
+         ", \"primitive_evaluations_per_pixel\": " + jsonNumber(m.stats.meanPrimitivesPerPixel) +
+         ", \"cut_pixels\": " + jsonNumber(m.stats.cutPixels) + "}";
 }
 
 // A full rebuild of the accelerated structure (records, bounds, guard boxes, the members' grid
@@ -281,6 +284,10 @@ int benchCommand(const BenchOptions& options) {
       std::printf("%-28s %-13s %11.3f %12.4g %8.1f %10.1f %12.1f\n", options.scenePaths[i].c_str(), name, m.medianMs,
                   m.raysPerSecond, m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel,
                   m.stats.meanPrimitivesPerPixel);
+      if (m.stats.cutPixels > 0.0)
+        std::printf("%-28s %-13s warning: %.0f pixels cut short by the driver (llvmpipe's loop limit): its "
+                    "figures are not the scene's\n",
+                    "", name, m.stats.cutPixels);
       std::fflush(stdout);  // a long run cut short keeps the rows it measured
     };
     const int naiveFrames = options.naiveFrames.value_or(options.frames);

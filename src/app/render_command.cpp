@@ -93,6 +93,12 @@ int renderCommand(const RenderOptions& options) {
   std::printf("work: %.1f steps, %.1f SDF evaluations and %.1f primitive evaluations per pixel (%s)\n",
               stats.meanStepsPerPixel, stats.meanEvaluationsPerPixel, stats.meanPrimitivesPerPixel,
               options.naive ? "naive" : "accelerated");
+  if (stats.cutPixels > 0.0)
+    std::fprintf(stderr,
+                 "warning: %.0f of %d pixels are wrong: the driver cut their rays short (llvmpipe ends a "
+                 "pixel's loops after 65 535 iterations in all); render on a GPU, or accelerated rather than "
+                 "naive\n",
+                 stats.cutPixels, options.width * options.height);
   const std::string of = options.repeat > 1 ? " (median of " + std::to_string(options.repeat) + " frames)" : "";
   const bool llvmpipe = info.renderer.find("llvmpipe") != std::string::npos;
   if (gpuMs.front() < 0.0)

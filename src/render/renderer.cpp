@@ -26,8 +26,9 @@ constexpr const char* kShaderName = "raymarch.comp.glsl";
 constexpr GLuint kBufferCount = 5;
 constexpr GLuint kCountersBuffer = 3;
 constexpr GLuint kVariablesBuffer = 4;  // bound at 6, as in scene.lib.glsl
-// Three 64-bit (low, high) pairs: camera-ray steps, scene evaluations, primitive evaluations.
-constexpr int kCounterWords = 6;
+// Four 64-bit (low, high) pairs: camera-ray steps, scene evaluations, primitive evaluations,
+// pixels cut short.
+constexpr int kCounterWords = 8;
 
 template <typename T, typename Allocator>
 void uploadBuffer(unsigned buffer, const std::vector<T, Allocator>& records) {
@@ -182,11 +183,13 @@ PreparedScene prepareScene(const scene::Scene& scene, double timeSeconds, const 
 void prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration, PreparedScene& out) {
   FlattenOptions options;
   options.guards = acceleration.guards;
-  out.compiledWalk = acceleration.compiledWalk && primitiveCount(scene.root) <= compiledWalkLimit();
+  const int primitives = primitiveCount(scene.root);
+  out.compiledWalk = acceleration.compiledWalk && primitives <= compiledWalkLimit();
+  const bool grid = acceleration.grid || (acceleration.gridLarge && primitives >= kGridMinPrimitives);
   // The grid's members keep their own guards, but no union hierarchy: the grid takes its place.
   options.hierarchy = false;
   out.grid.cellSize = 0.0f;  // not usable() unless built below
-  if (!out.compiledWalk && acceleration.grid) {
+  if (!out.compiledWalk && grid) {
     flattenScene(scene, timeSeconds, options, out.gpu);
     buildSceneGrid(out.gpu, gridOptions(), out.grid);
     if (out.grid.usable()) return;
@@ -353,11 +356,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
 
 FrameStats Renderer::lastStats() const {
   if (statsPixels_ == 0) return {};
-  GLuint words[kCounterWords] = {0, 0, 0, 0, 0, 0};
+  GLuint words[kCounterWords] = {0, 0, 0, 0, 0, 0, 0, 0};
   glGetNamedBufferSubData(buffers_[kCountersBuffer], 0, sizeof(words), words);
   gpu::checkGlError("glGetNamedBufferSubData", __FILE__, __LINE__);
   auto wide = [&](int low) { return words[low] + words[low + 1] * 4294967296.0; };
-  return {wide(0) / statsPixels_, wide(2) / statsPixels_, wide(4) / statsPixels_};
+  return {wide(0) / statsPixels_, wide(2) / statsPixels_, wide(4) / statsPixels_, wide(6)};
 }
 
 double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; }

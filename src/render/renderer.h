@@ -39,6 +39,11 @@ struct FrameStats {
   double meanEvaluationsPerPixel = 0.0;  // scene-distance evaluations, all rays included
   double meanPrimitivesPerPixel = 0.0;   // primitive distance evaluations within them (what
                                          // the acceleration's guards save)
+  // Pixels (a count, not a mean) whose camera ray's chain the driver cut short, their colour
+  // wrong: llvmpipe ends every loop of an invocation after 65 535 loop iterations in all
+  // (Mesa's LP_MAX_TGSI_LOOP_ITERATIONS), which a naive frame of about 1 000 primitives
+  // reaches. GPU drivers have no such limit; 0 there.
+  double cutPixels = 0.0;
 };
 
 // The accelerated renderer's cone pre-pass works on tiles of this many pixels a side (keep in
@@ -65,18 +70,25 @@ struct Acceleration {
   // Larger scenes whose root is a union of at least GridOptions::minMembers bounded members:
   // a uniform grid of those members (render::SceneGrid), each step walking only the members
   // near its cell; guards stay inside members, tile culling is off (nothing left to cull).
-  // NOTE: opt-in: faster than the tree walk on llvmpipe (1.3x to 2.0x at 1 000 to 100 000
+  // `grid`: above the compiled walk's limit, whatever the size (`render --grid`);
+  // `gridLarge`: from kGridMinPrimitives primitives on (the default).
+  // NOTE: faster than the tree walk on llvmpipe (1.3x to 2.0x at 1 000 to 100 000
   // primitives); on an NVIDIA H100 0.7x at 1 000, 1.11x and 1.18x at 10 000 and 100 000
-  // (2026-12-16, docs/performance.md).
+  // (2026-12-16, docs/performance.md): hence the default from 10 000 on.
   bool grid = false;
-  static Acceleration none() { return {false, false, false, false, false, false}; }
+  bool gridLarge = true;
+  static Acceleration none() { return {false, false, false, false, false, false, false}; }
   static Acceleration withGrid() {
     Acceleration a;
     a.grid = true;
     return a;
   }
-  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid; }
+  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge; }
 };
+
+// The scene size (primitives) from which the accelerated renderer uses the members' grid by
+// default (Acceleration::gridLarge).
+inline constexpr int kGridMinPrimitives = 10000;
 
 // What an upload with `acceleration` builds on the CPU: the records, and the members' grid
 // where it is used (compiled walks and small scenes have none). Its time is what a parameter

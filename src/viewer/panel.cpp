@@ -177,7 +177,8 @@ void Viewer::State::drawPanel() {
       changed |= ImGui::Checkbox("adaptive AA", &parts.adaptiveAA);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
-      const bool gridChanged = ImGui::Checkbox("members' grid (large scenes)", &parts.grid);
+      bool gridChanged = ImGui::Checkbox("members' grid (10 000+ primitives)", &parts.gridLarge);
+      gridChanged |= ImGui::Checkbox("members' grid (any size)", &parts.grid);
       changed |= gridChanged;
       if (changed) renderer->setAcceleration(parts);
       uploadNeeded = uploadNeeded || guardsChanged || walkChanged || gridChanged;
