@@ -288,10 +288,11 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
   int maxSteps = 0;
   float maxDistance = 0.0;
   uint matIndex = NO_MATERIAL, object = 0u;
-  // The hit: its point, the normal's sample centre and gradient so far (k samples taken).
+  // The hit: its point, the normal's gradient so far (k samples taken), normal, albedo.
   vec3 p = vec3(0.0), gradient = vec3(0.0), n = vec3(0.0), base = vec3(0.0);
   int k = 0;
-  // The shadow ray of light `light`: origin, direction, light distance, penumbra, ray distance.
+  // The shadow ray of light `light` (from p + n * uShadowOffset): direction, light distance,
+  // penumbra, ray distance, steps; its factor once ended (lightShadow).
   int light = 0;
   vec3 lit = vec3(0.0);
   vec3 shadowDir = vec3(0.0);
