@@ -96,8 +96,8 @@ int renderCommand(const RenderOptions& options) {
   if (stats.cutPixels > 0.0)
     std::fprintf(stderr,
                  "warning: %.0f of %d pixels are wrong: the driver cut their rays short (llvmpipe ends a "
-                 "pixel's loops after 65 535 iterations in all); render on a GPU, or accelerated rather than "
-                 "naive\n",
+                 "pixel's loops after 65 535 iterations in all); render on a GPU, or with fewer primitives a "
+                 "pixel (the naive mode reaches the limit from about 1 000)\n",
                  stats.cutPixels, options.width * options.height);
   const std::string of = options.repeat > 1 ? " (median of " + std::to_string(options.repeat) + " frames)" : "";
   const bool llvmpipe = info.renderer.find("llvmpipe") != std::string::npos;
