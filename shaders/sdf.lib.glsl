@@ -483,8 +483,9 @@ vec3 nodePoint(int i, vec3 p) {
 #endif
 
 // The primitive record i (opcode op) at the world (or enclosing domain's) point.
-float primitiveDistance(int i, uint op, vec3 pWorld, vec4 a, vec4 b, uint z) {
-  vec3 p = nodePoint(i, pWorld);
+// Primitive record i's distance (opcode op, p0 = a, p1 = b, header.z = z) at p, its object
+// space point, unscaled (the caller multiplies by extra.x).
+float primitiveShape(uint op, vec3 p, vec4 a, vec4 b, uint z) {
   float d = 1e30;
 #ifdef WALK_OP_0
   if (op == 0u) d = PRIM_0(p, a, b, z);
@@ -555,7 +556,19 @@ float primitiveDistance(int i, uint op, vec3 pWorld, vec4 a, vec4 b, uint z) {
 #ifdef WALK_OP_22
   if (op == 22u) d = PRIM_22(p, a, b, z);
 #endif
-  return d * nodes[i].extra.x;
+  return d;
+}
+
+float primitiveDistance(int i, uint op, vec3 pWorld, vec4 a, vec4 b, uint z) {
+  return primitiveShape(op, nodePoint(i, pWorld), a, b, z) * nodes[i].extra.x;
+}
+
+// The operand bound of a primitive record (render::GpuNode::extra, FlattenOptions::
+// operandBounds): whether its distance at q (object space) is at least `ceiling`, so that a
+// min with anything below the ceiling cannot take it. Never for a custom primitive (its
+// extra holds its declared box) or one without a radius.
+bool primitiveBeyond(uint op, vec4 extra, vec3 q, float ceiling) {
+  return op != OP_CUSTOM && extra.z > 0.0 && (length(q) - extra.z) * extra.x >= ceiling;
 }
 
 // The same, reading the record's p0, p1 and header.z itself.
@@ -572,10 +585,15 @@ bool walkCulled(int i, inout int cursor) {
 }
 
 // The guard record i's box distance where the walk may skip its subtree there, else -1.
+// A guard's box (lo p0.xyz, hi p1.xyz): its signed distance from p, a lower bound of the
+// subtree's distance (sdf::Bounds' promise).
+float guardBoxDistance(vec4 p0, vec4 p1, vec3 p) {
+  vec3 q = abs(p - (p0.xyz + p1.xyz) * 0.5) - (p1.xyz - p0.xyz) * 0.5;
+  return length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
+}
 float guardSkipDistance(vec4 p0, vec4 p1, vec3 p) {
   if (p0.w < 0.0) return -1.0;
-  vec3 q = abs(p - (p0.xyz + p1.xyz) * 0.5) - (p1.xyz - p0.xyz) * 0.5;
-  float box = length(max(q, 0.0)) + min(max(q.x, max(q.y, q.z)), 0.0);
+  float box = guardBoxDistance(p0, p1, p);
   return box > max(p1.w, gGuardMinimum) ? box : -1.0;
 }
 
@@ -696,8 +714,25 @@ float walkRecords(int begin, int end, vec3 pWorld, out uint word) {
     bool push = false;
     float pushD = 0.0;
     if (op < OP_UNION) {
+      vec4 extra = nodes[i].extra;
+      vec3 q = nodePoint(i, p);
+      if (extra.w > 0.0 && op != OP_CUSTOM) {
+        // The right operand of the union or smooth union at i + 1 (a custom primitive's extra
+        // holds its box instead): combined into the top here, as that record would, which is
+        // then passed over; left out where it cannot change the result (the operand bound:
+        // min keeps the top, and the smooth min's blend term is 0 for |a - b| >= k). The
+        // margin keeps rounding from flipping a tie.
+        if (!primitiveBeyond(op, extra, q, topD + extra.y + 1e-5 * abs(topD))) {
+          ++gPrimitiveEvaluations;
+          float d = primitiveShape(op, q, r0, r1, header.z) * extra.x;
+          topM = topD <= d ? topM : header.y | (uint(i) << OBJECT_SHIFT);
+          topD = extra.y > 0.0 ? opSmoothMin(topD, d, extra.y) : min(topD, d);
+        }
+        ++i;
+        continue;
+      }
       ++gPrimitiveEvaluations;
-      pushD = primitiveDistance(i, op, p, r0, r1, header.z);
+      pushD = primitiveShape(op, q, r0, r1, header.z) * extra.x;
       push = true;
     } else if (op == OP_GUARD) {
       float skip = walkCulled(i, cullCursor) ? CULLED_DISTANCE : guardSkipDistance(r0, r1, p);
@@ -784,15 +819,22 @@ uniform float uGridMargin;
 uniform int uGridGlobals;
 
 // One member (a record range) at the point: a one-record member is a primitive, called
-// directly, without the interpreter.
-float memberDistance(uvec2 range, vec3 pWorld, out uint word) {
+// directly, without the interpreter. A member that cannot come below `ceiling` (the nearest
+// so far) by its operand bound or its guard's box is left out: CULLED_DISTANCE.
+float memberDistance(uvec2 range, vec3 pWorld, float ceiling, out uint word) {
+  int i = int(range.x);
+  uvec4 header = nodes[i].header;
+  word = NO_MATERIAL;
   if (range.y == range.x + 1u) {
-    int i = int(range.x);
-    uvec4 header = nodes[i].header;
+    vec4 extra = nodes[i].extra;
+    vec3 q = nodePoint(i, pWorld);
+    if (primitiveBeyond(header.x, extra, q, ceiling)) return CULLED_DISTANCE;
     ++gPrimitiveEvaluations;
     word = header.y | (uint(i) << OBJECT_SHIFT);
-    return primitiveDistance(i, header.x, pWorld);
+    return primitiveShape(header.x, q, nodes[i].p0, nodes[i].p1, header.z) * extra.x;
   }
+  if (header.x == OP_GUARD && nodes[i].p0.w >= 0.0 && guardBoxDistance(nodes[i].p0, nodes[i].p1, pWorld) >= ceiling)
+    return CULLED_DISTANCE;
   return walkRecords(int(range.x), int(range.y), pWorld, word);
 }
 
@@ -883,7 +925,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       range = gridBvhMembers[leaf++];
     }
     uint word;
-    float d = memberDistance(range, pWorld, word);
+    float d = memberDistance(range, pWorld, best, word);
     if (d < best) {
       best = d;
       bestWord = word;

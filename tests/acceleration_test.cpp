@@ -465,6 +465,71 @@ TEST(Acceleration, EachPartAloneKeepsTheImage) {
   EXPECT_LE(culled.stats.meanStepsPerPixel, guards.stats.meanStepsPerPixel);
 }
 
+// Operand bounds (FlattenOptions::operandBounds) leave a union's or smooth union's right
+// operand out only where it cannot change the result: at points in and around a generated
+// scene's smooth and plain clusters the C++ evaluator and the shader give the same distance,
+// material and object with and without them (the tree walk and the grid's flat members), and
+// the shaded frame is the same with fewer primitive evaluations.
+TEST(Acceleration, OperandBoundsLeaveOutOnlyWhatCannotChangeTheResult) {
+  test::glContext();
+  const scene::Scene s = scene::parseScene(scene::generateScene(200, 5), "generated.json");
+  // Points in the top-level members' boxes grown by a unit: inside shapes, on them, between.
+  const std::vector<render::GpuMember> members = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false}).members;
+  ASSERT_GT(members.size(), 50u);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<glm::vec3> points(6000);
+  for (glm::vec3& p : points) {
+    const render::GpuMember& m = members[rng() % members.size()];
+    const glm::vec3 lo = glm::max(m.lo, glm::vec3(-50.0f)) - 1.0f, hi = glm::min(m.hi, glm::vec3(50.0f)) + 1.0f;
+    p = lo + (hi - lo) * glm::vec3(u(rng), u(rng), u(rng));
+  }
+  render::PointEvaluator evaluator;
+  for (const bool hierarchy : {true, false}) {
+    SCOPED_TRACE(hierarchy ? "union hierarchy" : "flat members");
+    const render::GpuScene with = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = hierarchy});
+    const render::GpuScene without =
+        render::flattenScene(s, 0.0, {.guards = true, .hierarchy = hierarchy, .operandBounds = false});
+    int smooth = 0, plain = 0;
+    for (size_t i = 0; i + 1 < with.nodes.size(); ++i) {
+      if (with.nodes[i].extra.w == 0.0f) continue;
+      (with.nodes[i + 1].header.x == render::kOpSmoothUnion ? smooth : plain) += 1;
+      ASSERT_EQ(without.nodes[i].extra.w, 0.0f);
+    }
+    EXPECT_GT(smooth, 40);
+    EXPECT_GT(plain, 40);
+    const std::vector<render::PointResult> gpuWith = evaluator.evaluate(with, points);
+    const std::vector<render::PointResult> gpuWithout = evaluator.evaluate(without, points);
+    for (size_t i = 0; i < points.size(); ++i) {
+      const sdf::Sample a = sdf::evaluate(with, points[i]), b = sdf::evaluate(without, points[i]);
+      ASSERT_EQ(a.distance, b.distance) << i;
+      ASSERT_EQ(a.material, b.material) << i;
+      ASSERT_EQ(a.object, b.object) << i;
+      ASSERT_EQ(gpuWith[i].distance, gpuWithout[i].distance) << i;
+      ASSERT_EQ(gpuWith[i].material, gpuWithout[i].material) << i;
+      ASSERT_EQ(gpuWith[i].object, gpuWithout[i].object) << i;
+    }
+  }
+  // The frame: the tree walk, and the grid, whose cell lists leave out the members that
+  // cannot come below the nearest so far.
+  render::Acceleration tree;
+  tree.compiledWalk = false;
+  tree.gridLarge = false;
+  for (const render::Acceleration& acceleration : {tree, render::Acceleration::withGrid()}) {
+    const Rendered bounded = renderWith(s, acceleration, 48, 27);
+    setenv("RAYMARCH_OPERAND_BOUNDS", "off", 1);
+    const Rendered all = renderWith(s, acceleration, 48, 27);
+    unsetenv("RAYMARCH_OPERAND_BOUNDS");
+    ASSERT_EQ(bounded.color.size(), all.color.size());
+    float largest = 0.0f;
+    for (size_t i = 0; i < all.color.size(); ++i) largest = std::max(largest, std::abs(bounded.color[i] - all.color[i]));
+    EXPECT_EQ(largest, 0.0f);
+    EXPECT_EQ(bounded.stats.meanStepsPerPixel, all.stats.meanStepsPerPixel);
+    EXPECT_LT(bounded.stats.meanPrimitivesPerPixel, 0.75 * all.stats.meanPrimitivesPerPixel)
+        << "with operand bounds " << bounded.stats.meanPrimitivesPerPixel << ", without " << all.stats.meanPrimitivesPerPixel;
+  }
+}
+
 // The cone pre-pass: every tile's start distance lies before the first hit of each of its
 // pixels' rays (the naive depth), tiles of sky alone are marked as all-miss, and on a scene
 // whose objects are far from the camera the start covers most of the way. Odd sizes, so that

@@ -209,6 +209,38 @@ TEST_P(SdfPrimitives, DistancesKeepTheirLipschitzBound) {
   EXPECT_GT(checked, 500);
 }
 
+// The operand bounds' promise (sdf::objectRadius): a primitive's distance is never below
+// (|q| - radius) * scale, q the object-space point, near it and far from it; the ones without
+// a radius (unbounded, or estimates that can fall below it: the ellipsoid, the Mandelbulb)
+// get 0 and are never left out.
+TEST_P(SdfPrimitives, DistancesStayAboveTheirBallBound) {
+  const render::GpuScene gpu = render::flattenScene(sceneOf(GetParam()), 0.0);
+  std::vector<glm::vec3> points = randomPoints(20000, 4, 6.0f);
+  const std::vector<glm::vec3> near = randomPoints(20000, 5, 1.5f);
+  points.insert(points.end(), near.begin(), near.end());
+  int checked = 0;
+  for (const render::GpuNode& node : gpu.nodes) {
+    if (node.header.x >= render::kOpUnion) continue;
+    const float radius = sdf::objectRadius(node);
+    if (node.header.x == render::kOpEllipsoid || node.header.x == render::kOpMandelbulb ||
+        node.header.x == render::kOpPlane || node.header.x == render::kOpCylinder) {
+      EXPECT_EQ(radius, 0.0f);
+    }
+    if (!(radius > 0.0f)) continue;
+    for (const glm::vec3& p : points) {
+      const glm::vec4 pw(p, 1.0f);
+      const glm::vec3 q(glm::dot(node.objectFromWorld[0], pw), glm::dot(node.objectFromWorld[1], pw),
+                        glm::dot(node.objectFromWorld[2], pw));
+      const float bound = (glm::length(q) - radius) * node.extra.x;
+      ASSERT_GE(sdf::primitiveDistance(node, p), bound) << "at " << p.x << ", " << p.y << ", " << p.z;
+      ++checked;
+    }
+  }
+  if (const std::string label = GetParam().label; GetParam().bounded && label != "ellipsoid" && label != "mandelbulb") {
+    EXPECT_GT(checked, 0);
+  }
+}
+
 // Points moved onto the surface by a few Newton steps along the gradient, and points inside,
 // must lie in the scene's bound (nodeBounds' last) and, where only union and morph combine
 // primitives, in the bounds of some primitive.

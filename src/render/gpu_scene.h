@@ -119,7 +119,14 @@ struct GpuNode {
   glm::vec4 p1{0.0f};
   glm::vec4 objectFromWorld[3] = {glm::vec4(1, 0, 0, 0), glm::vec4(0, 1, 0, 0),
                                   glm::vec4(0, 0, 1, 0)};
-  glm::vec4 extra{1.0f, 0.0f, 0.0f, 0.0f};  // x: distance scale
+  // x: distance scale. Primitives but custom ones (FlattenOptions::operandBounds): z the
+  // object-space radius of a ball holding the shape (sdf::objectRadius; 0: none); w 1 where
+  // the record is the right operand of the union or smooth union record after it, y then
+  // that operator's reach (0, or the smooth union's radius k). The walk combines such a
+  // primitive into the top of its stack itself, and leaves it out wherever
+  // (|q| - z) * x >= a + y, a the left operand: there it cannot change the result
+  // (min(a, b) = a; the quadratic smooth min equals min once |a - b| >= k).
+  glm::vec4 extra{1.0f, 0.0f, 0.0f, 0.0f};
 };
 static_assert(sizeof(GpuNode) == 112);
 
@@ -181,6 +188,12 @@ struct FlattenOptions {
   // Off for a compiled walk (render::compiledWalkCode), whose code must not depend on where
   // the primitives are.
   bool hierarchy = true;
+  // With guards: each primitive record gets its bounding radius, and where it is a union's or
+  // smooth union's right operand that operator's reach (GpuNode::extra), so that the walk
+  // combines it in one step and skips it where it cannot change the result: exact, the same
+  // distance and material. NOTE: measured 1.23x to 1.37x faster on an NVIDIA H100 at 100 to
+  // 100 000 generated primitives (2026-12-16, docs/performance.md).
+  bool operandBounds = true;
 };
 
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options = {});

@@ -183,6 +183,10 @@ PreparedScene prepareScene(const scene::Scene& scene, double timeSeconds, const 
 void prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration, PreparedScene& out) {
   FlattenOptions options;
   options.guards = acceleration.guards;
+  // RAYMARCH_OPERAND_BOUNDS=off: every primitive evaluated (an A/B of the operand bounds'
+  // gain; the image is the same).
+  const char* operandBounds = std::getenv("RAYMARCH_OPERAND_BOUNDS");
+  options.operandBounds = !(operandBounds && std::string(operandBounds) == "off");
   const int primitives = primitiveCount(scene.root);
   out.compiledWalk = acceleration.compiledWalk && primitives <= compiledWalkLimit();
   const bool grid = acceleration.grid || (acceleration.gridLarge && primitives >= kGridMinPrimitives);

@@ -274,6 +274,18 @@ Bounds primitiveBounds(const GpuNode& node) {
   return toWorld(node, box);
 }
 
+float objectRadius(const GpuNode& node) {
+  // NOTE: the ellipsoid's k0 (k0 - 1) / k1 falls below |q| - radius away from its axes.
+  if (node.header.x == kOpEllipsoid || node.header.x == kOpMandelbulb || node.header.x == kOpCustom) return 0.0f;
+  Box box;
+  if (!objectBox(node, box)) return 0.0f;
+  const glm::vec3 corner = glm::max(glm::abs(box.lo), glm::abs(box.hi));
+  const float radius = glm::length(corner);
+  if (!std::isfinite(radius)) return 0.0f;
+  // NOTE: padded like toWorld's boxes, so that a point's bound never rounds above its distance.
+  return radius * (1.0f + 1e-5f) + 1e-6f;
+}
+
 std::vector<Bounds> nodeBounds(const GpuScene& gpu) { return walk(gpu).bounds; }
 
 std::vector<float> lipschitzBounds(const GpuScene& gpu) { return walk(gpu).lipschitz; }

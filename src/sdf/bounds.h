@@ -36,6 +36,14 @@ struct Bounds {
 // The box holding the primitive's surface and inside (operators: everything).
 Bounds primitiveBounds(const render::GpuNode& node);
 
+// The radius of a ball about the primitive record's object-space origin that holds its
+// surface and inside, in object units (padded for rounding), or 0 where there is none to
+// trust: unbounded shapes (a plane, an infinite cylinder) and the estimates whose value may
+// lie below the distance to that ball (the ellipsoid, the Mandelbulb, custom functions).
+// Exact distances obey d(p) >= (|q| - radius) * scale, q the object-space point: the
+// operand bounds' promise (render::FlattenOptions::operandBounds).
+float objectRadius(const render::GpuNode& node);
+
 // One box per record of gpu.nodes, in the same postfix order: primitives as primitiveBounds;
 // union and morph the hull of their children's; intersection (hard or smooth) the
 // intersection; subtraction (hard or smooth) the first child's; smooth union the hull grown by

@@ -48,6 +48,9 @@ glm::vec3 warp(const GpuNode& node, glm::vec3 q) {
   }
 }
 
+// The shader's CULLED_DISTANCE: what a left-out operand pushes.
+constexpr float kSkippedOperand = 1.0e30f;
+
 }  // namespace
 
 float primitiveDistance(const GpuNode& node, glm::vec3 pWorld) {
@@ -109,6 +112,20 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw, float guardMini
     if (op < kOpUnion) {
       // NOTE: flattenScene rejects trees deeper than the stack; the shader relies on it too.
       if (top >= kGpuMaxStack) break;
+      // The operand bound (GpuNode::extra), as the shader's walk: a right operand that cannot
+      // change its union is pushed as a distance the operator passes over.
+      if (top > 0 && node.extra.w > 0.0f && op != kOpCustom && node.extra.z > 0.0f) {
+        const glm::vec4 pw(p, 1.0f);
+        const glm::vec3 q(glm::dot(node.objectFromWorld[0], pw), glm::dot(node.objectFromWorld[1], pw),
+                          glm::dot(node.objectFromWorld[2], pw));
+        const float a = stackD[top - 1];
+        if ((glm::length(q) - node.extra.z) * node.extra.x >= a + node.extra.y + 1e-5f * std::abs(a)) {
+          stackD[top] = kSkippedOperand;
+          stackM[top] = node.header.y | (static_cast<std::uint32_t>(i) << kObjectShift);
+          ++top;
+          continue;
+        }
+      }
       stackD[top] = primitiveDistance(node, p);
       stackM[top] = node.header.y | (static_cast<std::uint32_t>(i) << kObjectShift);
       ++top;
