@@ -37,7 +37,9 @@ layout(r32f, binding = 3) uniform image2D uConeStart;
 uniform int uUseConeStart;  // 1: camera rays start at their tile's distance
 uniform int uUseTileCulls;  // 1: the pre-pass lists culled subtrees, camera rays skip them
 uniform int uPrePass;       // 1: the pre-pass ran for this frame
-uniform int uPass;  // 0: the whole image as set (the naive path), 1: primary, 2: refine, 3: cone
+// 0: the whole image as set (the naive path), 1: primary, 2: refine (the list's samples),
+// 3: cone, 4: the refine list (the pixels that get the 2x2 grid)
+uniform int uPass;
 const int CONE_TILE = 8;
 // A tile whose cone reaches uMaxDistance without touching a surface: its rays all miss.
 const float CONE_ALL_MISS = 3.0e38;
@@ -77,6 +79,17 @@ layout(std430, binding = 2) readonly buffer Lights { PointLight lights[]; };
 // dispatch: [0..1] camera-ray sphere-tracing steps, [2..3] scene evaluations, [4..5]
 // primitive evaluations, [6..7] pixels whose chain was cut short (gChainCut).
 layout(std430, binding = 3) buffer FrameCounters { uint frameCounters[8]; };
+// Edge-adaptive AA's refine list (render::Renderer, cleared before pass 4): pass 4 appends
+// each pixel that gets the 2x2 grid (x | y << 16) and raises the refine pass's work group
+// count, which the renderer dispatches indirectly (refineGroups: x, y, z). Pass 2 then traces
+// one sample an invocation, four neighbouring invocations a pixel, so that a SIMD group holds
+// only pixels that refine, and those coherently.
+layout(std430, binding = 12) buffer RefineList {
+  uint refineCount;
+  uint refineGroups[3];
+  uint refinePixels[];
+};
+const uint GROUP_INVOCATIONS = uint(LOCAL_SIZE_X * LOCAL_SIZE_Y);
 
 uniform ivec2 uResolution;
 uniform ivec2 uRegionOrigin;   // the pixels this dispatch writes: [origin, end)
@@ -491,6 +504,9 @@ vec3 debugColor(FirstHit first, float meanSteps, float evaluations) {
 
 // This work group's counters, as frameCounters: summed here, added to the frame's once.
 shared uint sGroupCounters[8];
+// Pass 2: each invocation's sample colour and whether its chain was cut, summed per pixel.
+shared vec3 sRefineColor[GROUP_INVOCATIONS];
+shared bool sRefineCut[GROUP_INVOCATIONS];
 
 // Adds to the 64-bit pair at [low], [low + 1]: the one add that wraps the low word carries.
 void addToGroup(int low, uint value) {
@@ -537,14 +553,19 @@ float tileEvaluationShare(ivec2 pixel) {
 // `samples` camera rays of the pixel (linear colour): 4, the 2x2 grid at quarter-pixel
 // offsets, or 1 through its centre; the first sample gives the surface data; `steps` gets
 // the camera rays' steps. NOTE: one call of radiance for both (see sceneNormal).
-vec3 pixelColor(ivec2 pixel, int samples, out FirstHit first, out uint steps) {
-  const vec2 offsets[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.25, 0.75), vec2(0.75, 0.75));
+// The 2x2 grid's sample offsets within a pixel.
+const vec2 GRID_OFFSETS[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.25, 0.75), vec2(0.75, 0.75));
+
+// The pixel's colour from `samples` camera rays: the 2x2 grid (4), or one ray at the grid's
+// sample `gridSample` (0 to 3), or at the centre (gridSample < 0).
+// NOTE: the kernel's one call of radiance (each call is a copy of the scene walk).
+vec3 pixelColor(ivec2 pixel, int samples, int gridSample, out FirstHit first, out uint steps) {
   vec3 color = vec3(0.0);
   steps = 0u;
   float tStart = cameraStart(pixel);
   for (int s = 0; s < samples; ++s) {
     FirstHit sampleHit;
-    vec2 offset = samples == 4 ? offsets[s] : vec2(0.5);
+    vec2 offset = samples == 4 ? GRID_OFFSETS[s] : gridSample >= 0 ? GRID_OFFSETS[gridSample] : vec2(0.5);
     color += radiance(uCameraPosition, cameraRay(vec2(pixel) + offset), tStart, sampleHit);
     steps += uint(sampleHit.steps);
     if (s == 0) first = sampleHit;
@@ -651,34 +672,61 @@ void main() {
 
   ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + uRegionOrigin;
   // NOTE: no early return: every invocation of the group must reach the barriers.
-  if (uPass == 3) {
+  if (uPass == 4) {
+    // The refine list: the region's pixels whose primary sample differs from a neighbour's.
+    if (pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y && isEdge(pixel)) {
+      uint entry = atomicAdd(refineCount, 1u);
+      refinePixels[entry] = uint(pixel.x) | (uint(pixel.y) << 16);
+      atomicMax(refineGroups[0], (entry * 4u) / GROUP_INVOCATIONS + 1u);
+    }
+  } else if (uPass == 3) {
     // One invocation a tile of the image, from the one holding the region's first pixel.
     gEvaluations = 0u;
     gPrimitiveEvaluations = 0u;
     coneTile(ivec2(gl_GlobalInvocationID.xy) + uRegionOrigin / CONE_TILE);
     addToGroup(2, gEvaluations);
     addToGroup(4, gPrimitiveEvaluations);
-  } else if (pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y) {
+  } else {
+    // Pass 2: one sample of a listed pixel an invocation, four in a row a pixel (the work
+    // groups in a row, from the list). Else a pixel of the region an invocation: the naive
+    // path traces the fixed grid with AA, the primary pass one ray.
+    uint index = gl_WorkGroupID.x * GROUP_INVOCATIONS + gl_LocalInvocationIndex;
+    int gridSample = -1;
+    bool traced = pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y;
+    if (uPass == 2) {
+      traced = index / 4u < refineCount;
+      gridSample = int(index & 3u);
+      uint word = traced ? refinePixels[index / 4u] : 0u;
+      pixel = ivec2(word & 0xffffu, word >> 16);
+    }
     gEvaluations = 0u;
     gPrimitiveEvaluations = 0u;
     vec3 color = vec3(0.0);
     FirstHit first;
     uint cameraSteps = 0u;
-    float cameraRays = 1.0;
-    bool refine = uPass != 2 || isEdge(pixel);
-    selectTileCulls(pixel);
-    // Pass 2 traces the grid where refine, and leaves a flat pixel the primary pass's colour;
-    // the naive path traces the fixed grid everywhere with AA.
-    int samples = uPass == 2 ? (refine ? 4 : 0) : (uSupersample == 1 && uPass == 0 ? 4 : 1);
-    if (samples > 0) color = pixelColor(pixel, samples, first, cameraSteps);
-    if (uPass == 0) cameraRays = float(samples);
-    if (uPass == 2 && refine)
-      imageStore(uColor, pixel, vec4(pow(max(color, vec3(0.0)), vec3(uInvGamma)), 1.0));
-    if (uPass < 2) {
+    int samples = uSupersample == 1 && uPass == 0 ? 4 : 1;
+    if (traced) {
+      selectTileCulls(pixel);
+      color = pixelColor(pixel, samples, gridSample, first, cameraSteps);
+    }
+    bool cut = gChainCut;
+    if (uPass == 2) {
+      sRefineColor[gl_LocalInvocationIndex] = color;
+      sRefineCut[gl_LocalInvocationIndex] = gChainCut;
+      memoryBarrierShared();
+      barrier();
+      cut = false;
+      if (traced && gridSample == 0) {
+        uint k = gl_LocalInvocationIndex;
+        vec3 sum = sRefineColor[k] + sRefineColor[k + 1u] + sRefineColor[k + 2u] + sRefineColor[k + 3u];
+        cut = sRefineCut[k] || sRefineCut[k + 1u] || sRefineCut[k + 2u] || sRefineCut[k + 3u];
+        imageStore(uColor, pixel, vec4(pow(max(sum * 0.25, vec3(0.0)), vec3(uInvGamma)), 1.0));
+      }
+    } else if (traced) {
       if (uDebugView == VIEW_SHADED)
         color = pow(max(color, vec3(0.0)), vec3(uInvGamma));
       else
-        color = debugColor(first, float(cameraSteps) / cameraRays, float(gEvaluations) + tileEvaluationShare(pixel));
+        color = debugColor(first, float(cameraSteps) / float(samples), float(gEvaluations) + tileEvaluationShare(pixel));
       imageStore(uColor, pixel, vec4(color, 1.0));
       imageStore(uSurface, pixel, first.surface);
       if (uPass == 1) {
@@ -689,7 +737,7 @@ void main() {
     addToGroup(0, cameraSteps);
     addToGroup(2, gEvaluations);
     addToGroup(4, gPrimitiveEvaluations);
-    addToGroup(6, gChainCut ? 1u : 0u);
+    addToGroup(6, cut ? 1u : 0u);
   }
 
   memoryBarrierShared();

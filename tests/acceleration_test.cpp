@@ -398,7 +398,9 @@ TEST(Acceleration, TileCullingDropsOnlySubtreesTheTileCannotSee) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 61, h = 45;
   const Rendered naive = renderWith(s, false, w, h, 1.0);
-  const Rendered fast = renderWith(s, true, w, h, 1.0);
+  render::Acceleration culling;  // the opt-in part on top of the default
+  culling.tileCulling = true;
+  const Rendered fast = renderWith(s, culling, w, h, 1.0);
   const std::vector<std::vector<unsigned>> culls = test::renderer().readTileCulls();
   const std::vector<float> start = test::renderer().readConeStart();
   const render::GpuScene gpu = render::flattenScene(s, 1.0, {.guards = true});

@@ -166,13 +166,16 @@ struct Part {
 const Part kParts[] = {
     {"+guards", {true, false, false, false, false, false, false}},
     {"+cone start", {true, true, false, false, false, false, false}},
-    {"+tile culling", {true, true, true, false, false, false, false}},
-    {"+adaptive AA", {true, true, true, true, false, false, false}},
-    {"+compiled walk", {true, true, true, true, true, false, false}},
-    {"+grid, large", {true, true, true, true, true, false, true}},
+    {"+adaptive AA", {true, true, false, true, false, false, false}},
+    {"+compiled walk", {true, true, false, true, true, false, false}},
+    {"+grid, large", {true, true, false, true, true, false, true}},
 };
-// Measured beside the parts: the members' grid at any size (render::Acceleration::grid).
-const Part kGridPart = {"members' grid", render::Acceleration::withGrid()};
+// Measured beside the parts: the accelerated mode with the members' grid at any size
+// (render::Acceleration::grid), and with the opt-in tile culling.
+const Part kBesideParts[] = {
+    {"members' grid", render::Acceleration::withGrid()},
+    {"+tile culling", {true, true, true, true, true, false, true}},
+};
 
 std::string jsonString(const std::string& text) {
   std::string out = "\"";
@@ -304,10 +307,11 @@ int benchCommand(const BenchOptions& options) {
       partsJson += std::string(partsJson.empty() ? "" : ", ") + "{\"name\": " + jsonString(part.name) +
                    ", \"result\": " + modeJson(m) + "}";
     }
-    if (options.parts) {
-      const ModeResult m = measure(renderer, scenes[i], options, settings, kGridPart.acceleration, llvmpipe, options.frames);
-      row(kGridPart.name, m);
-      partsJson += std::string(partsJson.empty() ? "" : ", ") + "{\"name\": " + jsonString(kGridPart.name) +
+    for (const Part& part : kBesideParts) {
+      if (!options.parts) break;
+      const ModeResult m = measure(renderer, scenes[i], options, settings, part.acceleration, llvmpipe, options.frames);
+      row(part.name, m);
+      partsJson += std::string(partsJson.empty() ? "" : ", ") + "{\"name\": " + jsonString(part.name) +
                    ", \"result\": " + modeJson(m) + "}";
     }
     const ModeResult fast =

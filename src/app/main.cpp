@@ -128,7 +128,8 @@ int main(int argc, char** argv) {
   auto* benchBouncesOption = benchCmd->add_option("--bounces", benchBounces, "Reflection bounces, 0 to 5 (default: each scene's)");
   benchCmd->add_option("--json", bench.jsonPath, "Also write the results to this JSON file");
   benchCmd->add_flag("--parts", bench.parts,
-                     "Also measure the acceleration built up one part at a time: guards, cone start, tile culling");
+                     "Also measure the acceleration built up one part at a time (guards, cone start, adaptive AA, "
+                     "compiled walk), and beside it the members' grid at any size and the opt-in tile culling");
   auto* benchGpuFlag = benchCmd->add_flag("--gpu", benchGpu, "Require a hardware GPU");
   benchCmd->add_flag("--cpu", benchCpu, "Force Mesa's llvmpipe")->excludes(benchGpuFlag);
 

@@ -26,6 +26,8 @@ constexpr const char* kShaderName = "raymarch.comp.glsl";
 constexpr GLuint kBufferCount = 5;
 constexpr GLuint kCountersBuffer = 3;
 constexpr GLuint kVariablesBuffer = 4;  // bound at 6, as in scene.lib.glsl
+// RefineList (raymarch.comp.glsl): the count and the refine pass's three group counts.
+constexpr GLsizeiptr kRefineHeaderWords = 4;
 // Four 64-bit (low, high) pairs: camera-ray steps, scene evaluations, primitive evaluations,
 // pixels cut short.
 constexpr int kCounterWords = 8;
@@ -83,6 +85,7 @@ Renderer::~Renderer() {
   if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
   if (coneTexture_) glDeleteTextures(1, &coneTexture_);
   if (cullBuffer_) glDeleteBuffers(1, &cullBuffer_);
+  if (refineBuffer_) glDeleteBuffers(1, &refineBuffer_);
 }
 
 void Renderer::resize(int width, int height) {
@@ -110,6 +113,11 @@ void Renderer::resize(int width, int height) {
   if (cullBuffer_) glDeleteBuffers(1, &cullBuffer_);
   glCreateBuffers(1, &cullBuffer_);
   glNamedBufferData(cullBuffer_, static_cast<GLsizeiptr>(tilesX) * tilesY * kTileSlotWords * sizeof(GLuint),
+                    nullptr, GL_DYNAMIC_COPY);
+  // The refine list: its count, the refine pass's indirect group counts, a word a pixel.
+  if (refineBuffer_) glDeleteBuffers(1, &refineBuffer_);
+  glCreateBuffers(1, &refineBuffer_);
+  glNamedBufferData(refineBuffer_, (kRefineHeaderWords + static_cast<GLsizeiptr>(width) * height) * sizeof(GLuint),
                     nullptr, GL_DYNAMIC_COPY);
   if (glGetError() == GL_OUT_OF_MEMORY)
     throw std::runtime_error("not enough GPU memory for a " + std::to_string(width) + "x" +
@@ -304,6 +312,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glBindImageTexture(2, primaryTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
   glBindImageTexture(3, coneTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, cullBuffer_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, refineBuffer_);
   const bool grid = prepared_.grid.usable();
   if (grid) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, gridBuffers_[0]);
@@ -322,6 +331,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   const bool adaptive = acceleration_.adaptiveAA && s.supersample && s.view == DebugView::Shaded;
   const GLuint groupsX = static_cast<GLuint>((end.x - origin.x + workGroup_.x - 1) / workGroup_.x);
   const GLuint groupsY = static_cast<GLuint>((end.y - origin.y + workGroup_.y - 1) / workGroup_.y);
+  if (adaptive) {
+    // The refine list empty: no pixel, and a dispatch of (0, 1, 1) work groups.
+    const GLuint header[kRefineHeaderWords] = {0, 0, 1, 1};
+    glNamedBufferSubData(refineBuffer_, 0, sizeof header, header);
+  }
   renderStartSeconds_ = nowSeconds();
   if (timer_) timer_->begin();
   // Accelerated: the cone pre-pass first, one invocation a tile, for the camera rays' start
@@ -345,9 +359,18 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glUniform1i(u("uPass"), adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);
   if (adaptive) {
+    // The pixels that differ from a neighbour into the refine list (pass 4), then their 2x2
+    // grids, four invocations a pixel (pass 2), as many work groups as the list filled.
+    // NOTE: measured against one dispatch over the whole image that skipped the flat pixels:
+    // see docs/performance.md.
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-    glUniform1i(u("uPass"), 2);
+    glUniform1i(u("uPass"), 4);
     glDispatchCompute(groupsX, groupsY, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+    glUniform1i(u("uPass"), 2);
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, refineBuffer_);
+    glDispatchComputeIndirect(sizeof(GLuint));
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
   }
   if (timer_) timer_->end();
   timed_ = timer_ != nullptr;

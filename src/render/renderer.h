@@ -61,7 +61,10 @@ inline constexpr int kTileSlotWords = kCullCapacity + 2;  // count, pre-pass eva
 struct Acceleration {
   bool guards = true;       // bounding-box guards, and a BVH over wide unions (at upload)
   bool coneStart = true;    // camera rays start at their tile's cone pre-pass distance
-  bool tileCulling = true;  // camera rays skip the subtrees their tile's cone cannot meet
+  // Camera rays skip the subtrees their tile's cone cannot meet. Opt-in: on an NVIDIA H100 it
+  // cost 4% at 100 and 1 000 generated primitives and sparing no primitive evaluation there
+  // beside the guards (2026-12-16, docs/performance.md), as in every earlier run.
+  bool tileCulling = false;
   bool adaptiveAA = true;   // with AA in the shaded view, the 2x2 grid only at edges
   // Scenes of up to kCompiledWalkMaxPrimitives primitives: the tree compiled into the
   // shader's code (render::compiledWalkCode) instead of interpreted record by record, with
@@ -203,6 +206,7 @@ class Renderer {
   unsigned primaryTexture_ = 0;  // adaptive AA: the primary pass's colour and object id
   unsigned coneTexture_ = 0;     // the cone pre-pass's start distance per tile (R32F)
   unsigned cullBuffer_ = 0;      // per tile: culled guards, pre-pass evaluations (kTileSlotWords)
+  unsigned refineBuffer_ = 0;    // edge-adaptive AA's refine list (RefineList in the shader)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
   Acceleration acceleration_;

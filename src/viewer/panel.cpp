@@ -160,9 +160,9 @@ void Viewer::State::drawPanel() {
     ImGui::Checkbox("2x2 supersampling", &r.supersample);
     ImGui::SameLine();
     ImGui::Checkbox("vsync", &options.vsync);
-    // Accelerated: guards, cone start, tile culling, edge-adaptive AA (each can be switched
-    // alone under "parts", to see what it does in the steps and cost views); naive: the whole
-    // tree at every step.
+    // Accelerated: guards, cone start, edge-adaptive AA, and the opt-in tile culling (each
+    // can be switched alone under "parts", to see what it does in the steps and cost views);
+    // naive: the whole tree at every step.
     bool accelerated = renderer->accelerated();
     if (ImGui::Checkbox("accelerated (off: naive)", &accelerated)) {
       renderer->setAccelerated(accelerated);
@@ -173,7 +173,7 @@ void Viewer::State::drawPanel() {
       bool changed = ImGui::Checkbox("guards and BVH", &parts.guards);
       const bool guardsChanged = changed;
       changed |= ImGui::Checkbox("cone start", &parts.coneStart);
-      changed |= ImGui::Checkbox("tile culling (needs guards)", &parts.tileCulling);
+      changed |= ImGui::Checkbox("tile culling (needs guards; opt-in)", &parts.tileCulling);
       changed |= ImGui::Checkbox("adaptive AA", &parts.adaptiveAA);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
