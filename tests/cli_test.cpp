@@ -249,8 +249,17 @@ TEST(Cli, BenchLeavesTheNaiveModeOutBandsAndMeasuresTheImage) {
                                     " --json " + jsonPath);
     EXPECT_EQ(q.exitCode, 0) << q.err;
     EXPECT_NE(q.out.find("PSNR against the 16-sample naive render"), std::string::npos) << q.out;
-    const json::Value* db = json::parse(readFile(jsonPath)).find("scenes")->items.at(0).find("psnr_db");
+    const json::Value document = json::parse(readFile(jsonPath));  // db points into it
+    const json::Value* db = document.find("scenes")->items.at(0).find("psnr_db");
     EXPECT_NE(db, nullptr);
+    // The sphere has no grazing rays that run out of steps: the converged reference is the
+    // same image, so the same PSNR within rounding.
+    EXPECT_NE(q.out.find("8x the step limits (converged)"), std::string::npos) << q.out;
+    const json::Value* converged = db->find("converged");
+    EXPECT_NE(converged, nullptr);
+    EXPECT_EQ(converged->find("step_limits")->number, 8.0);
+    EXPECT_NEAR(converged->find("naive")->number, db->find("naive")->number, 0.5);
+    EXPECT_NEAR(converged->find("accelerated")->number, db->find("accelerated")->number, 0.5);
     return std::pair{db->find("naive")->number, db->find("accelerated")->number};
   };
   const auto [gridNaive, gridFast] = psnr("on");

@@ -110,10 +110,17 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
 // `--quality`: the "same or better image", as PSNR (dB, over the gamma-encoded RGB
 // clamped to [0, 1], as shown) of the naive and the accelerated frame against a naive render
 // at twice the size with the 2x2 grid, each 2x2 block averaged in linear light (16 camera rays
-// a pixel). The reference costs one naive frame of four times the pixels.
+// a pixel); and against the same render with kConvergedSteps times the step limits (camera,
+// reflection and shadow rays), where grazing rays that run out of steps at the scene's limits
+// (a floor near the horizon) reach their surface. Each reference costs one naive frame of four
+// times the pixels.
+constexpr int kConvergedSteps = 8;
+
 struct Quality {
   double naiveDb = 0.0;
   double acceleratedDb = 0.0;
+  double naiveConvergedDb = 0.0;
+  double acceleratedConvergedDb = 0.0;
 };
 
 std::vector<float> frameColor(render::Renderer& renderer, const scene::Scene& scene, double timeSeconds,
@@ -129,21 +136,24 @@ std::vector<float> frameColor(render::Renderer& renderer, const scene::Scene& sc
 Quality measureQuality(render::Renderer& renderer, const scene::Scene& scene, const BenchOptions& options,
                        const render::RenderSettings& settings) {
   const int w = options.width, h = options.height;
-  render::RenderSettings fine = settings;
-  fine.supersample = true;
-  renderer.resize(2 * w, 2 * h);
-  const std::vector<float> big = frameColor(renderer, scene, options.timeSeconds, fine, render::Acceleration::none());
-  renderer.resize(w, h);
   const double gamma = settings.gamma;  // the shader's encoding of the shown image
-  std::vector<double> reference(static_cast<size_t>(w) * h * 3, 0.0);
-  for (int y = 0; y < 2 * h; ++y)
-    for (int x = 0; x < 2 * w; ++x)
-      for (int c = 0; c < 3; ++c) {
-        const double v = std::clamp(big[(static_cast<size_t>(y) * 2 * w + x) * 4 + c], 0.0f, 1.0f);
-        reference[(static_cast<size_t>(y / 2) * w + x / 2) * 3 + c] += 0.25 * std::pow(v, gamma);
-      }
-  for (double& v : reference) v = std::pow(v, 1.0 / gamma);
-  auto psnr = [&](const std::vector<float>& image) {
+  // The 16-ray reference of `fine`'s limits, gamma-encoded RGB.
+  auto referenceOf = [&](render::RenderSettings fine) {
+    fine.supersample = true;
+    renderer.resize(2 * w, 2 * h);
+    const std::vector<float> big = frameColor(renderer, scene, options.timeSeconds, fine, render::Acceleration::none());
+    renderer.resize(w, h);
+    std::vector<double> reference(static_cast<size_t>(w) * h * 3, 0.0);
+    for (int y = 0; y < 2 * h; ++y)
+      for (int x = 0; x < 2 * w; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const double v = std::clamp(big[(static_cast<size_t>(y) * 2 * w + x) * 4 + c], 0.0f, 1.0f);
+          reference[(static_cast<size_t>(y / 2) * w + x / 2) * 3 + c] += 0.25 * std::pow(v, gamma);
+        }
+    for (double& v : reference) v = std::pow(v, 1.0 / gamma);
+    return reference;
+  };
+  auto psnr = [](const std::vector<double>& reference, const std::vector<float>& image) {
     double se = 0.0;
     for (size_t i = 0; i < reference.size(); ++i) {
       const double d = std::clamp(image[i / 3 * 4 + i % 3], 0.0f, 1.0f) - reference[i];
@@ -151,10 +161,14 @@ Quality measureQuality(render::Renderer& renderer, const scene::Scene& scene, co
     }
     return 10.0 * std::log10(1.0 / std::max(se / static_cast<double>(reference.size()), 1e-20));
   };
-  Quality out;
-  out.naiveDb = psnr(frameColor(renderer, scene, options.timeSeconds, settings, render::Acceleration::none()));
-  out.acceleratedDb = psnr(frameColor(renderer, scene, options.timeSeconds, settings, render::Acceleration{}));
-  return out;
+  render::RenderSettings converged = settings;
+  converged.maxSteps *= kConvergedSteps;
+  converged.reflectionMaxSteps *= kConvergedSteps;
+  converged.shadowMaxSteps *= kConvergedSteps;
+  const std::vector<double> reference = referenceOf(settings), convergedReference = referenceOf(converged);
+  const std::vector<float> naive = frameColor(renderer, scene, options.timeSeconds, settings, render::Acceleration::none());
+  const std::vector<float> fast = frameColor(renderer, scene, options.timeSeconds, settings, render::Acceleration{});
+  return {psnr(reference, naive), psnr(reference, fast), psnr(convergedReference, naive), psnr(convergedReference, fast)};
 }
 
 // `--parts`: the acceleration built up one part at a time, each row adding one to the last
@@ -333,8 +347,13 @@ int benchCommand(const BenchOptions& options) {
       const Quality q = measureQuality(renderer, scenes[i], options, settings);
       std::printf("%-28s PSNR against the 16-sample naive render: naive %.2f dB, accelerated %.2f dB\n", "", q.naiveDb,
                   q.acceleratedDb);
+      std::printf("%-28s the same with %dx the step limits (converged): naive %.2f dB, accelerated %.2f dB\n", "",
+                  kConvergedSteps, q.naiveConvergedDb, q.acceleratedConvergedDb);
       qualityJson = ", \"psnr_db\": {\"reference\": \"naive, twice the size, 2x2 grid (16 rays a pixel)\", \"naive\": " +
-                    jsonNumber(q.naiveDb) + ", \"accelerated\": " + jsonNumber(q.acceleratedDb) + "}";
+                    jsonNumber(q.naiveDb) + ", \"accelerated\": " + jsonNumber(q.acceleratedDb) +
+                    ", \"converged\": {\"step_limits\": " + std::to_string(kConvergedSteps) +
+                    ", \"naive\": " + jsonNumber(q.naiveConvergedDb) +
+                    ", \"accelerated\": " + jsonNumber(q.acceleratedConvergedDb) + "}}";
     }
     std::fflush(stdout);
     json += std::string(i ? ", " : "") + "{\"scene\": " + jsonString(options.scenePaths[i]) +

@@ -122,7 +122,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
   benchCmd->add_flag("--quality", bench.quality,
-                     "Also the PSNR of both images against a 16-sample naive render (twice the size, 2x2 grid)");
+                     "Also the PSNR of both images against a 16-sample naive render (twice the size, 2x2 grid), "
+                     "and against it with 8x the step limits (converged)");
   benchCmd->add_option("--time", bench.timeSeconds, "Scene time t in seconds");
   benchCmd->add_option("--aa", benchAa, "2x2 supersampling: on or off (default: each scene's)");
   auto* benchBouncesOption = benchCmd->add_option("--bounces", benchBounces, "Reflection bounces, 0 to 5 (default: each scene's)");
