@@ -3,6 +3,7 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <chrono>
 #include <utility>
@@ -43,11 +44,19 @@ void uploadBuffer(unsigned buffer, const std::vector<T, Allocator>& records) {
 
 }  // namespace
 
+// 8x8, or RAYMARCH_WORK_GROUP=WxH (for measurements) where the device takes it and it holds
+// a multiple of 4 invocations (the refine pass's four a pixel).
 glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits) {
+  auto fits = [&](int w, int h) {
+    return w >= 1 && h >= 1 && w * h % 4 == 0 && w * h <= limits.maxWorkGroupInvocations &&
+           w <= limits.maxWorkGroupSize[0] && h <= limits.maxWorkGroupSize[1];
+  };
+  if (const char* text = std::getenv("RAYMARCH_WORK_GROUP")) {
+    int w = 0, h = 0;
+    if (std::sscanf(text, "%dx%d", &w, &h) == 2 && fits(w, h)) return {w, h};
+  }
   int side = 8;
-  while (side > 1 && (side * side > limits.maxWorkGroupInvocations ||
-                      side > limits.maxWorkGroupSize[0] || side > limits.maxWorkGroupSize[1]))
-    side /= 2;
+  while (side > 2 && !fits(side, side)) side /= 2;
   return {side, side};
 }
 
