@@ -176,6 +176,8 @@ class Flattener {
       setRows(record, objectFromWorld);
       record.extra.x = scale;
       fillParams(node, record, objectFromWorld);
+      // FlattenOptions::operandBounds: the ball's radius here, the operator's reach in append.
+      if (operandBounds() && record.header.x != kOpCustom) record.extra.z = sdf::objectRadius(record);
       append(record);
       return;
     }
@@ -377,7 +379,20 @@ class Flattener {
     closeGuard(guard, unionChain_);
   }
 
+  // FlattenOptions::operandBounds. In postfix order a primitive directly followed by a
+  // binary operator is that operator's right operand (the value below it on the stack is the
+  // left), so a union or smooth union record marks the primitive before it.
+  bool operandBounds() const { return options_.guards && options_.operandBounds; }
+
   void append(const GpuNode& record) {
+    const std::uint32_t op = record.header.x;
+    if (operandBounds() && (op == kOpUnion || op == kOpSmoothUnion) && !out_.nodes.empty()) {
+      GpuNode& operand = out_.nodes.back();
+      if (operand.header.x < kOpUnion && operand.header.x != kOpCustom) {
+        operand.extra.y = op == kOpUnion ? 0.0f : record.p0.x;
+        operand.extra.w = 1.0f;
+      }
+    }
     out_.nodes.push_back(record);
     if (options_.guards) walker_.add(record);
   }
@@ -635,27 +650,6 @@ std::string programSourceWithSceneCode(const std::string& name, const std::strin
   });
 }
 
-namespace {
-
-// FlattenOptions::operandBounds. In postfix order a primitive directly followed by a binary
-// operator is that operator's right operand: the value below it on the stack is the left.
-void setOperandBounds(std::vector<GpuNode>& nodes) {
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    GpuNode& node = nodes[i];
-    if (node.header.x >= kOpUnion || node.header.x == kOpCustom) continue;
-    const float radius = sdf::objectRadius(node);
-    node.extra = glm::vec4(node.extra.x, 0.0f, radius, 0.0f);
-    if (i + 1 == nodes.size()) continue;
-    const GpuNode& next = nodes[i + 1];
-    if (next.header.x == kOpUnion || next.header.x == kOpSmoothUnion) {
-      node.extra.y = next.header.x == kOpUnion ? 0.0f : next.p0.x;
-      node.extra.w = 1.0f;
-    }
-  }
-}
-
-}  // namespace
-
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options) {
   GpuScene out;
   flattenScene(scene, timeSeconds, options, out);
@@ -679,7 +673,6 @@ void flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOp
                                   std::to_string(f.pos.column) + ": function '" + f.name + "'");
   Flattener flattener(scene, timeSeconds, out, options);
   flattener.emit(scene.root, glm::mat4(1.0f), 1.0f, 0, true);
-  if (options.guards && options.operandBounds) setOperandBounds(out.nodes);
   if (out.maxStackDepth > kGpuMaxStack)
     throw scene::SceneError(scene.file, scene.root.pos,
                             "the scene tree nests too deeply: the shader's stack holds " +
