@@ -76,7 +76,7 @@ struct Acceleration {
   // `grid`: above the compiled walk's limit, whatever the size (`render --grid`);
   // `gridLarge`: from kGridMinPrimitives primitives on (the default).
   // NOTE: faster than the tree walk on llvmpipe (1.3x to 2.0x at 1 000 to 100 000
-  // primitives); on an NVIDIA H100 0.7x at 1 000, 1.11x and 1.18x at 10 000 and 100 000
+  // primitives); on an NVIDIA H100 0.93x at 1 000 and 1.4x at 10 000 with operand bounds
   // (2026-12-16, docs/performance.md): hence the default from 10 000 on.
   bool grid = false;
   bool gridLarge = true;
