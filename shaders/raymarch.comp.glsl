@@ -16,7 +16,7 @@
 #define LOCAL_SIZE_X 8
 #endif
 #ifndef LOCAL_SIZE_Y
-#define LOCAL_SIZE_Y 8
+#define LOCAL_SIZE_Y 4
 #endif
 
 layout(local_size_x = LOCAL_SIZE_X, local_size_y = LOCAL_SIZE_Y) in;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include "render/camera.h"
@@ -93,12 +94,21 @@ TEST(Renderer, WorkGroupShrinksForSmallLimits) {
   gpu::ComputeLimits limits;
   limits.maxWorkGroupInvocations = 1024;
   limits.maxWorkGroupSize[0] = limits.maxWorkGroupSize[1] = 1024;
-  EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(8, 8));
-  limits.maxWorkGroupInvocations = 32;
+  EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(8, 4));
+  limits.maxWorkGroupInvocations = 16;
   EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(4, 4));
   limits.maxWorkGroupInvocations = 1024;
   limits.maxWorkGroupSize[1] = 2;
   EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(2, 2));
+  // RAYMARCH_WORK_GROUP (measurements) where it fits and holds a multiple of 4 invocations.
+  limits.maxWorkGroupSize[1] = 1024;
+  setenv("RAYMARCH_WORK_GROUP", "16x2", 1);
+  EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(16, 2));
+  setenv("RAYMARCH_WORK_GROUP", "7x3", 1);
+  EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(8, 4));
+  setenv("RAYMARCH_WORK_GROUP", "64x64", 1);
+  EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(8, 4));
+  unsetenv("RAYMARCH_WORK_GROUP");
 }
 
 TEST(Renderer, RejectsSizesOutOfRange) {

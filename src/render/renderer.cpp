@@ -44,8 +44,12 @@ void uploadBuffer(unsigned buffer, const std::vector<T, Allocator>& records) {
 
 }  // namespace
 
-// 8x8, or RAYMARCH_WORK_GROUP=WxH (for measurements) where the device takes it and it holds
-// a multiple of 4 invocations (the refine pass's four a pixel).
+// 8x4 (one NVIDIA warp), or RAYMARCH_WORK_GROUP=WxH (for measurements) where the device
+// takes it and it holds a multiple of 4 invocations (the refine pass's four a pixel).
+// NOTE: measured on an NVIDIA H100 (2026-12-16, docs/performance.md): against 8x8, 8x4 took
+// the 10 000-primitive frame from 257.0 to 185.0 ms, 1 000 from 145.9 to 141.3 ms and the
+// reference frame from 5.36 to 4.97 ms; 4x8 about the same as 8x4, 16x8, 16x16 and 32x2
+// slower. llvmpipe shows no difference beyond its noise.
 glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits) {
   auto fits = [&](int w, int h) {
     return w >= 1 && h >= 1 && w * h % 4 == 0 && w * h <= limits.maxWorkGroupInvocations &&
@@ -55,9 +59,9 @@ glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits) {
     int w = 0, h = 0;
     if (std::sscanf(text, "%dx%d", &w, &h) == 2 && fits(w, h)) return {w, h};
   }
-  int side = 8;
-  while (side > 2 && !fits(side, side)) side /= 2;
-  return {side, side};
+  for (const glm::ivec2 size : {glm::ivec2(8, 4), glm::ivec2(4, 4), glm::ivec2(2, 2)})
+    if (fits(size.x, size.y)) return size;
+  return {2, 2};
 }
 
 Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
@@ -65,7 +69,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
                         "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
   // The interpreter's stack (sdf.lib.glsl) in shared memory (8 bytes an entry and
-  // invocation, 8 KiB for an 8x8 group), or with RAYMARCH_SCENE_STACK=local a local array per
+  // invocation, 4 KiB for an 8x4 group), or with RAYMARCH_SCENE_STACK=local a local array per
   // invocation. NOTE: measured on an H200 (2026-12-16, bench/gpu_ab.sh): NVIDIA puts the local
   // array in local memory, 174 vec4 an invocation for the four copies of the walk, and the
   // naive reference frame took 579 ms with it against 104 ms in shared memory.

@@ -198,7 +198,7 @@ class Renderer {
   bool compiledWalk_ = false;
   PreparedScene prepared_;  // the last upload's records and grid, kept for their memory
   unsigned gridBuffers_[4] = {0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members
-  glm::ivec2 workGroup_{8, 8};
+  glm::ivec2 workGroup_{8, 4};
   int width_ = 0;
   int height_ = 0;
   unsigned colorTexture_ = 0;
@@ -218,8 +218,9 @@ class Renderer {
   double renderStartSeconds_ = 0.0;
 };
 
-// Picks the compute work-group size from the driver's limits: the largest square with a
-// power-of-two side up to 8 that fits GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS and _SIZE.
+// Picks the compute work-group size from the driver's limits: 8x4 (one NVIDIA warp; the
+// fastest measured), else 4x4 or 2x2, whichever first fits GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS
+// and _SIZE; RAYMARCH_WORK_GROUP=WxH overrides it for measurements.
 glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits);
 
 }  // namespace raymarch::render
