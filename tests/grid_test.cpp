@@ -295,8 +295,8 @@ double differingShare(const std::vector<float>& a, const std::vector<float>& b) 
 // The accelerated default takes the members' grid from kGridMinPrimitives primitives on (the
 // generated scene's floor counts as one), the tree walk below; gridLarge off keeps the tree
 // walk at any size, and `grid` takes the grid below the size too.
-TEST(Grid, TheDefaultFromTenThousandPrimitives) {
-  const scene::Scene small = scene::parseScene(scene::generateScene(1000, 1), "small.json");
+TEST(Grid, TheDefaultFromAThousandPrimitives) {
+  const scene::Scene small = scene::parseScene(scene::generateScene(render::kGridMinPrimitives / 2, 1), "small.json");
   const scene::Scene large = scene::parseScene(scene::generateScene(render::kGridMinPrimitives, 1), "large.json");
   EXPECT_FALSE(render::prepareScene(small, 0.0, render::Acceleration{}).grid.usable());
   const render::PreparedScene byDefault = render::prepareScene(large, 0.0, render::Acceleration{});
@@ -321,6 +321,7 @@ TEST(Grid, SoftShadowsMatchTheTreeWalk) {
   const scene::Scene s = scene::parseScene(scene::generateScene(1000, 1), "generated.json");
   render::Acceleration treeWalk;
   treeWalk.grid = false;
+  treeWalk.gridLarge = false;
   const Rendered walk = renderWith(s, treeWalk, 160, 90);
   const Rendered fast = renderWith(s, withGrid(), 160, 90);
   ASSERT_TRUE(fast.grid);

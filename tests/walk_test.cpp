@@ -68,6 +68,7 @@ Rendered render(const scene::Scene& s, bool compiledWalk, int w, int h) {
   render::Acceleration acceleration;
   acceleration.compiledWalk = compiledWalk;
   acceleration.grid = false;  // the interpreter on the whole tree, as the compiled walk has it
+  acceleration.gridLarge = false;
   r.setAcceleration(acceleration);
   r.resize(w, h);
   r.uploadScene(s, 0.0);

@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   renderCmd->add_flag("--naive", render.naive, "Plain sphere tracing of the whole tree at every step (the baseline)");
   renderCmd->add_flag("--grid", render.grid,
                       "Accelerated with a uniform grid of the top-level union's members from 33 primitives on (the "
-                      "default takes it from 10 000; on an NVIDIA H100 it is slower at 1 000)")->excludes("--naive");
+                      "default takes it from 1 000; on an NVIDIA H100 it is slower at 100)")->excludes("--naive");
   auto* gpuFlag = renderCmd->add_flag("--gpu", gpu, "Require a hardware GPU");
   renderCmd->add_flag("--cpu", cpu, "Force Mesa's llvmpipe even where a GPU exists")->excludes(gpuFlag);
 

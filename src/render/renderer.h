@@ -76,8 +76,9 @@ struct Acceleration {
   // `grid`: above the compiled walk's limit, whatever the size (`render --grid`);
   // `gridLarge`: from kGridMinPrimitives primitives on (the default).
   // NOTE: faster than the tree walk on llvmpipe (1.3x to 2.0x at 1 000 to 100 000
-  // primitives); on an NVIDIA H100 0.93x at 1 000 and 1.4x at 10 000 with operand bounds
-  // (2026-12-16, docs/performance.md): hence the default from 10 000 on.
+  // primitives); on an NVIDIA H100 with 8x4 work groups 1.27x at 1 000 (111.4 against
+  // 141.9 ms) and 0.96x at 100 (2026-12-16, docs/performance.md): hence the default from
+  // 1 000 on.
   bool grid = false;
   bool gridLarge = true;
   static Acceleration none() { return {false, false, false, false, false, false, false}; }
@@ -91,7 +92,7 @@ struct Acceleration {
 
 // The scene size (primitives) from which the accelerated renderer uses the members' grid by
 // default (Acceleration::gridLarge).
-inline constexpr int kGridMinPrimitives = 10000;
+inline constexpr int kGridMinPrimitives = 1000;
 
 // What an upload with `acceleration` builds on the CPU: the records, and the members' grid
 // where it is used (compiled walks and small scenes have none). Its time is what a parameter
