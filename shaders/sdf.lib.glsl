@@ -559,21 +559,12 @@ float primitiveShape(uint op, vec3 p, vec4 a, vec4 b, uint z) {
   return d;
 }
 
-float primitiveDistance(int i, uint op, vec3 pWorld, vec4 a, vec4 b, uint z) {
-  return primitiveShape(op, nodePoint(i, pWorld), a, b, z) * nodes[i].extra.x;
-}
-
 // The operand bound of a primitive record (render::GpuNode::extra, FlattenOptions::
 // operandBounds): whether its distance at q (object space) is at least `ceiling`, so that a
 // min with anything below the ceiling cannot take it. Never for a custom primitive (its
 // extra holds its declared box) or one without a radius.
 bool primitiveBeyond(uint op, vec4 extra, vec3 q, float ceiling) {
   return op != OP_CUSTOM && extra.z > 0.0 && (length(q) - extra.z) * extra.x >= ceiling;
-}
-
-// The same, reading the record's p0, p1 and header.z itself.
-float primitiveDistance(int i, uint op, vec3 pWorld) {
-  return primitiveDistance(i, op, pWorld, nodes[i].p0, nodes[i].p1, nodes[i].header.z);
 }
 
 // Tile culling (see TileCulls): whether the guard record i is on the tile's culled list,
