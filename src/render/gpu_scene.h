@@ -191,8 +191,8 @@ struct FlattenOptions {
   // With guards: each primitive record gets its bounding radius, and where it is a union's or
   // smooth union's right operand that operator's reach (GpuNode::extra), so that the walk
   // combines it in one step and skips it where it cannot change the result: exact, the same
-  // distance and material. NOTE: measured 1.23x to 1.37x faster on an NVIDIA H100 at 100 to
-  // 100 000 generated primitives (2026-12-16, docs/performance.md).
+  // distance and material. NOTE: measured 1.32x to 1.51x faster on an NVIDIA H100 at 100 to
+  // 100 000 generated primitives (2026-12-16, call 5 in docs/performance.md).
   bool operandBounds = true;
 };
 
