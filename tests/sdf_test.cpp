@@ -228,10 +228,7 @@ TEST_P(SdfPrimitives, DistancesStayAboveTheirBallBound) {
     }
     if (!(radius > 0.0f)) continue;
     for (const glm::vec3& p : points) {
-      const glm::vec4 pw(p, 1.0f);
-      const glm::vec3 q(glm::dot(node.objectFromWorld[0], pw), glm::dot(node.objectFromWorld[1], pw),
-                        glm::dot(node.objectFromWorld[2], pw));
-      const float bound = (glm::length(q) - radius) * node.extra.x;
+      const float bound = (glm::length(sdf::objectPoint(node, p)) - radius) * node.extra.x;
       ASSERT_GE(sdf::primitiveDistance(node, p), bound) << "at " << p.x << ", " << p.y << ", " << p.z;
       ++checked;
     }

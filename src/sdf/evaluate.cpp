@@ -53,10 +53,14 @@ constexpr float kSkippedOperand = 1.0e30f;
 
 }  // namespace
 
-float primitiveDistance(const GpuNode& node, glm::vec3 pWorld) {
+glm::vec3 objectPoint(const GpuNode& node, glm::vec3 pWorld) {
   const glm::vec4 pw(pWorld, 1.0f);
-  const glm::vec3 p(glm::dot(node.objectFromWorld[0], pw), glm::dot(node.objectFromWorld[1], pw),
-                    glm::dot(node.objectFromWorld[2], pw));
+  return {glm::dot(node.objectFromWorld[0], pw), glm::dot(node.objectFromWorld[1], pw),
+          glm::dot(node.objectFromWorld[2], pw)};
+}
+
+float primitiveDistance(const GpuNode& node, glm::vec3 pWorld) {
+  const glm::vec3 p = objectPoint(node, pWorld);
   const glm::vec4& a = node.p0;
   const glm::vec4& b = node.p1;
   float d = 0.0f;
@@ -115,11 +119,8 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw, float guardMini
       // The operand bound (GpuNode::extra), as the shader's walk: a right operand that cannot
       // change its union is pushed as a distance the operator passes over.
       if (top > 0 && node.extra.w > 0.0f && op != kOpCustom && node.extra.z > 0.0f) {
-        const glm::vec4 pw(p, 1.0f);
-        const glm::vec3 q(glm::dot(node.objectFromWorld[0], pw), glm::dot(node.objectFromWorld[1], pw),
-                          glm::dot(node.objectFromWorld[2], pw));
         const float a = stackD[top - 1];
-        if ((glm::length(q) - node.extra.z) * node.extra.x >= a + node.extra.y + 1e-5f * std::abs(a)) {
+        if ((glm::length(objectPoint(node, p)) - node.extra.z) * node.extra.x >= a + node.extra.y + 1e-5f * std::abs(a)) {
           stackD[top] = kSkippedOperand;
           stackM[top] = node.header.y | (static_cast<std::uint32_t>(i) << kObjectShift);
           ++top;
@@ -146,10 +147,7 @@ Sample evaluate(const GpuScene& gpu, glm::vec3 pWorld, bool raw, float guardMini
     if (op == kOpDomainBegin) {
       if (domains >= kGpuMaxDomains) break;
       saved[domains++] = p;
-      const glm::vec4 pw(p, 1.0f);
-      const glm::vec3 q(glm::dot(node.objectFromWorld[0], pw), glm::dot(node.objectFromWorld[1], pw),
-                        glm::dot(node.objectFromWorld[2], pw));
-      p = warp(node, q);
+      p = warp(node, objectPoint(node, p));
       continue;
     }
     if (op == kOpDomainEnd) {

@@ -22,6 +22,9 @@ struct Sample {
   std::uint32_t object = 0;    // node record index of the primitive that gave the distance
 };
 
+// A record's point in its own frame (its objectFromWorld rows applied), as the shader's nodePoint.
+glm::vec3 objectPoint(const render::GpuNode& node, glm::vec3 pWorld);
+
 // One primitive record's distance at a world-space point (scaled back to world units).
 float primitiveDistance(const render::GpuNode& node, glm::vec3 pWorld);
 
