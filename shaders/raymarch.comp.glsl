@@ -126,6 +126,11 @@ uint gEvaluations = 0u;
 // all, LP_MAX_TGSI_LOOP_ITERATIONS); the pixel's colour is then wrong.
 bool gChainCut = false;
 
+// The group votes enabled above, for sdf.lib.glsl (which the point evaluator's kernel also
+// includes, without them).
+#ifdef GL_ARB_shader_group_vote
+#define SDF_GROUP_VOTE
+#endif
 #include "scene.lib.glsl"
 #include "sdf.lib.glsl"
 

@@ -575,6 +575,20 @@ bool walkCulled(int i, inout int cursor) {
   return cursor < gCullCount && tileCulls[gCullBase + uint(cursor)] == uint(i);
 }
 
+// Whether the walk passes over a guard's subtree: only where every invocation of the SIMD
+// group can (a vote), so that a group walks one sequence of records together: each record
+// read once for the group, each opcode's branch taken by all of it, not one after the other.
+// An invocation that could have skipped evaluates the subtree instead: its exact distance,
+// never below the box's bound (sdf::Bounds' promise), so the walk's result is as safe.
+// Not in the members' grid, whose invocations walk the records of different members (their
+// own cells'): there a vote makes each enter subtrees of its own member that it could skip.
+// SDF_NO_GUARD_VOTE (RAYMARCH_GUARD_VOTE=off): each invocation on its own (an A/B measurement).
+#if defined(SDF_GROUP_VOTE) && !defined(SDF_NO_GUARD_VOTE) && !defined(SDF_GRID)
+#define GUARD_SKIPS(skipping) allInvocationsARB(skipping)
+#else
+#define GUARD_SKIPS(skipping) (skipping)
+#endif
+
 // The guard record i's box distance where the walk may skip its subtree there, else -1.
 // A guard's box (lo p0.xyz, hi p1.xyz): its signed distance from p, a lower bound of the
 // subtree's distance (sdf::Bounds' promise).
@@ -727,7 +741,7 @@ float walkRecords(int begin, int end, vec3 pWorld, out uint word) {
       push = true;
     } else if (op == OP_GUARD) {
       float skip = walkCulled(i, cullCursor) ? CULLED_DISTANCE : guardSkipDistance(r0, r1, p);
-      if (skip >= 0.0) {
+      if (GUARD_SKIPS(skip >= 0.0)) {
         pushD = skip;
         push = true;
         i = int(header.z) - 1;  // past the subtree (the loop adds one)

@@ -25,6 +25,7 @@ struct ModeResult {
   bool timerQuery = false;  // false: dispatch-to-glFinish wall time (llvmpipe, no timer)
   double raysPerSecond = 0.0;
   render::FrameStats stats;
+  render::PassTimes passes;  // medians by pass (timer queries only)
 };
 
 double median(std::vector<double> values) {
@@ -38,6 +39,7 @@ struct Frame {
   double gpuMs = 0.0;
   double wallMs = 0.0;
   render::FrameStats stats;
+  render::PassTimes passes;  // summed over the bands
 };
 
 // One frame, in `bands` horizontal bands of the image (one dispatch set each, whole tile rows,
@@ -48,6 +50,7 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
   using Clock = std::chrono::steady_clock;
   const Clock::time_point start = Clock::now();
   Frame out;
+  out.passes = {0.0, 0.0, 0.0};
   const int w = renderer.width(), h = renderer.height();
   // Band borders on tile rows, so that the cone pre-pass runs once a tile.
   const int tileRows = (h + render::kConeTile - 1) / render::kConeTile;
@@ -61,6 +64,10 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
       renderer.render(input, {0, y0, w, y1 - y0});
     const double ms = renderer.lastGpuMs();
     out.gpuMs = out.gpuMs < 0.0 || ms < 0.0 ? -1.0 : out.gpuMs + ms;
+    const render::PassTimes passes = renderer.lastPassTimes();
+    out.passes.conePrePass += passes.conePrePass;
+    out.passes.image += passes.image;
+    out.passes.refine += passes.refine;
     const render::FrameStats band = renderer.lastStats();
     const double share = static_cast<double>(y1 - y0) / h;
     out.stats.meanStepsPerPixel += band.meanStepsPerPixel * share;
@@ -87,11 +94,14 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   const render::FrameInput input{scene.camera, scene.sky, settings};
   ModeResult out;
   Frame frame = renderFrame(renderer, input, options.bands);  // warm-up: first-use costs (buffer residency, caches)
-  std::vector<double> gpuMs, wallMs;
+  std::vector<double> gpuMs, wallMs, coneMs, imageMs, refineMs;
   for (int i = 0; i < frames && !frameFailed(frame); ++i) {
     frame = renderFrame(renderer, input, options.bands);
     gpuMs.push_back(frame.gpuMs);
     wallMs.push_back(frame.wallMs);
+    coneMs.push_back(frame.passes.conePrePass);
+    imageMs.push_back(frame.passes.image);
+    refineMs.push_back(frame.passes.refine);
   }
   renderer.setAccelerated(true);
   if (frameFailed(frame)) {
@@ -101,6 +111,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   }
   out.timerQuery = gpuMs.front() >= 0.0 && !(llvmpipe && median(gpuMs) < 0.001);
   out.medianMs = out.timerQuery ? median(gpuMs) : median(wallMs);
+  if (out.timerQuery) out.passes = {median(coneMs), median(imageMs), median(refineMs)};
   const double cameraRays = static_cast<double>(options.width) * options.height * (settings.supersample ? 4.0 : 1.0);
   out.raysPerSecond = cameraRays / (out.medianMs / 1000.0);
   out.stats = frame.stats;
@@ -221,7 +232,12 @@ std::string modeJson(const ModeResult& m) {
          jsonNumber(m.raysPerSecond) + ", \"steps_per_pixel\": " + jsonNumber(m.stats.meanStepsPerPixel) +
          ", \"sdf_evaluations_per_pixel\": " + jsonNumber(m.stats.meanEvaluationsPerPixel) +
          ", \"primitive_evaluations_per_pixel\": " + jsonNumber(m.stats.meanPrimitivesPerPixel) +
-         ", \"cut_pixels\": " + jsonNumber(m.stats.cutPixels) + "}";
+         ", \"cut_pixels\": " + jsonNumber(m.stats.cutPixels) +
+         (m.timerQuery ? ", \"pass_ms\": {\"cone_pre_pass\": " + jsonNumber(m.passes.conePrePass) +
+                             ", \"image\": " + jsonNumber(m.passes.image) +
+                             ", \"refine\": " + jsonNumber(m.passes.refine) + "}"
+                       : "") +
+         "}";
 }
 
 // A full rebuild of the accelerated structure (records, bounds, guard boxes, the members' grid
@@ -301,6 +317,9 @@ int benchCommand(const BenchOptions& options) {
       std::printf("%-28s %-13s %11.3f %12.4g %8.1f %10.1f %12.1f\n", options.scenePaths[i].c_str(), name, m.medianMs,
                   m.raysPerSecond, m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel,
                   m.stats.meanPrimitivesPerPixel);
+      if (m.timerQuery)
+        std::printf("%-28s %-13s passes: cone pre-pass %.3f ms, image %.3f ms, refine %.3f ms\n", "", "",
+                    m.passes.conePrePass, m.passes.image, m.passes.refine);
       if (m.stats.cutPixels > 0.0)
         std::printf("%-28s %-13s warning: %.0f pixels cut short by the driver (llvmpipe's loop limit): its "
                     "figures are not the scene's\n",

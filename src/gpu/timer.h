@@ -1,9 +1,16 @@
-// GPU time of a stretch of GL commands, from a GL_TIME_ELAPSED timer query.
+// GPU time of a stretch of GL commands, from a GL_TIME_ELAPSED timer query; and the times
+// between points of a command stream, from GL_TIMESTAMP queries.
 //
 //   raymarch::gpu::GpuTimer timer;
 //   timer.begin(); glDispatchCompute(...); timer.end();
 //   double gpuMs = timer.resultMs();  // waits for the GPU
+//
+//   raymarch::gpu::GpuTimestamps marks(3);
+//   marks.mark(0); glDispatchCompute(...); marks.mark(1); glDispatchCompute(...); marks.mark(2);
+//   double secondMs = marks.betweenMs(1, 2);
 #pragma once
+
+#include <vector>
 
 namespace raymarch::gpu {
 
@@ -21,6 +28,23 @@ class GpuTimer {
 
  private:
   unsigned query_ = 0;
+};
+
+class GpuTimestamps {
+ public:
+  explicit GpuTimestamps(int count);
+  ~GpuTimestamps();
+  GpuTimestamps(const GpuTimestamps&) = delete;
+  GpuTimestamps& operator=(const GpuTimestamps&) = delete;
+
+  // Records the GPU's time once the commands before it have completed (glQueryCounter).
+  void mark(int index);
+  // Milliseconds from mark `from` to mark `to` of the last marking; blocks until both are
+  // available.
+  double betweenMs(int from, int to) const;
+
+ private:
+  std::vector<unsigned> queries_;
 };
 
 }  // namespace raymarch::gpu

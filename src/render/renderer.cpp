@@ -32,6 +32,7 @@ constexpr GLsizeiptr kRefineHeaderWords = 4;
 // Four 64-bit (low, high) pairs: camera-ray steps, scene evaluations, primitive evaluations,
 // pixels cut short.
 constexpr int kCounterWords = 8;
+constexpr int kPassMarks = 4;  // Renderer::passMarks_
 
 template <typename T, typename Allocator>
 void uploadBuffer(unsigned buffer, const std::vector<T, Allocator>& records) {
@@ -80,6 +81,10 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // RAYMARCH_STEP_VOTE=off: radiance's steps one a turn, without the vote (an A/B measurement).
   const char* vote = std::getenv("RAYMARCH_STEP_VOTE");
   if (vote && std::string(vote) == "off") defines += "#define SDF_NO_STEP_VOTE\n";
+  // RAYMARCH_GUARD_VOTE=off: each invocation skips a guard's subtree on its own (an A/B
+  // measurement; sdf.lib.glsl's GUARD_SKIPS).
+  const char* guardVote = std::getenv("RAYMARCH_GUARD_VOTE");
+  if (guardVote && std::string(guardVote) == "off") defines += "#define SDF_NO_GUARD_VOTE\n";
   defines_ = defines;
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
@@ -87,7 +92,10 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   glCreateBuffers(4, gridBuffers_);
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_READ);
-  if (info.timerQueries) timer_ = std::make_unique<gpu::GpuTimer>();
+  if (info.timerQueries) {
+    timer_ = std::make_unique<gpu::GpuTimer>();
+    passMarks_ = std::make_unique<gpu::GpuTimestamps>(kPassMarks);
+  }
 }
 
 Renderer::~Renderer() {
@@ -351,6 +359,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   }
   renderStartSeconds_ = nowSeconds();
   if (timer_) timer_->begin();
+  if (passMarks_) passMarks_->mark(0);
   // Accelerated: the cone pre-pass first, one invocation a tile, for the camera rays' start
   // and their tile's culled subtrees.
   glUniform1i(u("uUseConeStart"), 0);
@@ -369,8 +378,10 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUniform1i(u("uUseConeStart"), acceleration_.coneStart ? 1 : 0);
     glUniform1i(u("uPrePass"), 1);
   }
+  if (passMarks_) passMarks_->mark(1);
   glUniform1i(u("uPass"), adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);
+  if (passMarks_) passMarks_->mark(2);
   if (adaptive) {
     // The pixels that differ from a neighbour into the refine list (pass 4), then their 2x2
     // grids, four invocations a pixel (pass 2), as many work groups as the list filled.
@@ -385,6 +396,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glDispatchComputeIndirect(sizeof(GLuint));
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
   }
+  if (passMarks_) passMarks_->mark(3);
   if (timer_) timer_->end();
   timed_ = timer_ != nullptr;
   // Make the image visible to readback and to the present pass's sampler, the counters to
@@ -404,6 +416,11 @@ FrameStats Renderer::lastStats() const {
 }
 
 double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; }
+
+PassTimes Renderer::lastPassTimes() const {
+  if (!timed_) return {};
+  return {passMarks_->betweenMs(0, 1), passMarks_->betweenMs(1, 2), passMarks_->betweenMs(2, 3)};
+}
 
 double Renderer::finishMs() const {
   glFinish();

@@ -46,6 +46,15 @@ struct FrameStats {
   double cutPixels = 0.0;
 };
 
+// GPU milliseconds of the last render()'s passes, from timestamp queries (-1 without timer
+// queries; 0 for a pass the frame did not run): the cone pre-pass, the image (one ray a pixel,
+// or the naive 2x2 grid) and adaptive AA's refine list and refine pass.
+struct PassTimes {
+  double conePrePass = -1.0;
+  double image = -1.0;
+  double refine = -1.0;
+};
+
 // The accelerated renderer's cone pre-pass works on tiles of this many pixels a side (keep in
 // sync with CONE_TILE in shaders/raymarch.comp.glsl).
 inline constexpr int kConeTile = 8;
@@ -159,6 +168,8 @@ class Renderer {
   // waits for the GPU. NOTE: llvmpipe runs compute inside glDispatchCompute and its
   // timer query reads about 0 for it; use finishMs() there.
   double lastGpuMs() const;
+  // The last render()'s time by pass (see PassTimes); waits for the GPU.
+  PassTimes lastPassTimes() const;
   // Waits for the GPU (glFinish) and returns wall milliseconds since the last render()
   // began: the frame time as the CPU sees it, valid on every driver.
   double finishMs() const;
@@ -215,6 +226,7 @@ class Renderer {
   int nodeCount_ = 0;
   int lightCount_ = 0;
   std::unique_ptr<gpu::GpuTimer> timer_;
+  std::unique_ptr<gpu::GpuTimestamps> passMarks_;  // kPassMarks: begin, cone, image, refine
   bool timed_ = false;
   double renderStartSeconds_ = 0.0;
 };
