@@ -483,78 +483,97 @@ vec3 nodePoint(int i, vec3 p) {
 #endif
 
 // The primitive record i (opcode op) at the world (or enclosing domain's) point.
+// A branch of the interpreter. With SDF_BRANCH_VOTE (RAYMARCH_BRANCH_VOTE=on, opt-in): taken
+// by the SIMD group where any of its invocations needs it, then each invocation tests its own
+// condition. NOTE: NVIDIA's compiler turns the interpreter's short branches into predicated
+// code that runs every branch at every record (all the scene's shapes at each primitive
+// record); a vote's result is the same across the group, so that branch could stay a branch,
+// and a group whose invocations are at the same record (the tree walk's guard vote) would run
+// that record's branch alone. Not measured on a GPU yet; on llvmpipe, which runs every branch
+// for all its lanes anyway, the votes cost 1.2x to 1.6x (the same image).
+// WALK_ELSE joins a chain of cases where the vote is off (an else-if chain, as before), and
+// leaves them independent ifs where it is on (WALK_CASE is then two ifs, which an else
+// cannot follow).
+#if defined(SDF_GROUP_VOTE) && defined(SDF_BRANCH_VOTE)
+#define WALK_CASE(condition) if (anyInvocationARB(condition)) if (condition)
+#define WALK_ELSE
+#else
+#define WALK_CASE(condition) if (condition)
+#define WALK_ELSE else
+#endif
+
 // Primitive record i's distance (opcode op, p0 = a, p1 = b, header.z = z) at p, its object
 // space point, unscaled (the caller multiplies by extra.x).
 float primitiveShape(uint op, vec3 p, vec4 a, vec4 b, uint z) {
   float d = 1e30;
 #ifdef WALK_OP_0
-  if (op == 0u) d = PRIM_0(p, a, b, z);
+  WALK_CASE(op == 0u) d = PRIM_0(p, a, b, z);
 #endif
 #ifdef WALK_OP_1
-  if (op == 1u) d = PRIM_1(p, a, b, z);
+  WALK_CASE(op == 1u) d = PRIM_1(p, a, b, z);
 #endif
 #ifdef WALK_OP_2
-  if (op == 2u) d = PRIM_2(p, a, b, z);
+  WALK_CASE(op == 2u) d = PRIM_2(p, a, b, z);
 #endif
 #ifdef WALK_OP_3
-  if (op == 3u) d = PRIM_3(p, a, b, z);
+  WALK_CASE(op == 3u) d = PRIM_3(p, a, b, z);
 #endif
 #ifdef WALK_OP_4
-  if (op == 4u) d = PRIM_4(p, a, b, z);
+  WALK_CASE(op == 4u) d = PRIM_4(p, a, b, z);
 #endif
 #ifdef WALK_OP_5
-  if (op == 5u) d = PRIM_5(p, a, b, z);
+  WALK_CASE(op == 5u) d = PRIM_5(p, a, b, z);
 #endif
 #ifdef WALK_OP_6
-  if (op == 6u) d = PRIM_6(p, a, b, z);
+  WALK_CASE(op == 6u) d = PRIM_6(p, a, b, z);
 #endif
 #ifdef WALK_OP_7
-  if (op == 7u) d = PRIM_7(p, a, b, z);
+  WALK_CASE(op == 7u) d = PRIM_7(p, a, b, z);
 #endif
 #ifdef WALK_OP_8
-  if (op == 8u) d = PRIM_8(p, a, b, z);
+  WALK_CASE(op == 8u) d = PRIM_8(p, a, b, z);
 #endif
 #ifdef WALK_OP_9
-  if (op == 9u) d = PRIM_9(p, a, b, z);
+  WALK_CASE(op == 9u) d = PRIM_9(p, a, b, z);
 #endif
 #ifdef WALK_OP_10
-  if (op == 10u) d = PRIM_10(p, a, b, z);
+  WALK_CASE(op == 10u) d = PRIM_10(p, a, b, z);
 #endif
 #ifdef WALK_OP_11
-  if (op == 11u) d = PRIM_11(p, a, b, z);
+  WALK_CASE(op == 11u) d = PRIM_11(p, a, b, z);
 #endif
 #ifdef WALK_OP_12
-  if (op == 12u) d = PRIM_12(p, a, b, z);
+  WALK_CASE(op == 12u) d = PRIM_12(p, a, b, z);
 #endif
 #ifdef WALK_OP_13
-  if (op == 13u) d = PRIM_13(p, a, b, z);
+  WALK_CASE(op == 13u) d = PRIM_13(p, a, b, z);
 #endif
 #ifdef WALK_OP_14
-  if (op == 14u) d = PRIM_14(p, a, b, z);
+  WALK_CASE(op == 14u) d = PRIM_14(p, a, b, z);
 #endif
 #ifdef WALK_OP_15
-  if (op == 15u) d = PRIM_15(p, a, b, z);
+  WALK_CASE(op == 15u) d = PRIM_15(p, a, b, z);
 #endif
 #ifdef WALK_OP_16
-  if (op == 16u) d = PRIM_16(p, a, b, z);
+  WALK_CASE(op == 16u) d = PRIM_16(p, a, b, z);
 #endif
 #ifdef WALK_OP_17
-  if (op == 17u) d = PRIM_17(p, a, b, z);
+  WALK_CASE(op == 17u) d = PRIM_17(p, a, b, z);
 #endif
 #ifdef WALK_OP_18
-  if (op == 18u) d = PRIM_18(p, a, b, z);
+  WALK_CASE(op == 18u) d = PRIM_18(p, a, b, z);
 #endif
 #ifdef WALK_OP_19
-  if (op == 19u) d = PRIM_19(p, a, b, z);
+  WALK_CASE(op == 19u) d = PRIM_19(p, a, b, z);
 #endif
 #ifdef WALK_OP_20
-  if (op == 20u) d = PRIM_20(p, a, b, z);
+  WALK_CASE(op == 20u) d = PRIM_20(p, a, b, z);
 #endif
 #ifdef WALK_OP_21
-  if (op == 21u) d = PRIM_21(p, a, b, z);
+  WALK_CASE(op == 21u) d = PRIM_21(p, a, b, z);
 #endif
 #ifdef WALK_OP_22
-  if (op == 22u) d = PRIM_22(p, a, b, z);
+  WALK_CASE(op == 22u) d = PRIM_22(p, a, b, z);
 #endif
   return d;
 }
@@ -623,7 +642,7 @@ float domainFinish(uint kind, int i, float d, vec3 p) {
 // into a; r is the record's p0.x, own its material (NO_MATERIAL: none).
 void walkCombine(uint op, float r, uint own, inout float a, inout uint ma, float b, uint mb) {
 #ifdef WALK_OP_100
-  if (op == OP_UNION) {
+  WALK_CASE(op == OP_UNION) {
     bool takeA = a <= b;
     a = takeA ? a : b;
     ma = takeA ? ma : mb;
@@ -631,7 +650,7 @@ void walkCombine(uint op, float r, uint own, inout float a, inout uint ma, float
   }
 #endif
 #ifdef WALK_OP_101
-  if (op == OP_MORPH) {
+  WALK_CASE(op == OP_MORPH) {
     // The blend counts as the child whose material it takes without one of its own.
     uint taken = r < 0.5 ? ma : mb;
     a = mix(a, b, r);
@@ -640,7 +659,7 @@ void walkCombine(uint op, float r, uint own, inout float a, inout uint ma, float
   }
 #endif
 #if defined(WALK_OP_102) || defined(WALK_OP_105)
-  if (op == OP_INTERSECTION || op == OP_SMOOTH_INTERSECTION) {
+  WALK_CASE(op == OP_INTERSECTION || op == OP_SMOOTH_INTERSECTION) {
     // The farther child gives the surface (the smooth blend's weight on it is >= 0.5).
     bool takeA = a >= b;
     a = op == OP_INTERSECTION ? (takeA ? a : b) : opSmoothMax(a, b, r);
@@ -649,7 +668,7 @@ void walkCombine(uint op, float r, uint own, inout float a, inout uint ma, float
   }
 #endif
 #if defined(WALK_OP_103) || defined(WALK_OP_106)
-  if (op == OP_SUBTRACTION || op == OP_SMOOTH_SUBTRACTION) {
+  WALK_CASE(op == OP_SUBTRACTION || op == OP_SMOOTH_SUBTRACTION) {
     // The first child's material; the object is the child that gives the surface.
     bool takeA = a >= -b;
     a = op == OP_SUBTRACTION ? (takeA ? a : -b) : opSmoothMax(a, -b, r);
@@ -658,7 +677,7 @@ void walkCombine(uint op, float r, uint own, inout float a, inout uint ma, float
   }
 #endif
 #ifdef WALK_OP_104
-  if (op == OP_SMOOTH_UNION) {
+  WALK_CASE(op == OP_SMOOTH_UNION) {
     bool takeA = a <= b;
     a = opSmoothMin(a, b, r);
     ma = takeA ? ma : mb;
@@ -666,7 +685,7 @@ void walkCombine(uint op, float r, uint own, inout float a, inout uint ma, float
   }
 #endif
 #if defined(WALK_OP_112) || defined(WALK_OP_115)
-  if (op == OP_CHAMFER_UNION || op == OP_ROUND_UNION) {
+  WALK_CASE(op == OP_CHAMFER_UNION || op == OP_ROUND_UNION) {
     bool takeA = a <= b;
     // Divided by the blend's Lipschitz bound sqrt(2): the same surface, a safe step.
     a = (op == OP_CHAMFER_UNION ? opChamferMin(a, b, r) : opRoundMin(a, b, r)) * 0.70710678;
@@ -718,7 +737,10 @@ float walkRecords(int begin, int end, vec3 pWorld, out uint word) {
     vec4 r0 = nodes[i].p0, r1 = nodes[i].p1;
     bool push = false;
     float pushD = 0.0;
-    if (op < OP_UNION) {
+    // One case a record (WALK_CASE, WALK_ELSE).
+    const bool binary = op >= OP_UNION && op != OP_GUARD && op != OP_DOMAIN_BEGIN && op != OP_DOMAIN_END &&
+                        op != OP_ONION && op != OP_ROUND;
+    WALK_CASE(op < OP_UNION) {
       vec4 extra = nodes[i].extra;
       vec3 q = nodePoint(i, p);
       if (extra.w > 0.0 && op != OP_CUSTOM) {
@@ -739,14 +761,14 @@ float walkRecords(int begin, int end, vec3 pWorld, out uint word) {
       ++gPrimitiveEvaluations;
       pushD = primitiveShape(op, q, r0, r1, header.z) * extra.x;
       push = true;
-    } else if (op == OP_GUARD) {
+    } WALK_ELSE WALK_CASE(op == OP_GUARD) {
       float skip = walkCulled(i, cullCursor) ? CULLED_DISTANCE : guardSkipDistance(r0, r1, p);
       if (GUARD_SKIPS(skip >= 0.0)) {
         pushD = skip;
         push = true;
         i = int(header.z) - 1;  // past the subtree (the loop adds one)
       }
-    } else if (op == OP_DOMAIN_BEGIN) {
+    } WALK_ELSE WALK_CASE(op == OP_DOMAIN_BEGIN) {
       saved[domains++] = p;
       vec3 q = nodePoint(i, p);
       vec4 a = r0, b = r1;
@@ -770,13 +792,13 @@ float walkRecords(int begin, int end, vec3 pWorld, out uint word) {
       if (kind == DOMAIN_BEND) q = DOMAIN_WARP_5(q, a, b);
 #endif
       p = q;
-    } else if (op == OP_DOMAIN_END) {
+    } WALK_ELSE WALK_CASE(op == OP_DOMAIN_END) {
       topD = domainFinish(header.z, i, topD, p);
       p = saved[--domains];
-    } else if (op == OP_ONION || op == OP_ROUND) {
+    } WALK_ELSE WALK_CASE(op == OP_ONION || op == OP_ROUND) {
       float r = r0.x;
       topD = op == OP_ONION ? abs(topD) - r : topD - r;
-    } else {
+    } WALK_ELSE WALK_CASE(binary) {
       float a = STACK_D(top - 2);
       uint ma = STACK_M(top - 2);
       walkCombine(op, r0.x, header.y, a, ma, topD, topM);

@@ -283,6 +283,42 @@ TEST(Acceleration, StepsTakenTogetherOrOneATurnGiveTheSameImage) {
   EXPECT_EQ(a.meanPrimitivesPerPixel, b.meanPrimitivesPerPixel);
 }
 
+// The tree walk's guard vote (a SIMD group passes over a guard's subtree only where all of it
+// can; RAYMARCH_GUARD_VOTE=off: each invocation on its own) gives an invocation the subtree's
+// exact distance where it could have taken the box's bound: the same surfaces, at no less
+// work. The opt-in branch vote (RAYMARCH_BRANCH_VOTE=on) changes which branches a group runs,
+// not their arithmetic: the same picture and the same work.
+TEST(Acceleration, GuardAndBranchVotesKeepTheImage) {
+  const scene::Scene s = scene::parseScene(scene::generateScene(120, 7), "generated.json");
+  render::RenderSettings settings = s.settings;
+  settings.supersample = false;
+  auto frame = [&](const char* name, const char* value, std::vector<float>& color) {
+    if (name) setenv(name, value, 1);
+    render::Renderer r(test::glContext().info());
+    if (name) unsetenv(name);
+    r.resize(64, 40);
+    r.uploadScene(s, 0.0);
+    EXPECT_FALSE(r.walkCompiled());  // the interpreter, with the tree walk's guards
+    r.render({s.camera, s.sky, settings});
+    color = r.readColor();
+    return r.lastStats();
+  };
+  std::vector<float> voted, unvoted, branches;
+  const render::FrameStats a = frame(nullptr, nullptr, voted);
+  const render::FrameStats b = frame("RAYMARCH_GUARD_VOTE", "off", unvoted);
+  const render::FrameStats c = frame("RAYMARCH_BRANCH_VOTE", "on", branches);
+  ASSERT_EQ(voted.size(), unvoted.size());
+  ASSERT_EQ(voted.size(), branches.size());
+  EXPECT_LT(differingShare(voted, unvoted), 0.01);
+  EXPECT_LE(b.meanPrimitivesPerPixel, a.meanPrimitivesPerPixel);
+  EXPECT_GT(b.meanPrimitivesPerPixel, 0.0);
+  float largest = 0.0f;
+  for (size_t i = 0; i < voted.size(); ++i) largest = std::max(largest, std::abs(voted[i] - branches[i]));
+  EXPECT_EQ(largest, 0.0f);
+  EXPECT_EQ(a.meanStepsPerPixel, c.meanStepsPerPixel);
+  EXPECT_EQ(a.meanPrimitivesPerPixel, c.meanPrimitivesPerPixel);
+}
+
 // Edge-adaptive AA keeps the image: against a 16-sample reference (the naive path at twice
 // the size with its 2x2 grid, averaged down), the accelerated image's PSNR is within 1 dB
 // of the naive 2x2 image's, with fewer camera-ray steps.

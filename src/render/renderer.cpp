@@ -85,6 +85,11 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // measurement; sdf.lib.glsl's GUARD_SKIPS).
   const char* guardVote = std::getenv("RAYMARCH_GUARD_VOTE");
   if (guardVote && std::string(guardVote) == "off") defines += "#define SDF_NO_GUARD_VOTE\n";
+  // RAYMARCH_BRANCH_VOTE=on: the interpreter's branches behind a vote of the SIMD group
+  // (sdf.lib.glsl's WALK_CASE). Opt-in until measured on a GPU: the same image, 1.2x to 1.6x
+  // slower on llvmpipe (docs/performance.md).
+  const char* branchVote = std::getenv("RAYMARCH_BRANCH_VOTE");
+  if (branchVote && std::string(branchVote) == "on") defines += "#define SDF_BRANCH_VOTE\n";
   defines_ = defines;
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
