@@ -147,6 +147,10 @@ void Viewer::State::drawPanel() {
     ImGui::Text("steps / pixel %.1f, SDF evaluations / pixel %.1f", stats.meanStepsPerPixel,
                 stats.meanEvaluationsPerPixel);
     ImGui::Text("primitive evaluations / pixel %.1f", stats.meanPrimitivesPerPixel);
+    // NOTE: llvmpipe's timer queries skip compute dispatches (about 0 ms): shown where they read.
+    if (passes.conePrePass + passes.image + passes.refine > 0.001)
+      ImGui::Text("GPU ms: cone pre-pass %.2f, image %.2f, refine %.2f", passes.conePrePass, passes.image,
+                  passes.refine);
   }
 
   render::RenderSettings& r = settings;

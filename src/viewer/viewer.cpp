@@ -318,6 +318,7 @@ bool Viewer::frame() {
   s.renderer->render({s.camera(), s.scene.sky, s.settings});
   pushHistory(s.gpuMs, static_cast<float>(s.renderer->lastGpuMs()));
   s.stats = s.renderer->lastStats();
+  s.passes = s.renderer->lastPassTimes();
   if (s.still) s.continueStill();
   pushHistory(s.cpuMs, dt * 1000.0f);
 

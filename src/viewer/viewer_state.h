@@ -69,6 +69,7 @@ struct Viewer::State {
   std::deque<float> gpuMs;  // frame-time graph
   std::deque<float> cpuMs;
   render::FrameStats stats;
+  render::PassTimes passes;  // the last frame's passes (-1: no timer queries)
 
   int stillSize[2] = {1920, 1080};
   bool stillSupersample = true;
