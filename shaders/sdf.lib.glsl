@@ -738,7 +738,7 @@ float walkRecords(int begin, int end, vec3 pWorld, out uint word) {
     bool push = false;
     float pushD = 0.0;
     // One case a record (WALK_CASE, WALK_ELSE).
-    const bool binary = op >= OP_UNION && op != OP_GUARD && op != OP_DOMAIN_BEGIN && op != OP_DOMAIN_END &&
+    bool binary = op >= OP_UNION && op != OP_GUARD && op != OP_DOMAIN_BEGIN && op != OP_DOMAIN_END &&
                         op != OP_ONION && op != OP_ROUND;
     WALK_CASE(op < OP_UNION) {
       vec4 extra = nodes[i].extra;
