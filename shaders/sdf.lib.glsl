@@ -739,7 +739,7 @@ float walkRecords(int begin, int end, vec3 pWorld, out uint word) {
     float pushD = 0.0;
     // One case a record (WALK_CASE, WALK_ELSE).
     bool binary = op >= OP_UNION && op != OP_GUARD && op != OP_DOMAIN_BEGIN && op != OP_DOMAIN_END &&
-                        op != OP_ONION && op != OP_ROUND;
+                  op != OP_ONION && op != OP_ROUND;
     WALK_CASE(op < OP_UNION) {
       vec4 extra = nodes[i].extra;
       vec3 q = nodePoint(i, p);

@@ -21,11 +21,16 @@ GpuTimestamps::GpuTimestamps(int count) : queries_(static_cast<size_t>(count)) {
 GpuTimestamps::~GpuTimestamps() { glDeleteQueries(static_cast<GLsizei>(queries_.size()), queries_.data()); }
 void GpuTimestamps::mark(int index) { glQueryCounter(queries_[static_cast<size_t>(index)], GL_TIMESTAMP); }
 
-double GpuTimestamps::betweenMs(int from, int to) const {
-  GLuint64 a = 0, b = 0;
-  glGetQueryObjectui64v(queries_[static_cast<size_t>(from)], GL_QUERY_RESULT, &a);
-  glGetQueryObjectui64v(queries_[static_cast<size_t>(to)], GL_QUERY_RESULT, &b);
-  return b >= a ? static_cast<double>(b - a) * 1e-6 : 0.0;
+std::vector<double> GpuTimestamps::intervalsMs() const {
+  std::vector<double> ms;
+  GLuint64 previous = 0;
+  for (size_t i = 0; i < queries_.size(); ++i) {
+    GLuint64 now = 0;
+    glGetQueryObjectui64v(queries_[i], GL_QUERY_RESULT, &now);
+    if (i > 0) ms.push_back(now >= previous ? static_cast<double>(now - previous) * 1e-6 : 0.0);
+    previous = now;
+  }
+  return ms;
 }
 
 }  // namespace raymarch::gpu

@@ -7,7 +7,7 @@
 //
 //   raymarch::gpu::GpuTimestamps marks(3);
 //   marks.mark(0); glDispatchCompute(...); marks.mark(1); glDispatchCompute(...); marks.mark(2);
-//   double secondMs = marks.betweenMs(1, 2);
+//   std::vector<double> ms = marks.intervalsMs();  // ms[1]: the second dispatch
 #pragma once
 
 #include <vector>
@@ -39,9 +39,9 @@ class GpuTimestamps {
 
   // Records the GPU's time once the commands before it have completed (glQueryCounter).
   void mark(int index);
-  // Milliseconds from mark `from` to mark `to` of the last marking; blocks until both are
-  // available.
-  double betweenMs(int from, int to) const;
+  // Milliseconds from each mark of the last marking to the next (count - 1 of them); blocks
+  // until all are available.
+  std::vector<double> intervalsMs() const;
 
  private:
   std::vector<unsigned> queries_;

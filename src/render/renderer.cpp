@@ -424,7 +424,8 @@ double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; 
 
 PassTimes Renderer::lastPassTimes() const {
   if (!timed_) return {};
-  return {passMarks_->betweenMs(0, 1), passMarks_->betweenMs(1, 2), passMarks_->betweenMs(2, 3)};
+  const std::vector<double> ms = passMarks_->intervalsMs();
+  return {ms[0], ms[1], ms[2]};
 }
 
 double Renderer::finishMs() const {
