@@ -163,5 +163,24 @@ TEST(Renderer, ShadowOnTheFloorHasTheTrueWidth) {
   EXPECT_LT(soft, hard + 3.0f);
 }
 
+// Where the driver has timer queries, a frame's pass times are read for every pass (none
+// negative; llvmpipe's read about 0, its compute runs inside glDispatchCompute), and none
+// without a frame.
+TEST(Renderer, PassTimesAreReadForEveryPass) {
+  render::Renderer fresh(test::glContext().info());
+  const render::PassTimes before = fresh.lastPassTimes();
+  EXPECT_EQ(before.image, -1.0);
+  const scene::Scene s = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  fresh.resize(32, 24);
+  fresh.uploadScene(s, 1.0);
+  fresh.render({s.camera, s.sky, s.settings});
+  const render::PassTimes passes = fresh.lastPassTimes();
+  if (!test::glContext().info().timerQueries) GTEST_SKIP() << "no timer queries";
+  for (double ms : {passes.conePrePass, passes.image, passes.refine}) {
+    EXPECT_TRUE(std::isfinite(ms));
+    EXPECT_GE(ms, 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace raymarch
