@@ -493,13 +493,15 @@ vec3 nodePoint(int i, vec3 p) {
 // for all its lanes anyway, the votes cost 1.2x to 1.6x (the same image).
 // WALK_ELSE joins a chain of cases where the vote is off (an else-if chain, as before), and
 // leaves them independent ifs where it is on (WALK_CASE is then two ifs, which an else
-// cannot follow).
+// cannot follow); WALK_LAST_CASE is the chain's plain else where it is off.
 #if defined(SDF_GROUP_VOTE) && defined(SDF_BRANCH_VOTE)
 #define WALK_CASE(condition) if (anyInvocationARB(condition)) if (condition)
 #define WALK_ELSE
+#define WALK_LAST_CASE(condition) WALK_CASE(condition)
 #else
 #define WALK_CASE(condition) if (condition)
 #define WALK_ELSE else
+#define WALK_LAST_CASE(condition)
 #endif
 
 // Primitive record i's distance (opcode op, p0 = a, p1 = b, header.z = z) at p, its object
@@ -737,7 +739,7 @@ float walkRecords(int begin, int end, vec3 pWorld, out uint word) {
     vec4 r0 = nodes[i].p0, r1 = nodes[i].p1;
     bool push = false;
     float pushD = 0.0;
-    // One case a record (WALK_CASE, WALK_ELSE).
+    // One case a record (WALK_CASE, WALK_ELSE; `binary` is read only with the vote on).
     bool binary = op >= OP_UNION && op != OP_GUARD && op != OP_DOMAIN_BEGIN && op != OP_DOMAIN_END &&
                   op != OP_ONION && op != OP_ROUND;
     WALK_CASE(op < OP_UNION) {
@@ -798,7 +800,7 @@ float walkRecords(int begin, int end, vec3 pWorld, out uint word) {
     } WALK_ELSE WALK_CASE(op == OP_ONION || op == OP_ROUND) {
       float r = r0.x;
       topD = op == OP_ONION ? abs(topD) - r : topD - r;
-    } WALK_ELSE WALK_CASE(binary) {
+    } WALK_ELSE WALK_LAST_CASE(binary) {
       float a = STACK_D(top - 2);
       uint ma = STACK_M(top - 2);
       walkCombine(op, r0.x, header.y, a, ma, topD, topM);
