@@ -168,7 +168,7 @@ TEST(Generate, TheCameraSeesEveryPrimitive) {
 
 // The largest scene: a stack well within the shader's 16, and the time each stage takes. The
 // accelerated structure (records, bounds, BVH, guard boxes) is built in one pass over the
-// tree: its rebuild costs less than 3 plain flattenings (each the best of 3, so that a busy
+// tree: its rebuild costs less than 3 plain flattenings (each the best of 5, so that a busy
 // machine does not decide). docs/performance.md states the times measured.
 TEST(Generate, HundredThousandPrimitivesFlattenWithinTheShaderStack) {
   using Clock = std::chrono::steady_clock;
@@ -185,7 +185,7 @@ TEST(Generate, HundredThousandPrimitivesFlattenWithinTheShaderStack) {
   // The accelerated upload's rebuild with the members' grid (opt-in): records with guards and
   // the grid, into the lists of the build before (as the renderer does at an edit).
   render::PreparedScene prepared;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 5; ++i) {
     const Clock::time_point a = Clock::now();
     gpu = render::flattenScene(scene, 0.0);
     const Clock::time_point b = Clock::now();
