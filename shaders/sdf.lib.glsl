@@ -847,25 +847,23 @@ uniform ivec3 uGridDims;
 uniform float uGridMargin;
 uniform int uGridGlobals;
 
-// One member (a record range) at the point: a one-record member is a primitive, called
-// directly, without the interpreter. A member that cannot come below `ceiling` (the nearest
-// so far) by its operand bound or its guard's box is left out: CULLED_DISTANCE.
+// The flag of an entry's y (render::kGridEntryHead): the member [x, y & ~GRID_ENTRY_HEAD) is
+// a chain of unions and smooth unions of primitives, which the list loop takes itself.
+const uint GRID_ENTRY_HEAD = 0x80000000u;
+
+#ifndef SDF_GRID_NO_WALK
+// A member of more than one record that is not a chain: left out (CULLED_DISTANCE) where its
+// guard's box lies no nearer than `ceiling` (the nearest so far), else the interpreter's.
+// SDF_GRID_NO_WALK (render::SceneGrid::walked 0): the scene has none, and the kernel no
+// interpreter.
 float memberDistance(uvec2 range, vec3 pWorld, float ceiling, out uint word) {
   int i = int(range.x);
-  uvec4 header = nodes[i].header;
   word = NO_MATERIAL;
-  if (range.y == range.x + 1u) {
-    vec4 extra = nodes[i].extra;
-    vec3 q = nodePoint(i, pWorld);
-    if (primitiveBeyond(header.x, extra, q, ceiling)) return CULLED_DISTANCE;
-    ++gPrimitiveEvaluations;
-    word = header.y | (uint(i) << OBJECT_SHIFT);
-    return primitiveShape(header.x, q, nodes[i].p0, nodes[i].p1, header.z) * extra.x;
-  }
-  if (header.x == OP_GUARD && nodes[i].p0.w >= 0.0 && guardBoxDistance(nodes[i].p0, nodes[i].p1, pWorld) >= ceiling)
+  if (nodes[i].header.x == OP_GUARD && nodes[i].p0.w >= 0.0 && guardBoxDistance(nodes[i].p0, nodes[i].p1, pWorld) >= ceiling)
     return CULLED_DISTANCE;
   return walkRecords(int(range.x), int(range.y), pWorld, word);
 }
+#endif
 
 #define GRID_BVH_STACK 32
 // The BVH's node stack: in shared memory beside the scene walk's (SDF_SHARED_STACK, the same
@@ -914,13 +912,31 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
 #ifndef SDF_SHARED_STACK
   uint bvhStack[GRID_BVH_STACK];
 #endif
+  // The running value of the member being evaluated, taken into `best` when the next member
+  // begins. A chain's records (GRID_ENTRY_HEAD) follow in the loop one by one (its primitives,
+  // chainNext up to chainEnd), each combined into it.
+  float value = CULLED_DISTANCE;
+  uint valueWord = NO_MATERIAL;
+  int chainStart = 0, chainNext = 0, chainEnd = 0;
   for (;;) {
     uvec2 range;
-    if (k < listed) {
+    bool link = chainNext < chainEnd;
+    if (link) {
+      // After the chain's first primitive the next; after any other, its operator between.
+      range = uvec2(chainNext);
+      chainNext += chainNext == chainStart ? 1 : 2;
+    } else if (k < listed) {
       range = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
       ++k;
     } else {
       if (!bvh) {
+        // NOTE: the list's last value folded here, before the BVH's test reads `best` (a
+        // value is otherwise taken when the next member begins).
+        if (value < best) {
+          best = value;
+          bestWord = valueWord;
+        }
+        value = CULLED_DISTANCE;
 #ifdef SDF_GRID_NO_SHADOW_BVH
         break;  // RAYMARCH_GRID_SHADOW_BVH=off: the cell's bound alone (an A/B of the BVH's cost)
 #endif
@@ -953,12 +969,58 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       if (leaf == leafEnd) break;
       range = gridBvhMembers[leaf++];
     }
-    uint word;
-    float d = memberDistance(range, pWorld, best, word);
-    if (d < best) {
-      best = d;
-      bestWord = word;
+    if (!link) {  // a member begins: the last one's value is final
+      if (value < best) {
+        best = value;
+        bestWord = valueWord;
+      }
+      value = CULLED_DISTANCE;
     }
+    int i = int(range.x);
+    if ((range.y & GRID_ENTRY_HEAD) != 0u) {
+      // A chain. Its guard first, as the interpreter's: the chain is left out where its box
+      // lies no nearer than the nearest so far, and its value is the box's distance where
+      // that is beyond the guard's margin (and gGuardMinimum). Else its primitives follow.
+      bool walk = true;
+      chainStart = i;
+      if (nodes[i].header.x == OP_GUARD) {
+        chainStart = i + 1;
+        vec4 lo = nodes[i].p0, hi = nodes[i].p1;
+        if (lo.w >= 0.0) {
+          float box = guardBoxDistance(lo, hi, pWorld);
+          walk = box < best && box <= max(hi.w, gGuardMinimum);
+          if (!walk && box < best) {
+            value = box;
+            valueWord = nodes[i].header.y | (uint(i) << OBJECT_SHIFT);
+          }
+        }
+      }
+      chainNext = chainStart;
+      chainEnd = walk ? int(range.y & ~GRID_ENTRY_HEAD) : chainStart;
+    } else if (link || range.y == range.x + 1u) {
+      // A primitive: a one-record member (left out where its operand bound reaches no nearer
+      // than the nearest so far), or a chain's (combined into the chain's value as the
+      // interpreter combines a right operand into the top of its stack, walkRecords).
+      uvec4 header = nodes[i].header;
+      vec4 extra = nodes[i].extra;
+      vec3 q = nodePoint(i, pWorld);
+      float ceiling = link ? value + extra.y + 1e-5 * abs(value) : best;
+      if (!primitiveBeyond(header.x, extra, q, ceiling)) {
+        ++gPrimitiveEvaluations;
+        float d = primitiveShape(header.x, q, nodes[i].p0, nodes[i].p1, header.z) * extra.x;
+        valueWord = value <= d ? valueWord : header.y | (uint(i) << OBJECT_SHIFT);
+        value = extra.y > 0.0 && link ? opSmoothMin(value, d, extra.y) : min(value, d);
+      }
+    }
+#ifndef SDF_GRID_NO_WALK
+    else {
+      value = memberDistance(range, pWorld, best, valueWord);
+    }
+#endif
+  }
+  if (value < best) {
+    best = value;
+    bestWord = valueWord;
   }
   if (bvh) {
     gGridBound = lower < best;

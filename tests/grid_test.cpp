@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
@@ -345,6 +346,61 @@ TEST(Grid, SameImageAsNaive) {
     EXPECT_LT(sum / static_cast<double>(naive.color.size()), 0.5 / 255.0);
     EXPECT_LE(differingShare(naive.surface, fast.surface), 0.01);
     EXPECT_LT(fast.stats.meanPrimitivesPerPixel, 0.5 * naive.stats.meanPrimitivesPerPixel);
+  }
+}
+
+// Chains (GridOptions::chains): a member that is a union or smooth union of primitives in a
+// chain is flagged, and the shader's list loop takes its primitives itself instead of the
+// interpreter, with the same operations in the same order: the same image and the same work
+// as the grid without them (RAYMARCH_GRID_CHAINS=off), and the kernel without the interpreter
+// where every member is a primitive or a chain (the generated scenes).
+TEST(Grid, ChainsGiveTheInterpretersImage) {
+  const scene::Scene members = scene::parseScene(kMembers, "members.json");
+  const render::GpuScene gpu = render::flattenScene(members, 0.0, {.guards = true, .hierarchy = false});
+  const std::vector<render::RecordRange> ranges = render::topLevelMembers(gpu);
+  ASSERT_EQ(ranges.size(), 9u);
+  // The floor, the capsule, the group's four; the smooth cluster of two spheres; the
+  // subtraction and the twisted group are the interpreter's.
+  std::vector<std::uint32_t> lengths;
+  for (const render::RecordRange& m : ranges) lengths.push_back(render::chainLength(gpu, m));
+  EXPECT_EQ(lengths, (std::vector<std::uint32_t>{0, 0, 0, 0, 0, 0, 2, 0, 0}));
+  render::GridOptions options;
+  options.minMembers = 4;
+  const render::SceneGrid grid = render::buildSceneGrid(gpu, options);
+  ASSERT_TRUE(grid.usable());
+  EXPECT_EQ(grid.chains, 1u);
+  EXPECT_EQ(grid.walked, 2u);
+  size_t flagged = 0;
+  for (const glm::uvec2& e : grid.bvhMembers) {
+    if (!(e.y & render::kGridEntryHead)) continue;
+    ++flagged;
+    EXPECT_EQ(e.x, ranges[6].begin);
+    EXPECT_EQ(e.y & ~render::kGridEntryHead, ranges[6].end);
+  }
+  EXPECT_EQ(flagged, 1u);
+  options.chains = false;
+  EXPECT_EQ(render::buildSceneGrid(gpu, options).walked, 3u);
+
+  // A generated scene: its smooth clusters are chains, so the interpreter is left out.
+  const scene::Scene s = scene::parseScene(scene::generateScene(300, 3), "generated.json");
+  const render::SceneGrid generated =
+      render::buildSceneGrid(render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false}));
+  ASSERT_TRUE(generated.usable());
+  EXPECT_GE(generated.chains, 5u);
+  EXPECT_EQ(generated.walked, 0u);
+  for (const std::string& text : {std::string(kMembers), scene::generateScene(300, 3)}) {
+    SCOPED_TRACE(text.substr(0, 60));
+    const scene::Scene scene = scene::parseScene(text, "scene.json");
+    const Rendered chains = renderWith(scene, withGrid(), 64, 36);
+    setenv("RAYMARCH_GRID_CHAINS", "off", 1);
+    const Rendered interpreted = renderWith(scene, withGrid(), 64, 36);
+    unsetenv("RAYMARCH_GRID_CHAINS");
+    ASSERT_TRUE(chains.grid);
+    EXPECT_EQ(differingShare(chains.color, interpreted.color), 0.0);
+    EXPECT_EQ(differingShare(chains.surface, interpreted.surface), 0.0);
+    EXPECT_EQ(chains.stats.meanStepsPerPixel, interpreted.stats.meanStepsPerPixel);
+    EXPECT_EQ(chains.stats.meanEvaluationsPerPixel, interpreted.stats.meanEvaluationsPerPixel);
+    EXPECT_EQ(chains.stats.meanPrimitivesPerPixel, interpreted.stats.meanPrimitivesPerPixel);
   }
 }
 

@@ -182,7 +182,7 @@ int primitiveCount(const scene::Node& node) {
 
 namespace {
 
-// RAYMARCH_GRID_CELLS and RAYMARCH_GRID_MARGIN (GridOptions), for measurements.
+// RAYMARCH_GRID_CELLS, RAYMARCH_GRID_MARGIN and RAYMARCH_GRID_CHAINS (GridOptions), for measurements.
 GridOptions gridOptions() {
   GridOptions options;
   auto read = [](const char* name, float& value) {
@@ -194,6 +194,8 @@ GridOptions gridOptions() {
   };
   read("RAYMARCH_GRID_CELLS", options.cellsPerMember);
   read("RAYMARCH_GRID_MARGIN", options.marginShare);
+  const char* chains = std::getenv("RAYMARCH_GRID_CHAINS");
+  options.chains = !(chains && std::string(chains) == "off");
   return options;
 }
 
@@ -253,6 +255,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   const bool noShadowBvh = shadowBvh && std::string(shadowBvh) == "off";
   const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +
                               (grid && noShadowBvh ? "#define SDF_GRID_NO_SHADOW_BVH\n" : "") +
+                              (grid && prepared_.grid.walked == 0 ? "#define SDF_GRID_NO_WALK\n" : "") +
                               (compiled || allOps ? "" : walkOpDefines(gpu));
   try {
     program_ = &programFor(defines, gpu.shaderCode, compiled ? compiledWalkCode(gpu) : "");

@@ -128,6 +128,7 @@ struct GridScratch {
   std::vector<Box> found, boxes;
   std::vector<bool> finite;
   std::vector<std::uint32_t> counts, order;
+  std::vector<std::uint32_t> heads;  // per bounded member: kGridEntryHead for a chain, else 0
   std::vector<std::uint64_t> keys;
   std::vector<glm::ivec3> ranges;
 };
@@ -174,6 +175,29 @@ std::uint32_t spreadBits(std::uint32_t v) {
 }
 
 }  // namespace
+
+std::uint32_t chainLength(const GpuScene& gpu, RecordRange member) {
+  std::uint32_t first = member.begin;
+  const std::vector<GpuNode>& nodes = gpu.nodes;
+  if (member.end > nodes.size() || member.end >= kGridEntryHead || member.end - member.begin < 3) return 0;
+  // A guard over the whole member stays with it (its box is tested first).
+  if (nodes[first].header.x == kOpGuard) {
+    if (nodes[first].header.z != member.end) return 0;
+    ++first;
+  }
+  auto primitive = [&](std::uint32_t i) { return nodes[i].header.x < kOpUnion && nodes[i].header.x != kOpCustom; };
+  if (member.end <= first || (member.end - first) % 2 == 0 || !primitive(first)) return 0;
+  // Each further primitive is the right operand that its union or smooth union combines in one
+  // step (GpuNode::extra: w 1, y the operator's reach).
+  for (std::uint32_t i = first + 1; i < member.end; i += 2) {
+    const GpuNode& operand = nodes[i];
+    const std::uint32_t op = nodes[i + 1].header.x;
+    if (!primitive(i) || operand.extra.w <= 0.0f || (op != kOpUnion && op != kOpSmoothUnion) ||
+        operand.extra.y != (op == kOpUnion ? 0.0f : nodes[i + 1].p0.x))
+      return 0;
+  }
+  return (member.end - first + 1) / 2;
+}
 
 std::vector<RecordRange> topLevelMembers(const GpuScene& gpu) {
   const auto count = static_cast<std::uint32_t>(gpu.nodes.size());
@@ -252,6 +276,15 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
     all.hi = glm::max(all.hi, box.hi);
   }
   if (bounded.size() < options.minMembers) return;
+  std::vector<std::uint32_t>& heads = scratch.heads;
+  heads.resize(bounded.size());
+  for (const glm::uvec2& g : globals) grid.walked += g.y - g.x > 1 ? 1 : 0;
+  for (size_t m = 0; m < bounded.size(); ++m) {
+    const bool chain = options.chains && chainLength(gpu, bounded[m]) > 0;
+    heads[m] = chain ? kGridEntryHead : 0u;
+    grid.chains += chain ? 1 : 0;
+    grid.walked += !chain && bounded[m].end - bounded[m].begin > 1 ? 1 : 0;
+  }
 
   // The cell side for about cellsPerMember cells a member over the members' box, then made
   // larger until the grid (grown by the margin) fits the limits.
@@ -303,7 +336,8 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   grid.bvh.reserve(2 * (order.size() / kBvhLeaf + 1));
   buildBvh(boxes, order, 0, order.size(), grid.bvh);
   grid.bvhMembers.resize(order.size());
-  for (size_t i = 0; i < order.size(); ++i) grid.bvhMembers[i] = {bounded[order[i]].begin, bounded[order[i]].end};
+  for (size_t i = 0; i < order.size(); ++i)
+    grid.bvhMembers[i] = {bounded[order[i]].begin, bounded[order[i]].end | heads[order[i]]};
 
   const size_t cellCount = static_cast<size_t>(dims.x) * dims.y * dims.z;
   auto cellRange = [&](const Box& box, float grow, glm::ivec3& lo, glm::ivec3& hi) {
@@ -358,7 +392,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   inSlabs([&](int z0, int z1) {
     for (size_t m = 0; m < boxes.size(); ++m) {
       const glm::ivec3 lo = ranges[2 * m], hi = ranges[2 * m + 1];
-      const glm::uvec2 entry(bounded[m].begin, bounded[m].end);
+      const glm::uvec2 entry(bounded[m].begin, bounded[m].end | heads[m]);
       for (int z = std::max(lo.z, z0); z <= std::min(hi.z, z1 - 1); ++z)
         for (int y = lo.y; y <= hi.y; ++y)
           for (int x = lo.x; x <= hi.x; ++x) {

@@ -22,6 +22,13 @@
 // there) so that hit tests and soft shadows never read one as a surface. Soft-shadow rays,
 // whose penumbra needs the distance exact up to t/k, go through a BVH of the members' boxes
 // where the cell's bound falls short of that.
+//
+// A member that is a chain of unions and smooth unions of primitives (a smooth cluster: the
+// first primitive, then each further one followed by its operator, every one combined in one
+// step, GpuNode::extra) is flagged as one (kGridEntryHead): the shader's list loop then takes
+// its primitives one by one itself, as the interpreter would (the same operations in the same
+// order), so that a SIMD group whose invocations sit in different cells runs one loop body a
+// primitive instead of the interpreter's loop inside the list's.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -35,6 +42,10 @@
 #include "render/gpu_scene.h"
 
 namespace raymarch::render {
+
+// The flag of an entry's y (SceneGrid::entries, bvhMembers; GRID_ENTRY_HEAD in
+// shaders/sdf.lib.glsl): the member [x, y & ~kGridEntryHead) is a chain (see above).
+constexpr std::uint32_t kGridEntryHead = 1u << 31;
 
 // One record range [begin, end) of GpuScene::nodes: a member the interpreter walks alone.
 struct RecordRange {
@@ -75,7 +86,15 @@ struct GridOptions {
   std::size_t minMembers = 8;
   int maxCellsPerAxis = 512;
   std::size_t maxCells = std::size_t{1} << 22;
+  // Chains of unions of primitives flagged (see above); false: every member of more than one
+  // record is the interpreter's (RAYMARCH_GRID_CHAINS=off, for A/B measurements).
+  bool chains = true;
 };
+
+// Where the member's records are a chain (see above): the number of its primitives (>= 2),
+// the first just after the member's guard (if it has one), each further one two records after
+// the last (its operator between). Else 0.
+std::uint32_t chainLength(const GpuScene& gpu, RecordRange member);
 
 // An allocator that leaves new elements uninitialised (resize() of a list that is written
 // in full right after: at 100 000 members it saves zeroing 20 MB of a 50 ms rebuild).
@@ -101,7 +120,12 @@ struct SceneGrid {
   glm::ivec3 dims{0};
   float margin = 0.0f;
   std::size_t members = 0;  // bounded members in the grid
-  // Record ranges: the unbounded members first (globals of them), then each cell's list.
+  std::size_t chains = 0;   // of them, listed as chains (GridOptions::chains)
+  // Members the interpreter walks (ranges of more than one record that are not chains,
+  // unbounded ones too): with none, the shader leaves the interpreter out (SDF_GRID_NO_WALK).
+  std::size_t walked = 0;
+  // Record ranges: the unbounded members first (globals of them), then each cell's list
+  // (a chain's flagged: kGridEntryHead).
   std::vector<glm::uvec2, UninitialisedAllocator<glm::uvec2>> entries;
   std::uint32_t globals = 0;
   std::vector<GpuGridCell> cells;  // x fastest, then y, then z
@@ -110,7 +134,7 @@ struct SceneGrid {
   // the penumbra estimate min(k h / t) needs h exact up to t/k, farther than the cell's bound
   // reaches, so there the shader finds every member within t/k of the point through it.
   std::vector<GpuGridBvhNode> bvh;
-  std::vector<glm::uvec2> bvhMembers;  // record ranges, in leaf order
+  std::vector<glm::uvec2> bvhMembers;  // record ranges as in a cell's list, in leaf order
   bool usable() const { return cellSize > 0.0f; }  // cells may be dropped after upload
 };
 
