@@ -177,6 +177,7 @@ TEST(Acceleration, SameImageAsNaiveWithLessWork) {
     // for the compiled walk, which leaves the union hierarchy out).
     render::Acceleration interpreter;
     interpreter.compiledWalk = false;
+    interpreter.gridLarge = false;  // the tree walk (the default takes the grid for the generated scene)
     const Rendered interpreted = renderWith(s, interpreter, 48, 27);
     const Rendered compiled = renderWith(s, true, 48, 27);
     // And the opt-in members' grid (each of these scenes has enough top-level members).
@@ -232,6 +233,7 @@ TEST(Acceleration, LocalAndSharedStacksGiveTheSameImage) {
   const scene::Scene s = scene::parseScene(kNested, "nested.json");
   render::Acceleration interpreter;
   interpreter.compiledWalk = false;  // the compiled walk keeps no stack
+  interpreter.gridLarge = false;
   const Rendered shared = renderWith(s, interpreter, 48, 32);
   setenv("RAYMARCH_SCENE_STACK", "local", 1);
   render::Renderer local(test::glContext().info());
@@ -296,6 +298,9 @@ TEST(Acceleration, GuardAndBranchVotesKeepTheImage) {
     if (name) setenv(name, value, 1);
     render::Renderer r(test::glContext().info());
     if (name) unsetenv(name);
+    render::Acceleration treeWalk;
+    treeWalk.gridLarge = false;
+    r.setAcceleration(treeWalk);
     r.resize(64, 40);
     r.uploadScene(s, 0.0);
     EXPECT_FALSE(r.walkCompiled());  // the interpreter, with the tree walk's guards
@@ -434,8 +439,9 @@ TEST(Acceleration, TileCullingDropsOnlySubtreesTheTileCannotSee) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 61, h = 45;
   const Rendered naive = renderWith(s, false, w, h, 1.0);
-  render::Acceleration culling;  // the opt-in part on top of the default
+  render::Acceleration culling;  // the opt-in part on top of the default's tree walk
   culling.tileCulling = true;
+  culling.gridLarge = false;
   const Rendered fast = renderWith(s, culling, w, h, 1.0);
   const std::vector<std::vector<unsigned>> culls = test::renderer().readTileCulls();
   const std::vector<float> start = test::renderer().readConeStart();
@@ -487,9 +493,9 @@ TEST(Acceleration, EachPartAloneKeepsTheImage) {
   const int w = 48, h = 27;
   const Rendered naive = renderWith(s, render::Acceleration::none(), w, h);
   const Rendered guards = renderWith(s, {true, false, false, false, false, false, false}, w, h);
-  const Rendered cone = renderWith(s, {true, true, false, false, false, false}, w, h);
-  const Rendered culled = renderWith(s, {true, false, true, false, false, false}, w, h);
-  const Rendered grid = renderWith(s, {false, false, false, false, false, true}, w, h);
+  const Rendered cone = renderWith(s, {true, true, false, false, false, false, false}, w, h);
+  const Rendered culled = renderWith(s, {true, false, true, false, false, false, false}, w, h);
+  const Rendered grid = renderWith(s, {false, false, false, false, false, true, false}, w, h);
   const Rendered all = renderWith(s, render::Acceleration{}, w, h);
   for (const Rendered* r : {&guards, &cone, &culled, &grid, &all}) {
     EXPECT_LE(differingShare(naive.color, r->color), 0.015);

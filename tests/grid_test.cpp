@@ -16,6 +16,7 @@
 #include "render/gpu_scene.h"
 #include "render/renderer.h"
 #include "render/scene_grid.h"
+#include "render/walk_code.h"
 #include "scene/generate.h"
 #include "scene/scene.h"
 #include "sdf/bounds.h"
@@ -293,22 +294,45 @@ double differingShare(const std::vector<float>& a, const std::vector<float>& b) 
   return static_cast<double>(differ) / static_cast<double>(a.size());
 }
 
-// The accelerated default takes the members' grid from kGridMinPrimitives primitives on (the
-// generated scene's floor counts as one), the tree walk below; gridLarge off keeps the tree
-// walk at any size, and `grid` takes the grid below the size too.
-TEST(Grid, TheDefaultFromAThousandPrimitives) {
-  const scene::Scene small = scene::parseScene(scene::generateScene(render::kGridMinPrimitives / 2, 1), "small.json");
+// The accelerated default takes the members' grid above the compiled walk's limit where the
+// grid needs no interpreter (every member a primitive or a chain: the generated scenes), and
+// from kGridMinPrimitives primitives on where it does; the tree walk below. gridLarge off keeps
+// the tree walk at any size, and `grid` takes the grid below the sizes too.
+TEST(Grid, TheDefaultAboveTheCompiledWalk) {
+  const scene::Scene tiny = scene::parseScene(scene::generateScene(render::kCompiledWalkMaxPrimitives - 1, 1), "tiny.json");
+  const scene::Scene small = scene::parseScene(scene::generateScene(render::kCompiledWalkMaxPrimitives + 8, 1), "small.json");
   const scene::Scene large = scene::parseScene(scene::generateScene(render::kGridMinPrimitives, 1), "large.json");
-  EXPECT_FALSE(render::prepareScene(small, 0.0, render::Acceleration{}).grid.usable());
-  const render::PreparedScene byDefault = render::prepareScene(large, 0.0, render::Acceleration{});
-  EXPECT_TRUE(byDefault.grid.usable());
-  EXPECT_FALSE(byDefault.compiledWalk);
-  EXPECT_GE(byDefault.grid.members, 100u);
+  const render::PreparedScene compiled = render::prepareScene(tiny, 0.0, render::Acceleration{});
+  EXPECT_TRUE(compiled.compiledWalk);
+  EXPECT_FALSE(compiled.grid.usable());
+  for (const scene::Scene* s : {&small, &large}) {
+    const render::PreparedScene byDefault = render::prepareScene(*s, 0.0, render::Acceleration{});
+    EXPECT_TRUE(byDefault.grid.usable());
+    EXPECT_FALSE(byDefault.compiledWalk);
+    EXPECT_EQ(byDefault.grid.walked, 0u);
+  }
+  EXPECT_GE(render::prepareScene(large, 0.0, render::Acceleration{}).grid.members, 100u);
   render::Acceleration treeWalk;
   treeWalk.gridLarge = false;
   EXPECT_FALSE(render::prepareScene(large, 0.0, treeWalk).grid.usable());
   EXPECT_FALSE(render::prepareScene(large, 0.0, render::Acceleration::none()).grid.usable());
-  EXPECT_TRUE(render::prepareScene(small, 0.0, render::Acceleration::withGrid()).grid.usable());
+
+  // Members for the interpreter (here 40 subtractions): the tree walk below kGridMinPrimitives.
+  auto carved = [](int count) {
+    std::string text = R"({"scene": {"type": "union", "children": [{"type": "plane", "offset": -1})";
+    for (int i = 0; i < count; ++i)
+      text += R"(, {"type": "subtraction", "translate": [)" + std::to_string(3 * (i % 20)) + ", 0, " +
+              std::to_string(3 * (i / 20)) +
+              R"(], "children": [{"type": "box", "halfSize": [1, 1, 1]}, {"type": "sphere", "radius": 1.2}]})";
+    return scene::parseScene(text + "]}}", "carved.json");
+  };
+  const render::PreparedScene mixed = render::prepareScene(carved(40), 0.0, render::Acceleration{});
+  EXPECT_FALSE(mixed.grid.usable());
+  EXPECT_FALSE(mixed.compiledWalk);
+  const render::PreparedScene many = render::prepareScene(carved(render::kGridMinPrimitives / 2), 0.0, render::Acceleration{});
+  EXPECT_TRUE(many.grid.usable());
+  EXPECT_EQ(many.grid.walked, static_cast<size_t>(render::kGridMinPrimitives / 2));
+  EXPECT_TRUE(render::prepareScene(carved(40), 0.0, render::Acceleration::withGrid()).grid.usable());
 }
 
 // Soft shadows through a cloud of 1 000 primitives, the grid against the tree walk with

@@ -225,14 +225,18 @@ void prepareScene(const scene::Scene& scene, double timeSeconds, const Accelerat
   options.operandBounds = !(operandBounds && std::string(operandBounds) == "off");
   const int primitives = primitiveCount(scene.root);
   out.compiledWalk = acceleration.compiledWalk && primitives <= compiledWalkLimit();
-  const bool grid = acceleration.grid || (acceleration.gridLarge && primitives >= kGridMinPrimitives);
+  // Acceleration::gridLarge: from kGridMinPrimitives on, or above the compiled walk's own
+  // limit where the grid needs no interpreter (known once it is built).
+  const bool large = acceleration.gridLarge && primitives >= kGridMinPrimitives;
+  const bool grid = acceleration.grid || large || (acceleration.gridLarge && primitives > kCompiledWalkMaxPrimitives);
   // The grid's members keep their own guards, but no union hierarchy: the grid takes its place.
   options.hierarchy = false;
   out.grid.cellSize = 0.0f;  // not usable() unless built below
   if (!out.compiledWalk && grid) {
     flattenScene(scene, timeSeconds, options, out.gpu);
     buildSceneGrid(out.gpu, gridOptions(), out.grid);
-    if (out.grid.usable()) return;
+    if (out.grid.usable() && (acceleration.grid || large || out.grid.walked == 0)) return;
+    out.grid.cellSize = 0.0f;
   }
   // NOTE: a scene the grid does not take is flattened a second time, with the hierarchy.
   options.hierarchy = !out.compiledWalk;

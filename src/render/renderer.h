@@ -83,11 +83,13 @@ struct Acceleration {
   // a uniform grid of those members (render::SceneGrid), each step walking only the members
   // near its cell; guards stay inside members, tile culling is off (nothing left to cull).
   // `grid`: above the compiled walk's limit, whatever the size (`render --grid`);
-  // `gridLarge`: from kGridMinPrimitives primitives on (the default).
-  // NOTE: faster than the tree walk on llvmpipe (1.3x to 2.0x at 1 000 to 100 000
-  // primitives); on an NVIDIA H100 with 8x4 work groups 1.27x at 1 000 (111.4 against
-  // 141.9 ms) and 0.96x at 100 (2026-12-16, docs/performance.md): hence the default from
-  // 1 000 on.
+  // `gridLarge` (the default): above the compiled walk's limit where every member is a
+  // primitive or a chain of unions of primitives (SceneGrid::walked 0: the grid's kernel
+  // holds no interpreter), else from kGridMinPrimitives primitives on.
+  // NOTE: on an NVIDIA H200 with chains (2026-12-16, docs/performance.md) 100 generated
+  // primitives took 12.1 ms with the grid against the tree walk's 30.5 ms; with members for
+  // the interpreter the grid was 0.96x the tree walk's speed at 100 and 1.27x at 1 000
+  // (H100), hence the larger size there.
   bool grid = false;
   bool gridLarge = true;
   static Acceleration none() { return {false, false, false, false, false, false, false}; }
@@ -100,7 +102,8 @@ struct Acceleration {
 };
 
 // The scene size (primitives) from which the accelerated renderer uses the members' grid by
-// default (Acceleration::gridLarge).
+// default (Acceleration::gridLarge) where some member needs the interpreter; a grid without
+// such members is the default above the compiled walk's limit (kCompiledWalkMaxPrimitives).
 inline constexpr int kGridMinPrimitives = 1000;
 
 // What an upload with `acceleration` builds on the CPU: the records, and the members' grid

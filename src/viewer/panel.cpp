@@ -181,7 +181,7 @@ void Viewer::State::drawPanel() {
       changed |= ImGui::Checkbox("adaptive AA", &parts.adaptiveAA);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
-      bool gridChanged = ImGui::Checkbox("members' grid (1 000+ primitives)", &parts.gridLarge);
+      bool gridChanged = ImGui::Checkbox("members' grid (the default's sizes)", &parts.gridLarge);
       gridChanged |= ImGui::Checkbox("members' grid (any size)", &parts.grid);
       changed |= gridChanged;
       if (changed) renderer->setAcceleration(parts);
