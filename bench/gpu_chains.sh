@@ -19,18 +19,7 @@ bin="${2:-.gpu/raymarch}"
 size="${SIZE:-1920x1080}"
 small="${SMALL:-192x108}"
 work=/tmp/chains_results
-scenes=/tmp/chains_scenes
-mkdir -p "$out" "$work" "$scenes"
-nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader 2>/dev/null | tee "$work/gpu.txt"
-for n in 100 1000 10000 100000; do "$bin" generate --primitives $n -o "$scenes/generated_$n.json" >/dev/null; done
-bench() {  # LABEL ENV ARGS...
-  local label=$1 environment=$2
-  shift 2
-  echo "== $label"
-  timeout 150 env "$environment" "$bin" bench "$@" --json "$work/$label.json" 2>&1 |
-    grep -E "accelerated|passes|rebuild|error" | grep -v "^wrote"
-  tar czf "$out/res.tgz" -C "$work" .
-}
+source "$(dirname "$0")/device_cases.sh"
 for variant in chains:X=1 ranges:RAYMARCH_GRID_CHAINS=off; do
   label=${variant%%:*} environment=${variant#*:}
   echo "== ${label}_generated_100_grid"

@@ -17,18 +17,7 @@ size="${SIZE:-1920x1080}"
 big="${BIG:-3840x2160}"
 small="${SMALL:-192x108}"
 work=/tmp/votes_results
-scenes=/tmp/votes_scenes
-mkdir -p "$out" "$work" "$scenes"
-nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader 2>/dev/null | tee "$work/gpu.txt"
-for n in 100 1000 10000 100000; do "$bin" generate --primitives $n -o "$scenes/generated_$n.json" >/dev/null; done
-bench() {  # LABEL ENV ARGS...
-  local label=$1 environment=$2
-  shift 2
-  echo "== $label"
-  timeout 150 env "$environment" "$bin" bench "$@" --json "$work/$label.json" 2>&1 |
-    grep -E "accelerated|passes|error" | grep -v "^wrote"
-  tar czf "$out/res.tgz" -C "$work" .
-}
+source "$(dirname "$0")/device_cases.sh"
 for variant in default:X=1 branch_vote:RAYMARCH_BRANCH_VOTE=on guard_vote_off:RAYMARCH_GUARD_VOTE=off; do
   label=${variant%%:*} environment=${variant#*:}
   bench "${label}_thesis_1080p" "$environment" scenes/thesis.json --time 1 --size "$size" --aa on --bounces 2 \
