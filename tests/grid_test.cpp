@@ -402,6 +402,9 @@ TEST(Grid, ChainsGiveTheInterpretersImage) {
     EXPECT_EQ(e.y & ~render::kGridEntryHead, ranges[6].end);
   }
   EXPECT_EQ(flagged, 1u);
+  options.walkedMembers = false;  // members for the interpreter: no grid, as the default asks below 1 000
+  EXPECT_FALSE(render::buildSceneGrid(gpu, options).usable());
+  options.walkedMembers = true;
   options.chains = false;
   EXPECT_EQ(render::buildSceneGrid(gpu, options).walked, 3u);
 

@@ -234,9 +234,10 @@ void prepareScene(const scene::Scene& scene, double timeSeconds, const Accelerat
   out.grid.cellSize = 0.0f;  // not usable() unless built below
   if (!out.compiledWalk && grid) {
     flattenScene(scene, timeSeconds, options, out.gpu);
-    buildSceneGrid(out.gpu, gridOptions(), out.grid);
-    if (out.grid.usable() && (acceleration.grid || large || out.grid.walked == 0)) return;
-    out.grid.cellSize = 0.0f;
+    GridOptions gridSettings = gridOptions();
+    gridSettings.walkedMembers = acceleration.grid || large;
+    buildSceneGrid(out.gpu, gridSettings, out.grid);
+    if (out.grid.usable()) return;
   }
   // NOTE: a scene the grid does not take is flattened a second time, with the hierarchy.
   options.hierarchy = !out.compiledWalk;

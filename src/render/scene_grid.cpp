@@ -285,6 +285,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
     grid.chains += chain ? 1 : 0;
     grid.walked += !chain && bounded[m].end - bounded[m].begin > 1 ? 1 : 0;
   }
+  if (grid.walked > 0 && !options.walkedMembers) return;
 
   // The cell side for about cellsPerMember cells a member over the members' box, then made
   // larger until the grid (grown by the margin) fits the limits.

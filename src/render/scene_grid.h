@@ -89,6 +89,9 @@ struct GridOptions {
   // Chains of unions of primitives flagged (see above); false: every member of more than one
   // record is the interpreter's (RAYMARCH_GRID_CHAINS=off, for A/B measurements).
   bool chains = true;
+  // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
+  // found before the cells are built.
+  bool walkedMembers = true;
 };
 
 // Where the member's records are a chain (see above): the number of its primitives (>= 2),
