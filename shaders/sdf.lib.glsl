@@ -848,7 +848,7 @@ uniform float uGridMargin;
 uniform int uGridGlobals;
 
 // The flag of an entry's y (render::kGridEntryHead): the member [x, y & ~GRID_ENTRY_HEAD) is
-// a chain of unions and smooth unions of primitives, which the list loop takes itself.
+// a chain of primitives and binary operators, which the list loop takes itself.
 const uint GRID_ENTRY_HEAD = 0x80000000u;
 
 #ifndef SDF_GRID_NO_WALK
@@ -1005,11 +1005,25 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       vec4 extra = nodes[i].extra;
       vec3 q = nodePoint(i, pWorld);
       float ceiling = link ? value + extra.y + 1e-5 * abs(value) : best;
+#ifdef SDF_GRID_CHAIN_OPERATORS
+      // A chain's primitive that its operator (the next record) combines: never left out.
+      bool combined = link && i != chainStart && extra.w <= 0.0;
+      if (combined) ceiling = 3.0e38;
+#endif
       if (!primitiveBeyond(header.x, extra, q, ceiling)) {
         ++gPrimitiveEvaluations;
         float d = primitiveShape(header.x, q, nodes[i].p0, nodes[i].p1, header.z) * extra.x;
-        valueWord = value <= d ? valueWord : header.y | (uint(i) << OBJECT_SHIFT);
-        value = extra.y > 0.0 && link ? opSmoothMin(value, d, extra.y) : min(value, d);
+        uint word = header.y | (uint(i) << OBJECT_SHIFT);
+#ifdef SDF_GRID_CHAIN_OPERATORS
+        if (combined) {
+          uvec4 combiner = nodes[i + 1].header;
+          walkCombine(combiner.x, nodes[i + 1].p0.x, combiner.y, value, valueWord, d, word);
+        } else
+#endif
+        {
+          valueWord = value <= d ? valueWord : word;
+          value = extra.y > 0.0 && link ? opSmoothMin(value, d, extra.y) : min(value, d);
+        }
       }
     }
 #ifndef SDF_GRID_NO_WALK

@@ -317,13 +317,15 @@ TEST(Grid, TheDefaultAboveTheCompiledWalk) {
   EXPECT_FALSE(render::prepareScene(large, 0.0, treeWalk).grid.usable());
   EXPECT_FALSE(render::prepareScene(large, 0.0, render::Acceleration::none()).grid.usable());
 
-  // Members for the interpreter (here 40 subtractions): the tree walk below kGridMinPrimitives.
+  // Members for the interpreter (here 40 boxes minus a union of two spheres: no chain): the
+  // tree walk below kGridMinPrimitives.
   auto carved = [](int count) {
     std::string text = R"({"scene": {"type": "union", "children": [{"type": "plane", "offset": -1})";
     for (int i = 0; i < count; ++i)
       text += R"(, {"type": "subtraction", "translate": [)" + std::to_string(3 * (i % 20)) + ", 0, " +
               std::to_string(3 * (i / 20)) +
-              R"(], "children": [{"type": "box", "halfSize": [1, 1, 1]}, {"type": "sphere", "radius": 1.2}]})";
+              R"(], "children": [{"type": "box", "halfSize": [1, 1, 1]}, {"type": "union", "children": [)"
+              R"({"type": "sphere", "radius": 0.6, "translate": [0.5, 0, 0]}, {"type": "sphere", "radius": 0.6}]}]})";
     return scene::parseScene(text + "]}}", "carved.json");
   };
   const render::PreparedScene mixed = render::prepareScene(carved(40), 0.0, render::Acceleration{});
@@ -373,40 +375,47 @@ TEST(Grid, SameImageAsNaive) {
   }
 }
 
-// Chains (GridOptions::chains): a member that is a union or smooth union of primitives in a
-// chain is flagged, and the shader's list loop takes its primitives itself instead of the
-// interpreter, with the same operations in the same order: the same image and the same work
-// as the grid without them (RAYMARCH_GRID_CHAINS=off), and the kernel without the interpreter
-// where every member is a primitive or a chain (the generated scenes).
+// Chains (GridOptions::chains): a member that is a chain of primitives and binary operators
+// (a smooth cluster, a subtraction) is flagged, and the shader's list loop takes its
+// primitives itself instead of the interpreter, with the same operations in the same order:
+// the same image and the same work as the grid without them (RAYMARCH_GRID_CHAINS=off), and
+// the kernel without the interpreter where every member is a primitive or a chain (the
+// generated scenes).
 TEST(Grid, ChainsGiveTheInterpretersImage) {
   const scene::Scene members = scene::parseScene(kMembers, "members.json");
   const render::GpuScene gpu = render::flattenScene(members, 0.0, {.guards = true, .hierarchy = false});
   const std::vector<render::RecordRange> ranges = render::topLevelMembers(gpu);
   ASSERT_EQ(ranges.size(), 9u);
-  // The floor, the capsule, the group's four; the smooth cluster of two spheres; the
-  // subtraction and the twisted group are the interpreter's.
+  // The floor, the capsule, the group's four; the smooth cluster of two spheres and the
+  // subtraction (a box minus a sphere) are chains, the twisted group is the interpreter's.
   std::vector<std::uint32_t> lengths;
-  for (const render::RecordRange& m : ranges) lengths.push_back(render::chainLength(gpu, m));
-  EXPECT_EQ(lengths, (std::vector<std::uint32_t>{0, 0, 0, 0, 0, 0, 2, 0, 0}));
+  std::vector<bool> others;
+  for (const render::RecordRange& m : ranges) {
+    bool other = false;
+    lengths.push_back(render::chainLength(gpu, m, &other));
+    others.push_back(other);
+  }
+  EXPECT_EQ(lengths, (std::vector<std::uint32_t>{0, 0, 0, 0, 0, 0, 2, 2, 0}));
+  EXPECT_EQ(others, (std::vector<bool>{false, false, false, false, false, false, false, true, false}));
   render::GridOptions options;
   options.minMembers = 4;
   const render::SceneGrid grid = render::buildSceneGrid(gpu, options);
   ASSERT_TRUE(grid.usable());
-  EXPECT_EQ(grid.chains, 1u);
-  EXPECT_EQ(grid.walked, 2u);
-  size_t flagged = 0;
+  EXPECT_EQ(grid.chains, 2u);
+  EXPECT_EQ(grid.chainOperators, 1u);
+  EXPECT_EQ(grid.walked, 1u);
+  std::vector<size_t> flagged;
   for (const glm::uvec2& e : grid.bvhMembers) {
     if (!(e.y & render::kGridEntryHead)) continue;
-    ++flagged;
-    EXPECT_EQ(e.x, ranges[6].begin);
-    EXPECT_EQ(e.y & ~render::kGridEntryHead, ranges[6].end);
+    for (size_t k : {size_t{6}, size_t{7}})
+      if (e.x == ranges[k].begin && (e.y & ~render::kGridEntryHead) == ranges[k].end) flagged.push_back(k);
   }
-  EXPECT_EQ(flagged, 1u);
+  EXPECT_EQ(flagged.size(), 2u);
   options.walkedMembers = false;  // members for the interpreter: no grid, as the default asks below 1 000
   EXPECT_FALSE(render::buildSceneGrid(gpu, options).usable());
   options.walkedMembers = true;
   options.chains = false;
-  EXPECT_EQ(render::buildSceneGrid(gpu, options).walked, 3u);
+  EXPECT_EQ(render::buildSceneGrid(gpu, options).walked, 3u);  // the cluster, the subtraction, the twist
 
   // A generated scene: its smooth clusters are chains, so the interpreter is left out.
   const scene::Scene s = scene::parseScene(scene::generateScene(300, 3), "generated.json");
@@ -415,6 +424,7 @@ TEST(Grid, ChainsGiveTheInterpretersImage) {
   ASSERT_TRUE(generated.usable());
   EXPECT_GE(generated.chains, 5u);
   EXPECT_EQ(generated.walked, 0u);
+  EXPECT_EQ(generated.chainOperators, 0u);  // unions and smooth unions alone: no operator code
   for (const std::string& text : {std::string(kMembers), scene::generateScene(300, 3)}) {
     SCOPED_TRACE(text.substr(0, 60));
     const scene::Scene scene = scene::parseScene(text, "scene.json");

@@ -261,6 +261,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +
                               (grid && noShadowBvh ? "#define SDF_GRID_NO_SHADOW_BVH\n" : "") +
                               (grid && prepared_.grid.walked == 0 ? "#define SDF_GRID_NO_WALK\n" : "") +
+                              (grid && prepared_.grid.chainOperators > 0 ? "#define SDF_GRID_CHAIN_OPERATORS\n" : "") +
                               (compiled || allOps ? "" : walkOpDefines(gpu));
   try {
     program_ = &programFor(defines, gpu.shaderCode, compiled ? compiledWalkCode(gpu) : "");

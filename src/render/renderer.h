@@ -84,8 +84,8 @@ struct Acceleration {
   // near its cell; guards stay inside members, tile culling is off (nothing left to cull).
   // `grid`: above the compiled walk's limit, whatever the size (`render --grid`);
   // `gridLarge` (the default): above the compiled walk's limit where every member is a
-  // primitive or a chain of unions of primitives (SceneGrid::walked 0: the grid's kernel
-  // holds no interpreter), else from kGridMinPrimitives primitives on.
+  // primitive or a chain of primitives (SceneGrid::walked 0: the grid's kernel holds no
+  // interpreter), else from kGridMinPrimitives primitives on.
   // NOTE: on an NVIDIA H200 with chains (2026-12-16, docs/performance.md) 100 generated
   // primitives took 12.1 ms with the grid against the tree walk's 30.5 ms; with members for
   // the interpreter the grid was 0.96x the tree walk's speed at 100 and 1.27x at 1 000

@@ -176,7 +176,8 @@ std::uint32_t spreadBits(std::uint32_t v) {
 
 }  // namespace
 
-std::uint32_t chainLength(const GpuScene& gpu, RecordRange member) {
+std::uint32_t chainLength(const GpuScene& gpu, RecordRange member, bool* otherOperators) {
+  if (otherOperators) *otherOperators = false;
   std::uint32_t first = member.begin;
   const std::vector<GpuNode>& nodes = gpu.nodes;
   if (member.end > nodes.size() || member.end >= kGridEntryHead || member.end - member.begin < 3) return 0;
@@ -186,16 +187,26 @@ std::uint32_t chainLength(const GpuScene& gpu, RecordRange member) {
     ++first;
   }
   auto primitive = [&](std::uint32_t i) { return nodes[i].header.x < kOpUnion && nodes[i].header.x != kOpCustom; };
+  auto binary = [](std::uint32_t op) {
+    return (op >= kOpUnion && op <= kOpSmoothSubtraction) || (op >= kOpChamferUnion && op <= kOpRoundSubtraction);
+  };
   if (member.end <= first || (member.end - first) % 2 == 0 || !primitive(first)) return 0;
-  // Each further primitive is the right operand that its union or smooth union combines in one
-  // step (GpuNode::extra: w 1, y the operator's reach).
+  // Each further primitive is the right operand of the binary operator after it: one that its
+  // union or smooth union combines in one step (GpuNode::extra: w 1, y the operator's reach),
+  // or any other (the operator's record then does it).
+  bool others = false;
   for (std::uint32_t i = first + 1; i < member.end; i += 2) {
     const GpuNode& operand = nodes[i];
     const std::uint32_t op = nodes[i + 1].header.x;
-    if (!primitive(i) || operand.extra.w <= 0.0f || (op != kOpUnion && op != kOpSmoothUnion) ||
-        operand.extra.y != (op == kOpUnion ? 0.0f : nodes[i + 1].p0.x))
-      return 0;
+    if (!primitive(i) || !binary(op)) return 0;
+    if (operand.extra.w > 0.0f) {
+      if ((op != kOpUnion && op != kOpSmoothUnion) || operand.extra.y != (op == kOpUnion ? 0.0f : nodes[i + 1].p0.x))
+        return 0;
+    } else {
+      others = true;
+    }
   }
+  if (otherOperators) *otherOperators = others;
   return (member.end - first + 1) / 2;
 }
 
@@ -280,9 +291,11 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   heads.resize(bounded.size());
   for (const glm::uvec2& g : globals) grid.walked += g.y - g.x > 1 ? 1 : 0;
   for (size_t m = 0; m < bounded.size(); ++m) {
-    const bool chain = options.chains && chainLength(gpu, bounded[m]) > 0;
+    bool others = false;
+    const bool chain = options.chains && chainLength(gpu, bounded[m], &others) > 0;
     heads[m] = chain ? kGridEntryHead : 0u;
     grid.chains += chain ? 1 : 0;
+    grid.chainOperators += chain && others ? 1 : 0;
     grid.walked += !chain && bounded[m].end - bounded[m].begin > 1 ? 1 : 0;
   }
   if (grid.walked > 0 && !options.walkedMembers) return;

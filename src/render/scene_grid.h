@@ -23,12 +23,13 @@
 // whose penumbra needs the distance exact up to t/k, go through a BVH of the members' boxes
 // where the cell's bound falls short of that.
 //
-// A member that is a chain of unions and smooth unions of primitives (a smooth cluster: the
-// first primitive, then each further one followed by its operator, every one combined in one
-// step, GpuNode::extra) is flagged as one (kGridEntryHead): the shader's list loop then takes
-// its primitives one by one itself, as the interpreter would (the same operations in the same
-// order), so that a SIMD group whose invocations sit in different cells runs one loop body a
-// primitive instead of the interpreter's loop inside the list's.
+// A member that is a chain of primitives (the first primitive, then each further one followed
+// by its binary operator: a smooth cluster, whose unions and smooth unions combine each one in
+// one step, GpuNode::extra; or a box minus a sphere) is flagged as one (kGridEntryHead): the
+// shader's list loop then takes its primitives one by one itself, as the interpreter would
+// (the same operations in the same order), so that a SIMD group whose invocations sit in
+// different cells runs one loop body a primitive instead of the interpreter's loop inside the
+// list's.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -86,7 +87,7 @@ struct GridOptions {
   std::size_t minMembers = 8;
   int maxCellsPerAxis = 512;
   std::size_t maxCells = std::size_t{1} << 22;
-  // Chains of unions of primitives flagged (see above); false: every member of more than one
+  // Chains of primitives flagged (see above); false: every member of more than one
   // record is the interpreter's (RAYMARCH_GRID_CHAINS=off, for A/B measurements).
   bool chains = true;
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
@@ -96,8 +97,9 @@ struct GridOptions {
 
 // Where the member's records are a chain (see above): the number of its primitives (>= 2),
 // the first just after the member's guard (if it has one), each further one two records after
-// the last (its operator between). Else 0.
-std::uint32_t chainLength(const GpuScene& gpu, RecordRange member);
+// the last (its operator between). Else 0. `otherOperators`: whether some operator of the chain
+// is not a union or smooth union that combines its operand in one step.
+std::uint32_t chainLength(const GpuScene& gpu, RecordRange member, bool* otherOperators = nullptr);
 
 // An allocator that leaves new elements uninitialised (resize() of a list that is written
 // in full right after: at 100 000 members it saves zeroing 20 MB of a 50 ms rebuild).
@@ -124,6 +126,9 @@ struct SceneGrid {
   float margin = 0.0f;
   std::size_t members = 0;  // bounded members in the grid
   std::size_t chains = 0;   // of them, listed as chains (GridOptions::chains)
+  // Of those, chains with other operators than one-step unions: with none, the shader leaves
+  // their code out (SDF_GRID_CHAIN_OPERATORS).
+  std::size_t chainOperators = 0;
   // Members the interpreter walks (ranges of more than one record that are not chains,
   // unbounded ones too): with none, the shader leaves the interpreter out (SDF_GRID_NO_WALK).
   std::size_t walked = 0;
