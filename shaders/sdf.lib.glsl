@@ -489,8 +489,10 @@ vec3 nodePoint(int i, vec3 p) {
 // code that runs every branch at every record (all the scene's shapes at each primitive
 // record); a vote's result is the same across the group, so that branch could stay a branch,
 // and a group whose invocations are at the same record (the tree walk's guard vote) would run
-// that record's branch alone. Not measured on a GPU yet; on llvmpipe, which runs every branch
-// for all its lanes anyway, the votes cost 1.2x to 1.6x (the same image).
+// that record's branch alone. Measured on an NVIDIA H200 (2026-12-16, docs/performance.md):
+// the reference frame 4.746 against 4.959 ms, the tree walk at 100 generated primitives 38.16
+// against 30.45 ms, hence off; on llvmpipe, which runs every branch for all its lanes anyway,
+// the votes cost 1.2x to 1.6x (the same image).
 // WALK_ELSE joins a chain of cases where the vote is off (an else-if chain, as before), and
 // leaves them independent ifs where it is on (WALK_CASE is then two ifs, which an else
 // cannot follow); WALK_LAST_CASE is the chain's plain else where it is off.
