@@ -111,6 +111,7 @@ uniform float uShadowK;
 uniform int uShadowMaxSteps;
 uniform float uShadowOffset;
 uniform float uUmbra;
+uniform int uUmbraExit;        // 1: a soft-shadow ray ends once res <= uUmbra (accelerated)
 uniform float uNormalEpsilon;
 uniform int uBounces;
 uniform int uSupersample;      // 1: 2x2 grid per pixel
@@ -449,6 +450,12 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
             shadow = uUmbra;
           } else if (uSoftShadows == 1 && shadowT > 0.0) {
             res = min(res, uShadowK * d / shadowT);
+            // Down to the umbra: later samples only lower res, and the factor is
+            // max(res, uUmbra), or uUmbra at a hit. Either way uUmbra, so the ray ends here.
+            if (uUmbraExit == 1 && res <= uUmbra) {
+              ended = true;
+              shadow = uUmbra;
+            }
           }
         }
         if (!ended) {

@@ -492,10 +492,10 @@ TEST(Acceleration, EachPartAloneKeepsTheImage) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 48, h = 27;
   const Rendered naive = renderWith(s, render::Acceleration::none(), w, h);
-  const Rendered guards = renderWith(s, {true, false, false, false, false, false, false}, w, h);
-  const Rendered cone = renderWith(s, {true, true, false, false, false, false, false}, w, h);
-  const Rendered culled = renderWith(s, {true, false, true, false, false, false, false}, w, h);
-  const Rendered grid = renderWith(s, {false, false, false, false, false, true, false}, w, h);
+  const Rendered guards = renderWith(s, {true, false, false, false, false, false, false, false}, w, h);
+  const Rendered cone = renderWith(s, {true, true, false, false, false, false, false, false}, w, h);
+  const Rendered culled = renderWith(s, {true, false, true, false, false, false, false, false}, w, h);
+  const Rendered grid = renderWith(s, {false, false, false, false, false, true, false, false}, w, h);
   const Rendered all = renderWith(s, render::Acceleration{}, w, h);
   for (const Rendered* r : {&guards, &cone, &culled, &grid, &all}) {
     EXPECT_LE(differingShare(naive.color, r->color), 0.015);
@@ -507,6 +507,41 @@ TEST(Acceleration, EachPartAloneKeepsTheImage) {
   EXPECT_LT(culled.stats.meanPrimitivesPerPixel, guards.stats.meanPrimitivesPerPixel);
   // A culled subtree gives no box distance at all, so steps can only grow longer, not shorter.
   EXPECT_LE(culled.stats.meanStepsPerPixel, guards.stats.meanStepsPerPixel);
+}
+
+// The umbra exit (Acceleration::umbraExit) ends a soft-shadow ray once its penumbra estimate
+// is at the umbra's factor: the same image to the bit, the same camera rays, fewer scene
+// evaluations. On the compiled walk (48 generated primitives), the members' grid (300) and a
+// naive frame with only the exit, each with and without it; in the Shadow view too.
+TEST(Acceleration, TheUmbraExitKeepsTheImageWithFewerEvaluations) {
+  const scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
+  const scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  render::Acceleration onlyExit = render::Acceleration::none();
+  onlyExit.umbraExit = true;
+  const std::pair<const scene::Scene*, render::Acceleration> cases[] = {
+      {&small, render::Acceleration{}}, {&large, render::Acceleration{}}, {&small, onlyExit}};
+  for (const auto& [s, with] : cases) {
+    render::Acceleration without = with;
+    without.umbraExit = false;
+    const Rendered a = renderWith(*s, with, 64, 36);
+    const Rendered b = renderWith(*s, without, 64, 36);
+    EXPECT_EQ(a.color, b.color);
+    EXPECT_EQ(a.surface, b.surface);
+    EXPECT_EQ(a.stats.meanStepsPerPixel, b.stats.meanStepsPerPixel);
+    EXPECT_LT(a.stats.meanEvaluationsPerPixel, 0.99 * b.stats.meanEvaluationsPerPixel);
+    EXPECT_EQ(a.stats.cutPixels, 0.0);
+  }
+  // The shadow factor itself, where the exit decides it.
+  scene::Scene shadowView = large;
+  shadowView.settings.view = render::DebugView::Shadow;
+  render::Acceleration without;
+  without.umbraExit = false;
+  const Rendered a = renderWith(shadowView, render::Acceleration{}, 64, 36);
+  const Rendered b = renderWith(shadowView, without, 64, 36);
+  EXPECT_EQ(a.color, b.color);
+  int umbra = 0;
+  for (size_t i = 0; i < a.color.size(); i += 4) umbra += std::abs(a.color[i] - large.settings.umbra) < 1e-6f;
+  EXPECT_GT(umbra, 50) << "pixels in the umbra, where the exit ends rays";
 }
 
 // Operand bounds (FlattenOptions::operandBounds) leave a union's or smooth union's right

@@ -327,6 +327,13 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glUniform1i(u("uShadowMaxSteps"), s.shadowMaxSteps);
   glUniform1f(u("uShadowOffset"), s.shadowOffset);
   glUniform1f(u("uUmbra"), s.umbra);
+  // RAYMARCH_UMBRA_EXIT=off: soft-shadow rays run to the light or a hit (an A/B measurement
+  // of the grid's frames, which bench --parts does not split; the same image).
+  static const bool umbraExitOff = [] {
+    const char* text = std::getenv("RAYMARCH_UMBRA_EXIT");
+    return text && std::string(text) == "off";
+  }();
+  glUniform1i(u("uUmbraExit"), acceleration_.umbraExit && !umbraExitOff ? 1 : 0);
   glUniform1f(u("uNormalEpsilon"), s.normalEpsilon);
   glUniform1i(u("uBounces"), std::clamp(s.bounces, 0, kMaxBounces));
   glUniform1i(u("uSupersample"), s.supersample ? 1 : 0);

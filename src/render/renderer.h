@@ -92,13 +92,17 @@ struct Acceleration {
   // (H100), hence the larger size there.
   bool grid = false;
   bool gridLarge = true;
-  static Acceleration none() { return {false, false, false, false, false, false, false}; }
+  // A soft-shadow ray ends once its penumbra estimate is down to the umbra's factor: every
+  // later sample can only lower the estimate, and the light factor is max(estimate, umbra),
+  // so the result is the same to the bit, in fewer steps.
+  bool umbraExit = true;
+  static Acceleration none() { return {false, false, false, false, false, false, false, false}; }
   static Acceleration withGrid() {
     Acceleration a;
     a.grid = true;
     return a;
   }
-  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge; }
+  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit; }
 };
 
 // The scene size (primitives) from which the accelerated renderer uses the members' grid by
