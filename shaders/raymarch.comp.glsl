@@ -38,7 +38,7 @@ uniform int uUseConeStart;  // 1: camera rays start at their tile's distance
 uniform int uUseTileCulls;  // 1: the pre-pass lists culled subtrees, camera rays skip them
 uniform int uPrePass;       // 1: the pre-pass ran for this frame
 // 0: the whole image as set (the naive path), 1: primary, 2: refine (the list's samples),
-// 3: cone, 4: the refine list (the pixels that get the 2x2 grid)
+// 3: cone, 4: the refine list (the pixels that get the 2x2 grid), 5: the bounce queue's rays
 uniform int uPass;
 const int CONE_TILE = 8;
 // A tile whose cone reaches uMaxDistance without touching a surface: its rays all miss.
@@ -90,6 +90,27 @@ layout(std430, binding = 12) buffer RefineList {
   uint refinePixels[];
 };
 const uint GROUP_INVOCATIONS = uint(LOCAL_SIZE_X * LOCAL_SIZE_Y);
+// The bounce queue (render::Acceleration::bounceQueue, cleared before pass 0 or 1): a camera
+// ray of pass 0 or 1 whose first hit reflects ends there and appends its reflection, which
+// pass 5 traces one an invocation (dispatched indirectly, as the refine pass: bounceGroups).
+// Its SIMD group then no longer waits on the longer chains of its reflecting pixels, and the
+// reflections run side by side with each other.
+struct BounceRay {
+  vec4 origin;  // xyz: the reflection ray's origin; w unused
+  vec4 dir;     // xyz: its direction; w: the chain's weight (the first hit's reflectivity)
+  vec3 lit;     // the first hit's colour (radiance's `color` and `previous` there)
+  uint pixel;   // x | y << 16
+};
+layout(std430, binding = 13) buffer BounceQueue {
+  uint bounceCount;
+  uint bounceGroups[3];
+  BounceRay bounceRays[];
+};
+uniform int uDeferBounces;      // 1: camera rays of passes 0 and 1 queue their first reflection
+uniform uint uBounceCapacity;   // bounceRays' length; a ray past it reflects in place
+// Whether this invocation's chain queues its reflection (one camera ray a pixel, shaded).
+bool gDeferBounce = false;
+uint gPixelWord = 0u;
 
 uniform ivec2 uResolution;
 uniform ivec2 uRegionOrigin;   // the pixels this dispatch writes: [origin, end)
@@ -288,18 +309,21 @@ const int PHASE_SHADE_END = 9;
 // phases: every call of sceneDistance is a copy of the whole scene walk in the compiled
 // program (compilers inline them all; the program's size and its compile time grow with the
 // count), and the invocations of a SIMD group in different phases still evaluate together.
-vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
+// A chain may also resume at bounce 1 (pass 5: a queued reflection, `lit` and `weight` its
+// first hit's colour and reflectivity).
+vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, float weight0, out FirstHit first) {
   first.shadow = 1.0;
   first.cell = 0.0;
   first.surface = vec4(0.0, 0.0, 0.0, -1.0);
   first.object = 0u;
   first.steps = 0;
-  vec3 color = vec3(0.0);
-  vec3 previous = vec3(1.0);
+  bool resumed = startBounce > 0;
+  vec3 color = resumed ? lit0 : vec3(0.0);
+  vec3 previous = resumed ? lit0 : vec3(1.0);
   // The reference design's chain (each bounce adds its colour times the previous one over
   // the bounce index), weighted by the product of the reflectivities so far (1 there).
-  float weight = 1.0;
-  int bounce = 0;
+  float weight = resumed ? weight0 : 1.0;
+  int bounce = startBounce;
   int phase = PHASE_MARCH_BEGIN;
   // Sphere tracing: the ray distance, steps taken, their limits, what the last step found.
   float t = 0.0;
@@ -398,6 +422,14 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, out FirstHit first) {
       dir = reflect(dir, n);
       origin = p + n * uShadowOffset;
       ++bounce;
+      if (bounce == 1 && gDeferBounce) {
+        uint entry = atomicAdd(bounceCount, 1u);
+        if (entry < uBounceCapacity) {
+          bounceRays[entry] = BounceRay(vec4(origin, 0.0), vec4(dir, weight), color, gPixelWord);
+          atomicMax(bounceGroups[0], entry / GROUP_INVOCATIONS + 1u);
+          return color;  // pass 5 adds the reflection and writes the pixel
+        }
+      }
       phase = PHASE_MARCH_BEGIN;
       continue;
     }
@@ -571,14 +603,18 @@ const vec2 GRID_OFFSETS[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.
 // The pixel's colour from `samples` camera rays: the 2x2 grid (4), or one ray at the grid's
 // sample `gridSample` (0 to 3), or at the centre (gridSample < 0).
 // NOTE: the kernel's one call of radiance (each call is a copy of the scene walk).
-vec3 pixelColor(ivec2 pixel, int samples, int gridSample, out FirstHit first, out uint steps) {
+// Pass 5: the queued reflection `resume` instead of a camera ray.
+vec3 pixelColor(ivec2 pixel, int samples, int gridSample, BounceRay resume, out FirstHit first, out uint steps) {
   vec3 color = vec3(0.0);
   steps = 0u;
-  float tStart = cameraStart(pixel);
+  float tStart = uPass == 5 ? 0.0 : cameraStart(pixel);
   for (int s = 0; s < samples; ++s) {
     FirstHit sampleHit;
     vec2 offset = samples == 4 ? GRID_OFFSETS[s] : gridSample >= 0 ? GRID_OFFSETS[gridSample] : vec2(0.5);
-    color += radiance(uCameraPosition, cameraRay(vec2(pixel) + offset), tStart, sampleHit);
+    bool resumed = uPass == 5;
+    vec3 origin = resumed ? resume.origin.xyz : uCameraPosition;
+    vec3 dir = resumed ? resume.dir.xyz : cameraRay(vec2(pixel) + offset);
+    color += radiance(origin, dir, tStart, resumed ? 1 : 0, resume.lit, resume.dir.w, sampleHit);
     steps += uint(sampleHit.steps);
     if (s == 0) first = sampleHit;
   }
@@ -702,14 +738,20 @@ void main() {
     // Pass 2: one sample of a listed pixel an invocation, four in a row a pixel (the work
     // groups in a row, from the list). Else a pixel of the region an invocation: the naive
     // path traces the fixed grid with AA, the primary pass one ray.
+    // Pass 5: one queued reflection an invocation.
     uint index = gl_WorkGroupID.x * GROUP_INVOCATIONS + gl_LocalInvocationIndex;
     int gridSample = -1;
     bool traced = pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y;
+    BounceRay resume = BounceRay(vec4(0.0), vec4(0.0), vec3(0.0), 0u);
     if (uPass == 2) {
       traced = index / 4u < refineCount;
       gridSample = int(index & 3u);
       uint word = traced ? refinePixels[index / 4u] : 0u;
       pixel = ivec2(word & 0xffffu, word >> 16);
+    } else if (uPass == 5) {
+      traced = index < min(bounceCount, uBounceCapacity);
+      if (traced) resume = bounceRays[index];
+      pixel = ivec2(resume.pixel & 0xffffu, resume.pixel >> 16);
     }
     gEvaluations = 0u;
     gPrimitiveEvaluations = 0u;
@@ -717,9 +759,11 @@ void main() {
     FirstHit first;
     uint cameraSteps = 0u;
     int samples = uSupersample == 1 && uPass == 0 ? 4 : 1;
+    gDeferBounce = uDeferBounces == 1 && samples == 1 && (uPass == 0 || uPass == 1) && uDebugView == VIEW_SHADED;
+    gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
     if (traced) {
-      selectTileCulls(pixel);
-      color = pixelColor(pixel, samples, gridSample, first, cameraSteps);
+      if (uPass != 5) selectTileCulls(pixel);
+      color = pixelColor(pixel, samples, gridSample, resume, first, cameraSteps);
     }
     bool cut = gChainCut;
     if (uPass == 2) {
@@ -733,6 +777,14 @@ void main() {
         vec3 sum = sRefineColor[k] + sRefineColor[k + 1u] + sRefineColor[k + 2u] + sRefineColor[k + 3u];
         cut = sRefineCut[k] || sRefineCut[k + 1u] || sRefineCut[k + 2u] || sRefineCut[k + 3u];
         imageStore(uColor, pixel, vec4(pow(max(sum * 0.25, vec3(0.0)), vec3(uInvGamma)), 1.0));
+      }
+    } else if (uPass == 5) {
+      // The pixel's whole chain now: its colour, and the primary colour that the refine list
+      // compares (its object id as pass 1 left it).
+      if (traced) {
+        vec3 shaded = pow(max(color, vec3(0.0)), vec3(uInvGamma));
+        imageStore(uColor, pixel, vec4(shaded, 1.0));
+        imageStore(uPrimary, pixel, vec4(shaded, imageLoad(uPrimary, pixel).a));
       }
     } else if (traced) {
       if (uDebugView == VIEW_SHADED)

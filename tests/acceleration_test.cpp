@@ -492,10 +492,10 @@ TEST(Acceleration, EachPartAloneKeepsTheImage) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 48, h = 27;
   const Rendered naive = renderWith(s, render::Acceleration::none(), w, h);
-  const Rendered guards = renderWith(s, {true, false, false, false, false, false, false, false}, w, h);
-  const Rendered cone = renderWith(s, {true, true, false, false, false, false, false, false}, w, h);
-  const Rendered culled = renderWith(s, {true, false, true, false, false, false, false, false}, w, h);
-  const Rendered grid = renderWith(s, {false, false, false, false, false, true, false, false}, w, h);
+  const Rendered guards = renderWith(s, {true, false, false, false, false, false, false, false, false}, w, h);
+  const Rendered cone = renderWith(s, {true, true, false, false, false, false, false, false, false}, w, h);
+  const Rendered culled = renderWith(s, {true, false, true, false, false, false, false, false, false}, w, h);
+  const Rendered grid = renderWith(s, {false, false, false, false, false, true, false, false, false}, w, h);
   const Rendered all = renderWith(s, render::Acceleration{}, w, h);
   for (const Rendered* r : {&guards, &cone, &culled, &grid, &all}) {
     EXPECT_LE(differingShare(naive.color, r->color), 0.015);
@@ -542,6 +542,48 @@ TEST(Acceleration, TheUmbraExitKeepsTheImageWithFewerEvaluations) {
   int umbra = 0;
   for (size_t i = 0; i < a.color.size(); i += 4) umbra += std::abs(a.color[i] - large.settings.umbra) < 1e-6f;
   EXPECT_GT(umbra, 50) << "pixels in the umbra, where the exit ends rays";
+}
+
+// The bounce queue (Acceleration::bounceQueue) traces the camera rays' first reflections in a
+// pass of their own: the same image, surface and work counters as in place, with AA off (the
+// compiled walk at 48 generated primitives, the members' grid at 300) and with adaptive AA's
+// primary pass (the reference scene, two bounces), in one dispatch and in bands, and where the
+// queue is full (the rest in place).
+TEST(Acceleration, TheBounceQueueKeepsTheImage) {
+  render::Renderer& r = test::renderer();
+  const scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
+  const scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  thesis.settings.bounces = 2;
+  thesis.settings.supersample = true;
+  const int w = 64, h = 36;
+  auto frame = [&](const scene::Scene& s, bool queue, int bands, unsigned limit) {
+    render::Acceleration a;
+    a.bounceQueue = queue;
+    r.setAcceleration(a);
+    r.resize(w, h);
+    r.uploadScene(s, 1.0);
+    r.limitBounceQueue(limit);
+    render::RenderSettings settings = s.settings;
+    if (&s != &thesis) settings.supersample = false;
+    for (int b = 0; b < bands; ++b)
+      r.render({s.camera, s.sky, settings}, glm::ivec4(0, h * b / bands, w, h * (b + 1) / bands - h * b / bands));
+    Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
+    r.resize(w + 1, h);  // the queue's capacity back to the image's
+    r.setAccelerated(true);
+    return out;
+  };
+  for (const scene::Scene* s : {&small, &large, static_cast<const scene::Scene*>(&thesis)}) {
+    const Rendered inPlace = frame(*s, false, 1, ~0u);
+    const Rendered queued = frame(*s, true, 1, ~0u);
+    EXPECT_EQ(queued.color, inPlace.color);
+    EXPECT_EQ(queued.surface, inPlace.surface);
+    EXPECT_EQ(queued.stats.meanStepsPerPixel, inPlace.stats.meanStepsPerPixel);
+    EXPECT_EQ(queued.stats.meanEvaluationsPerPixel, inPlace.stats.meanEvaluationsPerPixel);
+    EXPECT_EQ(queued.stats.meanPrimitivesPerPixel, inPlace.stats.meanPrimitivesPerPixel);
+    EXPECT_EQ(frame(*s, true, 3, ~0u).color, inPlace.color);
+    EXPECT_EQ(frame(*s, true, 1, 40).color, inPlace.color);
+  }
 }
 
 // Operand bounds (FlattenOptions::operandBounds) leave a union's or smooth union's right

@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
   renderCmd->add_flag("--naive", render.naive, "Plain sphere tracing of the whole tree at every step (the baseline)");
   renderCmd->add_flag("--grid", render.grid,
                       "Accelerated with a uniform grid of the top-level union's members from 33 primitives on (the "
-                      "default takes it from 1 000; on an NVIDIA H100 it is slower at 100)")->excludes("--naive");
+                      "default takes it there too where every member is a primitive or a chain of them, else from "
+                      "1 000)")->excludes("--naive");
   auto* gpuFlag = renderCmd->add_flag("--gpu", gpu, "Require a hardware GPU");
   renderCmd->add_flag("--cpu", cpu, "Force Mesa's llvmpipe even where a GPU exists")->excludes(gpuFlag);
 

@@ -112,6 +112,7 @@ Renderer::~Renderer() {
   if (coneTexture_) glDeleteTextures(1, &coneTexture_);
   if (cullBuffer_) glDeleteBuffers(1, &cullBuffer_);
   if (refineBuffer_) glDeleteBuffers(1, &refineBuffer_);
+  if (bounceBuffer_) glDeleteBuffers(1, &bounceBuffer_);
 }
 
 void Renderer::resize(int width, int height) {
@@ -145,6 +146,15 @@ void Renderer::resize(int width, int height) {
   glCreateBuffers(1, &refineBuffer_);
   glNamedBufferData(refineBuffer_, (kRefineHeaderWords + static_cast<GLsizeiptr>(width) * height) * sizeof(GLuint),
                     nullptr, GL_DYNAMIC_COPY);
+ // The bounce queue: its count, pass 5's indirect group counts, 48 bytes a ray (BounceRay),
+  // as many rays as pixels up to the work groups one indirect dispatch may count (65 535).
+  if (bounceBuffer_) glDeleteBuffers(1, &bounceBuffer_);
+  glCreateBuffers(1, &bounceBuffer_);
+  bounceCapacity_ = static_cast<unsigned>(std::min<long long>(static_cast<long long>(width) * height,
+                                                              65535LL * workGroup_.x * workGroup_.y));
+  glNamedBufferData(bounceBuffer_, kRefineHeaderWords * sizeof(GLuint) + static_cast<GLsizeiptr>(bounceCapacity_) * 48,
+                    nullptr, GL_DYNAMIC_COPY);
+  bounceLimit_ = bounceCapacity_;
   if (glGetError() == GL_OUT_OF_MEMORY)
     throw std::runtime_error("not enough GPU memory for a " + std::to_string(width) + "x" +
                              std::to_string(height) + " image");
@@ -355,6 +365,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glBindImageTexture(3, coneTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, cullBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, refineBuffer_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, bounceBuffer_);
   const bool grid = prepared_.grid.usable();
   if (grid) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, gridBuffers_[0]);
@@ -400,8 +411,33 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUniform1i(u("uPrePass"), 1);
   }
   if (passMarks_) passMarks_->mark(1);
+  // The bounce queue where the camera rays are one a pixel (adaptive AA's primary pass, or AA
+  // off) in the shaded view; its pass counts in the image's time.
+  // RAYMARCH_BOUNCE_QUEUE=off: reflections in place (an A/B measurement of the grid's frames).
+  static const bool bounceQueueOff = [] {
+    const char* text = std::getenv("RAYMARCH_BOUNCE_QUEUE");
+    return text && std::string(text) == "off";
+  }();
+  // NOTE: not with the interpreter's tree walk: its guard vote makes a distance depend (in
+  // rounding) on which invocations share its SIMD group, and the queue's order, that of the
+  // appends, changes from frame to frame; the frame would not repeat exactly.
+  const bool bounceQueue = acceleration_.bounceQueue && !bounceQueueOff && s.view == DebugView::Shaded &&
+                           s.bounces > 0 && (adaptive || !s.supersample) && (compiledWalk_ || grid);
+  glUniform1i(u("uDeferBounces"), bounceQueue ? 1 : 0);
+  glUniform1ui(u("uBounceCapacity"), bounceLimit_);
+  if (bounceQueue) {
+    const GLuint header[kRefineHeaderWords] = {0, 0, 1, 1};
+    glNamedBufferSubData(bounceBuffer_, 0, sizeof header, header);
+  }
   glUniform1i(u("uPass"), adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);
+  if (bounceQueue) {
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    glUniform1i(u("uPass"), 5);
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, bounceBuffer_);
+    glDispatchComputeIndirect(sizeof(GLuint));
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
+  }
   if (passMarks_) passMarks_->mark(2);
   if (adaptive) {
     // The pixels that differ from a neighbour into the refine list (pass 4), then their 2x2

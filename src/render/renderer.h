@@ -12,6 +12,7 @@
 
 #include <glm/glm.hpp>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -96,13 +97,19 @@ struct Acceleration {
   // later sample can only lower the estimate, and the light factor is max(estimate, umbra),
   // so the result is the same to the bit, in fewer steps.
   bool umbraExit = true;
-  static Acceleration none() { return {false, false, false, false, false, false, false, false}; }
+  // Camera rays traced one a pixel (AA off, or adaptive AA's primary pass; the shaded view)
+  // whose first hit reflects queue their reflection for a pass of its own, one reflection an
+  // invocation: a SIMD group of camera rays no longer waits on its reflecting pixels' longer
+  // chains. The same image (the same rays, in another dispatch). With the compiled walk and
+  // the members' grid (the interpreter's tree walk keeps its reflections in place).
+  bool bounceQueue = true;
+  static Acceleration none() { return {false, false, false, false, false, false, false, false, false}; }
   static Acceleration withGrid() {
     Acceleration a;
     a.grid = true;
     return a;
   }
-  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit; }
+  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit || bounceQueue; }
 };
 
 // The scene size (primitives) from which the accelerated renderer uses the members' grid by
@@ -154,6 +161,10 @@ class Renderer {
   bool walkCompiled() const { return compiledWalk_; }
   // The members' grid of the last uploadScene (not usable() where none was built).
   const SceneGrid& grid() const { return prepared_.grid; }
+  // At most `rays` reflections in the bounce queue (Acceleration::bounceQueue) from the next
+  // render on, the others traced in place, as when a frame fills the queue (its capacity is
+  // the image's pixels, up to 65 535 work groups). For tests of that path; resize() resets it.
+  void limitBounceQueue(unsigned rays) { bounceLimit_ = std::min(rays, bounceCapacity_); }
 
   // Flattens the scene at time t into the storage buffers. Compiles the shader only when
   // the scene's generated GLSL (its displacement expressions, the opcodes its records use,
@@ -226,6 +237,9 @@ class Renderer {
   unsigned coneTexture_ = 0;     // the cone pre-pass's start distance per tile (R32F)
   unsigned cullBuffer_ = 0;      // per tile: culled guards, pre-pass evaluations (kTileSlotWords)
   unsigned refineBuffer_ = 0;    // edge-adaptive AA's refine list (RefineList in the shader)
+  unsigned bounceBuffer_ = 0;    // the bounce queue (BounceQueue in the shader)
+  unsigned bounceCapacity_ = 0;  // its rays
+  unsigned bounceLimit_ = 0;     // the rays a frame may queue (limitBounceQueue)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
   Acceleration acceleration_;

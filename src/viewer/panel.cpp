@@ -180,6 +180,7 @@ void Viewer::State::drawPanel() {
       changed |= ImGui::Checkbox("tile culling (needs guards; opt-in)", &parts.tileCulling);
       changed |= ImGui::Checkbox("adaptive AA", &parts.adaptiveAA);
       changed |= ImGui::Checkbox("umbra exit (soft shadows)", &parts.umbraExit);
+      changed |= ImGui::Checkbox("bounce queue (reflections in a pass of their own)", &parts.bounceQueue);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
       bool gridChanged = ImGui::Checkbox("members' grid (the default's sizes)", &parts.gridLarge);
