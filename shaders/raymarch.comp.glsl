@@ -111,6 +111,20 @@ uniform uint uBounceCapacity;   // bounceRays' length; a ray past it reflects in
 // Whether this invocation's chain queues its reflection (one camera ray a pixel, shaded).
 bool gDeferBounce = false;
 uint gPixelWord = 0u;
+// The pixel queue (render::Acceleration::pixelQueue, zeroed before pass 0 or 1): where camera
+// rays are one a pixel in the shaded view, an invocation takes pixels one after the other
+// from the region's count (8x4 blocks in order, so that invocations taking theirs together
+// get neighbours) and starts the next pixel's chain as soon as one ends, inside radiance's
+// loop: a SIMD group no longer waits at each pixel for its longest chain.
+layout(std430, binding = 14) buffer PixelQueue { uint pixelNext; };
+uniform int uPixelQueue;
+// Pixels one invocation takes at most (0: no limit). NOTE: llvmpipe ends an invocation's
+// loops after 65 535 iterations in all (gChainCut); the renderer sets 4 there.
+uniform int uPixelQueueCap;
+bool gPixelQueue = false;
+ivec2 gPixel = ivec2(0);     // the queue's pixel that the chain traces now
+uint gQueuedSteps = 0u;      // the camera-ray steps of this invocation's queued pixels
+int gQueuedPixels = 0;
 
 uniform ivec2 uResolution;
 uniform ivec2 uRegionOrigin;   // the pixels this dispatch writes: [origin, end)
@@ -298,6 +312,7 @@ const int PHASE_LIGHT_BEGIN = 6;
 const int PHASE_SHADOW = 7;
 const int PHASE_LIGHT_END = 8;
 const int PHASE_SHADE_END = 9;
+const int PHASE_CHAIN_END = 10;  // `chainColor` is the pixel's (or the queued chain's) colour
 
 // One camera ray with its reflection chain; `first` gets what its first hit tells.
 // The chain of a bounce: sphere tracing from origin along dir (a hit where d < uHitEpsilon t,
@@ -311,6 +326,11 @@ const int PHASE_SHADE_END = 9;
 // count), and the invocations of a SIMD group in different phases still evaluate together.
 // A chain may also resume at bounce 1 (pass 5: a queued reflection, `lit` and `weight` its
 // first hit's colour and reflectivity).
+// With the pixel queue (gPixelQueue) a chain's end writes its pixel, and the loop goes on
+// with the queue's next pixel until the queue is empty.
+void finishQueuedPixel(vec3 color, FirstHit first);
+bool nextQueuedPixel(out vec3 dir, out float tStart);
+
 vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, float weight0, out FirstHit first) {
   first.shadow = 1.0;
   first.cell = 0.0;
@@ -341,9 +361,28 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   vec3 shadowDir = vec3(0.0);
   float lightDistance = 0.0, res = 1.0, shadowT = 0.0, lightShadow = 1.0;
   int shadowSteps = 0;
+  vec3 chainColor = vec3(0.0);
   // NOTE: a bound no chain reaches (each turn takes a step), so that the code after the loop
   // stays in the program: a loop without an exit would let the compiler drop it.
   for (int turn = 0; turn < 0x40000000; ++turn) {
+    if (phase == PHASE_CHAIN_END) {
+      if (!gPixelQueue) return chainColor;
+      finishQueuedPixel(chainColor, first);
+      if ((uPixelQueueCap > 0 && ++gQueuedPixels >= uPixelQueueCap) || !nextQueuedPixel(dir, tStart))
+        return chainColor;
+      // The next pixel's camera ray, from the start.
+      first.shadow = 1.0;
+      first.cell = 0.0;
+      first.surface = vec4(0.0, 0.0, 0.0, -1.0);
+      first.object = 0u;
+      first.steps = 0;
+      origin = uCameraPosition;
+      color = vec3(0.0);
+      previous = vec3(1.0);
+      weight = 1.0;
+      bounce = 0;
+      phase = PHASE_MARCH_BEGIN;
+    }
     // The steps that evaluate nothing, until the next evaluation or the chain's end.
     if (phase == PHASE_MARCH_BEGIN) {
       bool camera = bounce == 0;
@@ -359,10 +398,13 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       if (bounce == 0) {
         first.object = object;
         first.steps = steps;
-        return sky(dir);
+        chainColor = sky(dir);
+      } else {
+        // NOTE: a miss ends the chain with the sky; the origin never moves backwards.
+        chainColor = color + weight * sky(dir) * previous / float(bounce);
       }
-      // NOTE: a miss ends the chain with the sky; the origin never moves backwards.
-      return color + weight * sky(dir) * previous / float(bounce);
+      phase = PHASE_CHAIN_END;
+      continue;
     }
     if (phase == PHASE_HIT) {
       if (bounce == 0) {
@@ -418,7 +460,11 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         weight *= m.color.a;
       }
       previous = lit;
-      if (!(weight > 0.0) || bounce >= uBounces) return color;
+      if (!(weight > 0.0) || bounce >= uBounces) {
+        chainColor = color;
+        phase = PHASE_CHAIN_END;
+        continue;
+      }
       dir = reflect(dir, n);
       origin = p + n * uShadowOffset;
       ++bounce;
@@ -427,7 +473,9 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         if (entry < uBounceCapacity) {
           bounceRays[entry] = BounceRay(vec4(origin, 0.0), vec4(dir, weight), color, gPixelWord);
           atomicMax(bounceGroups[0], entry / GROUP_INVOCATIONS + 1u);
-          return color;  // pass 5 adds the reflection and writes the pixel
+          chainColor = color;  // pass 5 adds the reflection and writes the pixel
+          phase = PHASE_CHAIN_END;
+          continue;
         }
       }
       phase = PHASE_MARCH_BEGIN;
@@ -683,6 +731,45 @@ bool patternMinified(ivec2 pixel, FirstHit first) {
   return first.cell < 2.0 * first.surface.w * angle;
 }
 
+// Pass 0 or 1: the pixel's colour (as shown: gamma-encoded, or a debug view's), its surface
+// and, in pass 1, the primary sample that the refine list compares.
+void storePixel(ivec2 pixel, vec3 color, FirstHit first) {
+  imageStore(uColor, pixel, vec4(color, 1.0));
+  imageStore(uSurface, pixel, first.surface);
+  if (uPass == 1) {
+    float id = first.surface.w < 0.0 ? 0.0 : float(first.object + 1u);
+    imageStore(uPrimary, pixel, vec4(color, patternMinified(pixel, first) ? -id : id));
+  }
+}
+
+void finishQueuedPixel(vec3 color, FirstHit first) {
+  gQueuedSteps += uint(first.steps);
+  storePixel(gPixel, pow(max(color, vec3(0.0)), vec3(uInvGamma)), first);
+}
+
+// The queue's next pixel of the region (gPixel, its camera ray and start), or false once the
+// queue is empty.
+bool nextQueuedPixel(out vec3 dir, out float tStart) {
+  ivec2 block = ivec2(LOCAL_SIZE_X, LOCAL_SIZE_Y);
+  ivec2 blocks = (uRegionEnd - uRegionOrigin + block - 1) / block;
+  uint total = uint(blocks.x * blocks.y) * GROUP_INVOCATIONS;
+  dir = vec3(0.0);
+  tStart = 0.0;
+  for (;;) {
+    uint index = atomicAdd(pixelNext, 1u);
+    if (index >= total) return false;
+    int b = int(index / GROUP_INVOCATIONS), within = int(index % GROUP_INVOCATIONS);
+    ivec2 pixel = uRegionOrigin + ivec2(b % blocks.x, b / blocks.x) * block + ivec2(within % LOCAL_SIZE_X, within / LOCAL_SIZE_X);
+    if (pixel.x >= uRegionEnd.x || pixel.y >= uRegionEnd.y) continue;
+    gPixel = pixel;
+    gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
+    selectTileCulls(pixel);
+    dir = cameraRay(vec2(pixel) + 0.5);
+    tStart = cameraStart(pixel);
+    return true;
+  }
+}
+
 // Refine pass: does this pixel's primary sample differ from a neighbour's (within the region)
 // in object, normal or colour (by more than 0.1, 26/255), or is the depth not linear across
 // it (a step, not the steady growth of a tilted plane), or is its pattern minified (object id
@@ -759,8 +846,16 @@ void main() {
     FirstHit first;
     uint cameraSteps = 0u;
     int samples = uSupersample == 1 && uPass == 0 ? 4 : 1;
-    gDeferBounce = uDeferBounces == 1 && samples == 1 && (uPass == 0 || uPass == 1) && uDebugView == VIEW_SHADED;
+    bool single = samples == 1 && (uPass == 0 || uPass == 1) && uDebugView == VIEW_SHADED;
+    gDeferBounce = uDeferBounces == 1 && single;
+    gPixelQueue = uPixelQueue == 1 && single;
     gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
+    if (gPixelQueue) {
+      vec3 unusedDir;
+      float unusedStart;
+      traced = nextQueuedPixel(unusedDir, unusedStart);
+      pixel = gPixel;
+    }
     if (traced) {
       if (uPass != 5) selectTileCulls(pixel);
       color = pixelColor(pixel, samples, gridSample, resume, first, cameraSteps);
@@ -786,17 +881,14 @@ void main() {
         imageStore(uColor, pixel, vec4(shaded, 1.0));
         imageStore(uPrimary, pixel, vec4(shaded, imageLoad(uPrimary, pixel).a));
       }
+    } else if (gPixelQueue) {
+      cameraSteps = gQueuedSteps;  // its pixels written as their chains ended
     } else if (traced) {
       if (uDebugView == VIEW_SHADED)
         color = pow(max(color, vec3(0.0)), vec3(uInvGamma));
       else
         color = debugColor(first, float(cameraSteps) / float(samples), float(gEvaluations) + tileEvaluationShare(pixel));
-      imageStore(uColor, pixel, vec4(color, 1.0));
-      imageStore(uSurface, pixel, first.surface);
-      if (uPass == 1) {
-        float id = first.surface.w < 0.0 ? 0.0 : float(first.object + 1u);
-        imageStore(uPrimary, pixel, vec4(color, patternMinified(pixel, first) ? -id : id));
-      }
+      storePixel(pixel, color, first);
     }
     addToGroup(0, cameraSteps);
     addToGroup(2, gEvaluations);

@@ -492,10 +492,10 @@ TEST(Acceleration, EachPartAloneKeepsTheImage) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 48, h = 27;
   const Rendered naive = renderWith(s, render::Acceleration::none(), w, h);
-  const Rendered guards = renderWith(s, {true, false, false, false, false, false, false, false, false}, w, h);
-  const Rendered cone = renderWith(s, {true, true, false, false, false, false, false, false, false}, w, h);
-  const Rendered culled = renderWith(s, {true, false, true, false, false, false, false, false, false}, w, h);
-  const Rendered grid = renderWith(s, {false, false, false, false, false, true, false, false, false}, w, h);
+  const Rendered guards = renderWith(s, {true, false, false, false, false, false, false, false, false, false}, w, h);
+  const Rendered cone = renderWith(s, {true, true, false, false, false, false, false, false, false, false}, w, h);
+  const Rendered culled = renderWith(s, {true, false, true, false, false, false, false, false, false, false}, w, h);
+  const Rendered grid = renderWith(s, {false, false, false, false, false, true, false, false, false, false}, w, h);
   const Rendered all = renderWith(s, render::Acceleration{}, w, h);
   for (const Rendered* r : {&guards, &cone, &culled, &grid, &all}) {
     EXPECT_LE(differingShare(naive.color, r->color), 0.015);
@@ -545,11 +545,13 @@ TEST(Acceleration, TheUmbraExitKeepsTheImageWithFewerEvaluations) {
 }
 
 // The bounce queue (Acceleration::bounceQueue) traces the camera rays' first reflections in a
-// pass of their own: the same image, surface and work counters as in place, with AA off (the
-// compiled walk at 48 generated primitives, the members' grid at 300) and with adaptive AA's
-// primary pass (the reference scene, two bounces), in one dispatch and in bands, and where the
-// queue is full (the rest in place).
-TEST(Acceleration, TheBounceQueueKeepsTheImage) {
+// pass of their own, and the pixel queue (Acceleration::pixelQueue) lets an invocation go on
+// to the next pixel as soon as a chain ends: each alone and both give the image, surface and
+// work counters of the frame without them, with AA off (the compiled walk at 48 generated
+// primitives, the members' grid at 300) and with adaptive AA's primary pass (the reference
+// scene, two bounces), in one dispatch and in bands (each band a queue of its own), and where
+// the bounce queue is full (the rest in place).
+TEST(Acceleration, TheQueuesKeepTheImage) {
   render::Renderer& r = test::renderer();
   const scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
@@ -557,9 +559,10 @@ TEST(Acceleration, TheBounceQueueKeepsTheImage) {
   thesis.settings.bounces = 2;
   thesis.settings.supersample = true;
   const int w = 64, h = 36;
-  auto frame = [&](const scene::Scene& s, bool queue, int bands, unsigned limit) {
+  auto frame = [&](const scene::Scene& s, bool bounces, bool pixels, int bands, unsigned limit) {
     render::Acceleration a;
-    a.bounceQueue = queue;
+    a.bounceQueue = bounces;
+    a.pixelQueue = pixels;
     r.setAcceleration(a);
     r.resize(w, h);
     r.uploadScene(s, 1.0);
@@ -574,15 +577,18 @@ TEST(Acceleration, TheBounceQueueKeepsTheImage) {
     return out;
   };
   for (const scene::Scene* s : {&small, &large, static_cast<const scene::Scene*>(&thesis)}) {
-    const Rendered inPlace = frame(*s, false, 1, ~0u);
-    const Rendered queued = frame(*s, true, 1, ~0u);
-    EXPECT_EQ(queued.color, inPlace.color);
-    EXPECT_EQ(queued.surface, inPlace.surface);
-    EXPECT_EQ(queued.stats.meanStepsPerPixel, inPlace.stats.meanStepsPerPixel);
-    EXPECT_EQ(queued.stats.meanEvaluationsPerPixel, inPlace.stats.meanEvaluationsPerPixel);
-    EXPECT_EQ(queued.stats.meanPrimitivesPerPixel, inPlace.stats.meanPrimitivesPerPixel);
-    EXPECT_EQ(frame(*s, true, 3, ~0u).color, inPlace.color);
-    EXPECT_EQ(frame(*s, true, 1, 40).color, inPlace.color);
+    const Rendered inPlace = frame(*s, false, false, 1, ~0u);
+    EXPECT_EQ(inPlace.stats.cutPixels, 0.0);
+    for (const auto& [bounces, pixels] : {std::pair{true, false}, std::pair{false, true}, std::pair{true, true}}) {
+      const Rendered queued = frame(*s, bounces, pixels, 1, ~0u);
+      EXPECT_EQ(queued.color, inPlace.color) << bounces << pixels;
+      EXPECT_EQ(queued.surface, inPlace.surface) << bounces << pixels;
+      EXPECT_EQ(queued.stats.meanStepsPerPixel, inPlace.stats.meanStepsPerPixel);
+      EXPECT_EQ(queued.stats.meanEvaluationsPerPixel, inPlace.stats.meanEvaluationsPerPixel);
+      EXPECT_EQ(queued.stats.meanPrimitivesPerPixel, inPlace.stats.meanPrimitivesPerPixel);
+      EXPECT_EQ(frame(*s, bounces, pixels, 3, ~0u).color, inPlace.color) << bounces << pixels;
+    }
+    EXPECT_EQ(frame(*s, true, true, 1, 40).color, inPlace.color);
   }
 }
 

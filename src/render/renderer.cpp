@@ -113,6 +113,7 @@ Renderer::~Renderer() {
   if (cullBuffer_) glDeleteBuffers(1, &cullBuffer_);
   if (refineBuffer_) glDeleteBuffers(1, &refineBuffer_);
   if (bounceBuffer_) glDeleteBuffers(1, &bounceBuffer_);
+  if (pixelQueueBuffer_) glDeleteBuffers(1, &pixelQueueBuffer_);
 }
 
 void Renderer::resize(int width, int height) {
@@ -366,6 +367,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, cullBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, refineBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, bounceBuffer_);
+  if (!pixelQueueBuffer_) {
+    glCreateBuffers(1, &pixelQueueBuffer_);
+    glNamedBufferData(pixelQueueBuffer_, sizeof(GLuint), nullptr, GL_DYNAMIC_COPY);
+  }
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, pixelQueueBuffer_);
   const bool grid = prepared_.grid.usable();
   if (grid) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, gridBuffers_[0]);
@@ -429,6 +435,18 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     const GLuint header[kRefineHeaderWords] = {0, 0, 1, 1};
     glNamedBufferSubData(bounceBuffer_, 0, sizeof header, header);
   }
+  // The pixel queue, on the same conditions. NOTE: llvmpipe ends an invocation's loops after
+  // 65 535 iterations in all; 4 pixels an invocation stay below that (at 8, 3 pixels of 5 184
+  // of the 100 000-primitive generated scene at 96x54 were cut short).
+  static const bool pixelQueueOff = [] {
+    const char* text = std::getenv("RAYMARCH_PIXEL_QUEUE");
+    return text && std::string(text) == "off";
+  }();
+  const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff && s.view == DebugView::Shaded &&
+                          (adaptive || !s.supersample) && (compiledWalk_ || grid);
+  glUniform1i(u("uPixelQueue"), pixelQueue ? 1 : 0);
+  glUniform1i(u("uPixelQueueCap"), info_.renderer.find("llvmpipe") != std::string::npos ? 4 : 0);
+  if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   glUniform1i(u("uPass"), adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);
   if (bounceQueue) {

@@ -103,13 +103,18 @@ struct Acceleration {
   // chains. The same image (the same rays, in another dispatch). With the compiled walk and
   // the members' grid (the interpreter's tree walk keeps its reflections in place).
   bool bounceQueue = true;
-  static Acceleration none() { return {false, false, false, false, false, false, false, false, false}; }
+  // Where camera rays are one a pixel in the shaded view, each invocation takes pixels from a
+  // queue and starts the next pixel's chain as soon as one ends: a SIMD group no longer waits
+  // at each pixel for its longest chain. The same image. With the compiled walk and the
+  // members' grid, as the bounce queue.
+  bool pixelQueue = true;
+  static Acceleration none() { return {false, false, false, false, false, false, false, false, false, false}; }
   static Acceleration withGrid() {
     Acceleration a;
     a.grid = true;
     return a;
   }
-  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit || bounceQueue; }
+  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit || bounceQueue || pixelQueue; }
 };
 
 // The scene size (primitives) from which the accelerated renderer uses the members' grid by
@@ -240,6 +245,7 @@ class Renderer {
   unsigned bounceBuffer_ = 0;    // the bounce queue (BounceQueue in the shader)
   unsigned bounceCapacity_ = 0;  // its rays
   unsigned bounceLimit_ = 0;     // the rays a frame may queue (limitBounceQueue)
+  unsigned pixelQueueBuffer_ = 0;  // the pixel queue's count (PixelQueue in the shader)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
   Acceleration acceleration_;

@@ -181,6 +181,7 @@ void Viewer::State::drawPanel() {
       changed |= ImGui::Checkbox("adaptive AA", &parts.adaptiveAA);
       changed |= ImGui::Checkbox("umbra exit (soft shadows)", &parts.umbraExit);
       changed |= ImGui::Checkbox("bounce queue (reflections in a pass of their own)", &parts.bounceQueue);
+      changed |= ImGui::Checkbox("pixel queue (the next pixel as soon as a chain ends)", &parts.pixelQueue);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
       bool gridChanged = ImGui::Checkbox("members' grid (the default's sizes)", &parts.gridLarge);
