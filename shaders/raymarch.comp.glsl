@@ -111,11 +111,13 @@ uniform uint uBounceCapacity;   // bounceRays' length; a ray past it reflects in
 // Whether this invocation's chain queues its reflection (one camera ray a pixel, shaded).
 bool gDeferBounce = false;
 uint gPixelWord = 0u;
-// The pixel queue (render::Acceleration::pixelQueue, zeroed before pass 0 or 1): where camera
-// rays are one a pixel in the shaded view, an invocation takes pixels one after the other
-// from the region's count (8x4 blocks in order, so that invocations taking theirs together
-// get neighbours) and starts the next pixel's chain as soon as one ends, inside radiance's
-// loop: a SIMD group no longer waits at each pixel for its longest chain.
+// The pixel queue (render::Acceleration::pixelQueue, zeroed before pass 0 or 1 and before
+// pass 2): where camera rays are one a pixel in the shaded view, an invocation takes pixels
+// one after the other from the region's count (8x4 blocks in order, so that invocations
+// taking theirs together get neighbours) and starts the next pixel's chain as soon as one
+// ends, inside radiance's loop: a SIMD group no longer waits at each pixel for its longest
+// chain. In the refine pass it takes the refine list's pixels so, each with its four samples
+// one after the other (summed in the order of the shared-memory sum without the queue).
 layout(std430, binding = 14) buffer PixelQueue { uint pixelNext; };
 uniform int uPixelQueue;
 // Pixels one invocation takes at most (0: no limit). NOTE: llvmpipe ends an invocation's
@@ -125,6 +127,9 @@ bool gPixelQueue = false;
 ivec2 gPixel = ivec2(0);     // the queue's pixel that the chain traces now
 uint gQueuedSteps = 0u;      // the camera-ray steps of this invocation's queued pixels
 int gQueuedPixels = 0;
+int gQueueSamples = 1;       // chains a queued pixel (4 in the refine pass)
+int gSample = 0;             // the one traced now
+vec3 gSampleSum = vec3(0.0);
 
 uniform ivec2 uResolution;
 uniform ivec2 uRegionOrigin;   // the pixels this dispatch writes: [origin, end)
@@ -326,10 +331,9 @@ const int PHASE_CHAIN_END = 10;  // `chainColor` is the pixel's (or the queued c
 // count), and the invocations of a SIMD group in different phases still evaluate together.
 // A chain may also resume at bounce 1 (pass 5: a queued reflection, `lit` and `weight` its
 // first hit's colour and reflectivity).
-// With the pixel queue (gPixelQueue) a chain's end writes its pixel, and the loop goes on
-// with the queue's next pixel until the queue is empty.
-void finishQueuedPixel(vec3 color, FirstHit first);
-bool nextQueuedPixel(out vec3 dir, out float tStart);
+// With the pixel queue (gPixelQueue) a chain's end goes on to the pixel's next sample, or
+// writes its pixel and goes on with the queue's next pixel, until the queue is empty.
+bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart);
 
 vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, float weight0, out FirstHit first) {
   first.shadow = 1.0;
@@ -366,11 +370,8 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   // stays in the program: a loop without an exit would let the compiler drop it.
   for (int turn = 0; turn < 0x40000000; ++turn) {
     if (phase == PHASE_CHAIN_END) {
-      if (!gPixelQueue) return chainColor;
-      finishQueuedPixel(chainColor, first);
-      if ((uPixelQueueCap > 0 && ++gQueuedPixels >= uPixelQueueCap) || !nextQueuedPixel(dir, tStart))
-        return chainColor;
-      // The next pixel's camera ray, from the start.
+      if (!gPixelQueue || !nextQueuedChain(chainColor, first, dir, tStart)) return chainColor;
+      // The next camera ray, from the start.
       first.shadow = 1.0;
       first.cell = 0.0;
       first.surface = vec4(0.0, 0.0, 0.0, -1.0);
@@ -742,32 +743,54 @@ void storePixel(ivec2 pixel, vec3 color, FirstHit first) {
   }
 }
 
-void finishQueuedPixel(vec3 color, FirstHit first) {
-  gQueuedSteps += uint(first.steps);
-  storePixel(gPixel, pow(max(color, vec3(0.0)), vec3(uInvGamma)), first);
-}
-
-// The queue's next pixel of the region (gPixel, its camera ray and start), or false once the
-// queue is empty.
+// The queue's next pixel (gPixel, its first camera ray and start): of the region in passes 0
+// and 1, of the refine list in pass 2; false once the queue is empty.
 bool nextQueuedPixel(out vec3 dir, out float tStart) {
   ivec2 block = ivec2(LOCAL_SIZE_X, LOCAL_SIZE_Y);
   ivec2 blocks = (uRegionEnd - uRegionOrigin + block - 1) / block;
-  uint total = uint(blocks.x * blocks.y) * GROUP_INVOCATIONS;
+  uint total = uPass == 2 ? refineCount : uint(blocks.x * blocks.y) * GROUP_INVOCATIONS;
   dir = vec3(0.0);
   tStart = 0.0;
   for (;;) {
     uint index = atomicAdd(pixelNext, 1u);
     if (index >= total) return false;
-    int b = int(index / GROUP_INVOCATIONS), within = int(index % GROUP_INVOCATIONS);
-    ivec2 pixel = uRegionOrigin + ivec2(b % blocks.x, b / blocks.x) * block + ivec2(within % LOCAL_SIZE_X, within / LOCAL_SIZE_X);
-    if (pixel.x >= uRegionEnd.x || pixel.y >= uRegionEnd.y) continue;
+    ivec2 pixel;
+    if (uPass == 2) {
+      uint word = refinePixels[index];
+      pixel = ivec2(word & 0xffffu, word >> 16);
+    } else {
+      int b = int(index / GROUP_INVOCATIONS), within = int(index % GROUP_INVOCATIONS);
+      pixel = uRegionOrigin + ivec2(b % blocks.x, b / blocks.x) * block + ivec2(within % LOCAL_SIZE_X, within / LOCAL_SIZE_X);
+      if (pixel.x >= uRegionEnd.x || pixel.y >= uRegionEnd.y) continue;
+    }
     gPixel = pixel;
     gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
+    gSample = 0;
+    gSampleSum = vec3(0.0);
     selectTileCulls(pixel);
-    dir = cameraRay(vec2(pixel) + 0.5);
+    dir = cameraRay(vec2(pixel) + (gQueueSamples == 4 ? GRID_OFFSETS[0] : vec2(0.5)));
     tStart = cameraStart(pixel);
     return true;
   }
+}
+
+bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart) {
+  gQueuedSteps += uint(first.steps);
+  gSampleSum += color;
+  if (++gSample < gQueueSamples) {  // the pixel's next sample
+    dir = cameraRay(vec2(gPixel) + GRID_OFFSETS[gSample]);
+    tStart = cameraStart(gPixel);
+    return true;
+  }
+  vec3 shaded = pow(max(gQueueSamples == 4 ? gSampleSum * 0.25 : gSampleSum, vec3(0.0)), vec3(uInvGamma));
+  if (uPass == 2)
+    imageStore(uColor, gPixel, vec4(shaded, 1.0));
+  else
+    storePixel(gPixel, shaded, first);
+  // NOTE: llvmpipe's loop limit: at most uPixelQueueCap chains an invocation.
+  gQueuedPixels += gQueueSamples;
+  if (uPixelQueueCap > 0 && gQueuedPixels + gQueueSamples > uPixelQueueCap) return false;
+  return nextQueuedPixel(dir, tStart);
 }
 
 // Refine pass: does this pixel's primary sample differ from a neighbour's (within the region)
@@ -848,20 +871,24 @@ void main() {
     int samples = uSupersample == 1 && uPass == 0 ? 4 : 1;
     bool single = samples == 1 && (uPass == 0 || uPass == 1) && uDebugView == VIEW_SHADED;
     gDeferBounce = uDeferBounces == 1 && single;
-    gPixelQueue = uPixelQueue == 1 && single;
+    gPixelQueue = uPixelQueue == 1 && (single || uPass == 2);
     gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
     if (gPixelQueue) {
+      gQueueSamples = uPass == 2 ? 4 : 1;
       vec3 unusedDir;
       float unusedStart;
       traced = nextQueuedPixel(unusedDir, unusedStart);
       pixel = gPixel;
+      gridSample = uPass == 2 ? 0 : -1;
     }
     if (traced) {
       if (uPass != 5) selectTileCulls(pixel);
       color = pixelColor(pixel, samples, gridSample, resume, first, cameraSteps);
     }
     bool cut = gChainCut;
-    if (uPass == 2) {
+    if (gPixelQueue) {
+      cameraSteps = gQueuedSteps;  // its pixels written as their chains ended
+    } else if (uPass == 2) {
       sRefineColor[gl_LocalInvocationIndex] = color;
       sRefineCut[gl_LocalInvocationIndex] = gChainCut;
       memoryBarrierShared();
@@ -881,8 +908,6 @@ void main() {
         imageStore(uColor, pixel, vec4(shaded, 1.0));
         imageStore(uPrimary, pixel, vec4(shaded, imageLoad(uPrimary, pixel).a));
       }
-    } else if (gPixelQueue) {
-      cameraSteps = gQueuedSteps;  // its pixels written as their chains ended
     } else if (traced) {
       if (uDebugView == VIEW_SHADED)
         color = pow(max(color, vec3(0.0)), vec3(uInvGamma));

@@ -465,7 +465,9 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     glUniform1i(u("uPass"), 4);
     glDispatchCompute(groupsX, groupsY, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    // The pixel queue again, over the refine list's pixels, each with its four samples.
+    if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     glUniform1i(u("uPass"), 2);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, refineBuffer_);
     glDispatchComputeIndirect(sizeof(GLuint));
