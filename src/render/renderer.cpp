@@ -147,12 +147,15 @@ void Renderer::resize(int width, int height) {
   glCreateBuffers(1, &refineBuffer_);
   glNamedBufferData(refineBuffer_, (kRefineHeaderWords + static_cast<GLsizeiptr>(width) * height) * sizeof(GLuint),
                     nullptr, GL_DYNAMIC_COPY);
- // The bounce queue: its count, pass 5's indirect group counts, 48 bytes a ray (BounceRay),
-  // as many rays as pixels up to the work groups one indirect dispatch may count (65 535).
+  // The bounce queue: its count, pass 5's indirect group counts, 48 bytes a ray (BounceRay),
+  // as many rays as pixels, up to the work groups one dispatch may count (65 535 on llvmpipe)
+  // and the largest storage block.
   if (bounceBuffer_) glDeleteBuffers(1, &bounceBuffer_);
   glCreateBuffers(1, &bounceBuffer_);
-  bounceCapacity_ = static_cast<unsigned>(std::min<long long>(static_cast<long long>(width) * height,
-                                                              65535LL * workGroup_.x * workGroup_.y));
+  const long long groupLimit = std::max(info_.limits.maxWorkGroupCount[0], 1);
+  const long long blockLimit = std::max((static_cast<long long>(info_.limits.maxStorageBlockBytes) - 16) / 48, 0LL);
+  bounceCapacity_ = static_cast<unsigned>(std::min({static_cast<long long>(width) * height,
+                                                    groupLimit * workGroup_.x * workGroup_.y, blockLimit}));
   glNamedBufferData(bounceBuffer_, kRefineHeaderWords * sizeof(GLuint) + static_cast<GLsizeiptr>(bounceCapacity_) * 48,
                     nullptr, GL_DYNAMIC_COPY);
   bounceLimit_ = bounceCapacity_;
