@@ -91,6 +91,17 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   const char* branchVote = std::getenv("RAYMARCH_BRANCH_VOTE");
   if (branchVote && std::string(branchVote) == "on") defines += "#define SDF_BRANCH_VOTE\n";
   defines_ = defines;
+  // RAYMARCH_UMBRA_EXIT=off, RAYMARCH_BOUNCE_QUEUE=off, RAYMARCH_PIXEL_QUEUE=off: the
+  // accelerated frames without that part (A/B measurements of the grid's frames, which bench
+  // --parts does not split; the same image).
+  auto off = [](const char* name) {
+    const char* text = std::getenv(name);
+    return text && std::string(text) == "off";
+  };
+  umbraExitOff_ = off("RAYMARCH_UMBRA_EXIT");
+  bounceQueueOff_ = off("RAYMARCH_BOUNCE_QUEUE");
+  pixelQueueOff_ = off("RAYMARCH_PIXEL_QUEUE");
+  llvmpipe_ = info.renderer.find("llvmpipe") != std::string::npos;
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
   glCreateBuffers(kBufferCount, buffers_);
@@ -341,13 +352,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glUniform1i(u("uShadowMaxSteps"), s.shadowMaxSteps);
   glUniform1f(u("uShadowOffset"), s.shadowOffset);
   glUniform1f(u("uUmbra"), s.umbra);
-  // RAYMARCH_UMBRA_EXIT=off: soft-shadow rays run to the light or a hit (an A/B measurement
-  // of the grid's frames, which bench --parts does not split; the same image).
-  static const bool umbraExitOff = [] {
-    const char* text = std::getenv("RAYMARCH_UMBRA_EXIT");
-    return text && std::string(text) == "off";
-  }();
-  glUniform1i(u("uUmbraExit"), acceleration_.umbraExit && !umbraExitOff ? 1 : 0);
+  glUniform1i(u("uUmbraExit"), acceleration_.umbraExit && !umbraExitOff_ ? 1 : 0);
   glUniform1f(u("uNormalEpsilon"), s.normalEpsilon);
   glUniform1i(u("uBounces"), std::clamp(s.bounces, 0, kMaxBounces));
   glUniform1i(u("uSupersample"), s.supersample ? 1 : 0);
@@ -422,15 +427,10 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   if (passMarks_) passMarks_->mark(1);
   // The bounce queue where the camera rays are one a pixel (adaptive AA's primary pass, or AA
   // off) in the shaded view; its pass counts in the image's time.
-  // RAYMARCH_BOUNCE_QUEUE=off: reflections in place (an A/B measurement of the grid's frames).
-  static const bool bounceQueueOff = [] {
-    const char* text = std::getenv("RAYMARCH_BOUNCE_QUEUE");
-    return text && std::string(text) == "off";
-  }();
   // NOTE: not with the interpreter's tree walk: its guard vote makes a distance depend (in
   // rounding) on which invocations share its SIMD group, and the queue's order, that of the
   // appends, changes from frame to frame; the frame would not repeat exactly.
-  const bool bounceQueue = acceleration_.bounceQueue && !bounceQueueOff && s.view == DebugView::Shaded &&
+  const bool bounceQueue = acceleration_.bounceQueue && !bounceQueueOff_ && s.view == DebugView::Shaded &&
                            s.bounces > 0 && (adaptive || !s.supersample) && (compiledWalk_ || grid);
   glUniform1i(u("uDeferBounces"), bounceQueue ? 1 : 0);
   glUniform1ui(u("uBounceCapacity"), bounceLimit_);
@@ -441,14 +441,10 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   // The pixel queue, on the same conditions. NOTE: llvmpipe ends an invocation's loops after
   // 65 535 iterations in all; 4 pixels an invocation stay below that (at 8, 3 pixels of 5 184
   // of the 100 000-primitive generated scene at 96x54 were cut short).
-  static const bool pixelQueueOff = [] {
-    const char* text = std::getenv("RAYMARCH_PIXEL_QUEUE");
-    return text && std::string(text) == "off";
-  }();
-  const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff && s.view == DebugView::Shaded &&
+  const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff_ && s.view == DebugView::Shaded &&
                           (adaptive || !s.supersample) && (compiledWalk_ || grid);
   glUniform1i(u("uPixelQueue"), pixelQueue ? 1 : 0);
-  glUniform1i(u("uPixelQueueCap"), info_.renderer.find("llvmpipe") != std::string::npos ? 4 : 0);
+  glUniform1i(u("uPixelQueueCap"), llvmpipe_ ? 4 : 0);
   if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   glUniform1i(u("uPass"), adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);

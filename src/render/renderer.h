@@ -246,6 +246,10 @@ class Renderer {
   unsigned bounceCapacity_ = 0;  // its rays
   unsigned bounceLimit_ = 0;     // the rays a frame may queue (limitBounceQueue)
   unsigned pixelQueueBuffer_ = 0;  // the pixel queue's count (PixelQueue in the shader)
+  bool umbraExitOff_ = false;    // RAYMARCH_UMBRA_EXIT=off, read at construction
+  bool bounceQueueOff_ = false;  // RAYMARCH_BOUNCE_QUEUE=off
+  bool pixelQueueOff_ = false;   // RAYMARCH_PIXEL_QUEUE=off
+  bool llvmpipe_ = false;        // the pixel queue's cap (its loop limit)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
   Acceleration acceleration_;
