@@ -848,7 +848,8 @@ void main() {
     // Pass 2: one sample of a listed pixel an invocation, four in a row a pixel (the work
     // groups in a row, from the list). Else a pixel of the region an invocation: the naive
     // path traces the fixed grid with AA, the primary pass one ray.
-    // Pass 5: one queued reflection an invocation.
+    // Pass 5: one queued reflection an invocation. With the pixel queue (passes 0, 1 and 2)
+    // an invocation takes its pixels from the queue instead (nextQueuedPixel).
     uint index = gl_WorkGroupID.x * GROUP_INVOCATIONS + gl_LocalInvocationIndex;
     int gridSample = -1;
     bool traced = pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y;
