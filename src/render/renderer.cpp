@@ -398,11 +398,13 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   const bool adaptive = acceleration_.adaptiveAA && s.supersample && s.view == DebugView::Shaded;
   const GLuint groupsX = static_cast<GLuint>((end.x - origin.x + workGroup_.x - 1) / workGroup_.x);
   const GLuint groupsY = static_cast<GLuint>((end.y - origin.y + workGroup_.y - 1) / workGroup_.y);
-  if (adaptive) {
-    // The refine list empty: no pixel, and a dispatch of (0, 1, 1) work groups.
+  // A list that a pass fills and the next dispatches indirectly (the refine list, the bounce
+  // queue) made empty: no entry, and a dispatch of (0, 1, 1) work groups.
+  auto emptyList = [](unsigned buffer) {
     const GLuint header[kRefineHeaderWords] = {0, 0, 1, 1};
-    glNamedBufferSubData(refineBuffer_, 0, sizeof header, header);
-  }
+    glNamedBufferSubData(buffer, 0, sizeof header, header);
+  };
+  if (adaptive) emptyList(refineBuffer_);
   renderStartSeconds_ = nowSeconds();
   if (timer_) timer_->begin();
   if (passMarks_) passMarks_->mark(0);
@@ -434,10 +436,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
                            s.bounces > 0 && (adaptive || !s.supersample) && (compiledWalk_ || grid);
   glUniform1i(u("uDeferBounces"), bounceQueue ? 1 : 0);
   glUniform1ui(u("uBounceCapacity"), bounceLimit_);
-  if (bounceQueue) {
-    const GLuint header[kRefineHeaderWords] = {0, 0, 1, 1};
-    glNamedBufferSubData(bounceBuffer_, 0, sizeof header, header);
-  }
+  if (bounceQueue) emptyList(bounceBuffer_);
   // The pixel queue, on the same conditions. NOTE: llvmpipe ends an invocation's loops after
   // 65 535 iterations in all; 4 pixels an invocation stay below that (at 8, 3 pixels of 5 184
   // of the 100 000-primitive generated scene at 96x54 were cut short).
