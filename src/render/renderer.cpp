@@ -105,6 +105,8 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
   glCreateBuffers(kBufferCount, buffers_);
+  glCreateBuffers(1, &pixelQueueBuffer_);
+  glNamedBufferData(pixelQueueBuffer_, sizeof(GLuint), nullptr, GL_DYNAMIC_COPY);
   glCreateBuffers(4, gridBuffers_);
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_READ);
@@ -375,10 +377,6 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, cullBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, refineBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, bounceBuffer_);
-  if (!pixelQueueBuffer_) {
-    glCreateBuffers(1, &pixelQueueBuffer_);
-    glNamedBufferData(pixelQueueBuffer_, sizeof(GLuint), nullptr, GL_DYNAMIC_COPY);
-  }
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, pixelQueueBuffer_);
   const bool grid = prepared_.grid.usable();
   if (grid) {
@@ -432,16 +430,15 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   // NOTE: not with the interpreter's tree walk: its guard vote makes a distance depend (in
   // rounding) on which invocations share its SIMD group, and the queue's order, that of the
   // appends, changes from frame to frame; the frame would not repeat exactly.
-  const bool bounceQueue = acceleration_.bounceQueue && !bounceQueueOff_ && s.view == DebugView::Shaded &&
-                           s.bounces > 0 && (adaptive || !s.supersample) && (compiledWalk_ || grid);
+  const bool queueable = s.view == DebugView::Shaded && (adaptive || !s.supersample) && (compiledWalk_ || grid);
+  const bool bounceQueue = acceleration_.bounceQueue && !bounceQueueOff_ && s.bounces > 0 && queueable;
   glUniform1i(u("uDeferBounces"), bounceQueue ? 1 : 0);
   glUniform1ui(u("uBounceCapacity"), bounceLimit_);
   if (bounceQueue) emptyList(bounceBuffer_);
   // The pixel queue, on the same conditions. NOTE: llvmpipe ends an invocation's loops after
   // 65 535 iterations in all; 4 pixels an invocation stay below that (at 8, 3 pixels of 5 184
   // of the 100 000-primitive generated scene at 96x54 were cut short).
-  const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff_ && s.view == DebugView::Shaded &&
-                          (adaptive || !s.supersample) && (compiledWalk_ || grid);
+  const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff_ && queueable;
   glUniform1i(u("uPixelQueue"), pixelQueue ? 1 : 0);
   glUniform1i(u("uPixelQueueCap"), llvmpipe_ ? 4 : 0);
   if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);

@@ -168,7 +168,8 @@ class Renderer {
   const SceneGrid& grid() const { return prepared_.grid; }
   // At most `rays` reflections in the bounce queue (Acceleration::bounceQueue) from the next
   // render on, the others traced in place, as when a frame fills the queue (its capacity is
-  // the image's pixels, up to 65 535 work groups). For tests of that path; resize() resets it.
+  // the image's pixels, within the driver's work group count and storage block size). For
+  // tests of that path; resize() resets it.
   void limitBounceQueue(unsigned rays) { bounceLimit_ = std::min(rays, bounceCapacity_); }
 
   // Flattens the scene at time t into the storage buffers. Compiles the shader only when
