@@ -81,7 +81,7 @@ layout(std430, binding = 2) readonly buffer Lights { PointLight lights[]; };
 layout(std430, binding = 3) buffer FrameCounters { uint frameCounters[8]; };
 // Edge-adaptive AA's refine list (render::Renderer, cleared before pass 4): pass 4 appends
 // each pixel that gets the 2x2 grid (x | y << 16) and raises the refine pass's work group
-// count, which the renderer dispatches indirectly (refineGroups: x, y, z). Pass 2 then traces
+// count, which the renderer dispatches indirectly (refineGroups: x, y, z; uMaxGroupsX). Pass 2 then traces
 // one sample an invocation, four neighbouring invocations a pixel, so that a SIMD group holds
 // only pixels that refine, and those coherently.
 layout(std430, binding = 12) buffer RefineList {
@@ -108,6 +108,9 @@ layout(std430, binding = 13) buffer BounceQueue {
 };
 uniform int uDeferBounces;      // 1: camera rays of passes 0 and 1 queue their first reflection
 uniform uint uBounceCapacity;   // bounceRays' length; a ray past it reflects in place
+// The indirect passes' (refine, bounce) work groups in a row, at most the driver's maximum
+// count in x (65 535 on llvmpipe): more fill further rows (refineGroups[1], bounceGroups[1]).
+uniform uint uMaxGroupsX;
 // Whether this invocation's chain queues its reflection (one camera ray a pixel, shaded).
 bool gDeferBounce = false;
 uint gPixelWord = 0u;
@@ -473,7 +476,9 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         uint entry = atomicAdd(bounceCount, 1u);
         if (entry < uBounceCapacity) {
           bounceRays[entry] = BounceRay(vec4(origin, 0.0), vec4(dir, weight), color, gPixelWord);
-          atomicMax(bounceGroups[0], entry / GROUP_INVOCATIONS + 1u);
+          uint groups = entry / GROUP_INVOCATIONS + 1u;
+          atomicMax(bounceGroups[0], min(groups, uMaxGroupsX));
+          if (groups > uMaxGroupsX) atomicMax(bounceGroups[1], (groups + uMaxGroupsX - 1u) / uMaxGroupsX);
           chainColor = color;  // pass 5 adds the reflection and writes the pixel
           phase = PHASE_CHAIN_END;
           continue;
@@ -835,7 +840,9 @@ void main() {
     if (pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y && isEdge(pixel)) {
       uint entry = atomicAdd(refineCount, 1u);
       refinePixels[entry] = uint(pixel.x) | (uint(pixel.y) << 16);
-      atomicMax(refineGroups[0], (entry * 4u) / GROUP_INVOCATIONS + 1u);
+      uint groups = (entry * 4u) / GROUP_INVOCATIONS + 1u;
+      atomicMax(refineGroups[0], min(groups, uMaxGroupsX));
+      if (groups > uMaxGroupsX) atomicMax(refineGroups[1], (groups + uMaxGroupsX - 1u) / uMaxGroupsX);
     }
   } else if (uPass == 3) {
     // One invocation a tile of the image, from the one holding the region's first pixel.
@@ -850,7 +857,8 @@ void main() {
     // path traces the fixed grid with AA, the primary pass one ray.
     // Pass 5: one queued reflection an invocation. With the pixel queue (passes 0, 1 and 2)
     // an invocation takes its pixels from the queue instead (nextQueuedPixel).
-    uint index = gl_WorkGroupID.x * GROUP_INVOCATIONS + gl_LocalInvocationIndex;
+    // (The indirect passes' groups fill rows of at most uMaxGroupsX.)
+    uint index = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * GROUP_INVOCATIONS + gl_LocalInvocationIndex;
     int gridSample = -1;
     bool traced = pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y;
     BounceRay resume = BounceRay(vec4(0.0), vec4(0.0), vec3(0.0), 0u);

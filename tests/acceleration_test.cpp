@@ -592,6 +592,40 @@ TEST(Acceleration, TheQueuesKeepTheImage) {
   }
 }
 
+// The indirectly dispatched passes (the refine list, the bounce queue) fill further rows of
+// work groups where they need more than the driver's maximum count in x (on llvmpipe, past
+// 524 280 refine pixels): with rows of 1 and of 3 groups the frame is the same, with and
+// without the pixel queue.
+TEST(Acceleration, TheIndirectPassesSpreadPastTheGroupLimit) {
+  render::Renderer& r = test::renderer();
+  scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  thesis.settings.bounces = 2;
+  thesis.settings.supersample = true;
+  const int w = 64, h = 36;
+  auto frame = [&](bool pixels, unsigned groups) {
+    render::Acceleration a;
+    a.pixelQueue = pixels;
+    r.setAcceleration(a);
+    r.resize(w, h);
+    r.uploadScene(thesis, 1.0);
+    r.limitGroupsX(groups);
+    r.render({thesis.camera, thesis.sky, thesis.settings});
+    Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
+    r.resize(w + 1, h);  // the driver's limit back
+    r.setAccelerated(true);
+    return out;
+  };
+  for (const bool pixels : {false, true}) {
+    const Rendered wide = frame(pixels, ~0u);
+    for (const unsigned groups : {1u, 3u}) {
+      const Rendered rows = frame(pixels, groups);
+      EXPECT_EQ(rows.color, wide.color) << pixels << " " << groups;
+      EXPECT_EQ(rows.stats.meanStepsPerPixel, wide.stats.meanStepsPerPixel) << pixels << " " << groups;
+      EXPECT_EQ(rows.stats.meanEvaluationsPerPixel, wide.stats.meanEvaluationsPerPixel) << pixels << " " << groups;
+    }
+  }
+}
+
 // Operand bounds (FlattenOptions::operandBounds) leave a union's or smooth union's right
 // operand out only where it cannot change the result: at points in and around a generated
 // scene's smooth and plain clusters the C++ evaluator and the shader give the same distance,

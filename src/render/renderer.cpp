@@ -161,17 +161,15 @@ void Renderer::resize(int width, int height) {
   glNamedBufferData(refineBuffer_, (kRefineHeaderWords + static_cast<GLsizeiptr>(width) * height) * sizeof(GLuint),
                     nullptr, GL_DYNAMIC_COPY);
   // The bounce queue: its count, pass 5's indirect group counts, 48 bytes a ray (BounceRay),
-  // as many rays as pixels, up to the work groups one dispatch may count (65 535 on llvmpipe)
-  // and the largest storage block.
+  // as many rays as pixels, up to the largest storage block.
   if (bounceBuffer_) glDeleteBuffers(1, &bounceBuffer_);
   glCreateBuffers(1, &bounceBuffer_);
-  const long long groupLimit = std::max(info_.limits.maxWorkGroupCount[0], 1);
   const long long blockLimit = std::max((static_cast<long long>(info_.limits.maxStorageBlockBytes) - 16) / 48, 0LL);
-  bounceCapacity_ = static_cast<unsigned>(std::min({static_cast<long long>(width) * height,
-                                                    groupLimit * workGroup_.x * workGroup_.y, blockLimit}));
+  bounceCapacity_ = static_cast<unsigned>(std::min(static_cast<long long>(width) * height, blockLimit));
   glNamedBufferData(bounceBuffer_, kRefineHeaderWords * sizeof(GLuint) + static_cast<GLsizeiptr>(bounceCapacity_) * 48,
                     nullptr, GL_DYNAMIC_COPY);
   bounceLimit_ = bounceCapacity_;
+  groupsXLimit_ = static_cast<unsigned>(std::max(info_.limits.maxWorkGroupCount[0], 1));
   if (glGetError() == GL_OUT_OF_MEMORY)
     throw std::runtime_error("not enough GPU memory for a " + std::to_string(width) + "x" +
                              std::to_string(height) + " image");
@@ -434,6 +432,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   const bool bounceQueue = acceleration_.bounceQueue && !bounceQueueOff_ && s.bounces > 0 && queueable;
   glUniform1i(u("uDeferBounces"), bounceQueue ? 1 : 0);
   glUniform1ui(u("uBounceCapacity"), bounceLimit_);
+  glUniform1ui(u("uMaxGroupsX"), groupsXLimit_);
   if (bounceQueue) emptyList(bounceBuffer_);
   // The pixel queue, on the same conditions. NOTE: llvmpipe ends an invocation's loops after
   // 65 535 iterations in all; 4 pixels an invocation stay below that (at 8, 3 pixels of 5 184

@@ -168,9 +168,14 @@ class Renderer {
   const SceneGrid& grid() const { return prepared_.grid; }
   // At most `rays` reflections in the bounce queue (Acceleration::bounceQueue) from the next
   // render on, the others traced in place, as when a frame fills the queue (its capacity is
-  // the image's pixels, within the driver's work group count and storage block size). For
-  // tests of that path; resize() resets it.
+  // the image's pixels, within the driver's storage block size). For tests of that path;
+  // resize() resets it.
   void limitBounceQueue(unsigned rays) { bounceLimit_ = std::min(rays, bounceCapacity_); }
+  // The indirectly dispatched passes (the refine list, the bounce queue) in rows of at most
+  // `groups` work groups from the next render on, as when they need more than the driver's
+  // maximum count in x (65 535 on llvmpipe: 524 280 refine pixels). For tests of that path;
+  // resize() resets it.
+  void limitGroupsX(unsigned groups) { groupsXLimit_ = std::clamp(groups, 1u, groupsXLimit_); }
 
   // Flattens the scene at time t into the storage buffers. Compiles the shader only when
   // the scene's generated GLSL (its displacement expressions, the opcodes its records use,
@@ -246,6 +251,7 @@ class Renderer {
   unsigned bounceBuffer_ = 0;    // the bounce queue (BounceQueue in the shader)
   unsigned bounceCapacity_ = 0;  // its rays
   unsigned bounceLimit_ = 0;     // the rays a frame may queue (limitBounceQueue)
+  unsigned groupsXLimit_ = 1;    // the indirect passes' work groups in a row (limitGroupsX)
   unsigned pixelQueueBuffer_ = 0;  // the pixel queue's count (PixelQueue in the shader)
   bool umbraExitOff_ = false;    // RAYMARCH_UMBRA_EXIT=off, read at construction
   bool bounceQueueOff_ = false;  // RAYMARCH_BOUNCE_QUEUE=off
