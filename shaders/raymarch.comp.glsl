@@ -120,7 +120,8 @@ uint gPixelWord = 0u;
 // taking theirs together get neighbours) and starts the next pixel's chain as soon as one
 // ends, inside radiance's loop: a SIMD group no longer waits at each pixel for its longest
 // chain. In the refine pass it takes the refine list's pixels so, each with its four samples
-// one after the other (summed in the order of the shared-memory sum without the queue).
+// one after the other (summed in the order of the shared-memory sum without the queue), and
+// in pass 5 the bounce queue's reflections (zeroed before pass 5 too).
 layout(std430, binding = 14) buffer PixelQueue { uint pixelNext; };
 uniform int uPixelQueue;
 // Pixels one invocation takes at most (0: no limit). NOTE: llvmpipe ends an invocation's
@@ -131,6 +132,7 @@ ivec2 gPixel = ivec2(0);     // the queue's pixel that the chain traces now
 uint gQueuedSteps = 0u;      // the camera-ray steps of this invocation's queued pixels
 int gQueuedPixels = 0;
 int gQueueSamples = 1;       // chains a queued pixel (4 in the refine pass)
+BounceRay gResume = BounceRay(vec4(0.0), vec4(0.0), vec3(0.0), 0u);  // pass 5: the queue's reflection
 int gSample = 0;             // the one traced now
 vec3 gSampleSum = vec3(0.0);
 
@@ -374,17 +376,18 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   for (int turn = 0; turn < 0x40000000; ++turn) {
     if (phase == PHASE_CHAIN_END) {
       if (!gPixelQueue || !nextQueuedChain(chainColor, first, dir, tStart)) return chainColor;
-      // The next camera ray, from the start.
+      // The next camera ray, from the start (pass 5: the next queued reflection, at bounce 1).
       first.shadow = 1.0;
       first.cell = 0.0;
       first.surface = vec4(0.0, 0.0, 0.0, -1.0);
       first.object = 0u;
       first.steps = 0;
-      origin = uCameraPosition;
-      color = vec3(0.0);
-      previous = vec3(1.0);
-      weight = 1.0;
-      bounce = 0;
+      bool next = uPass == 5;
+      origin = next ? gResume.origin.xyz : uCameraPosition;
+      color = next ? gResume.lit : vec3(0.0);
+      previous = next ? gResume.lit : vec3(1.0);
+      weight = next ? gResume.dir.w : 1.0;
+      bounce = next ? 1 : 0;
       phase = PHASE_MARCH_BEGIN;
     }
     // The steps that evaluate nothing, until the next evaluation or the chain's end.
@@ -749,17 +752,29 @@ void storePixel(ivec2 pixel, vec3 color, FirstHit first) {
 }
 
 // The queue's next pixel (gPixel, its first camera ray and start): of the region in passes 0
-// and 1, of the refine list in pass 2; false once the queue is empty.
+// and 1, of the refine list in pass 2; in pass 5 the bounce queue's next reflection (gResume,
+// its direction; no tile's culls: those are the camera rays'). False once the queue is empty.
 bool nextQueuedPixel(out vec3 dir, out float tStart) {
   ivec2 block = ivec2(LOCAL_SIZE_X, LOCAL_SIZE_Y);
   ivec2 blocks = (uRegionEnd - uRegionOrigin + block - 1) / block;
-  uint total = uPass == 2 ? refineCount : uint(blocks.x * blocks.y) * GROUP_INVOCATIONS;
+  uint total = uPass == 2   ? refineCount
+               : uPass == 5 ? min(bounceCount, uBounceCapacity)
+                            : uint(blocks.x * blocks.y) * GROUP_INVOCATIONS;
   dir = vec3(0.0);
   tStart = 0.0;
   for (;;) {
     uint index = atomicAdd(pixelNext, 1u);
     if (index >= total) return false;
     ivec2 pixel;
+    if (uPass == 5) {
+      gResume = bounceRays[index];
+      gPixel = ivec2(gResume.pixel & 0xffffu, gResume.pixel >> 16);
+      gPixelWord = gResume.pixel;
+      gSample = 0;
+      gSampleSum = vec3(0.0);
+      dir = gResume.dir.xyz;
+      return true;
+    }
     if (uPass == 2) {
       uint word = refinePixels[index];
       pixel = ivec2(word & 0xffffu, word >> 16);
@@ -788,10 +803,14 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
     return true;
   }
   vec3 shaded = pow(max(gQueueSamples == 4 ? gSampleSum * 0.25 : gSampleSum, vec3(0.0)), vec3(uInvGamma));
-  if (uPass == 2)
+  if (uPass == 2) {
     imageStore(uColor, gPixel, vec4(shaded, 1.0));
-  else
+  } else if (uPass == 5) {  // as pass 5 without the queue
+    imageStore(uColor, gPixel, vec4(shaded, 1.0));
+    imageStore(uPrimary, gPixel, vec4(shaded, imageLoad(uPrimary, gPixel).a));
+  } else {
     storePixel(gPixel, shaded, first);
+  }
   // NOTE: llvmpipe's loop limit: at most uPixelQueueCap chains an invocation.
   gQueuedPixels += gQueueSamples;
   if (uPixelQueueCap > 0 && gQueuedPixels + gQueueSamples > uPixelQueueCap) return false;
@@ -855,7 +874,7 @@ void main() {
     // Pass 2: one sample of a listed pixel an invocation, four in a row a pixel (the work
     // groups in a row, from the list). Else a pixel of the region an invocation: the naive
     // path traces the fixed grid with AA, the primary pass one ray.
-    // Pass 5: one queued reflection an invocation. With the pixel queue (passes 0, 1 and 2)
+    // Pass 5: one queued reflection an invocation. With the pixel queue (passes 0, 1, 2, 5)
     // an invocation takes its pixels from the queue instead (nextQueuedPixel).
     // (The indirect passes' groups fill rows of at most uMaxGroupsX.)
     uint index = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * GROUP_INVOCATIONS + gl_LocalInvocationIndex;
@@ -880,7 +899,7 @@ void main() {
     int samples = uSupersample == 1 && uPass == 0 ? 4 : 1;
     bool single = samples == 1 && (uPass == 0 || uPass == 1) && uDebugView == VIEW_SHADED;
     gDeferBounce = uDeferBounces == 1 && single;
-    gPixelQueue = uPixelQueue == 1 && (single || uPass == 2);
+    gPixelQueue = uPixelQueue == 1 && (single || uPass == 2 || uPass == 5);
     gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
     if (gPixelQueue) {
       gQueueSamples = uPass == 2 ? 4 : 1;
@@ -888,6 +907,7 @@ void main() {
       float unusedStart;
       traced = nextQueuedPixel(unusedDir, unusedStart);
       pixel = gPixel;
+      resume = gResume;
       gridSample = uPass == 2 ? 0 : -1;
     }
     if (traced) {

@@ -444,7 +444,10 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glUniform1i(u("uPass"), adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);
   if (bounceQueue) {
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
+                    GL_BUFFER_UPDATE_BARRIER_BIT);
+    // The pixel queue again, over the queued reflections.
+    if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     glUniform1i(u("uPass"), 5);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, bounceBuffer_);
     glDispatchComputeIndirect(sizeof(GLuint));
