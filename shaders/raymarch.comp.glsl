@@ -795,6 +795,9 @@ bool nextQueuedPixel(out vec3 dir, out float tStart) {
 }
 
 bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart) {
+  // NOTE: written on every path, so that no reflection's state stays live across radiance's
+  // loop (pass 5 reads it right after this call).
+  gResume = BounceRay(vec4(0.0), vec4(0.0), vec3(0.0), 0u);
   gQueuedSteps += uint(first.steps);
   gSampleSum += color;
   if (++gSample < gQueueSamples) {  // the pixel's next sample
