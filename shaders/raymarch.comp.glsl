@@ -156,7 +156,8 @@ uniform float uShadowK;
 uniform int uShadowMaxSteps;
 uniform float uShadowOffset;
 uniform float uUmbra;
-uniform int uUmbraExit;        // 1: a soft-shadow ray ends once res <= uUmbra (accelerated)
+uniform int uUmbraExit;        // 1: a soft-shadow ray ends once res <= uUmbra, and none is traced
+                               // where the light adds nothing it scales (lightUnseen; accelerated)
 uniform float uNormalEpsilon;
 uniform int uBounces;
 uniform int uSupersample;      // 1: 2x2 grid per pixel
@@ -276,6 +277,16 @@ vec3 lightShare(PointLight light, vec3 p, vec3 n, vec3 viewDir, Material m, vec3
   float shininess = m.pattern.w < 0.0 ? light.specular.y : m.pattern.w;
   float specular = m.pattern.z * light.specular.x * pow(max(dot(reflect(-l, n), -viewDir), 0.0), shininess);
   return attenuation * (light.ambient.rgb * base + shadow * light.color.rgb * (diffuse * base + specular));
+}
+
+// Whether light `light` adds nothing that its shadow factor scales at a hit (normal n, view
+// direction viewDir, the direction l to the light): no diffuse share (the surface faces away
+// from it) and no specular one, so that lightShare is the same for any shadow factor.
+bool lightUnseen(PointLight light, vec3 n, vec3 l, vec3 viewDir, Material m) {
+  float diffuse = light.color.a * max(dot(n, l), 0.0);
+  float shininess = m.pattern.w < 0.0 ? light.specular.y : m.pattern.w;
+  float specular = m.pattern.z * light.specular.x * pow(max(dot(reflect(-l, n), -viewDir), 0.0), shininess);
+  return diffuse == 0.0 && specular == 0.0;
 }
 
 // The albedo at a hit. The pattern is read a thousandth of a cell inside the surface: a hit
@@ -446,7 +457,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       res = 1.0;
       shadowT = 0.0;
       shadowSteps = 0;
-      if (uShadowMaxSteps > 0 && lightDistance > 0.0) {
+      if (uShadowMaxSteps > 0 && lightDistance > 0.0 && !(uUmbraExit == 1 && uDebugView == VIEW_SHADED && lightUnseen(lights[light], n, shadowDir, dir, materials[matIndex]))) {
         phase = PHASE_SHADOW;
       } else {  // a shadow ray of no steps
         lightShadow = max(res, uUmbra);

@@ -510,16 +510,28 @@ TEST(Acceleration, EachPartAloneKeepsTheImage) {
 }
 
 // The umbra exit (Acceleration::umbraExit) ends a soft-shadow ray once its penumbra estimate
-// is at the umbra's factor: the same image to the bit, the same camera rays, fewer scene
-// evaluations. On the compiled walk (48 generated primitives), the members' grid (300) and a
-// naive frame with only the exit, each with and without it; in the Shadow view too.
+// is at the umbra's factor, and traces none where the light adds nothing that the factor
+// scales: the same image to the bit, the same camera rays, fewer scene evaluations. On the
+// compiled walk (48 generated primitives), the members' grid (300), a naive frame with only
+// the exit, and spheres lit from behind with a broad highlight (surfaces that face away from
+// the light yet show its specular share), each with and without it; in the Shadow view too.
 TEST(Acceleration, TheUmbraExitKeepsTheImageWithFewerEvaluations) {
   const scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  const scene::Scene backlit = scene::parseScene(R"({
+    "camera": { "position": [0, 1.5, 6], "lookAt": [0, 0, 0], "fovDegrees": 50 },
+    "lights": [ { "position": [2, 3, -6], "attenuation": [1, 0, 0], "shininess": 1 } ],
+    "materials": { "white": { "color": [0.9, 0.9, 0.9] } },
+    "render": { "aa": false, "bounces": 0 },
+    "scene": { "type": "union", "children": [
+      { "type": "plane", "offset": -1, "material": "white" },
+      { "type": "sphere", "radius": 1, "material": "white" },
+      { "type": "box", "halfSize": [0.6, 0.6, 0.6], "translate": [1.8, -0.4, 1], "material": "white" } ] }
+  })", "backlit.json");
   render::Acceleration onlyExit = render::Acceleration::none();
   onlyExit.umbraExit = true;
   const std::pair<const scene::Scene*, render::Acceleration> cases[] = {
-      {&small, render::Acceleration{}}, {&large, render::Acceleration{}}, {&small, onlyExit}};
+      {&small, render::Acceleration{}}, {&large, render::Acceleration{}}, {&small, onlyExit}, {&backlit, onlyExit}};
   for (const auto& [s, with] : cases) {
     render::Acceleration without = with;
     without.umbraExit = false;

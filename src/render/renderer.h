@@ -95,7 +95,9 @@ struct Acceleration {
   bool gridLarge = true;
   // A soft-shadow ray ends once its penumbra estimate is down to the umbra's factor: every
   // later sample can only lower the estimate, and the light factor is max(estimate, umbra),
-  // so the result is the same to the bit, in fewer steps.
+  // so the result is the same to the bit, in fewer steps. And a hit traces no shadow ray to
+  // a light whose diffuse and specular shares there are both zero (the only terms the factor
+  // scales), in the shaded view.
   bool umbraExit = true;
   // Camera rays traced one a pixel (AA off, or adaptive AA's primary pass; the shaded view)
   // whose first hit reflects queue their reflection for a pass of its own, one reflection an
