@@ -225,6 +225,8 @@ TEST(Acceleration, AdaptiveAntiAliasingRefinesMinifiedPatterns) {
   for (size_t i = 0; i < naive.color.size(); i += 4) levels.insert(static_cast<int>(naive.color[i] * 255.0f));
   EXPECT_GE(levels.size(), 3u) << "the grid mixes the two colours in different shares";
   EXPECT_LT(differingShare(fast.color, naive.color), 0.005);
+  EXPECT_EQ(fast.stats.refinedPixels, 40.0 * 40.0) << "every pixel is the floor's";
+  EXPECT_EQ(naive.stats.refinedPixels, 0.0);
 }
 
 // The interpreter's two stack layouts (shared memory, the default; a local array with

@@ -74,6 +74,7 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
     out.stats.meanEvaluationsPerPixel += band.meanEvaluationsPerPixel * share;
     out.stats.meanPrimitivesPerPixel += band.meanPrimitivesPerPixel * share;
     out.stats.cutPixels += band.cutPixels;
+    out.stats.refinedPixels += band.refinedPixels;
   }
   renderer.finishMs();
   out.wallMs = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -236,6 +237,7 @@ std::string modeJson(const ModeResult& m) {
          ", \"sdf_evaluations_per_pixel\": " + jsonNumber(m.stats.meanEvaluationsPerPixel) +
          ", \"primitive_evaluations_per_pixel\": " + jsonNumber(m.stats.meanPrimitivesPerPixel) +
          ", \"cut_pixels\": " + jsonNumber(m.stats.cutPixels) +
+         ", \"refined_pixels\": " + jsonNumber(m.stats.refinedPixels) +
          (m.timerQuery ? ", \"pass_ms\": {\"cone_pre_pass\": " + jsonNumber(m.passes.conePrePass) +
                              ", \"image\": " + jsonNumber(m.passes.image) +
                              ", \"refine\": " + jsonNumber(m.passes.refine) + "}"
@@ -323,6 +325,9 @@ int benchCommand(const BenchOptions& options) {
       if (m.timerQuery)
         std::printf("%-28s %-13s passes: cone pre-pass %.3f ms, image %.3f ms, refine %.3f ms\n", "", "",
                     m.passes.conePrePass, m.passes.image, m.passes.refine);
+      if (m.stats.refinedPixels > 0.0)
+        std::printf("%-28s %-13s edge-adaptive AA refined %.0f pixels (%.1f%%)\n", "", "", m.stats.refinedPixels,
+                    100.0 * m.stats.refinedPixels / (static_cast<double>(options.width) * options.height));
       if (m.stats.cutPixels > 0.0)
         std::printf("%-28s %-13s warning: %.0f pixels cut short by the driver (llvmpipe's loop limit): its "
                     "figures are not the scene's\n",

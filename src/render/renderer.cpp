@@ -401,6 +401,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glNamedBufferSubData(buffer, 0, sizeof header, header);
   };
   if (adaptive) emptyList(refineBuffer_);
+  statsAdaptive_ = adaptive;
   renderStartSeconds_ = nowSeconds();
   if (timer_) timer_->begin();
   if (passMarks_) passMarks_->mark(0);
@@ -486,7 +487,9 @@ FrameStats Renderer::lastStats() const {
   glGetNamedBufferSubData(buffers_[kCountersBuffer], 0, sizeof(words), words);
   gpu::checkGlError("glGetNamedBufferSubData", __FILE__, __LINE__);
   auto wide = [&](int low) { return words[low] + words[low + 1] * 4294967296.0; };
-  return {wide(0) / statsPixels_, wide(2) / statsPixels_, wide(4) / statsPixels_, wide(6)};
+  GLuint refined = 0;
+  if (statsAdaptive_) glGetNamedBufferSubData(refineBuffer_, 0, sizeof refined, &refined);
+  return {wide(0) / statsPixels_, wide(2) / statsPixels_, wide(4) / statsPixels_, wide(6), static_cast<double>(refined)};
 }
 
 double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; }

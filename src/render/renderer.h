@@ -45,6 +45,9 @@ struct FrameStats {
   // (Mesa's LP_MAX_TGSI_LOOP_ITERATIONS), which a naive frame of about 1 000 primitives
   // reaches. GPU drivers have no such limit; 0 there.
   double cutPixels = 0.0;
+  // Pixels (a count) that edge-adaptive AA gave the 2x2 grid: its refine list (0 where the
+  // frame was not adaptive).
+  double refinedPixels = 0.0;
 };
 
 // GPU milliseconds of the last render()'s passes, from timestamp queries (-1 without timer
@@ -263,6 +266,7 @@ class Renderer {
   std::string defines_;
   Acceleration acceleration_;
   int statsPixels_ = 0;                  // pixels of the frame the counters belong to
+  bool statsAdaptive_ = false;           // whether that frame filled the refine list
   int nodeCount_ = 0;
   int lightCount_ = 0;
   std::unique_ptr<gpu::GpuTimer> timer_;
