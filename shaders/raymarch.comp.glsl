@@ -127,6 +127,11 @@ uniform int uPixelQueue;
 // Pixels one invocation takes at most (0: no limit). NOTE: llvmpipe ends an invocation's
 // loops after 65 535 iterations in all (gChainCut); the renderer sets 4 there.
 uniform int uPixelQueueCap;
+// 1: the refine pass takes the queue too. NOTE: 0 on llvmpipe (its loop limit): a refine
+// pixel's four samples, two bounces each, in one invocation cut 8 to 11 pixels of the
+// 100 000-primitive generated scene at 192x108 short, a different few from frame to frame,
+// against none with four invocations a pixel.
+uniform int uQueueRefine;
 bool gPixelQueue = false;
 ivec2 gPixel = ivec2(0);     // the queue's pixel that the chain traces now
 uint gQueuedSteps = 0u;      // the camera-ray steps of this invocation's queued pixels
@@ -913,7 +918,7 @@ void main() {
     int samples = uSupersample == 1 && uPass == 0 ? 4 : 1;
     bool single = samples == 1 && (uPass == 0 || uPass == 1) && uDebugView == VIEW_SHADED;
     gDeferBounce = uDeferBounces == 1 && single;
-    gPixelQueue = uPixelQueue == 1 && (single || uPass == 2 || uPass == 5);
+    gPixelQueue = uPixelQueue == 1 && (single || (uPass == 2 && uQueueRefine == 1) || uPass == 5);
     gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
     if (gPixelQueue) {
       gQueueSamples = uPass == 2 ? 4 : 1;

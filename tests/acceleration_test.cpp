@@ -564,7 +564,8 @@ TEST(Acceleration, TheUmbraExitKeepsTheImageWithFewerEvaluations) {
 // work counters of the frame without them, with AA off (the compiled walk at 48 generated
 // primitives, the members' grid at 300) and with adaptive AA's primary pass (the reference
 // scene, two bounces), in one dispatch and in bands (each band a queue of its own), and where
-// the bounce queue is full (the rest in place).
+// the bounce queue is full (the rest in place). The refine pass queued as on a GPU
+// (Renderer::queueTheRefinePass), and not, as on llvmpipe.
 TEST(Acceleration, TheQueuesKeepTheImage) {
   render::Renderer& r = test::renderer();
   const scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
@@ -573,7 +574,7 @@ TEST(Acceleration, TheQueuesKeepTheImage) {
   thesis.settings.bounces = 2;
   thesis.settings.supersample = true;
   const int w = 64, h = 36;
-  auto frame = [&](const scene::Scene& s, bool bounces, bool pixels, int bands, unsigned limit) {
+  auto frame = [&](const scene::Scene& s, bool bounces, bool pixels, int bands, unsigned limit, bool gpu = true) {
     render::Acceleration a;
     a.bounceQueue = bounces;
     a.pixelQueue = pixels;
@@ -581,6 +582,7 @@ TEST(Acceleration, TheQueuesKeepTheImage) {
     r.resize(w, h);
     r.uploadScene(s, 1.0);
     r.limitBounceQueue(limit);
+    if (gpu) r.queueTheRefinePass();
     render::RenderSettings settings = s.settings;
     if (&s != &thesis) settings.supersample = false;
     for (int b = 0; b < bands; ++b)
@@ -603,7 +605,26 @@ TEST(Acceleration, TheQueuesKeepTheImage) {
       EXPECT_EQ(frame(*s, bounces, pixels, 3, ~0u).color, inPlace.color) << bounces << pixels;
     }
     EXPECT_EQ(frame(*s, true, true, 1, 40).color, inPlace.color);
+    EXPECT_EQ(frame(*s, true, true, 1, ~0u, false).color, inPlace.color) << "llvmpipe's queue";
   }
+}
+
+// On llvmpipe (whose loops end after 65 535 iterations an invocation) the pixel queue cuts no
+// ray short where the frame without it cuts none: 100 000 generated primitives at 192x108,
+// adaptive AA, two bounces (with the refine pass queued, 8 to 11 pixels were cut short).
+TEST(Acceleration, ThePixelQueueKeepsLlvmpipesLoopLimit) {
+  render::Renderer& r = test::renderer();
+  if (test::glContext().info().renderer.find("llvmpipe") == std::string::npos) GTEST_SKIP() << "not llvmpipe";
+  scene::Scene s = scene::parseScene(scene::generateScene(100000, 1), "generated.json");
+  s.settings.supersample = true;
+  s.settings.bounces = 2;
+  r.setAcceleration(render::Acceleration{});
+  r.resize(192, 108);
+  r.uploadScene(s, 0.0);
+  r.render({s.camera, s.sky, s.settings});
+  EXPECT_EQ(r.lastStats().cutPixels, 0.0);
+  EXPECT_GT(r.lastStats().refinedPixels, 500.0);
+  r.setAccelerated(true);
 }
 
 // The indirectly dispatched passes (the refine list, the bounce queue) fill further rows of
@@ -623,6 +644,7 @@ TEST(Acceleration, TheIndirectPassesSpreadPastTheGroupLimit) {
     r.resize(w, h);
     r.uploadScene(thesis, 1.0);
     r.limitGroupsX(groups);
+    if (pixels) r.queueTheRefinePass();
     r.render({thesis.camera, thesis.sky, thesis.settings});
     Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
     r.resize(w + 1, h);  // the driver's limit back

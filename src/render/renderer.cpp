@@ -170,6 +170,7 @@ void Renderer::resize(int width, int height) {
                     nullptr, GL_DYNAMIC_COPY);
   bounceLimit_ = bounceCapacity_;
   groupsXLimit_ = static_cast<unsigned>(std::max(info_.limits.maxWorkGroupCount[0], 1));
+  queueRefine_ = false;
   if (glGetError() == GL_OUT_OF_MEMORY)
     throw std::runtime_error("not enough GPU memory for a " + std::to_string(width) + "x" +
                              std::to_string(height) + " image");
@@ -437,10 +438,13 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   if (bounceQueue) emptyList(bounceBuffer_);
   // The pixel queue, on the same conditions. NOTE: llvmpipe ends an invocation's loops after
   // 65 535 iterations in all; 4 pixels an invocation stay below that (at 8, 3 pixels of 5 184
-  // of the 100 000-primitive generated scene at 96x54 were cut short).
+  // of the 100 000-primitive generated scene at 96x54 were cut short), and its refine pass
+  // takes no queue (uQueueRefine in the shader).
   const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff_ && queueable;
   glUniform1i(u("uPixelQueue"), pixelQueue ? 1 : 0);
   glUniform1i(u("uPixelQueueCap"), llvmpipe_ ? 4 : 0);
+  // (With the compiled walk a scene evaluation is one turn of radiance's loop: far from it.)
+  glUniform1i(u("uQueueRefine"), !llvmpipe_ || compiledWalk_ || queueRefine_ ? 1 : 0);
   if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   glUniform1i(u("uPass"), adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);

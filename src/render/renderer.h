@@ -181,6 +181,11 @@ class Renderer {
   // maximum count in x (65 535 on llvmpipe: 524 280 refine pixels). For tests of that path;
   // resize() resets it.
   void limitGroupsX(unsigned groups) { groupsXLimit_ = std::clamp(groups, 1u, groupsXLimit_); }
+  // The refine pass takes the pixel queue from the next render on, on llvmpipe too, as on a
+  // GPU (on llvmpipe it does not: a refine pixel's four samples in one invocation come near
+  // its loop limit). For tests of the GPU's path at sizes where the limit is not reached;
+  // resize() resets it.
+  void queueTheRefinePass() { queueRefine_ = true; }
 
   // Flattens the scene at time t into the storage buffers. Compiles the shader only when
   // the scene's generated GLSL (its displacement expressions, the opcodes its records use,
@@ -257,6 +262,7 @@ class Renderer {
   unsigned bounceCapacity_ = 0;  // its rays
   unsigned bounceLimit_ = 0;     // the rays a frame may queue (limitBounceQueue)
   unsigned groupsXLimit_ = 1;    // the indirect passes' work groups in a row (limitGroupsX)
+  bool queueRefine_ = false;      // queueTheRefinePass
   unsigned pixelQueueBuffer_ = 0;  // the pixel queue's count (PixelQueue in the shader)
   bool umbraExitOff_ = false;    // RAYMARCH_UMBRA_EXIT=off, read at construction
   bool bounceQueueOff_ = false;  // RAYMARCH_BOUNCE_QUEUE=off
