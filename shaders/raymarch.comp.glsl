@@ -462,7 +462,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       res = 1.0;
       shadowT = 0.0;
       shadowSteps = 0;
-      if (uShadowMaxSteps > 0 && lightDistance > 0.0 && !(uUmbraExit == 1 && uDebugView == VIEW_SHADED && lightUnseen(lights[light], n, shadowDir, dir, materials[matIndex]))) {
+      if (uShadowMaxSteps > 0 && lightDistance > 0.0 && !(uUmbraExit == 1 && uDebugView != VIEW_SHADOW && lightUnseen(lights[light], n, shadowDir, dir, materials[matIndex]))) {
         phase = PHASE_SHADOW;
       } else {  // a shadow ray of no steps
         lightShadow = max(res, uUmbra);

@@ -100,7 +100,7 @@ struct Acceleration {
   // later sample can only lower the estimate, and the light factor is max(estimate, umbra),
   // so the result is the same to the bit, in fewer steps. And a hit traces no shadow ray to
   // a light whose diffuse and specular shares there are both zero (the only terms the factor
-  // scales), in the shaded view.
+  // scales), but in the Shadow view, which shows the factor.
   bool umbraExit = true;
   // Camera rays traced one a pixel (AA off, or adaptive AA's primary pass; the shaded view)
   // whose first hit reflects queue their reflection for a pass of its own, one reflection an
