@@ -273,25 +273,29 @@ void lightGeometry(PointLight light, vec3 p, out vec3 l, out float distance, out
                                      light.attenuation.z * distance * distance);
 }
 
+// Phong's two terms that the shadow factor scales, at a hit (normal n, view direction viewDir,
+// the direction l to the light): the diffuse share and the specular one.
+vec2 phongTerms(PointLight light, vec3 n, vec3 l, vec3 viewDir, Material m) {
+  float diffuse = light.color.a * max(dot(n, l), 0.0);
+  float shininess = m.pattern.w < 0.0 ? light.specular.y : m.pattern.w;
+  float specular = m.pattern.z * light.specular.x * pow(max(dot(reflect(-l, n), -viewDir), 0.0), shininess);
+  return vec2(diffuse, specular);
+}
+
 // Phong: one light's share of the colour at p (normal n, albedo base), its shadow factor given.
 vec3 lightShare(PointLight light, vec3 p, vec3 n, vec3 viewDir, Material m, vec3 base, float shadow) {
   vec3 l;
   float distance, attenuation;
   lightGeometry(light, p, l, distance, attenuation);
-  float diffuse = light.color.a * max(dot(n, l), 0.0);
-  float shininess = m.pattern.w < 0.0 ? light.specular.y : m.pattern.w;
-  float specular = m.pattern.z * light.specular.x * pow(max(dot(reflect(-l, n), -viewDir), 0.0), shininess);
-  return attenuation * (light.ambient.rgb * base + shadow * light.color.rgb * (diffuse * base + specular));
+  vec2 terms = phongTerms(light, n, l, viewDir, m);
+  return attenuation * (light.ambient.rgb * base + shadow * light.color.rgb * (terms.x * base + terms.y));
 }
 
-// Whether light `light` adds nothing that its shadow factor scales at a hit (normal n, view
-// direction viewDir, the direction l to the light): no diffuse share (the surface faces away
-// from it) and no specular one, so that lightShare is the same for any shadow factor.
+// Whether light `light` adds nothing that its shadow factor scales at a hit: both Phong terms
+// zero (the surface faces away from it and shows no highlight of it), so that lightShare is
+// the same for any shadow factor.
 bool lightUnseen(PointLight light, vec3 n, vec3 l, vec3 viewDir, Material m) {
-  float diffuse = light.color.a * max(dot(n, l), 0.0);
-  float shininess = m.pattern.w < 0.0 ? light.specular.y : m.pattern.w;
-  float specular = m.pattern.z * light.specular.x * pow(max(dot(reflect(-l, n), -viewDir), 0.0), shininess);
-  return diffuse == 0.0 && specular == 0.0;
+  return phongTerms(light, n, l, viewDir, m) == vec2(0.0);
 }
 
 // The albedo at a hit. The pattern is read a thousandth of a cell inside the surface: a hit

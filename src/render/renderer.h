@@ -262,7 +262,7 @@ class Renderer {
   unsigned bounceCapacity_ = 0;  // its rays
   unsigned bounceLimit_ = 0;     // the rays a frame may queue (limitBounceQueue)
   unsigned groupsXLimit_ = 1;    // the indirect passes' work groups in a row (limitGroupsX)
-  bool queueRefine_ = false;      // queueTheRefinePass
+  bool queueRefine_ = false;     // queueTheRefinePass
   unsigned pixelQueueBuffer_ = 0;  // the pixel queue's count (PixelQueue in the shader)
   bool umbraExitOff_ = false;    // RAYMARCH_UMBRA_EXIT=off, read at construction
   bool bounceQueueOff_ = false;  // RAYMARCH_BOUNCE_QUEUE=off
