@@ -9,6 +9,9 @@ assembly's TEMP and lmem declarations where the binary holds its text.
 An ELF image's code sections (.text.NAME) carry the register count in the top byte of
 sh_info (as cuobjdump reads it); their .nv.info.NAME sections hold attributes, of which this
 prints the frame size (local memory a thread) and every other attribute's number and value.
+NOTE: not yet run on an NVIDIA binary (written 2026-12-16, when no device call ran); whether
+the driver's GL program binary holds such an image at all is what its first run will show.
+Tested only on the ELF parsing of a host executable.
 """
 import re
 import struct
