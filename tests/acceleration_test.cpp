@@ -558,6 +558,38 @@ TEST(Acceleration, TheUmbraExitKeepsTheImageWithFewerEvaluations) {
   EXPECT_GT(umbra, 50) << "pixels in the umbra, where the exit ends rays";
 }
 
+// A frame of the queue tests (64x36, t=1): which queues, in how many bands, the bounce queue's
+// limit, the indirect passes' work groups in a row, the refine pass queued as on a GPU
+// (Renderer::queueTheRefinePass) or not, as on llvmpipe.
+struct QueuedFrame {
+  bool bounces = true;
+  bool pixels = true;
+  int bands = 1;
+  unsigned bounceLimit = ~0u;
+  unsigned groupsX = ~0u;
+  bool queueRefine = true;
+};
+
+Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
+  render::Renderer& r = test::renderer();
+  const int w = 64, h = 36;
+  render::Acceleration a;
+  a.bounceQueue = q.bounces;
+  a.pixelQueue = q.pixels;
+  r.setAcceleration(a);
+  r.resize(w, h);
+  r.uploadScene(s, 1.0);
+  r.limitBounceQueue(q.bounceLimit);
+  r.limitGroupsX(q.groupsX);
+  if (q.queueRefine) r.queueTheRefinePass();
+  for (int b = 0; b < q.bands; ++b)
+    r.render({s.camera, s.sky, s.settings}, glm::ivec4(0, h * b / q.bands, w, h * (b + 1) / q.bands - h * b / q.bands));
+  Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
+  r.resize(w + 1, h);  // the limits back to the driver's and the image's
+  r.setAccelerated(true);
+  return out;
+}
+
 // The bounce queue (Acceleration::bounceQueue) traces the camera rays' first reflections in a
 // pass of their own, and the pixel queue (Acceleration::pixelQueue) lets an invocation go on
 // to the next pixel as soon as a chain ends: each alone and both give the image, surface and
@@ -567,45 +599,28 @@ TEST(Acceleration, TheUmbraExitKeepsTheImageWithFewerEvaluations) {
 // the bounce queue is full (the rest in place). The refine pass queued as on a GPU
 // (Renderer::queueTheRefinePass), and not, as on llvmpipe.
 TEST(Acceleration, TheQueuesKeepTheImage) {
-  render::Renderer& r = test::renderer();
-  const scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
-  const scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
+  scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  small.settings.supersample = false;
+  large.settings.supersample = false;
   scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   thesis.settings.bounces = 2;
   thesis.settings.supersample = true;
-  const int w = 64, h = 36;
-  auto frame = [&](const scene::Scene& s, bool bounces, bool pixels, int bands, unsigned limit, bool gpu = true) {
-    render::Acceleration a;
-    a.bounceQueue = bounces;
-    a.pixelQueue = pixels;
-    r.setAcceleration(a);
-    r.resize(w, h);
-    r.uploadScene(s, 1.0);
-    r.limitBounceQueue(limit);
-    if (gpu) r.queueTheRefinePass();
-    render::RenderSettings settings = s.settings;
-    if (&s != &thesis) settings.supersample = false;
-    for (int b = 0; b < bands; ++b)
-      r.render({s.camera, s.sky, settings}, glm::ivec4(0, h * b / bands, w, h * (b + 1) / bands - h * b / bands));
-    Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
-    r.resize(w + 1, h);  // the queue's capacity back to the image's
-    r.setAccelerated(true);
-    return out;
-  };
-  for (const scene::Scene* s : {&small, &large, static_cast<const scene::Scene*>(&thesis)}) {
-    const Rendered inPlace = frame(*s, false, false, 1, ~0u);
+  for (const scene::Scene* s : {&small, &large, &thesis}) {
+    const Rendered inPlace = renderQueued(*s, {.bounces = false, .pixels = false});
     EXPECT_EQ(inPlace.stats.cutPixels, 0.0);
     for (const auto& [bounces, pixels] : {std::pair{true, false}, std::pair{false, true}, std::pair{true, true}}) {
-      const Rendered queued = frame(*s, bounces, pixels, 1, ~0u);
+      const Rendered queued = renderQueued(*s, {.bounces = bounces, .pixels = pixels});
       EXPECT_EQ(queued.color, inPlace.color) << bounces << pixels;
       EXPECT_EQ(queued.surface, inPlace.surface) << bounces << pixels;
       EXPECT_EQ(queued.stats.meanStepsPerPixel, inPlace.stats.meanStepsPerPixel);
       EXPECT_EQ(queued.stats.meanEvaluationsPerPixel, inPlace.stats.meanEvaluationsPerPixel);
       EXPECT_EQ(queued.stats.meanPrimitivesPerPixel, inPlace.stats.meanPrimitivesPerPixel);
-      EXPECT_EQ(frame(*s, bounces, pixels, 3, ~0u).color, inPlace.color) << bounces << pixels;
+      EXPECT_EQ(renderQueued(*s, {.bounces = bounces, .pixels = pixels, .bands = 3}).color, inPlace.color)
+          << bounces << pixels;
     }
-    EXPECT_EQ(frame(*s, true, true, 1, 40).color, inPlace.color);
-    EXPECT_EQ(frame(*s, true, true, 1, ~0u, false).color, inPlace.color) << "llvmpipe's queue";
+    EXPECT_EQ(renderQueued(*s, {.bounceLimit = 40}).color, inPlace.color);
+    EXPECT_EQ(renderQueued(*s, {.queueRefine = false}).color, inPlace.color) << "llvmpipe's queue";
   }
 }
 
@@ -632,29 +647,13 @@ TEST(Acceleration, ThePixelQueueKeepsLlvmpipesLoopLimit) {
 // 524 280 refine pixels): with rows of 1 and of 3 groups the frame is the same, with and
 // without the pixel queue.
 TEST(Acceleration, TheIndirectPassesSpreadPastTheGroupLimit) {
-  render::Renderer& r = test::renderer();
   scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   thesis.settings.bounces = 2;
   thesis.settings.supersample = true;
-  const int w = 64, h = 36;
-  auto frame = [&](bool pixels, unsigned groups) {
-    render::Acceleration a;
-    a.pixelQueue = pixels;
-    r.setAcceleration(a);
-    r.resize(w, h);
-    r.uploadScene(thesis, 1.0);
-    r.limitGroupsX(groups);
-    if (pixels) r.queueTheRefinePass();
-    r.render({thesis.camera, thesis.sky, thesis.settings});
-    Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
-    r.resize(w + 1, h);  // the driver's limit back
-    r.setAccelerated(true);
-    return out;
-  };
   for (const bool pixels : {false, true}) {
-    const Rendered wide = frame(pixels, ~0u);
+    const Rendered wide = renderQueued(thesis, {.pixels = pixels});
     for (const unsigned groups : {1u, 3u}) {
-      const Rendered rows = frame(pixels, groups);
+      const Rendered rows = renderQueued(thesis, {.pixels = pixels, .groupsX = groups});
       EXPECT_EQ(rows.color, wide.color) << pixels << " " << groups;
       EXPECT_EQ(rows.stats.meanStepsPerPixel, wide.stats.meanStepsPerPixel) << pixels << " " << groups;
       EXPECT_EQ(rows.stats.meanEvaluationsPerPixel, wide.stats.meanEvaluationsPerPixel) << pixels << " " << groups;
