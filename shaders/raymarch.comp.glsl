@@ -40,6 +40,13 @@ uniform int uPrePass;       // 1: the pre-pass ran for this frame
 // 0: the whole image as set (the naive path), 1: primary, 2: refine (the list's samples),
 // 3: cone, 4: the refine list (the pixels that get the 2x2 grid), 5: the bounce queue's rays
 uniform int uPass;
+// PASS_ONLY (render::Renderer's pass programs, RAYMARCH_PASS_PROGRAMS=on): a program of that
+// pass alone, the others' branches folded away, so that its registers are its own pass's.
+#ifdef PASS_ONLY
+#define PASS PASS_ONLY
+#else
+#define PASS uPass
+#endif
 const int CONE_TILE = 8;
 // A tile whose cone reaches uMaxDistance without touching a surface: its rays all miss.
 const float CONE_ALL_MISS = 3.0e38;
@@ -402,7 +409,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       first.surface = vec4(0.0, 0.0, 0.0, -1.0);
       first.object = 0u;
       first.steps = 0;
-      bool next = uPass == 5;
+      bool next = PASS == 5;
       origin = next ? gResume.origin.xyz : uCameraPosition;
       color = next ? gResume.lit : vec3(0.0);
       previous = next ? gResume.lit : vec3(1.0);
@@ -684,11 +691,11 @@ const vec2 GRID_OFFSETS[4] = vec2[4](vec2(0.25, 0.25), vec2(0.75, 0.25), vec2(0.
 vec3 pixelColor(ivec2 pixel, int samples, int gridSample, BounceRay resume, out FirstHit first, out uint steps) {
   vec3 color = vec3(0.0);
   steps = 0u;
-  float tStart = uPass == 5 ? 0.0 : cameraStart(pixel);
+  float tStart = PASS == 5 ? 0.0 : cameraStart(pixel);
   for (int s = 0; s < samples; ++s) {
     FirstHit sampleHit;
     vec2 offset = samples == 4 ? GRID_OFFSETS[s] : gridSample >= 0 ? GRID_OFFSETS[gridSample] : vec2(0.5);
-    bool resumed = uPass == 5;
+    bool resumed = PASS == 5;
     vec3 origin = resumed ? resume.origin.xyz : uCameraPosition;
     vec3 dir = resumed ? resume.dir.xyz : cameraRay(vec2(pixel) + offset);
     color += radiance(origin, dir, tStart, resumed ? 1 : 0, resume.lit, resume.dir.w, sampleHit);
@@ -765,7 +772,7 @@ bool patternMinified(ivec2 pixel, FirstHit first) {
 void storePixel(ivec2 pixel, vec3 color, FirstHit first) {
   imageStore(uColor, pixel, vec4(color, 1.0));
   imageStore(uSurface, pixel, first.surface);
-  if (uPass == 1) {
+  if (PASS == 1) {
     float id = first.surface.w < 0.0 ? 0.0 : float(first.object + 1u);
     imageStore(uPrimary, pixel, vec4(color, patternMinified(pixel, first) ? -id : id));
   }
@@ -777,8 +784,8 @@ void storePixel(ivec2 pixel, vec3 color, FirstHit first) {
 bool nextQueuedPixel(out vec3 dir, out float tStart) {
   ivec2 block = ivec2(LOCAL_SIZE_X, LOCAL_SIZE_Y);
   ivec2 blocks = (uRegionEnd - uRegionOrigin + block - 1) / block;
-  uint total = uPass == 2   ? refineCount
-               : uPass == 5 ? min(bounceCount, uBounceCapacity)
+  uint total = PASS == 2   ? refineCount
+               : PASS == 5 ? min(bounceCount, uBounceCapacity)
                             : uint(blocks.x * blocks.y) * GROUP_INVOCATIONS;
   dir = vec3(0.0);
   tStart = 0.0;
@@ -786,7 +793,7 @@ bool nextQueuedPixel(out vec3 dir, out float tStart) {
     uint index = atomicAdd(pixelNext, 1u);
     if (index >= total) return false;
     ivec2 pixel;
-    if (uPass == 5) {
+    if (PASS == 5) {
       gResume = bounceRays[index];
       gPixel = ivec2(gResume.pixel & 0xffffu, gResume.pixel >> 16);
       gPixelWord = gResume.pixel;
@@ -795,7 +802,7 @@ bool nextQueuedPixel(out vec3 dir, out float tStart) {
       dir = gResume.dir.xyz;
       return true;
     }
-    if (uPass == 2) {
+    if (PASS == 2) {
       uint word = refinePixels[index];
       pixel = ivec2(word & 0xffffu, word >> 16);
     } else {
@@ -826,9 +833,9 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
     return true;
   }
   vec3 shaded = pow(max(gQueueSamples == 4 ? gSampleSum * 0.25 : gSampleSum, vec3(0.0)), vec3(uInvGamma));
-  if (uPass == 2) {
+  if (PASS == 2) {
     imageStore(uColor, gPixel, vec4(shaded, 1.0));
-  } else if (uPass == 5) {  // as pass 5 without the queue
+  } else if (PASS == 5) {  // as pass 5 without the queue
     imageStore(uColor, gPixel, vec4(shaded, 1.0));
     imageStore(uPrimary, gPixel, vec4(shaded, imageLoad(uPrimary, gPixel).a));
   } else {
@@ -877,7 +884,7 @@ void main() {
 
   ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + uRegionOrigin;
   // NOTE: no early return: every invocation of the group must reach the barriers.
-  if (uPass == 4) {
+  if (PASS == 4) {
     // The refine list: the region's pixels whose primary sample differs from a neighbour's.
     if (pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y && isEdge(pixel)) {
       uint entry = atomicAdd(refineCount, 1u);
@@ -886,7 +893,7 @@ void main() {
       atomicMax(refineGroups[0], min(groups, uMaxGroupsX));
       if (groups > uMaxGroupsX) atomicMax(refineGroups[1], (groups + uMaxGroupsX - 1u) / uMaxGroupsX);
     }
-  } else if (uPass == 3) {
+  } else if (PASS == 3) {
     // One invocation a tile of the image, from the one holding the region's first pixel.
     gEvaluations = 0u;
     gPrimitiveEvaluations = 0u;
@@ -904,12 +911,12 @@ void main() {
     int gridSample = -1;
     bool traced = pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y;
     BounceRay resume = BounceRay(vec4(0.0), vec4(0.0), vec3(0.0), 0u);
-    if (uPass == 2) {
+    if (PASS == 2) {
       traced = index / 4u < refineCount;
       gridSample = int(index & 3u);
       uint word = traced ? refinePixels[index / 4u] : 0u;
       pixel = ivec2(word & 0xffffu, word >> 16);
-    } else if (uPass == 5) {
+    } else if (PASS == 5) {
       traced = index < min(bounceCount, uBounceCapacity);
       if (traced) resume = bounceRays[index];
       pixel = ivec2(resume.pixel & 0xffffu, resume.pixel >> 16);
@@ -919,28 +926,28 @@ void main() {
     vec3 color = vec3(0.0);
     FirstHit first;
     uint cameraSteps = 0u;
-    int samples = uSupersample == 1 && uPass == 0 ? 4 : 1;
-    bool single = samples == 1 && (uPass == 0 || uPass == 1) && uDebugView == VIEW_SHADED;
+    int samples = uSupersample == 1 && PASS == 0 ? 4 : 1;
+    bool single = samples == 1 && (PASS == 0 || PASS == 1) && uDebugView == VIEW_SHADED;
     gDeferBounce = uDeferBounces == 1 && single;
-    gPixelQueue = uPixelQueue == 1 && (single || (uPass == 2 && uQueueRefine == 1) || uPass == 5);
+    gPixelQueue = uPixelQueue == 1 && (single || (PASS == 2 && uQueueRefine == 1) || PASS == 5);
     gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
     if (gPixelQueue) {
-      gQueueSamples = uPass == 2 ? 4 : 1;
+      gQueueSamples = PASS == 2 ? 4 : 1;
       vec3 unusedDir;
       float unusedStart;
       traced = nextQueuedPixel(unusedDir, unusedStart);
       pixel = gPixel;
       resume = gResume;
-      gridSample = uPass == 2 ? 0 : -1;
+      gridSample = PASS == 2 ? 0 : -1;
     }
     if (traced) {
-      if (uPass != 5) selectTileCulls(pixel);
+      if (PASS != 5) selectTileCulls(pixel);
       color = pixelColor(pixel, samples, gridSample, resume, first, cameraSteps);
     }
     bool cut = gChainCut;
     if (gPixelQueue) {
       cameraSteps = gQueuedSteps;  // its pixels written as their chains ended
-    } else if (uPass == 2) {
+    } else if (PASS == 2) {
       sRefineColor[gl_LocalInvocationIndex] = color;
       sRefineCut[gl_LocalInvocationIndex] = gChainCut;
       memoryBarrierShared();
@@ -952,7 +959,7 @@ void main() {
         cut = sRefineCut[k] || sRefineCut[k + 1u] || sRefineCut[k + 2u] || sRefineCut[k + 3u];
         imageStore(uColor, pixel, vec4(pow(max(sum * 0.25, vec3(0.0)), vec3(uInvGamma)), 1.0));
       }
-    } else if (uPass == 5) {
+    } else if (PASS == 5) {
       // The pixel's whole chain now: its colour, and the primary colour that the refine list
       // compares (its object id as pass 1 left it).
       if (traced) {

@@ -920,6 +920,11 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   float value = CULLED_DISTANCE;
   uint valueWord = NO_MATERIAL;
   int chainStart = 0, chainNext = 0, chainEnd = 0;
+#ifdef SDF_GRID_PREFETCH
+  // RAYMARCH_GRID_PREFETCH=on: the list's next entry loaded as the one before it is taken, so
+  // that its load overlaps that member's evaluation instead of coming before its record's.
+  uvec2 nextEntry = listed > 0 ? gridEntries[uGridGlobals > 0 ? 0u : offset] : uvec2(0u);
+#endif
   for (;;) {
     uvec2 range;
     bool link = chainNext < chainEnd;
@@ -928,8 +933,14 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       range = uvec2(chainNext);
       chainNext += chainNext == chainStart ? 1 : 2;
     } else if (k < listed) {
+#ifdef SDF_GRID_PREFETCH
+      range = nextEntry;
+      ++k;
+      if (k < listed) nextEntry = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
+#else
       range = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
       ++k;
+#endif
     } else {
       if (!bvh) {
         // NOTE: the list's last value folded here, before the BVH's test reads `best` (a

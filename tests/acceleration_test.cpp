@@ -34,6 +34,7 @@ struct Rendered {
   std::vector<float> color;
   std::vector<float> surface;
   render::FrameStats stats;
+  int programs = 0;  // Renderer::passProgramsUsed
 };
 
 Rendered renderWith(const scene::Scene& s, const render::Acceleration& acceleration, int w, int h, double t = 0.0) {
@@ -568,6 +569,7 @@ struct QueuedFrame {
   unsigned bounceLimit = ~0u;
   unsigned groupsX = ~0u;
   bool queueRefine = true;
+  bool passPrograms = false;
 };
 
 Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
@@ -578,13 +580,15 @@ Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
   a.pixelQueue = q.pixels;
   r.setAcceleration(a);
   r.resize(w, h);
+  r.usePassPrograms(q.passPrograms);
   r.uploadScene(s, 1.0);
+  r.usePassPrograms(false);  // from the next upload on
   r.limitBounceQueue(q.bounceLimit);
   r.limitGroupsX(q.groupsX);
   if (q.queueRefine) r.queueTheRefinePass();
   for (int b = 0; b < q.bands; ++b)
     r.render({s.camera, s.sky, s.settings}, glm::ivec4(0, h * b / q.bands, w, h * (b + 1) / q.bands - h * b / q.bands));
-  Rendered out{r.readColor(), r.readSurface(), r.lastStats()};
+  Rendered out{r.readColor(), r.readSurface(), r.lastStats(), r.passProgramsUsed()};
   r.resize(w + 1, h);  // the limits back to the driver's and the image's
   r.setAccelerated(true);
   return out;
@@ -657,6 +661,36 @@ TEST(Acceleration, TheIndirectPassesSpreadPastTheGroupLimit) {
       EXPECT_EQ(rows.color, wide.color) << pixels << " " << groups;
       EXPECT_EQ(rows.stats.meanStepsPerPixel, wide.stats.meanStepsPerPixel) << pixels << " " << groups;
       EXPECT_EQ(rows.stats.meanEvaluationsPerPixel, wide.stats.meanEvaluationsPerPixel) << pixels << " " << groups;
+    }
+  }
+}
+
+// Each pass from a program of its own (Renderer::usePassPrograms, the shader's PASS_ONLY) gives
+// the frame of the one program for all: the compiled walk with AA off, the members' grid with
+// adaptive AA (the cone pre-pass, the image, the refine list and the refine pass), the
+// reference scene with AA and two bounces (the bounce queue's pass too), whole and in bands.
+TEST(Acceleration, PassProgramsKeepTheImage) {
+  scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
+  small.settings.supersample = false;
+  scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  large.settings.supersample = true;
+  scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  thesis.settings.bounces = 2;
+  thesis.settings.supersample = true;
+  for (const scene::Scene* s : {&small, &large, &thesis}) {
+    const Rendered one = renderQueued(*s, {});
+    for (const int bands : {1, 3}) {
+      const Rendered passes = renderQueued(*s, {.bands = bands, .passPrograms = true});
+      // Pass 0's at the upload; then the cone pre-pass, the image (pass 1 with AA) and the
+      // bounce queue's pass, with AA the refine list's and the refine pass.
+      EXPECT_EQ(passes.programs, s == &small ? 3 : 6) << bands;
+      EXPECT_EQ(one.programs, 0);
+      EXPECT_EQ(passes.color, one.color) << bands;
+      EXPECT_EQ(passes.surface, one.surface) << bands;
+      if (bands > 1) continue;  // the counters are the last band's
+      EXPECT_EQ(passes.stats.meanStepsPerPixel, one.stats.meanStepsPerPixel);
+      EXPECT_EQ(passes.stats.meanEvaluationsPerPixel, one.stats.meanEvaluationsPerPixel);
+      EXPECT_EQ(passes.stats.refinedPixels, one.stats.refinedPixels);
     }
   }
 }

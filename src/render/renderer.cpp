@@ -101,6 +101,8 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   umbraExitOff_ = off("RAYMARCH_UMBRA_EXIT");
   bounceQueueOff_ = off("RAYMARCH_BOUNCE_QUEUE");
   pixelQueueOff_ = off("RAYMARCH_PIXEL_QUEUE");
+  const char* passPrograms = std::getenv("RAYMARCH_PASS_PROGRAMS");
+  passProgramsOn_ = passPrograms && std::string(passPrograms) == "on";
   llvmpipe_ = info.renderer.find("llvmpipe") != std::string::npos;
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
@@ -182,7 +184,9 @@ gpu::Program& Renderer::programFor(const std::string& defines, const std::string
                                    const std::string& walkCode) {
   // NOTE: a handful: naive and accelerated of the scene, and of the one before it. Keyed by
   // the parts, so that an upload per frame (an animated scene) never expands the source.
-  constexpr size_t kCachedPrograms = 4;
+  // With pass programs (usePassPrograms) each of those is up to six: the cache keeps both
+  // scenes' sets.
+  constexpr size_t kCachedPrograms = 14;
   const std::string key = defines + '\0' + sceneCode + '\0' + walkCode;
   for (size_t i = 0; i < programs_.size(); ++i)
     if (programs_[i].key == key) {
@@ -194,6 +198,21 @@ gpu::Program& Renderer::programFor(const std::string& defines, const std::string
   if (programs_.size() >= kCachedPrograms) programs_.erase(programs_.begin());
   programs_.push_back({key, std::move(program)});
   return *programs_.back().program;
+}
+
+namespace {
+
+// The define of pass `pass`'s own program (shaders/raymarch.comp.glsl's PASS_ONLY).
+std::string passDefine(int pass) { return "#define PASS_ONLY " + std::to_string(pass) + "\n"; }
+
+}  // namespace
+
+gpu::Program& Renderer::passProgram(int pass) {
+  if (!scenePassPrograms_) return *program_;
+  gpu::Program*& program = passPrograms_[pass];
+  if (!program)
+    program = &programFor(programDefines_ + passDefine(pass), programScene_, programWalk_);
+  return *program;
 }
 
 namespace {
@@ -284,16 +303,33 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // penumbra; for an A/B measurement of the BVH's cost).
   const char* shadowBvh = std::getenv("RAYMARCH_GRID_SHADOW_BVH");
   const bool noShadowBvh = shadowBvh && std::string(shadowBvh) == "off";
+  // RAYMARCH_GRID_PREFETCH=on: the cell list's next entry loaded one member ahead (an A/B
+  // measurement on a GPU; the same image).
+  const char* prefetch = std::getenv("RAYMARCH_GRID_PREFETCH");
+  const bool gridPrefetch = prefetch && std::string(prefetch) == "on";
   const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +
                               (grid && noShadowBvh ? "#define SDF_GRID_NO_SHADOW_BVH\n" : "") +
+                              (grid && gridPrefetch ? "#define SDF_GRID_PREFETCH\n" : "") +
                               (grid && prepared_.grid.walked == 0 ? "#define SDF_GRID_NO_WALK\n" : "") +
                               (grid && prepared_.grid.chainOperators > 0 ? "#define SDF_GRID_CHAIN_OPERATORS\n" : "") +
                               (compiled || allOps ? "" : walkOpDefines(gpu));
+  std::string walk = compiled ? compiledWalkCode(gpu) : "";
+  gpu::Program* program = nullptr;
   try {
-    program_ = &programFor(defines, gpu.shaderCode, compiled ? compiledWalkCode(gpu) : "");
+    // With pass programs, the image pass's (of every frame) compiled now, so that a scene's
+    // error shows here; the others at their first frame (passProgram).
+    program = &programFor(passProgramsOn_ ? defines + passDefine(0) : defines, gpu.shaderCode, walk);
   } catch (const gpu::ShaderError& error) {
+    // program_ and the pass programs stay the last scene's.
     throw gpu::ShaderError(sceneCompileError(scene, error.what()));
   }
+  program_ = program;
+  programDefines_ = defines;
+  programScene_ = gpu.shaderCode;
+  programWalk_ = std::move(walk);
+  std::fill(std::begin(passPrograms_), std::end(passPrograms_), nullptr);
+  scenePassPrograms_ = passProgramsOn_;
+  if (scenePassPrograms_) passPrograms_[0] = program_;
   compiledWalk_ = compiled;
   if (grid) {
     uploadBuffer(gridBuffers_[0], prepared_.grid.cells);
@@ -328,39 +364,78 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
 
   if (!program_)  // rendering before any scene: the default scene code
     program_ = &programFor(defines_, std::string(gpu::embeddedShader("scene.lib.glsl")), "");
-  const GLuint p = program_->id();
-  glUseProgram(p);
-  auto u = [&](const char* name) { return program_->uniform(name); };
-  glUniform2i(u("uResolution"), width_, height_);
-  glUniform2i(u("uRegionOrigin"), origin.x, origin.y);
-  glUniform2i(u("uRegionEnd"), end.x, end.y);
-  glUniform1i(u("uNodeCount"), nodeCount_);
-  glUniform1i(u("uLightCount"), lightCount_);
-  glUniform3fv(u("uCameraPosition"), 1, &camera.position.x);
-  glUniform3fv(u("uCameraRight"), 1, &right.x);
-  glUniform3fv(u("uCameraUp"), 1, &up.x);
-  const glm::vec3 scaledForward = forward * camera.focalLength;
-  glUniform3fv(u("uCameraForward"), 1, &scaledForward.x);
-  glUniform3fv(u("uSkyColor"), 1, &frame.sky.color.x);
-  glUniform3fv(u("uSkyGradient"), 1, &frame.sky.gradient.x);
-  glUniform1i(u("uMaxSteps"), s.maxSteps);
-  glUniform1f(u("uHitEpsilon"), s.hitEpsilon);
-  glUniform1f(u("uMaxDistance"), s.maxDistance);
-  glUniform1i(u("uReflectionMaxSteps"), s.reflectionMaxSteps);
-  glUniform1f(u("uReflectionMaxDistance"), s.reflectionMaxDistance);
-  glUniform1i(u("uSoftShadows"), s.shadows == ShadowMode::Soft ? 1 : 0);
-  glUniform1f(u("uShadowK"), s.shadowK);
-  glUniform1i(u("uShadowMaxSteps"), s.shadowMaxSteps);
-  glUniform1f(u("uShadowOffset"), s.shadowOffset);
-  glUniform1f(u("uUmbra"), s.umbra);
-  glUniform1i(u("uUmbraExit"), acceleration_.umbraExit && !umbraExitOff_ ? 1 : 0);
-  glUniform1f(u("uNormalEpsilon"), s.normalEpsilon);
-  glUniform1i(u("uBounces"), std::clamp(s.bounces, 0, kMaxBounces));
-  glUniform1i(u("uSupersample"), s.supersample ? 1 : 0);
-  glUniform1f(u("uInvGamma"), 1.0f / s.gamma);
-  glUniform1i(u("uDebugView"), static_cast<int>(s.view));
-  glUniform1f(u("uStepsFullScale"), static_cast<float>(heatmapFullScale(s, DebugView::Steps)));
-  glUniform1f(u("uCostFullScale"), static_cast<float>(heatmapFullScale(s, DebugView::Cost)));
+  // The frame's uniforms are set in the program of each pass before its dispatch (usePass):
+  // one program for all, or with pass programs each pass its own.
+  const bool grid = prepared_.grid.usable();
+  const bool adaptive = acceleration_.adaptiveAA && s.supersample && s.view == DebugView::Shaded;
+  const bool prePass = acceleration_.coneStart || acceleration_.tileCulling;
+  // The bounce queue where the camera rays are one a pixel (adaptive AA's primary pass, or AA
+  // off) in the shaded view; its pass counts in the image's time.
+  // NOTE: not with the interpreter's tree walk: its guard vote makes a distance depend (in
+  // rounding) on which invocations share its SIMD group, and the queue's order, that of the
+  // appends, changes from frame to frame; the frame would not repeat exactly.
+  const bool queueable = s.view == DebugView::Shaded && (adaptive || !s.supersample) && (compiledWalk_ || grid);
+  const bool bounceQueue = acceleration_.bounceQueue && !bounceQueueOff_ && s.bounces > 0 && queueable;
+  // The pixel queue, on the same conditions. NOTE: llvmpipe ends an invocation's loops after
+  // 65 535 iterations in all; 4 pixels an invocation stay below that (at 8, 3 pixels of 5 184
+  // of the 100 000-primitive generated scene at 96x54 were cut short), and its refine pass
+  // takes no queue (uQueueRefine in the shader).
+  const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff_ && queueable;
+  auto usePass = [&](int pass) {
+    gpu::Program& program = passProgram(pass);
+    glUseProgram(program.id());
+    auto u = [&](const char* name) { return program.uniform(name); };
+    glUniform1i(u("uPass"), pass);
+    glUniform1i(u("uUseConeStart"), pass != 3 && prePass && acceleration_.coneStart ? 1 : 0);
+    // NOTE: not with the grid: its members are never cullable guards, and the pre-pass would
+    // scan every record of the scene for them at every tile.
+    glUniform1i(u("uUseTileCulls"), acceleration_.tileCulling && acceleration_.guards && !grid ? 1 : 0);
+    glUniform1i(u("uPrePass"), pass != 3 && prePass ? 1 : 0);
+    glUniform1i(u("uDeferBounces"), bounceQueue ? 1 : 0);
+    glUniform1ui(u("uBounceCapacity"), bounceLimit_);
+    glUniform1ui(u("uMaxGroupsX"), groupsXLimit_);
+    glUniform1i(u("uPixelQueue"), pixelQueue ? 1 : 0);
+    glUniform1i(u("uPixelQueueCap"), llvmpipe_ ? 4 : 0);
+    // (With the compiled walk a scene evaluation is one turn of radiance's loop: far from it.)
+    glUniform1i(u("uQueueRefine"), !llvmpipe_ || compiledWalk_ || queueRefine_ ? 1 : 0);
+    glUniform2i(u("uResolution"), width_, height_);
+    glUniform2i(u("uRegionOrigin"), origin.x, origin.y);
+    glUniform2i(u("uRegionEnd"), end.x, end.y);
+    glUniform1i(u("uNodeCount"), nodeCount_);
+    glUniform1i(u("uLightCount"), lightCount_);
+    glUniform3fv(u("uCameraPosition"), 1, &camera.position.x);
+    glUniform3fv(u("uCameraRight"), 1, &right.x);
+    glUniform3fv(u("uCameraUp"), 1, &up.x);
+    const glm::vec3 scaledForward = forward * camera.focalLength;
+    glUniform3fv(u("uCameraForward"), 1, &scaledForward.x);
+    glUniform3fv(u("uSkyColor"), 1, &frame.sky.color.x);
+    glUniform3fv(u("uSkyGradient"), 1, &frame.sky.gradient.x);
+    glUniform1i(u("uMaxSteps"), s.maxSteps);
+    glUniform1f(u("uHitEpsilon"), s.hitEpsilon);
+    glUniform1f(u("uMaxDistance"), s.maxDistance);
+    glUniform1i(u("uReflectionMaxSteps"), s.reflectionMaxSteps);
+    glUniform1f(u("uReflectionMaxDistance"), s.reflectionMaxDistance);
+    glUniform1i(u("uSoftShadows"), s.shadows == ShadowMode::Soft ? 1 : 0);
+    glUniform1f(u("uShadowK"), s.shadowK);
+    glUniform1i(u("uShadowMaxSteps"), s.shadowMaxSteps);
+    glUniform1f(u("uShadowOffset"), s.shadowOffset);
+    glUniform1f(u("uUmbra"), s.umbra);
+    glUniform1i(u("uUmbraExit"), acceleration_.umbraExit && !umbraExitOff_ ? 1 : 0);
+    glUniform1f(u("uNormalEpsilon"), s.normalEpsilon);
+    glUniform1i(u("uBounces"), std::clamp(s.bounces, 0, kMaxBounces));
+    glUniform1i(u("uSupersample"), s.supersample ? 1 : 0);
+    glUniform1f(u("uInvGamma"), 1.0f / s.gamma);
+    glUniform1i(u("uDebugView"), static_cast<int>(s.view));
+    glUniform1f(u("uStepsFullScale"), static_cast<float>(heatmapFullScale(s, DebugView::Steps)));
+    glUniform1f(u("uCostFullScale"), static_cast<float>(heatmapFullScale(s, DebugView::Cost)));
+    if (grid) {
+      glUniform3fv(u("uGridOrigin"), 1, &prepared_.grid.origin.x);
+      glUniform1f(u("uGridCell"), prepared_.grid.cellSize);
+      glUniform3i(u("uGridDims"), prepared_.grid.dims.x, prepared_.grid.dims.y, prepared_.grid.dims.z);
+      glUniform1f(u("uGridMargin"), prepared_.grid.margin);
+      glUniform1i(u("uGridGlobals"), static_cast<GLint>(prepared_.grid.globals));
+    }
+  };
 
   const GLuint zero = 0;
   glClearNamedBufferData(buffers_[kCountersBuffer], GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT,
@@ -377,22 +452,15 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, refineBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, bounceBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, pixelQueueBuffer_);
-  const bool grid = prepared_.grid.usable();
   if (grid) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, gridBuffers_[0]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, gridBuffers_[1]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, gridBuffers_[2]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, gridBuffers_[3]);
-    glUniform3fv(u("uGridOrigin"), 1, &prepared_.grid.origin.x);
-    glUniform1f(u("uGridCell"), prepared_.grid.cellSize);
-    glUniform3i(u("uGridDims"), prepared_.grid.dims.x, prepared_.grid.dims.y, prepared_.grid.dims.z);
-    glUniform1f(u("uGridMargin"), prepared_.grid.margin);
-    glUniform1i(u("uGridGlobals"), static_cast<GLint>(prepared_.grid.globals));
   }
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2
   // grid where a pixel differs from a neighbour). The naive path traces the grid everywhere.
-  const bool adaptive = acceleration_.adaptiveAA && s.supersample && s.view == DebugView::Shaded;
   const GLuint groupsX = static_cast<GLuint>((end.x - origin.x + workGroup_.x - 1) / workGroup_.x);
   const GLuint groupsY = static_cast<GLuint>((end.y - origin.y + workGroup_.y - 1) / workGroup_.y);
   // A list that a pass fills and the next dispatches indirectly (the refine list, the bounce
@@ -408,52 +476,26 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   if (passMarks_) passMarks_->mark(0);
   // Accelerated: the cone pre-pass first, one invocation a tile, for the camera rays' start
   // and their tile's culled subtrees.
-  glUniform1i(u("uUseConeStart"), 0);
-  // NOTE: not with the grid: its members are never cullable guards, and the pre-pass would
-  // scan every record of the scene for them at every tile.
-  glUniform1i(u("uUseTileCulls"), acceleration_.tileCulling && acceleration_.guards && !grid ? 1 : 0);
-  glUniform1i(u("uPrePass"), 0);
-  if (acceleration_.coneStart || acceleration_.tileCulling) {
+  if (prePass) {
     // The image's tiles that hold pixels of the region (tiles are the image's, not the region's).
     const int tilesX = (end.x - 1) / kConeTile - origin.x / kConeTile + 1;
     const int tilesY = (end.y - 1) / kConeTile - origin.y / kConeTile + 1;
-    glUniform1i(u("uPass"), 3);
+    usePass(3);
     glDispatchCompute(static_cast<GLuint>((tilesX + workGroup_.x - 1) / workGroup_.x),
                       static_cast<GLuint>((tilesY + workGroup_.y - 1) / workGroup_.y), 1);
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
-    glUniform1i(u("uUseConeStart"), acceleration_.coneStart ? 1 : 0);
-    glUniform1i(u("uPrePass"), 1);
   }
   if (passMarks_) passMarks_->mark(1);
-  // The bounce queue where the camera rays are one a pixel (adaptive AA's primary pass, or AA
-  // off) in the shaded view; its pass counts in the image's time.
-  // NOTE: not with the interpreter's tree walk: its guard vote makes a distance depend (in
-  // rounding) on which invocations share its SIMD group, and the queue's order, that of the
-  // appends, changes from frame to frame; the frame would not repeat exactly.
-  const bool queueable = s.view == DebugView::Shaded && (adaptive || !s.supersample) && (compiledWalk_ || grid);
-  const bool bounceQueue = acceleration_.bounceQueue && !bounceQueueOff_ && s.bounces > 0 && queueable;
-  glUniform1i(u("uDeferBounces"), bounceQueue ? 1 : 0);
-  glUniform1ui(u("uBounceCapacity"), bounceLimit_);
-  glUniform1ui(u("uMaxGroupsX"), groupsXLimit_);
   if (bounceQueue) emptyList(bounceBuffer_);
-  // The pixel queue, on the same conditions. NOTE: llvmpipe ends an invocation's loops after
-  // 65 535 iterations in all; 4 pixels an invocation stay below that (at 8, 3 pixels of 5 184
-  // of the 100 000-primitive generated scene at 96x54 were cut short), and its refine pass
-  // takes no queue (uQueueRefine in the shader).
-  const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff_ && queueable;
-  glUniform1i(u("uPixelQueue"), pixelQueue ? 1 : 0);
-  glUniform1i(u("uPixelQueueCap"), llvmpipe_ ? 4 : 0);
-  // (With the compiled walk a scene evaluation is one turn of radiance's loop: far from it.)
-  glUniform1i(u("uQueueRefine"), !llvmpipe_ || compiledWalk_ || queueRefine_ ? 1 : 0);
   if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-  glUniform1i(u("uPass"), adaptive ? 1 : 0);
+  usePass(adaptive ? 1 : 0);
   glDispatchCompute(groupsX, groupsY, 1);
   if (bounceQueue) {
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
                     GL_BUFFER_UPDATE_BARRIER_BIT);
     // The pixel queue again, over the queued reflections.
     if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-    glUniform1i(u("uPass"), 5);
+    usePass(5);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, bounceBuffer_);
     glDispatchComputeIndirect(sizeof(GLuint));
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
@@ -465,12 +507,12 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     // NOTE: measured against one dispatch over the whole image that skipped the flat pixels:
     // see docs/performance.md.
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-    glUniform1i(u("uPass"), 4);
+    usePass(4);
     glDispatchCompute(groupsX, groupsY, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     // The pixel queue again, over the refine list's pixels, each with its four samples.
     if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-    glUniform1i(u("uPass"), 2);
+    usePass(2);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, refineBuffer_);
     glDispatchComputeIndirect(sizeof(GLuint));
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);

@@ -186,6 +186,16 @@ class Renderer {
   // its loop limit). For tests of the GPU's path at sizes where the limit is not reached;
   // resize() resets it.
   void queueTheRefinePass() { queueRefine_ = true; }
+  // Each pass of the frame (the cone pre-pass, the image, the bounce queue's, the refine list's
+  // and the refine pass) from a program of its own, the shader with the others' branches
+  // folded away (PASS_ONLY), from the next uploadScene on, so that each pass's register count is
+  // its own and not the largest; up to six compiles a scene instead of one. Off unless
+  // RAYMARCH_PASS_PROGRAMS=on (for a measurement on a GPU; the same image).
+  void usePassPrograms(bool on) { passProgramsOn_ = on; }
+  // The pass programs the last uploadScene's frames have used so far (0 without them).
+  int passProgramsUsed() const {
+    return static_cast<int>(std::count_if(std::begin(passPrograms_), std::end(passPrograms_), [](auto* p) { return p != nullptr; }));
+  }
 
   // Flattens the scene at time t into the storage buffers. Compiles the shader only when
   // the scene's generated GLSL (its displacement expressions, the opcodes its records use,
@@ -238,6 +248,9 @@ class Renderer {
   // The program for `defines`, the scene's code and walk (empty: the shipped one), from the
   // cache or compiled.
   gpu::Program& programFor(const std::string& defines, const std::string& sceneCode, const std::string& walkCode);
+  // The program that runs pass `pass` (uPass in the shader): program_, or with pass programs
+  // that pass's, compiled at its first use.
+  gpu::Program& passProgram(int pass);
 
   gpu::ContextInfo info_;
   struct CachedProgram {
@@ -246,6 +259,11 @@ class Renderer {
   };
   std::vector<CachedProgram> programs_;  // most recently used last
   gpu::Program* program_ = nullptr;  // in programs_
+  // The last uploadScene's program parts, and its pass programs where it took them.
+  std::string programDefines_, programScene_, programWalk_;
+  gpu::Program* passPrograms_[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+  bool scenePassPrograms_ = false;
+  bool passProgramsOn_ = false;  // RAYMARCH_PASS_PROGRAMS=on, usePassPrograms
   bool compiledWalk_ = false;
   PreparedScene prepared_;  // the last upload's records and grid, kept for their memory
   unsigned gridBuffers_[4] = {0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members
