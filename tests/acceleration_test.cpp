@@ -22,6 +22,7 @@
 #include "render/gpu_scene.h"
 #include "render/point_evaluator.h"
 #include "render/renderer.h"
+#include "render/scene_grid.h"
 #include "scene/generate.h"
 #include "scene/scene.h"
 #include "sdf/evaluate.h"
@@ -661,6 +662,50 @@ TEST(Acceleration, TheIndirectPassesSpreadPastTheGroupLimit) {
       EXPECT_EQ(rows.color, wide.color) << pixels << " " << groups;
       EXPECT_EQ(rows.stats.meanStepsPerPixel, wide.stats.meanStepsPerPixel) << pixels << " " << groups;
       EXPECT_EQ(rows.stats.meanEvaluationsPerPixel, wide.stats.meanEvaluationsPerPixel) << pixels << " " << groups;
+    }
+  }
+}
+
+// The plane march (Acceleration::planeMarch): with the members' grid above a ground plane, rays
+// that close on the plane clear of the grid's box find their march's end in closed form, and
+// hits clear of it take the plane's normal. The image is the one of the step-by-step march
+// within rounding, with the same camera-ray steps (as counted) and a third fewer scene
+// evaluations (fewer where the limits end the far floor's rays: the distance limit, whose
+// edge crosses the floor, and the step limit). The
+// grid's plane is the floor's: below the box the scene's distance is the plane's.
+TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
+  const scene::Scene generated = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  const render::GpuScene gpu = render::flattenScene(generated, 0.0, {.guards = true, .hierarchy = false});
+  const render::SceneGrid grid = render::buildSceneGrid(gpu);
+  ASSERT_TRUE(grid.usable());
+  ASSERT_TRUE(grid.hasPlane);
+  const glm::vec3 top = grid.origin + glm::vec3(grid.dims) * grid.cellSize;
+  for (const glm::vec3 p : {glm::vec3(top.x + 40.0f, 0.5f, grid.origin.z - 30.0f), glm::vec3(grid.origin.x - 50.0f, 7.0f, top.z + 5.0f),
+                            glm::vec3(0.5f * (grid.origin.x + top.x), grid.origin.y - 60.0f, -300.0f)})
+    EXPECT_NEAR(glm::dot(glm::vec3(grid.plane), p) + grid.plane.w, sdf::evaluate(gpu, p).distance, 1e-4f * (1.0f + std::abs(p.y)));
+  struct Case {
+    const char* name;
+    int maxSteps;
+    float maxDistance;
+    double evaluations;  // at most this share of the step-by-step march's
+  };
+  for (const Case c : {Case{"limits as set", 0, 0.0f, 0.7}, Case{"distance limit", 0, 50.0f, 0.9}, Case{"step limit", 9, 0.0f, 0.9}}) {
+    SCOPED_TRACE(c.name);
+    scene::Scene s = generated;
+    if (c.maxSteps > 0) s.settings.maxSteps = c.maxSteps;
+    if (c.maxDistance > 0.0f) s.settings.maxDistance = c.maxDistance;
+    render::Acceleration off;
+    off.planeMarch = false;
+    const Rendered stepped = renderWith(s, off, 96, 54);
+    const Rendered closed = renderWith(s, render::Acceleration{}, 96, 54);
+    EXPECT_LT(differingShare(closed.color, stepped.color), 0.002);
+    EXPECT_LT(differingShare(closed.surface, stepped.surface), 0.002);
+    EXPECT_NEAR(closed.stats.meanStepsPerPixel, stepped.stats.meanStepsPerPixel, 0.002 * stepped.stats.meanStepsPerPixel);
+    EXPECT_LT(closed.stats.meanEvaluationsPerPixel, c.evaluations * stepped.stats.meanEvaluationsPerPixel);
+    int misses = 0;
+    for (size_t i = 3; i < stepped.surface.size(); i += 4) misses += stepped.surface[i] < 0.0f;
+    if (c.maxSteps > 0 || c.maxDistance > 0.0f) {
+      EXPECT_GT(misses, 96 * 54 / 20);  // the limit ends rays
     }
   }
 }

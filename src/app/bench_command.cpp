@@ -190,20 +190,21 @@ struct Part {
   render::Acceleration acceleration;
 };
 const Part kParts[] = {
-    {"+guards", {true, false, false, false, false, false, false, false, false, false}},
-    {"+cone start", {true, true, false, false, false, false, false, false, false, false}},
-    {"+adaptive AA", {true, true, false, true, false, false, false, false, false, false}},
-    {"+compiled walk", {true, true, false, true, true, false, false, false, false, false}},
-    {"+umbra exit", {true, true, false, true, true, false, false, true, false, false}},
-    {"+bounce queue", {true, true, false, true, true, false, false, true, true, false}},
-    {"+pixel queue", {true, true, false, true, true, false, false, true, true, true}},
-    {"+grid, large", {true, true, false, true, true, false, true, true, true, true}},
+    {"+guards", {true, false, false, false, false, false, false, false, false, false, false}},
+    {"+cone start", {true, true, false, false, false, false, false, false, false, false, false}},
+    {"+adaptive AA", {true, true, false, true, false, false, false, false, false, false, false}},
+    {"+compiled walk", {true, true, false, true, true, false, false, false, false, false, false}},
+    {"+umbra exit", {true, true, false, true, true, false, false, true, false, false, false}},
+    {"+bounce queue", {true, true, false, true, true, false, false, true, true, false, false}},
+    {"+pixel queue", {true, true, false, true, true, false, false, true, true, true, false}},
+    {"+grid, large", {true, true, false, true, true, false, true, true, true, true, false}},
+    {"+plane march", {true, true, false, true, true, false, true, true, true, true, true}},
 };
 // Measured beside the parts: the accelerated mode with the members' grid at any size
 // (render::Acceleration::grid), and with the opt-in tile culling.
 const Part kBesideParts[] = {
     {"members' grid", render::Acceleration::withGrid()},
-    {"+tile culling", {true, true, true, true, true, false, true, true, true, true}},
+    {"+tile culling", {true, true, true, true, true, false, true, true, true, true, true}},
 };
 
 std::string jsonString(const std::string& text) {

@@ -101,6 +101,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   umbraExitOff_ = off("RAYMARCH_UMBRA_EXIT");
   bounceQueueOff_ = off("RAYMARCH_BOUNCE_QUEUE");
   pixelQueueOff_ = off("RAYMARCH_PIXEL_QUEUE");
+  planeMarchOff_ = off("RAYMARCH_PLANE_MARCH");
   const char* passPrograms = std::getenv("RAYMARCH_PASS_PROGRAMS");
   passProgramsOn_ = passPrograms && std::string(passPrograms) == "on";
   llvmpipe_ = info.renderer.find("llvmpipe") != std::string::npos;
@@ -434,6 +435,10 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
       glUniform3i(u("uGridDims"), prepared_.grid.dims.x, prepared_.grid.dims.y, prepared_.grid.dims.z);
       glUniform1f(u("uGridMargin"), prepared_.grid.margin);
       glUniform1i(u("uGridGlobals"), static_cast<GLint>(prepared_.grid.globals));
+      const bool plane = acceleration_.planeMarch && !planeMarchOff_ && prepared_.grid.hasPlane;
+      glUniform1i(u("uGridPlaneOn"), plane ? 1 : 0);
+      glUniform4fv(u("uGridPlane"), 1, &prepared_.grid.plane.x);
+      glUniform1ui(u("uGridPlaneWord"), prepared_.grid.planeWord);
     }
   };
 

@@ -113,13 +113,20 @@ struct Acceleration {
   // at each pixel for its longest chain. The same image. With the compiled walk and the
   // members' grid, as the bounce queue.
   bool pixelQueue = true;
-  static Acceleration none() { return {false, false, false, false, false, false, false, false, false, false}; }
+  // With the members' grid, where the scene's one unbounded member is a plane (a ground
+  // plane): a ray that closes on it with nothing else near its path (the segment to the plane
+  // clear of the grid's box by the plane's distance) takes its sphere-tracing steps toward it
+  // in closed form, d_n = d0 (1 - s)^n, to the step where the march ends; a hit on it clear
+  // of the box takes the plane's normal instead of six samples. The same steps and hits in
+  // exact arithmetic (the image within rounding), with fewer evaluations.
+  bool planeMarch = true;
+  static Acceleration none() { return {false, false, false, false, false, false, false, false, false, false, false}; }
   static Acceleration withGrid() {
     Acceleration a;
     a.grid = true;
     return a;
   }
-  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit || bounceQueue || pixelQueue; }
+  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit || bounceQueue || pixelQueue || planeMarch; }
 };
 
 // The scene size (primitives) from which the accelerated renderer uses the members' grid by
@@ -285,6 +292,7 @@ class Renderer {
   bool umbraExitOff_ = false;    // RAYMARCH_UMBRA_EXIT=off, read at construction
   bool bounceQueueOff_ = false;  // RAYMARCH_BOUNCE_QUEUE=off
   bool pixelQueueOff_ = false;   // RAYMARCH_PIXEL_QUEUE=off
+  bool planeMarchOff_ = false;   // RAYMARCH_PLANE_MARCH=off
   bool llvmpipe_ = false;        // the pixel queue's cap (its loop limit)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;

@@ -182,6 +182,7 @@ void Viewer::State::drawPanel() {
       changed |= ImGui::Checkbox("umbra exit (soft shadows)", &parts.umbraExit);
       changed |= ImGui::Checkbox("bounce queue (reflections in a pass of their own)", &parts.bounceQueue);
       changed |= ImGui::Checkbox("pixel queue (the next pixel as soon as a chain ends)", &parts.pixelQueue);
+      changed |= ImGui::Checkbox("plane march (a ground plane's steps in closed form)", &parts.planeMarch);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
       bool gridChanged = ImGui::Checkbox("members' grid (the default's sizes)", &parts.gridLarge);
