@@ -337,17 +337,20 @@ uint gTileCullBase = 0u;
 #define STEP_AGAIN(stepping) false
 #endif
 
-#ifdef SDF_GRID
-// The members' grid's ground plane (render::SceneGrid::plane, Acceleration::planeMarch): the
-// one unbounded member, a plane, at world distance dot(uGridPlane.xyz, p) + uGridPlane.w, its
-// material and object word uGridPlaneWord; every other member lies in the grid's box.
-uniform int uGridPlaneOn;
-uniform vec4 uGridPlane;
-uniform uint uGridPlaneWord;
+// The ground plane (render::GroundPlane, Acceleration::planeMarch): the one unbounded member
+// of the scene's top-level union, a plane, at world distance dot(uPlane.xyz, p) + uPlane.w,
+// its material and object word uPlaneWord; every other member inside the box [uPlaneBoxLo,
+// uPlaneBoxHi]. With the members' grid and the compiled walk, where the scene has one.
+uniform int uPlaneOn;
+uniform vec4 uPlane;
+uniform uint uPlaneWord;
+uniform vec3 uPlaneBoxLo;
+uniform vec3 uPlaneBoxHi;
 
-// Whether the segment from o + v t0 to o + v t1 meets the grid's box grown by `grow`.
-bool gridBoxMet(vec3 o, vec3 v, float t0, float t1, float grow) {
-  vec3 lo = uGridOrigin - grow, hi = uGridOrigin + vec3(uGridDims) * uGridCell + grow;
+// Whether the segment from o + v t0 to o + v t1 meets the box of the other members grown by
+// `grow`.
+bool planeBoxMet(vec3 o, vec3 v, float t0, float t1, float grow) {
+  vec3 lo = uPlaneBoxLo - grow, hi = uPlaneBoxHi + grow;
   vec3 inv = 1.0 / mix(v, vec3(1e-30), lessThan(abs(v), vec3(1e-30)));
   vec3 a = (lo - o) * inv, b = (hi - o) * inv;
   vec3 near = min(a, b), far = max(a, b);
@@ -359,18 +362,18 @@ bool gridBoxMet(vec3 o, vec3 v, float t0, float t1, float grow) {
 // Sphere tracing toward the ground plane where nothing else can come near: from the ray's
 // point at t the plane is d0 away and the ray closes on it at s a unit (0 < s <= 1), so each
 // step leaves (1 - s) of the distance, d_n = d0 (1 - s)^n at t_n = t + d0 (1 - (1 - s)^n) / s,
-// and where the segment to the plane stays d0 clear of the grid's box (every other member
-// inside it, and d0 >= every d_n) each step is the plane's. So the march's end is found in
+// and where the segment to the plane stays d0 clear of the other members' box (d0 >= every
+// d_n) each step is the plane's. So the march's end is found in
 // closed form: its first step n with d_n < uHitEpsilon t_n (a hit), or past the distance or
 // step limit (a miss), with the steps it counts; the same steps in exact arithmetic.
 // Returns false where it does not apply (the march goes on step by step).
 bool planeMarch(vec3 o, vec3 v, inout float t, inout int steps, int maxSteps, float maxDistance, out bool hit) {
   hit = false;
-  float d0 = dot(uGridPlane.xyz, o + v * t) + uGridPlane.w;
-  float s = -dot(uGridPlane.xyz, v);
+  float d0 = dot(uPlane.xyz, o + v * t) + uPlane.w;
+  float s = -dot(uPlane.xyz, v);
   if (!(d0 > 0.0) || !(s > 0.0) || s > 1.0) return false;
   float tPlane = t + d0 / s;
-  if (gridBoxMet(o, v, t, tPlane, d0)) return false;
+  if (planeBoxMet(o, v, t, tPlane, d0)) return false;
   float eps = uHitEpsilon;
   // d0 x < eps t_n with x = (1 - s)^n: x < eps (s t + d0) / (d0 (s + eps)).
   float hitBelow = eps * (s * t + d0) / (d0 * (s + eps));
@@ -392,7 +395,6 @@ bool planeMarch(vec3 o, vec3 v, inout float t, inout int steps, int maxSteps, fl
   }
   return true;
 }
-#endif
 
 // The phases of a camera ray's chain (radiance): sphere tracing, the normal's six samples, a
 // shadow ray; the others are steps between them that evaluate nothing.
@@ -507,19 +509,17 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       gradient = vec3(0.0);
       k = 0;
       phase = PHASE_NORMAL;
-#ifdef SDF_GRID
-      // The normal's samples lie within 3 uNormalEpsilon of p: where the box is farther than
-      // the plane from all of them, they are the plane's, whose differences are along its
+      // The normal's samples lie within 3 uNormalEpsilon of p: where the other members' box is
+      // farther than the plane from all of them, they are the plane's, whose differences are along its
       // normal (the same normal in exact arithmetic).
-      if (uGridPlaneOn == 1) {
-        float reach = abs(dot(uGridPlane.xyz, p) + uGridPlane.w) + 6.0 * uNormalEpsilon * max(1.0, length(uGridPlane.xyz));
-        if (!gridBoxMet(p, vec3(1.0), 0.0, 0.0, reach)) {
-          gradient = uGridPlane.xyz;
+      if (uPlaneOn == 1) {
+        float reach = abs(dot(uPlane.xyz, p) + uPlane.w) + 6.0 * uNormalEpsilon * max(1.0, length(uPlane.xyz));
+        if (!planeBoxMet(p, vec3(1.0), 0.0, 0.0, reach)) {
+          gradient = uPlane.xyz;
           k = 6;
           phase = PHASE_SHADE_BEGIN;
         }
       }
-#endif
     }
     if (phase == PHASE_SHADE_BEGIN) {
       n = normalize(gradient);
@@ -592,19 +592,17 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     // The one evaluation of the loop, repeated while no invocation of the SIMD group has
     // reached a step above (STEP_AGAIN), which then all take together.
     do {
-#ifdef SDF_GRID
       // Before each step (so that where the march's end is found in closed form depends on
       // the ray alone, not on the steps its group takes together).
-      if (phase == PHASE_MARCH && uGridPlaneOn == 1) {
+      if (phase == PHASE_MARCH && uPlaneOn == 1) {
         bool hit;
         if (planeMarch(origin, dir, t, steps, maxSteps, maxDistance, hit)) {
-          matIndex = uGridPlaneWord & MATERIAL_MASK;
-          object = uGridPlaneWord >> OBJECT_SHIFT;
+          matIndex = uPlaneWord & MATERIAL_MASK;
+          object = uPlaneWord >> OBJECT_SHIFT;
           phase = hit ? PHASE_HIT : PHASE_MISS;
           continue;  // to the loop's test: no evaluation
         }
       }
-#endif
       vec3 q;
       if (phase == PHASE_MARCH) {
         q = origin + dir * t;

@@ -283,7 +283,9 @@ TEST(Acceleration, StepsTakenTogetherOrOneATurnGiveTheSameImage) {
   float largest = 0.0f;
   for (size_t i = 0; i < together.size(); ++i) largest = std::max(largest, std::abs(together[i] - oneATurn[i]));
   EXPECT_LT(largest, 1e-6f);
-  EXPECT_GT(a.meanEvaluationsPerPixel, 100.0);  // two bounces with shadows: far more than the camera ray's steps
+  // Two bounces with shadows: much work besides the camera rays (most of the floor's steps
+  // are the plane march's, which evaluates nothing).
+  EXPECT_GT(a.meanEvaluationsPerPixel, 60.0);
   EXPECT_EQ(a.meanStepsPerPixel, b.meanStepsPerPixel);
   EXPECT_EQ(a.meanEvaluationsPerPixel, b.meanEvaluationsPerPixel);
   EXPECT_EQ(a.meanPrimitivesPerPixel, b.meanPrimitivesPerPixel);
@@ -666,38 +668,53 @@ TEST(Acceleration, TheIndirectPassesSpreadPastTheGroupLimit) {
   }
 }
 
-// The plane march (Acceleration::planeMarch): with the members' grid above a ground plane, rays
-// that close on the plane clear of the grid's box find their march's end in closed form, and
-// hits clear of it take the plane's normal. The image is the one of the step-by-step march
-// within rounding, with the same camera-ray steps (as counted) and a third fewer scene
-// evaluations (fewer where the limits end the far floor's rays: the distance limit, whose
-// edge crosses the floor, and the step limit). The
-// grid's plane is the floor's: below the box the scene's distance is the plane's.
+// The plane march (Acceleration::planeMarch): above a ground plane, rays that close on the plane
+// clear of the other members' box find their march's end in closed form, and hits clear of
+// it take the plane's normal. The image is the one of the step-by-step march within
+// rounding, with the same camera-ray steps (as counted) and a third fewer scene evaluations
+// with the members' grid (fewer where the limits end the far floor's rays: the distance
+// limit, whose edge crosses the floor, and the step limit), half with the compiled walk of
+// the reference scene (two bounces). The plane found is the floor's: away from the box the
+// scene's distance is the plane's, and every other primitive is in the box.
 TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
   const scene::Scene generated = scene::parseScene(scene::generateScene(300, 4), "generated.json");
   const render::GpuScene gpu = render::flattenScene(generated, 0.0, {.guards = true, .hierarchy = false});
-  const render::SceneGrid grid = render::buildSceneGrid(gpu);
-  ASSERT_TRUE(grid.usable());
-  ASSERT_TRUE(grid.hasPlane);
-  const glm::vec3 top = grid.origin + glm::vec3(grid.dims) * grid.cellSize;
-  for (const glm::vec3 p : {glm::vec3(top.x + 40.0f, 0.5f, grid.origin.z - 30.0f), glm::vec3(grid.origin.x - 50.0f, 7.0f, top.z + 5.0f),
-                            glm::vec3(0.5f * (grid.origin.x + top.x), grid.origin.y - 60.0f, -300.0f)})
-    EXPECT_NEAR(glm::dot(glm::vec3(grid.plane), p) + grid.plane.w, sdf::evaluate(gpu, p).distance, 1e-4f * (1.0f + std::abs(p.y)));
+  const render::GroundPlane ground = render::findGroundPlane(gpu);
+  ASSERT_TRUE(ground.found);
+  for (const glm::vec3 p : {glm::vec3(ground.hi.x + 40.0f, 0.5f, ground.lo.z - 30.0f), glm::vec3(ground.lo.x - 50.0f, 7.0f, ground.hi.z + 5.0f),
+                            glm::vec3(0.5f * (ground.lo.x + ground.hi.x), ground.lo.y - 60.0f, -300.0f)})
+    EXPECT_NEAR(glm::dot(glm::vec3(ground.plane), p) + ground.plane.w, sdf::evaluate(gpu, p).distance, 1e-4f * (1.0f + std::abs(p.y)));
+  // Every primitive record but the plane's inside the box.
+  int inside = 0;
+  for (const render::GpuNode& n : gpu.nodes) {
+    if (n.header.x >= render::kOpUnion || n.header.x == render::kOpPlane) continue;
+    // The object's origin: objectFromWorld (rows) maps it to 0.
+    const glm::mat3 rows = glm::transpose(glm::mat3(glm::vec3(n.objectFromWorld[0]), glm::vec3(n.objectFromWorld[1]), glm::vec3(n.objectFromWorld[2])));
+    const glm::vec3 centre = -glm::inverse(rows) * glm::vec3(n.objectFromWorld[0].w, n.objectFromWorld[1].w, n.objectFromWorld[2].w);
+    inside += glm::all(glm::greaterThanEqual(centre, ground.lo)) && glm::all(glm::lessThanEqual(centre, ground.hi));
+  }
+  EXPECT_EQ(inside, 300);
   struct Case {
     const char* name;
+    const scene::Scene* scene;
     int maxSteps;
     float maxDistance;
     double evaluations;  // at most this share of the step-by-step march's
   };
-  for (const Case c : {Case{"limits as set", 0, 0.0f, 0.7}, Case{"distance limit", 0, 50.0f, 0.9}, Case{"step limit", 9, 0.0f, 0.9}}) {
+  scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  thesis.settings.bounces = 2;
+  ASSERT_TRUE(render::findGroundPlane(render::flattenScene(thesis, 1.0, {.guards = true, .hierarchy = false})).found);
+  for (const Case c : {Case{"limits as set", &generated, 0, 0.0f, 0.7}, Case{"distance limit", &generated, 0, 50.0f, 0.9},
+                       Case{"step limit", &generated, 9, 0.0f, 0.9}, Case{"compiled walk", &thesis, 0, 0.0f, 0.5}}) {
     SCOPED_TRACE(c.name);
-    scene::Scene s = generated;
+    scene::Scene s = *c.scene;
     if (c.maxSteps > 0) s.settings.maxSteps = c.maxSteps;
     if (c.maxDistance > 0.0f) s.settings.maxDistance = c.maxDistance;
     render::Acceleration off;
     off.planeMarch = false;
-    const Rendered stepped = renderWith(s, off, 96, 54);
-    const Rendered closed = renderWith(s, render::Acceleration{}, 96, 54);
+    const double t = c.scene == &thesis ? 1.0 : 0.0;
+    const Rendered stepped = renderWith(s, off, 96, 54, t);
+    const Rendered closed = renderWith(s, render::Acceleration{}, 96, 54, t);
     EXPECT_LT(differingShare(closed.color, stepped.color), 0.002);
     EXPECT_LT(differingShare(closed.surface, stepped.surface), 0.002);
     EXPECT_NEAR(closed.stats.meanStepsPerPixel, stepped.stats.meanStepsPerPixel, 0.002 * stepped.stats.meanStepsPerPixel);

@@ -69,6 +69,8 @@ Rendered render(const scene::Scene& s, bool compiledWalk, int w, int h) {
   acceleration.compiledWalk = compiledWalk;
   acceleration.grid = false;  // the interpreter on the whole tree, as the compiled walk has it
   acceleration.gridLarge = false;
+  // The same march for both: the tree walk's hierarchy finds no ground plane.
+  acceleration.planeMarch = false;
   r.setAcceleration(acceleration);
   r.resize(w, h);
   r.uploadScene(s, 0.0);

@@ -650,6 +650,44 @@ std::string programSourceWithSceneCode(const std::string& name, const std::strin
   });
 }
 
+GroundPlane findGroundPlane(const GpuScene& gpu) {
+  // Between the members: the unions that combine them, and the guards of union subtrees,
+  // whose boxes are their members' (a guard's value is no nearer than its box).
+  auto unionOrGuard = [](const GpuNode& n) { return n.header.x == kOpUnion || n.header.x == kOpGuard; };
+  GroundPlane out;
+  const GpuMember* plane = nullptr;
+  glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
+  std::uint32_t covered = 0;  // records before this are in a member or a union
+  for (const GpuMember& m : gpu.members) {
+    for (std::uint32_t i = covered; i < m.begin; ++i)
+      if (!unionOrGuard(gpu.nodes[i])) return {};
+    covered = std::max(covered, m.end);
+    const bool bounded = std::isfinite(m.lo.x) && std::isfinite(m.lo.y) && std::isfinite(m.lo.z) &&
+                         std::isfinite(m.hi.x) && std::isfinite(m.hi.y) && std::isfinite(m.hi.z);
+    if (bounded) {
+      lo = glm::min(lo, glm::min(m.lo, m.hi));
+      hi = glm::max(hi, glm::max(m.lo, m.hi));
+    } else if (plane || m.end != m.begin + 1 || gpu.nodes[m.begin].header.x != kOpPlane) {
+      return {};  // a second unbounded member, or one that is not a plane
+    } else {
+      plane = &m;
+    }
+  }
+  for (std::uint32_t i = covered; i < gpu.nodes.size(); ++i)
+    if (!unionOrGuard(gpu.nodes[i])) return {};
+  if (!plane || !(lo.x <= hi.x)) return {};
+  // The record's distance: extra.x (dot(q, n) - offset), q = objectFromWorld (p, 1).
+  const GpuNode& node = gpu.nodes[plane->begin];
+  const glm::vec3 n(node.p0);
+  const glm::vec4 world = n.x * node.objectFromWorld[0] + n.y * node.objectFromWorld[1] + n.z * node.objectFromWorld[2];
+  out.plane = node.extra.x * glm::vec4(glm::vec3(world), world.w - node.p0.w);
+  out.word = node.header.y | ((plane->begin & 0xffffu) << 16);
+  out.lo = lo;
+  out.hi = hi;
+  out.found = true;
+  return out;
+}
+
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options) {
   GpuScene out;
   flattenScene(scene, timeSeconds, options, out);

@@ -197,6 +197,20 @@ struct FlattenOptions {
 };
 
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options = {});
+
+// A ground plane (Acceleration::planeMarch): the one unbounded member of the top-level union
+// (GpuScene::members: a flattening with guards and no hierarchy), a plane record, where the
+// scene's distance is the minimum of its members' (every record outside them a union or a
+// union's guard). Its
+// world distance dot(plane.xyz, p) + plane.w, its material and object word as the shader
+// packs them (material | record << 16), and the box of every other member.
+struct GroundPlane {
+  bool found = false;
+  glm::vec4 plane{0.0f};
+  std::uint32_t word = 0;
+  glm::vec3 lo{0.0f}, hi{0.0f};
+};
+GroundPlane findGroundPlane(const GpuScene& gpu);
 // The same into `out`, whose record lists keep their memory: a rebuild per edit then touches
 // no fresh pages (at 100 000 primitives, tens of milliseconds of page faults on a VM).
 void flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options, GpuScene& out);

@@ -283,11 +283,16 @@ void prepareScene(const scene::Scene& scene, double timeSeconds, const Accelerat
     GridOptions gridSettings = gridOptions();
     gridSettings.walkedMembers = acceleration.grid || large;
     buildSceneGrid(out.gpu, gridSettings, out.grid);
-    if (out.grid.usable()) return;
+    if (out.grid.usable()) {
+      out.groundPlane = findGroundPlane(out.gpu);
+      return;
+    }
   }
   // NOTE: a scene the grid does not take is flattened a second time, with the hierarchy.
   options.hierarchy = !out.compiledWalk;
   flattenScene(scene, timeSeconds, options, out.gpu);
+  // (The tree walk's hierarchy leaves no members: no ground plane.)
+  out.groundPlane = findGroundPlane(out.gpu);
 }
 
 void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
@@ -435,11 +440,13 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
       glUniform3i(u("uGridDims"), prepared_.grid.dims.x, prepared_.grid.dims.y, prepared_.grid.dims.z);
       glUniform1f(u("uGridMargin"), prepared_.grid.margin);
       glUniform1i(u("uGridGlobals"), static_cast<GLint>(prepared_.grid.globals));
-      const bool plane = acceleration_.planeMarch && !planeMarchOff_ && prepared_.grid.hasPlane;
-      glUniform1i(u("uGridPlaneOn"), plane ? 1 : 0);
-      glUniform4fv(u("uGridPlane"), 1, &prepared_.grid.plane.x);
-      glUniform1ui(u("uGridPlaneWord"), prepared_.grid.planeWord);
     }
+    const GroundPlane& ground = prepared_.groundPlane;
+    glUniform1i(u("uPlaneOn"), acceleration_.planeMarch && !planeMarchOff_ && ground.found ? 1 : 0);
+    glUniform4fv(u("uPlane"), 1, &ground.plane.x);
+    glUniform1ui(u("uPlaneWord"), ground.word);
+    glUniform3fv(u("uPlaneBoxLo"), 1, &ground.lo.x);
+    glUniform3fv(u("uPlaneBoxHi"), 1, &ground.hi.x);
   };
 
   const GLuint zero = 0;

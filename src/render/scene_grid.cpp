@@ -332,16 +332,6 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   grid.margin = margin;
   grid.members = bounded.size();
   grid.globals = static_cast<std::uint32_t>(globals.size());
-  grid.hasPlane = false;
-  if (globals.size() == 1 && globals[0].y == globals[0].x + 1 && gpu.nodes[globals[0].x].header.x == kOpPlane) {
-    // The record's distance: extra.x (dot(q, n) - offset), q = objectFromWorld (p, 1).
-    const GpuNode& node = gpu.nodes[globals[0].x];
-    const glm::vec3 n(node.p0);
-    const glm::vec4 world = n.x * node.objectFromWorld[0] + n.y * node.objectFromWorld[1] + n.z * node.objectFromWorld[2];
-    grid.plane = node.extra.x * glm::vec4(glm::vec3(world), world.w - node.p0.w);
-    grid.planeWord = node.header.y | (globals[0].x << 16);
-    grid.hasPlane = true;
-  }
 
   // The BVH: members sorted by the Morton code of their box centres (10 bits an axis over
   // the members' box; ties by index), then halved range by range.

@@ -136,12 +136,6 @@ struct SceneGrid {
   // (a chain's flagged: kGridEntryHead).
   std::vector<glm::uvec2, UninitialisedAllocator<glm::uvec2>> entries;
   std::uint32_t globals = 0;
-  // Where the one unbounded member is a plane (a ground plane): its world distance
-  // dot(plane.xyz, p) + plane.w, and its material and object word as the shader packs them
-  // (material | record << 16), for Acceleration::planeMarch. hasPlane false otherwise.
-  bool hasPlane = false;
-  glm::vec4 plane{0.0f};
-  std::uint32_t planeWord = 0;
   std::vector<GpuGridCell> cells;  // x fastest, then y, then z
   // A BVH over the bounded members (in Morton order of their centres, each node halving its
   // range, leaves of up to 4), for soft-shadow rays:
