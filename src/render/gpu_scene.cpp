@@ -662,9 +662,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
     for (std::uint32_t i = covered; i < m.begin; ++i)
       if (!unionOrGuard(gpu.nodes[i])) return {};
     covered = std::max(covered, m.end);
-    const bool bounded = std::isfinite(m.lo.x) && std::isfinite(m.lo.y) && std::isfinite(m.lo.z) &&
-                         std::isfinite(m.hi.x) && std::isfinite(m.hi.y) && std::isfinite(m.hi.z);
-    if (bounded) {
+    if (m.bounded()) {
       lo = glm::min(lo, glm::min(m.lo, m.hi));
       hi = glm::max(hi, glm::max(m.lo, m.hi));
     } else if (plane || m.end != m.begin + 1 || gpu.nodes[m.begin].header.x != kOpPlane) {

@@ -10,6 +10,7 @@
 
 #include <glm/glm.hpp>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -155,6 +156,11 @@ struct GpuMember {
   std::uint32_t end = 0;
   glm::vec3 lo{0.0f};
   glm::vec3 hi{0.0f};
+  // Whether its box is finite (a plane's is not).
+  bool bounded() const {
+    return std::isfinite(lo.x) && std::isfinite(lo.y) && std::isfinite(lo.z) && std::isfinite(hi.x) &&
+           std::isfinite(hi.y) && std::isfinite(hi.z);
+  }
 };
 
 struct GpuScene {

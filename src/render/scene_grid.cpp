@@ -262,8 +262,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
     for (const GpuMember& m : gpu.members) {
       members.push_back({m.begin, m.end});
       found.push_back({glm::min(m.lo, m.hi), glm::max(m.lo, m.hi)});
-      finite.push_back(std::isfinite(m.lo.x) && std::isfinite(m.lo.y) && std::isfinite(m.lo.z) &&
-                       std::isfinite(m.hi.x) && std::isfinite(m.hi.y) && std::isfinite(m.hi.z));
+      finite.push_back(m.bounded());
     }
   } else {
     members = topLevelMembers(gpu);
