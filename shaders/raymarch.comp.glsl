@@ -396,6 +396,45 @@ bool planeMarch(vec3 o, vec3 v, inout float t, inout int steps, int maxSteps, fl
   return true;
 }
 
+// The same for a shadow ray from o toward a light lightDistance away, leaving the plane at
+// sigma a unit: while only the plane is near, each sample's distance is the plane's, h_k =
+// h0 (1 + sigma)^k at t_k = h0 ((1 + sigma)^k - 1) / sigma, and the penumbra's k h_k / t_k
+// falls with k (toward k sigma), so the samples before the largest J whose segment [0, t_J]
+// stays h_J clear of the other members' box (every sample up to J the plane's) come to the
+// estimate of sample J alone. Skips samples 0 to J (J >= 1): the march goes on at t_(J+1)
+// with their estimate and steps, or ends where J is its last sample (the light, the step
+// limit) or the estimate is down to the umbra. The same samples in exact arithmetic.
+// Returns 0 where it does not apply, 1 where the ray goes on, 2 where it ended (`shadow`).
+int planeShadow(vec3 o, vec3 l, float lightDistance, inout float res, inout float shadowT, inout int shadowSteps, out float shadow) {
+  shadow = 1.0;
+  float h0 = dot(uPlane.xyz, o) + uPlane.w;
+  float sigma = dot(uPlane.xyz, l);
+  if (!(h0 > 0.0) || !(sigma > 0.0)) return 0;
+  float growth = 1.0 + sigma;
+  // The last sample before the light (t_k < lightDistance) or the step limit.
+  float last = min(ceil(log(1.0 + lightDistance * sigma / h0) / log(growth)) - 1.0, float(uShadowMaxSteps - 1));
+  int lo = 0, hi = int(last);
+  while (lo < hi) {
+    int mid = (lo + hi + 1) / 2;
+    float h = h0 * pow(growth, float(mid));
+    if (planeBoxMet(o, l, 0.0, (h - h0) / sigma, h)) hi = mid - 1; else lo = mid;
+  }
+  if (lo < 1) return 0;
+  float hJ = h0 * pow(growth, float(lo)), tJ = (hJ - h0) / sigma;
+  if (uSoftShadows == 1) res = min(res, uShadowK * hJ / tJ);
+  shadowT = tJ + hJ;
+  shadowSteps = lo + 1;
+  if (uSoftShadows == 1 && uUmbraExit == 1 && res <= uUmbra) {
+    shadow = uUmbra;
+    return 2;
+  }
+  if (float(lo) >= last) {
+    shadow = uSoftShadows == 1 ? max(res, uUmbra) : 1.0;
+    return 2;
+  }
+  return 1;
+}
+
 // The phases of a camera ray's chain (radiance): sphere tracing, the normal's six samples, a
 // shadow ray; the others are steps between them that evaluate nothing.
 const int PHASE_MARCH_BEGIN = 0;
@@ -546,6 +585,13 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       shadowSteps = 0;
       if (uShadowMaxSteps > 0 && lightDistance > 0.0 && !(uUmbraExit == 1 && uDebugView != VIEW_SHADOW && lightUnseen(lights[light], n, shadowDir, dir, materials[matIndex]))) {
         phase = PHASE_SHADOW;
+        if (uPlaneOn == 1) {
+          float shadow;
+          if (planeShadow(p + n * uShadowOffset, shadowDir, lightDistance, res, shadowT, shadowSteps, shadow) == 2) {
+            lightShadow = shadow;
+            phase = PHASE_LIGHT_END;
+          }
+        }
       } else {  // a shadow ray of no steps
         lightShadow = max(res, uUmbra);
         phase = PHASE_LIGHT_END;

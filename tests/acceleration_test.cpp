@@ -266,7 +266,11 @@ TEST(Acceleration, StepsTakenTogetherOrOneATurnGiveTheSameImage) {
   render::RenderSettings settings = s.settings;
   settings.bounces = 2;
   settings.supersample = true;
+  // The plane march off: its floor's steps evaluate nothing, and this frame is to be heavy.
+  render::Acceleration acceleration;
+  acceleration.planeMarch = false;
   auto frame = [&](render::Renderer& r, std::vector<float>& color) {
+    r.setAcceleration(acceleration);
     r.resize(48, 36);
     r.uploadScene(s, 1.0);
     r.render({s.camera, s.sky, settings});
@@ -279,13 +283,12 @@ TEST(Acceleration, StepsTakenTogetherOrOneATurnGiveTheSameImage) {
   render::Renderer unvoted(test::glContext().info());
   unsetenv("RAYMARCH_STEP_VOTE");
   const render::FrameStats b = frame(unvoted, oneATurn);
+  test::renderer().setAccelerated(true);
   ASSERT_EQ(together.size(), oneATurn.size());
   float largest = 0.0f;
   for (size_t i = 0; i < together.size(); ++i) largest = std::max(largest, std::abs(together[i] - oneATurn[i]));
   EXPECT_LT(largest, 1e-6f);
-  // Two bounces with shadows: much work besides the camera rays (most of the floor's steps
-  // are the plane march's, which evaluates nothing).
-  EXPECT_GT(a.meanEvaluationsPerPixel, 60.0);
+  EXPECT_GT(a.meanEvaluationsPerPixel, 100.0);  // two bounces with shadows: far more than the camera ray's steps
   EXPECT_EQ(a.meanStepsPerPixel, b.meanStepsPerPixel);
   EXPECT_EQ(a.meanEvaluationsPerPixel, b.meanEvaluationsPerPixel);
   EXPECT_EQ(a.meanPrimitivesPerPixel, b.meanPrimitivesPerPixel);
@@ -673,8 +676,9 @@ TEST(Acceleration, TheIndirectPassesSpreadPastTheGroupLimit) {
 // it take the plane's normal. The image is the one of the step-by-step march within
 // rounding, with the same camera-ray steps (as counted) and a third fewer scene evaluations
 // with the members' grid (fewer where the limits end the far floor's rays: the distance
-// limit, whose edge crosses the floor, and the step limit), half with the compiled walk of
-// the reference scene (two bounces). The plane found is the floor's: away from the box the
+// limit, whose edge crosses the floor, and the step limit), under 0.4 with the compiled
+// walk of the reference scene (two bounces), whose floor's shadow rays skip their samples
+// near the plane: the Shadow view's factor and hard shadows the same too. The plane found is the floor's: away from the box the
 // scene's distance is the plane's, and every other primitive is in the box.
 TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
   const scene::Scene generated = scene::parseScene(scene::generateScene(300, 4), "generated.json");
@@ -700,19 +704,41 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
     int maxSteps;
     float maxDistance;
     double evaluations;  // at most this share of the step-by-step march's
+    render::DebugView view = render::DebugView::Shaded;
+    render::ShadowMode shadows = render::ShadowMode::Soft;
   };
   scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   thesis.settings.bounces = 2;
+  // A light low over the floor: its shadow rays leave the plane at a grazing angle, where the
+  // plane's own penumbra, k sigma, is below 1 (the factor darkens away from the light).
+  const scene::Scene grazing = scene::parseScene(R"({
+    "camera": {"position": [0, 6, 14], "lookAt": [0, 0, 0]},
+    "lights": [{"type": "point", "position": [40, 1, -5]}],
+    "scene": {"type": "union", "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+      {"type": "sphere", "radius": 1, "translate": [0, 1, 0]},
+      {"type": "box", "halfSize": [0.5, 0.5, 0.5], "translate": [-3, 0.5, 2]}]}})", "grazing.json");
   ASSERT_TRUE(render::findGroundPlane(render::flattenScene(thesis, 1.0, {.guards = true, .hierarchy = false})).found);
   for (const Case c : {Case{"limits as set", &generated, 0, 0.0f, 0.7}, Case{"distance limit", &generated, 0, 50.0f, 0.9},
-                       Case{"step limit", &generated, 9, 0.0f, 0.9}, Case{"compiled walk", &thesis, 0, 0.0f, 0.5}}) {
+                       Case{"step limit", &generated, 9, 0.0f, 0.9}, Case{"compiled walk", &thesis, 0, 0.0f, 0.4},
+                       Case{"shadow view", &thesis, 0, 0.0f, 0.4, render::DebugView::Shadow},
+                       Case{"hard shadows", &thesis, 0, 0.0f, 0.4, render::DebugView::Shaded, render::ShadowMode::Hard},
+                       Case{"grazing light", &grazing, 0, 0.0f, 0.6, render::DebugView::Shadow}}) {
     SCOPED_TRACE(c.name);
     scene::Scene s = *c.scene;
+    s.settings.view = c.view;
+    s.settings.shadows = c.shadows;
     if (c.maxSteps > 0) s.settings.maxSteps = c.maxSteps;
     if (c.maxDistance > 0.0f) s.settings.maxDistance = c.maxDistance;
     render::Acceleration off;
     off.planeMarch = false;
     const double t = c.scene == &thesis ? 1.0 : 0.0;
+    if (c.scene == &grazing) {  // the plane's own penumbra is in the factor
+      const Rendered lit = renderWith(s, off, 96, 54, t);
+      int penumbra = 0;
+      for (size_t i = 0; i < lit.color.size(); i += 4) penumbra += lit.color[i] > 0.1f && lit.color[i] < 0.9f;
+      EXPECT_GT(penumbra, 96 * 54 / 4);
+    }
     const Rendered stepped = renderWith(s, off, 96, 54, t);
     const Rendered closed = renderWith(s, render::Acceleration{}, 96, 54, t);
     EXPECT_LT(differingShare(closed.color, stepped.color), 0.002);
