@@ -363,9 +363,9 @@ bool planeBoxMet(vec3 o, vec3 v, float t0, float t1, float grow) {
 // point at t the plane is d0 away and the ray closes on it at s a unit (0 < s <= 1), so each
 // step leaves (1 - s) of the distance, d_n = d0 (1 - s)^n at t_n = t + d0 (1 - (1 - s)^n) / s,
 // and where the segment to the plane stays d0 clear of the other members' box (d0 >= every
-// d_n) each step is the plane's. So the march's end is found in
-// closed form: its first step n with d_n < uHitEpsilon t_n (a hit), or past the distance or
-// step limit (a miss), with the steps it counts; the same steps in exact arithmetic.
+// d_n) each step is the plane's. So the march's end is found in closed form: its first step
+// n with d_n < uHitEpsilon t_n (a hit), or past the distance or step limit (a miss), with the
+// steps it counts; the same steps in exact arithmetic.
 // Returns false where it does not apply (the march goes on step by step).
 bool planeMarch(vec3 o, vec3 v, inout float t, inout int steps, int maxSteps, float maxDistance, out bool hit) {
   hit = false;
@@ -526,7 +526,6 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       object = 0u;
       phase = t > maxDistance || maxSteps <= 0 ? PHASE_MISS : PHASE_MARCH;
     }
-
     if (phase == PHASE_MISS) {
       if (bounce == 0) {
         first.object = object;
@@ -548,9 +547,9 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       gradient = vec3(0.0);
       k = 0;
       phase = PHASE_NORMAL;
-      // The normal's samples lie within 3 uNormalEpsilon of p: where the other members' box is
-      // farther than the plane from all of them, they are the plane's, whose differences are along its
-      // normal (the same normal in exact arithmetic).
+      // The normal's samples lie within 3 uNormalEpsilon of p: where the other members' box
+      // is farther than the plane from all of them, they are the plane's, whose differences
+      // are along its normal (the same normal in exact arithmetic).
       if (uPlaneOn == 1) {
         float reach = abs(dot(uPlane.xyz, p) + uPlane.w) + 6.0 * uNormalEpsilon * max(1.0, length(uPlane.xyz));
         if (!planeBoxMet(p, vec3(1.0), 0.0, 0.0, reach)) {

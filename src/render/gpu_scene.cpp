@@ -657,7 +657,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   GroundPlane out;
   const GpuMember* plane = nullptr;
   glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
-  std::uint32_t covered = 0;  // records before this are in a member or a union
+  std::uint32_t covered = 0;  // records before this are in a member, a union or a guard
   for (const GpuMember& m : gpu.members) {
     for (std::uint32_t i = covered; i < m.begin; ++i)
       if (!unionOrGuard(gpu.nodes[i])) return {};
