@@ -30,9 +30,12 @@ TEST(Renderer, WritesEveryPixelOfAnOddSizedImage) {
 }
 
 TEST(Renderer, ReportsNoGlErrorsThroughDebugOutput) {
+  // The count is the process's: a test before this one in the same process may have made
+  // errors on purpose (a scene's GLSL that does not compile).
+  const int before = gpu::debugErrorCount();
   scene::Scene scene = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   test::renderScene(scene, 16, 16, 0.5);
-  EXPECT_EQ(gpu::debugErrorCount(), 0);
+  EXPECT_EQ(gpu::debugErrorCount(), before);
 }
 
 TEST(Renderer, BandsRenderTheSamePixelsAsOneDispatch) {
