@@ -339,99 +339,147 @@ uint gTileCullBase = 0u;
 
 // The ground plane (render::GroundPlane, Acceleration::planeMarch): the one unbounded member
 // of the scene's top-level union, a plane, at world distance dot(uPlane.xyz, p) + uPlane.w,
-// its material and object word uPlaneWord; every other member inside the box [uPlaneBoxLo,
-// uPlaneBoxHi]. With the members' grid and the compiled walk, where the scene has one.
+// its material and object word uPlaneWord; every other member inside one of the
+// uPlaneBoxCount boxes [uPlaneBoxLo[i], uPlaneBoxHi[i]]. With the members' grid and the
+// compiled walk, where the scene has one.
+#define PLANE_MAX_BOXES 8  // render::GroundPlane::kMaxBoxes
 uniform int uPlaneOn;
 uniform vec4 uPlane;
 uniform uint uPlaneWord;
-uniform vec3 uPlaneBoxLo;
-uniform vec3 uPlaneBoxHi;
+uniform int uPlaneBoxCount;
+uniform vec3 uPlaneBoxLo[PLANE_MAX_BOXES];
+uniform vec3 uPlaneBoxHi[PLANE_MAX_BOXES];
 
-// Whether the segment from o + v t0 to o + v t1 meets the box of the other members grown by
-// `grow`.
-bool planeBoxMet(vec3 o, vec3 v, float t0, float t1, float grow) {
-  vec3 lo = uPlaneBoxLo - grow, hi = uPlaneBoxHi + grow;
-  vec3 inv = 1.0 / mix(v, vec3(1e-30), lessThan(abs(v), vec3(1e-30)));
-  vec3 a = (lo - o) * inv, b = (hi - o) * inv;
-  vec3 near = min(a, b), far = max(a, b);
-  float enter = max(max(near.x, near.y), max(near.z, t0));
-  float leave = min(min(far.x, far.y), min(far.z, t1));
-  return enter <= leave;
+// Whether the point p is inside one of the other members' boxes grown by `grow` in each axis.
+bool planeBoxHolds(vec3 p, float grow) {
+  for (int i = 0; i < uPlaneBoxCount; ++i)
+    if (all(greaterThanEqual(p, uPlaneBoxLo[i] - grow)) && all(lessThanEqual(p, uPlaneBoxHi[i] + grow))) return true;
+  return false;
 }
 
-// Sphere tracing toward the ground plane where nothing else can come near: from the ray's
-// point at t the plane is d0 away and the ray closes on it at s a unit (0 < s <= 1), so each
-// step leaves (1 - s) of the distance, d_n = d0 (1 - s)^n at t_n = t + d0 (1 - (1 - s)^n) / s,
-// and where the segment to the plane stays d0 clear of the other members' box (d0 >= every
-// d_n) each step is the plane's. So the march's end is found in closed form: its first step
-// n with d_n < uHitEpsilon t_n (a hit), or past the distance or step limit (a miss), with the
-// steps it counts; the same steps in exact arithmetic.
-// Returns false where it does not apply (the march goes on step by step).
-bool planeMarch(vec3 o, vec3 v, inout float t, inout int steps, int maxSteps, float maxDistance, out bool hit) {
+// Where along the ray o + v t, t in [t0, t1], the plane's distance alone is not known to be
+// the scene's: the first stretch [enter, leave] inside one of the other members' boxes grown
+// in each axis by the plane's distance there, D + E t (outside it a point is at least that
+// far from each of the box's members). Inside box i means a t + b >= 0 for six lines in t:
+// x + D + E t >= lo and hi + D + E t >= x on each axis. enter = 3e38 where there is none.
+void planeZone(vec3 o, vec3 v, float D, float E, float t0, float t1, out float enter, out float leave) {
+  enter = 3.0e38;
+  leave = 3.0e38;
+  // a = 0 as a tiny positive a: no bound where b >= 0, an empty stretch where b < 0.
+  vec3 a1 = v + E, a2 = E - v;
+  a1 = mix(a1, vec3(1e-20), equal(a1, vec3(0.0)));
+  a2 = mix(a2, vec3(1e-20), equal(a2, vec3(0.0)));
+  vec3 inv1 = 1.0 / a1, inv2 = 1.0 / a2;
+  bvec3 up1 = greaterThan(a1, vec3(0.0)), up2 = greaterThan(a2, vec3(0.0));
+  // The lines' roots -b / a: (lo - o - D) / a1 and (o - hi - D) / a2.
+  vec3 k1 = (o + D) * inv1, k2 = (o - D) * inv2;
+  for (int i = 0; i < uPlaneBoxCount; ++i) {
+    vec3 r1 = uPlaneBoxLo[i] * inv1 - k1, r2 = k2 - uPlaneBoxHi[i] * inv2;
+    vec3 lo = max(mix(vec3(-3.0e38), r1, up1), mix(vec3(-3.0e38), r2, up2));
+    vec3 hi = min(mix(r1, vec3(3.0e38), up1), mix(r2, vec3(3.0e38), up2));
+    float from = max(max(max(lo.x, lo.y), lo.z), t0), to = min(min(min(hi.x, hi.y), hi.z), t1);
+    if (from <= to && from < enter) {
+      enter = from;
+      leave = to;
+    }
+  }
+}
+
+// Sphere tracing toward or away from the ground plane where nothing else is near: the ray's
+// plane distance is D + E t; from its point at t the plane is d0 away and the ray closes on
+// it at s = -E a unit (|s| <= 1), so each step leaves q = 1 - s of the distance, d_n = d0 q^n
+// at t_n = t + d0 (1 - q^n) / s, and while t_n is short of the ray's first stretch near
+// another member, [enter, leave] (planeZone), step n is the plane's. Those steps are taken in
+// closed form: to the march's end where it comes before that stretch (the first n with d_n <
+// uHitEpsilon t_n, a hit, which only a ray closing on the plane makes; the first past the
+// distance or step limit, a miss), else to the stretch's first step, from which the march
+// goes on step by step. The same steps in exact arithmetic, counted.
+// Returns 0 where it takes none, 1 where it took steps and the march goes on from t, 2 where
+// the march ended (`hit`). `retry`: where the next test may take steps again (past the
+// stretch; never where the ray runs along or below the plane).
+int planeMarch(float D, float E, float enter, float leave, inout float t, inout int steps, int maxSteps, float maxDistance, out bool hit, out float retry) {
   hit = false;
-  float d0 = dot(uPlane.xyz, o + v * t) + uPlane.w;
-  float s = -dot(uPlane.xyz, v);
-  if (!(d0 > 0.0) || !(s > 0.0) || s > 1.0) return false;
-  float tPlane = t + d0 / s;
-  if (planeBoxMet(o, v, t, tPlane, d0)) return false;
+  retry = 3.0e38;
+  float d0 = D + E * t, s = -E;
   float eps = uHitEpsilon;
-  // d0 x < eps t_n with x = (1 - s)^n: x < eps (s t + d0) / (d0 (s + eps)).
+  // Along the plane (|s| within 2 eps) the counts below lose their sense.
+  if (!(d0 > 0.0) || !(abs(s) > max(2.0 * eps, 1e-6)) || s > 1.0) return 0;
+  retry = t;
+  // d0 x < eps t_n with x = q^n: x < eps (s t + d0) / (d0 (s + eps)) (for s < 0 as well: both
+  // sides' signs turn), which for s < 0 (x >= 1 growing) only x = 1 can meet.
   float hitBelow = eps * (s * t + d0) / (d0 * (s + eps));
-  if (hitBelow >= 1.0) return false;  // a hit at this step: the march's own
+  if (hitBelow >= 1.0) return 0;  // a hit at this step: the march's own
+  retry = leave;
+  if (enter <= t) return 0;
   float logQ = log(1.0 - s);  // -inf for s = 1: every count below is 1
-  float nHit = s >= 1.0 ? 1.0 : floor(log(hitBelow) / logQ) + 1.0;
-  // The first step whose t_(n+1) passes maxDistance (t_m > maxDistance: x < 1 - (maxDistance - t) s / d0).
-  float farBelow = 1.0 - (maxDistance - t) * s / d0;
-  float nFar = farBelow <= 0.0 ? 3.0e38 : (s >= 1.0 ? 1.0 : floor(log(farBelow) / logQ) + 1.0) - 1.0;
+  float nHit = s < 0.0 ? 3.0e38 : (s >= 1.0 ? 1.0 : floor(log(hitBelow) / logQ) + 1.0);
+  // t_m > maxDistance where x < r (s > 0) or x > r (s < 0), r = 1 - (maxDistance - t) s / d0;
+  // the miss is at the step before the first such m.
+  float farR = 1.0 - (maxDistance - t) * s / d0;
+  float nFar = farR <= 0.0 ? 3.0e38 : (s >= 1.0 ? 1.0 : floor(log(farR) / logQ) + 1.0) - 1.0;
   float nLimit = float(maxSteps - steps - 1);  // the step at which steps reaches maxSteps
-  if (nHit <= min(nFar, nLimit)) {
+  float nMiss = max(min(nFar, nLimit), 0.0);
+  // The steps short of the stretch: t_n < enter where x > r (s > 0) or x < r (s < 0).
+  float enterR = 1.0 - (enter - t) * s / d0;
+  float clear = enter >= 3.0e38 || enterR <= 0.0 ? 3.0e38 : (s >= 1.0 ? 1.0 : max(ceil(log(enterR) / logQ), 1.0));
+  float n;
+  if (nHit <= nMiss && nHit < clear) {
     hit = true;
-    t += d0 * (1.0 - pow(1.0 - s, nHit)) / s;
-    steps += int(nHit) + 1;
-  } else {
-    float n = max(min(nFar, nLimit), 0.0);
+    n = nHit;
+    t += d0 * (1.0 - pow(1.0 - s, n)) / s;
+  } else if (nMiss < nHit && nMiss < clear) {
+    n = nMiss;
     t += d0 * (1.0 - pow(1.0 - s, n + 1.0)) / s;
-    steps += int(n) + 1;
+  } else {
+    // Steps 0 to clear - 1 taken; the march evaluates step `clear` itself.
+    t += d0 * (1.0 - pow(1.0 - s, clear)) / s;
+    steps += int(clear);
+    return 1;
   }
-  return true;
+  steps += int(n) + 1;
+  return 2;
 }
 
-// The same for a shadow ray from o toward a light lightDistance away, leaving the plane at
-// sigma a unit: while only the plane is near, each sample's distance is the plane's, h_k =
-// h0 (1 + sigma)^k at t_k = h0 ((1 + sigma)^k - 1) / sigma, and the penumbra's k h_k / t_k
-// falls with k (toward k sigma), so the samples before the largest J whose segment [0, t_J]
-// stays h_J clear of the other members' box (every sample up to J the plane's) come to the
-// estimate of sample J alone. Skips samples 0 to J (J >= 1): the march goes on at t_(J+1)
-// with their estimate and steps, or ends where J is its last sample (the light, the step
-// limit) or the estimate is down to the umbra. The same samples in exact arithmetic.
-// Returns 0 where it does not apply, 1 where the ray goes on, 2 where it ended (`shadow`).
-int planeShadow(vec3 o, vec3 l, float lightDistance, inout float res, inout float shadowT, inout int shadowSteps, out float shadow) {
+// The same for a shadow ray toward a light lightDistance away, at shadowT after shadowSteps
+// samples, its plane distance h0 + sigma t: while the plane alone is near, each sample's
+// distance is the plane's, so t_(k+1) = t_k + h(t_k) gives t_k = c (1 + sigma)^k - h0 / sigma
+// (c = shadowT + h0 / sigma) and h_k = sigma c (1 + sigma)^k, and the penumbra's k h_k / t_k
+// falls with k (toward k sigma): the samples short of the ray's first stretch near another
+// member, [enter, leave], come to the estimate of the last of them, J. Takes samples 0 to J,
+// or to the ray's last sample (the light, the step limit) where that comes first, or ends
+// where the estimate is down to the umbra. The same samples in exact arithmetic.
+// Returns 0 where it takes none, 1 where the ray goes on at shadowT, 2 where it ended
+// (`shadow`). `retry`: as planeMarch's.
+int planeShadow(float h0, float sigma, float enter, float leave, float lightDistance, inout float res, inout float shadowT, inout int shadowSteps, out float shadow, out float retry) {
   shadow = 1.0;
-  float h0 = dot(uPlane.xyz, o) + uPlane.w;
-  float sigma = dot(uPlane.xyz, l);
-  if (!(h0 > 0.0) || !(sigma > 0.0)) return 0;
-  float growth = 1.0 + sigma;
-  // The last sample before the light (t_k < lightDistance) or the step limit.
-  float last = min(ceil(log(1.0 + lightDistance * sigma / h0) / log(growth)) - 1.0, float(uShadowMaxSteps - 1));
-  int lo = 0, hi = int(last);
-  while (lo < hi) {
-    int mid = (lo + hi + 1) / 2;
-    float h = h0 * pow(growth, float(mid));
-    if (planeBoxMet(o, l, 0.0, (h - h0) / sigma, h)) hi = mid - 1; else lo = mid;
-  }
-  if (lo < 1) return 0;
-  float hJ = h0 * pow(growth, float(lo)), tJ = (hJ - h0) / sigma;
-  if (uSoftShadows == 1) res = min(res, uShadowK * hJ / tJ);
-  shadowT = tJ + hJ;
-  shadowSteps = lo + 1;
+  retry = 3.0e38;
+  float T = shadowT;
+  // sigma >= eps: no sample after the first can be a hit (h_k / t_k > sigma); the first is
+  // the march's own.
+  if (!(h0 > 0.0) || !(sigma >= max(uHitEpsilon, 1e-6))) return 0;
+  retry = T;
+  if (h0 + sigma * T < uHitEpsilon * max(T, 1.0)) return 0;
+  retry = leave;
+  if (enter <= T) return 0;
+  float c = T + h0 / sigma, logG = log(1.0 + sigma);
+  // Samples short of the stretch (t_k < enter), the last before the light (t_(k+1) >=
+  // lightDistance) or the step limit.
+  float clear = enter >= 3.0e38 ? 3.0e38 : max(ceil(log((enter + h0 / sigma) / c) / logG), 1.0);
+  float last = min(max(ceil(log((lightDistance + h0 / sigma) / c) / logG) - 1.0, 0.0), float(uShadowMaxSteps - shadowSteps - 1));
+  float J = min(clear - 1.0, last);
+  float gJ = pow(1.0 + sigma, J);
+  float tJ = c * gJ - h0 / sigma;
+  if (uSoftShadows == 1 && tJ > 0.0) res = min(res, uShadowK * sigma * c * gJ / tJ);
   if (uSoftShadows == 1 && uUmbraExit == 1 && res <= uUmbra) {
     shadow = uUmbra;
     return 2;
   }
-  if (float(lo) >= last) {
-    shadow = uSoftShadows == 1 ? max(res, uUmbra) : 1.0;
+  if (J >= last) {
+    shadow = max(res, uUmbra);
     return 2;
   }
+  shadowT = c * gJ * (1.0 + sigma) - h0 / sigma;
+  shadowSteps += int(J) + 1;
   return 1;
 }
 
@@ -484,6 +532,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   int steps = 0;
   int maxSteps = 0;
   float maxDistance = 0.0;
+  float planeRetry = -1.0;  // the plane march's next test at t >= planeRetry (planeMarch)
   uint matIndex = NO_MATERIAL, object = 0u;
   // The hit: its point, the normal's gradient so far (k samples taken), normal, albedo.
   vec3 p = vec3(0.0), gradient = vec3(0.0), n = vec3(0.0), base = vec3(0.0);
@@ -494,6 +543,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   vec3 lit = vec3(0.0);
   vec3 shadowDir = vec3(0.0);
   float lightDistance = 0.0, res = 1.0, shadowT = 0.0, lightShadow = 1.0;
+  float shadowRetry = -1.0;  // the plane march's next test at shadowT >= shadowRetry (planeShadow)
   int shadowSteps = 0;
   vec3 chainColor = vec3(0.0);
   // NOTE: a bound no chain reaches (each turn takes a step), so that the code after the loop
@@ -522,6 +572,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       maxSteps = camera ? uMaxSteps : uReflectionMaxSteps;
       maxDistance = camera ? uMaxDistance : uReflectionMaxDistance;
       steps = 0;
+      planeRetry = -1.0;
       matIndex = NO_MATERIAL;
       object = 0u;
       phase = t > maxDistance || maxSteps <= 0 ? PHASE_MISS : PHASE_MARCH;
@@ -552,7 +603,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       // are along its normal (the same normal in exact arithmetic).
       if (uPlaneOn == 1) {
         float reach = abs(dot(uPlane.xyz, p) + uPlane.w) + 6.0 * uNormalEpsilon * max(1.0, length(uPlane.xyz));
-        if (!planeBoxMet(p, vec3(1.0), 0.0, 0.0, reach)) {
+        if (!planeBoxHolds(p, reach)) {
           gradient = uPlane.xyz;
           k = 6;
           phase = PHASE_SHADE_BEGIN;
@@ -584,13 +635,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       shadowSteps = 0;
       if (uShadowMaxSteps > 0 && lightDistance > 0.0 && !(uUmbraExit == 1 && uDebugView != VIEW_SHADOW && lightUnseen(lights[light], n, shadowDir, dir, materials[matIndex]))) {
         phase = PHASE_SHADOW;
-        if (uPlaneOn == 1) {
-          float shadow;
-          if (planeShadow(p + n * uShadowOffset, shadowDir, lightDistance, res, shadowT, shadowSteps, shadow) == 2) {
-            lightShadow = shadow;
-            phase = PHASE_LIGHT_END;
-          }
-        }
+        shadowRetry = -1.0;
       } else {  // a shadow ray of no steps
         lightShadow = max(res, uUmbra);
         phase = PHASE_LIGHT_END;
@@ -639,13 +684,32 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     do {
       // Before each step (so that where the march's end is found in closed form depends on
       // the ray alone, not on the steps its group takes together).
-      if (phase == PHASE_MARCH && uPlaneOn == 1) {
-        bool hit;
-        if (planeMarch(origin, dir, t, steps, maxSteps, maxDistance, hit)) {
-          matIndex = uPlaneWord & MATERIAL_MASK;
-          object = uPlaneWord >> OBJECT_SHIFT;
-          phase = hit ? PHASE_HIT : PHASE_MISS;
-          continue;  // to the loop's test: no evaluation
+      // One planeZone for both rays (one copy of its loop in the program).
+      bool marching = phase == PHASE_MARCH && t >= planeRetry;
+      if (uPlaneOn == 1 && (marching || (phase == PHASE_SHADOW && shadowT >= shadowRetry))) {
+        vec3 o = marching ? origin : p + n * uShadowOffset;
+        vec3 v = marching ? dir : shadowDir;
+        float from = marching ? t : shadowT;
+        float D = dot(uPlane.xyz, o) + uPlane.w, E = dot(uPlane.xyz, v);
+        float d0 = D + E * from;
+        float to = !marching ? lightDistance : (E < 0.0 ? min(from - d0 / E, maxDistance) : maxDistance);
+        float enter = 3.0e38, leave = 3.0e38;
+        if (d0 > 0.0) planeZone(o, v, D, E, from, to, enter, leave);
+        if (marching) {
+          bool hit;
+          if (planeMarch(D, E, enter, leave, t, steps, maxSteps, maxDistance, hit, planeRetry) == 2) {
+            matIndex = uPlaneWord & MATERIAL_MASK;
+            object = uPlaneWord >> OBJECT_SHIFT;
+            phase = hit ? PHASE_HIT : PHASE_MISS;
+            continue;  // to the loop's test: no evaluation
+          }
+        } else {
+          float shadow;
+          if (planeShadow(D, E, enter, leave, lightDistance, res, shadowT, shadowSteps, shadow, shadowRetry) == 2) {
+            lightShadow = shadow;
+            phase = PHASE_LIGHT_END;
+            continue;
+          }
         }
       }
       vec3 q;

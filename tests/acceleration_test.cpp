@@ -671,15 +671,19 @@ TEST(Acceleration, TheIndirectPassesSpreadPastTheGroupLimit) {
   }
 }
 
-// The plane march (Acceleration::planeMarch): above a ground plane, rays that close on the plane
-// clear of the other members' box find their march's end in closed form, and hits clear of
-// it take the plane's normal. The image is the one of the step-by-step march within
-// rounding, with the same camera-ray steps (as counted) and a third fewer scene evaluations
-// with the members' grid (fewer where the limits end the far floor's rays: the distance
-// limit, whose edge crosses the floor, and the step limit), under 0.4 with the compiled
-// walk of the reference scene (two bounces), whose floor's shadow rays skip their samples
-// near the plane: the Shadow view's factor and hard shadows the same too. The plane found is the floor's: away from the box the
-// scene's distance is the plane's, and every other primitive is in the box.
+// The plane march (Acceleration::planeMarch): above a ground plane, the steps of a ray that
+// fall short of its first stretch near another member's box (grown by the plane's distance
+// there) are taken in closed form, to the march's end where that comes first, and hits clear
+// of the boxes take the plane's normal. The image is the one of the step-by-step march
+// within rounding, with the same camera-ray steps (as counted; with the members' grid up to 1%
+// fewer) and a third fewer scene evaluations with the members' grid (fewer where the limits
+// end the far floor's rays: the distance limit, whose edge crosses the floor, and the step
+// limit), under 0.4 with the compiled walk of the reference scene (two bounces), whose
+// shadow rays take their samples near the plane in closed form: the Shadow view's factor and
+// hard shadows the same too. Between members far apart, each one's own box leaves most rays
+// clear: a tenth of the evaluations (with the box of them all, 0.3). The plane found is the
+// floor's: away from the box the scene's distance is the plane's, and every other primitive
+// is in the box and in one of its bins.
 TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
   const scene::Scene generated = scene::parseScene(scene::generateScene(300, 4), "generated.json");
   const render::GpuScene gpu = render::flattenScene(generated, 0.0, {.guards = true, .hierarchy = false});
@@ -688,16 +692,27 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
   for (const glm::vec3 p : {glm::vec3(ground.hi.x + 40.0f, 0.5f, ground.lo.z - 30.0f), glm::vec3(ground.lo.x - 50.0f, 7.0f, ground.hi.z + 5.0f),
                             glm::vec3(0.5f * (ground.lo.x + ground.hi.x), ground.lo.y - 60.0f, -300.0f)})
     EXPECT_NEAR(glm::dot(glm::vec3(ground.plane), p) + ground.plane.w, sdf::evaluate(gpu, p).distance, 1e-4f * (1.0f + std::abs(p.y)));
-  // Every primitive record but the plane's inside the box.
-  int inside = 0;
+  // Every primitive record but the plane's inside the box, and inside one of its bins.
+  int inside = 0, inBoxes = 0;
   for (const render::GpuNode& n : gpu.nodes) {
     if (n.header.x >= render::kOpUnion || n.header.x == render::kOpPlane) continue;
     // The object's origin: objectFromWorld (rows) maps it to 0.
     const glm::mat3 rows = glm::transpose(glm::mat3(glm::vec3(n.objectFromWorld[0]), glm::vec3(n.objectFromWorld[1]), glm::vec3(n.objectFromWorld[2])));
     const glm::vec3 centre = -glm::inverse(rows) * glm::vec3(n.objectFromWorld[0].w, n.objectFromWorld[1].w, n.objectFromWorld[2].w);
     inside += glm::all(glm::greaterThanEqual(centre, ground.lo)) && glm::all(glm::lessThanEqual(centre, ground.hi));
+    bool binned = false;
+    for (int b = 0; b < ground.boxCount; ++b)
+      binned |= glm::all(glm::greaterThanEqual(centre, ground.boxLo[b])) && glm::all(glm::lessThanEqual(centre, ground.boxHi[b]));
+    inBoxes += binned;
   }
   EXPECT_EQ(inside, 300);
+  EXPECT_EQ(inBoxes, 300);
+  // 300 members in 8 bins, each smaller than the whole box.
+  ASSERT_EQ(ground.boxCount, render::GroundPlane::kMaxBoxes);
+  for (int b = 0; b < ground.boxCount; ++b) {
+    const glm::vec3 whole = ground.hi - ground.lo, bin = ground.boxHi[b] - ground.boxLo[b];
+    EXPECT_LT(bin.x * bin.y * bin.z, 0.5f * whole.x * whole.y * whole.z) << b;
+  }
   struct Case {
     const char* name;
     const scene::Scene* scene;
@@ -706,6 +721,10 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
     double evaluations;  // at most this share of the step-by-step march's
     render::DebugView view = render::DebugView::Shaded;
     render::ShadowMode shadows = render::ShadowMode::Soft;
+    // The Steps view's full scale: a step is 4 / heatmapMaxSteps of a channel, which shows
+    // each pixel's count. Rounding moves a hit or a miss by a step either way at a few pixels
+    // (0.4% of components), the steps counted the same on the whole.
+    int heatmapMaxSteps = 0;
   };
   scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   thesis.settings.bounces = 2;
@@ -718,16 +737,31 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
       {"type": "plane", "normal": [0, 1, 0], "offset": 0},
       {"type": "sphere", "radius": 1, "translate": [0, 1, 0]},
       {"type": "box", "halfSize": [0.5, 0.5, 0.5], "translate": [-3, 0.5, 2]}]}})", "grazing.json");
+  // Members far apart over the floor: the rays between them (most of the floor, the far floor
+  // and the sky beyond them) clear of each member's box, not of the box of them all.
+  const scene::Scene sparse = scene::parseScene(R"({
+    "camera": {"position": [0, 3, 12], "lookAt": [0, 0, -20]},
+    "lights": [{"type": "point", "position": [4, 30, 0]}],
+    "scene": {"type": "union", "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+      {"type": "sphere", "radius": 1, "translate": [-14, 1, -10]},
+      {"type": "sphere", "radius": 1, "translate": [14, 1, -10]},
+      {"type": "box", "halfSize": [1, 1, 1], "translate": [0, 1, -70]},
+      {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [3, 0.3, 5]}]}})", "sparse.json");
   ASSERT_TRUE(render::findGroundPlane(render::flattenScene(thesis, 1.0, {.guards = true, .hierarchy = false})).found);
   for (const Case c : {Case{"limits as set", &generated, 0, 0.0f, 0.7}, Case{"distance limit", &generated, 0, 50.0f, 0.9},
                        Case{"step limit", &generated, 9, 0.0f, 0.9}, Case{"compiled walk", &thesis, 0, 0.0f, 0.4},
                        Case{"shadow view", &thesis, 0, 0.0f, 0.4, render::DebugView::Shadow},
                        Case{"hard shadows", &thesis, 0, 0.0f, 0.4, render::DebugView::Shaded, render::ShadowMode::Hard},
-                       Case{"grazing light", &grazing, 0, 0.0f, 0.6, render::DebugView::Shadow}}) {
+                       Case{"grazing light", &grazing, 0, 0.0f, 0.6, render::DebugView::Shadow},
+                       Case{"sparse members", &sparse, 0, 0.0f, 0.1},
+                       Case{"steps, sparse members", &sparse, 0, 0.0f, 0.1, render::DebugView::Steps, render::ShadowMode::Soft, 128},
+                       Case{"steps, compiled walk", &thesis, 0, 0.0f, 0.4, render::DebugView::Steps, render::ShadowMode::Soft, 256}}) {
     SCOPED_TRACE(c.name);
     scene::Scene s = *c.scene;
     s.settings.view = c.view;
     s.settings.shadows = c.shadows;
+    s.settings.heatmapMaxSteps = c.heatmapMaxSteps;
     if (c.maxSteps > 0) s.settings.maxSteps = c.maxSteps;
     if (c.maxDistance > 0.0f) s.settings.maxDistance = c.maxDistance;
     render::Acceleration off;
@@ -741,9 +775,16 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
     }
     const Rendered stepped = renderWith(s, off, 96, 54, t);
     const Rendered closed = renderWith(s, render::Acceleration{}, 96, 54, t);
-    EXPECT_LT(differingShare(closed.color, stepped.color), 0.002);
+    EXPECT_LT(differingShare(closed.color, stepped.color), c.heatmapMaxSteps > 0 ? 0.01 : 0.002);
     EXPECT_LT(differingShare(closed.surface, stepped.surface), 0.002);
-    EXPECT_NEAR(closed.stats.meanStepsPerPixel, stepped.stats.meanStepsPerPixel, 0.002 * stepped.stats.meanStepsPerPixel);
+    if (c.scene == &generated) {
+      // The members' grid's step-by-step march takes shorter steps than the plane's in places
+      // (a cell's bound) that the closed form takes as the plane's: a few fewer steps.
+      EXPECT_LE(closed.stats.meanStepsPerPixel, 1.002 * stepped.stats.meanStepsPerPixel);
+      EXPECT_GE(closed.stats.meanStepsPerPixel, 0.99 * stepped.stats.meanStepsPerPixel);
+    } else {
+      EXPECT_NEAR(closed.stats.meanStepsPerPixel, stepped.stats.meanStepsPerPixel, 0.002 * stepped.stats.meanStepsPerPixel);
+    }
     EXPECT_LT(closed.stats.meanEvaluationsPerPixel, c.evaluations * stepped.stats.meanEvaluationsPerPixel);
     int misses = 0;
     for (size_t i = 3; i < stepped.surface.size(); i += 4) misses += stepped.surface[i] < 0.0f;

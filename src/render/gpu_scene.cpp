@@ -683,6 +683,44 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   out.lo = lo;
   out.hi = hi;
   out.found = true;
+  constexpr int kMax = GroundPlane::kMaxBoxes;
+  std::size_t bounded = 0;
+  for (const GpuMember& m : gpu.members) bounded += m.bounded() ? 1 : 0;
+  if (bounded <= static_cast<std::size_t>(kMax)) {
+    for (const GpuMember& m : gpu.members) {
+      if (!m.bounded()) continue;
+      out.boxLo[out.boxCount] = glm::min(m.lo, m.hi);
+      out.boxHi[out.boxCount] = glm::max(m.lo, m.hi);
+      ++out.boxCount;
+    }
+    return out;
+  }
+  // The cells: kMax = 2^3, each halving given to the axis with the longest cell side.
+  glm::ivec3 cuts(1);
+  const glm::vec3 extent = hi - lo;
+  for (int halving = 1; halving < kMax; halving *= 2) {
+    const glm::vec3 side = extent / glm::vec3(cuts);
+    const int axis = side.x >= side.y && side.x >= side.z ? 0 : (side.y >= side.z ? 1 : 2);
+    cuts[axis] *= 2;
+  }
+  std::array<glm::vec3, kMax> binLo, binHi;
+  binLo.fill(glm::vec3(std::numeric_limits<float>::infinity()));
+  binHi.fill(glm::vec3(-std::numeric_limits<float>::infinity()));
+  const glm::vec3 scale = glm::vec3(cuts) / glm::max(extent, glm::vec3(1e-30f));
+  for (const GpuMember& m : gpu.members) {
+    if (!m.bounded()) continue;
+    const glm::vec3 mlo = glm::min(m.lo, m.hi), mhi = glm::max(m.lo, m.hi);
+    const glm::ivec3 c = glm::clamp(glm::ivec3((0.5f * (mlo + mhi) - lo) * scale), glm::ivec3(0), cuts - 1);
+    const int bin = (c.z * cuts.y + c.y) * cuts.x + c.x;
+    binLo[bin] = glm::min(binLo[bin], mlo);
+    binHi[bin] = glm::max(binHi[bin], mhi);
+  }
+  for (int bin = 0; bin < kMax; ++bin) {
+    if (!(binLo[bin].x <= binHi[bin].x)) continue;  // empty
+    out.boxLo[out.boxCount] = binLo[bin];
+    out.boxHi[out.boxCount] = binHi[bin];
+    ++out.boxCount;
+  }
   return out;
 }
 

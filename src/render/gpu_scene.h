@@ -10,6 +10,7 @@
 
 #include <glm/glm.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -209,12 +210,20 @@ GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const Flatt
 // scene's distance is the minimum of its members' (every record outside them a union or a
 // union's guard). Its
 // world distance dot(plane.xyz, p) + plane.w, its material and object word as the shader
-// packs them (material | record << 16), and the box of every other member.
+// packs them (material | record << 16), the box of every other member, and those members in
+// up to kMaxBoxes boxes: one each where there are that many or fewer, else binned by their
+// boxes' centres (the whole box cut into kMaxBoxes cells, each axis in 1, 2, 4 or 8, the
+// longest first), each bin's box that of its members. A ray clear of them all is clear of
+// every member; between sparse members (the reference scene's) they leave most of the whole
+// box's space out.
 struct GroundPlane {
+  static constexpr int kMaxBoxes = 8;
   bool found = false;
   glm::vec4 plane{0.0f};
   std::uint32_t word = 0;
   glm::vec3 lo{0.0f}, hi{0.0f};
+  int boxCount = 0;
+  std::array<glm::vec3, kMaxBoxes> boxLo{}, boxHi{};
 };
 GroundPlane findGroundPlane(const GpuScene& gpu);
 // The same into `out`, whose record lists keep their memory: a rebuild per edit then touches

@@ -445,8 +445,9 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUniform1i(u("uPlaneOn"), acceleration_.planeMarch && !planeMarchOff_ && ground.found ? 1 : 0);
     glUniform4fv(u("uPlane"), 1, &ground.plane.x);
     glUniform1ui(u("uPlaneWord"), ground.word);
-    glUniform3fv(u("uPlaneBoxLo"), 1, &ground.lo.x);
-    glUniform3fv(u("uPlaneBoxHi"), 1, &ground.hi.x);
+    glUniform1i(u("uPlaneBoxCount"), ground.boxCount);
+    glUniform3fv(u("uPlaneBoxLo"), GroundPlane::kMaxBoxes, &ground.boxLo[0].x);
+    glUniform3fv(u("uPlaneBoxHi"), GroundPlane::kMaxBoxes, &ground.boxHi[0].x);
   };
 
   const GLuint zero = 0;
