@@ -385,101 +385,84 @@ void planeZone(vec3 o, vec3 v, float D, float E, float t0, float t1, out float e
   }
 }
 
-// Sphere tracing toward or away from the ground plane where nothing else is near: the ray's
-// plane distance is D + E t; from its point at t the plane is d0 away and the ray closes on
-// it at s = -E a unit (|s| <= 1), so each step leaves q = 1 - s of the distance, d_n = d0 q^n
-// at t_n = t + d0 (1 - q^n) / s, and while t_n is short of the ray's first stretch near
-// another member, [enter, leave] (planeZone), step n is the plane's. Those steps are taken in
-// closed form: to the march's end where it comes before that stretch (the first n with d_n <
-// uHitEpsilon t_n, a hit, which only a ray closing on the plane makes; the first past the
-// distance or step limit, a miss), else to the stretch's first step, from which the march
-// goes on step by step. The same steps in exact arithmetic, counted.
-// Returns 0 where it takes none, 1 where it took steps and the march goes on from t, 2 where
-// the march ended (`hit`). `retry`: where the next test may take steps again (past the
-// stretch; never where the ray runs along or below the plane).
-int planeMarch(float D, float E, float enter, float leave, inout float t, inout int steps, int maxSteps, float maxDistance, out bool hit, out float retry) {
+// Sphere tracing against the ground plane where nothing else is near, for a camera or
+// reflection ray (`marching`) or a shadow ray: along the ray from o in direction v the
+// plane's distance is linear, D + E t, so from the ray's point at t (the plane d0 = D + E t
+// away) each step multiplies the distance by g = 1 + E: d_n = d0 g^n at t_n = t + d0 (g^n - 1)
+// / E (E < 0 closing on the plane, E > 0 leaving it). While t_n is short of the ray's first
+// stretch near another member (planeZone) step n is the plane's, so those steps are taken in
+// closed form, the count of those with t_n < x being ceil(log(r) / log(g)), r = 1 + E (x -
+// t) / d0 (for either sign of E):
+// - a camera or reflection ray to its march's end where that comes first (the first n with
+//   d_n < uHitEpsilon t_n, a hit, which only a ray closing on the plane makes; the first step
+//   whose t passes `limit`, the distance limit, or the step limit: a miss), else to the
+//   stretch's first step, from which the march goes on step by step;
+// - a shadow ray (sample k's estimate k h_k / t_k falls with k, toward k E) to the last
+//   sample J short of the stretch, whose estimate is theirs, or to its last sample (the light
+//   at `limit`, the step limit), or to its end where the estimate is down to the umbra.
+// The same steps in exact arithmetic, counted (`count`, `countMax` the step limit).
+// Returns 0 where it takes none, 1 where it took steps and the ray goes on from t, 2 where it
+// ended (`hit`; a shadow ray's factor `shadow`). `retry`: where the next test may take steps
+// again (past the stretch; never where the ray runs along or below the plane).
+// NOTE: one function for both rays, so that the program holds one copy of its loop and
+// logarithms (llvmpipe runs all of it at every step of its 8 lanes where any lane is here).
+int planeSteps(bool marching, vec3 o, vec3 v, float limit, inout float t, inout int count, int countMax, inout float res, out bool hit, out float shadow, out float retry) {
   hit = false;
-  retry = 3.0e38;
-  float d0 = D + E * t, s = -E;
-  float eps = uHitEpsilon;
-  // Along the plane (|s| within 2 eps) the counts below lose their sense.
-  if (!(d0 > 0.0) || !(abs(s) > max(2.0 * eps, 1e-6)) || s > 1.0) return 0;
-  retry = t;
-  // d0 x < eps t_n with x = q^n: x < eps (s t + d0) / (d0 (s + eps)) (for s < 0 as well: both
-  // sides' signs turn), which for s < 0 (x >= 1 growing) only x = 1 can meet.
-  float hitBelow = eps * (s * t + d0) / (d0 * (s + eps));
-  if (hitBelow >= 1.0) return 0;  // a hit at this step: the march's own
-  retry = leave;
-  if (enter <= t) return 0;
-  float logQ = log(1.0 - s);  // -inf for s = 1: every count below is 1
-  float nHit = s < 0.0 ? 3.0e38 : (s >= 1.0 ? 1.0 : floor(log(hitBelow) / logQ) + 1.0);
-  // t_m > maxDistance where x < r (s > 0) or x > r (s < 0), r = 1 - (maxDistance - t) s / d0;
-  // the miss is at the step before the first such m.
-  float farR = 1.0 - (maxDistance - t) * s / d0;
-  float nFar = farR <= 0.0 ? 3.0e38 : (s >= 1.0 ? 1.0 : floor(log(farR) / logQ) + 1.0) - 1.0;
-  float nLimit = float(maxSteps - steps - 1);  // the step at which steps reaches maxSteps
-  float nMiss = max(min(nFar, nLimit), 0.0);
-  // The steps short of the stretch: t_n < enter where x > r (s > 0) or x < r (s < 0).
-  float enterR = 1.0 - (enter - t) * s / d0;
-  float clear = enter >= 3.0e38 || enterR <= 0.0 ? 3.0e38 : (s >= 1.0 ? 1.0 : max(ceil(log(enterR) / logQ), 1.0));
-  float n;
-  if (nHit <= nMiss && nHit < clear) {
-    hit = true;
-    n = nHit;
-    t += d0 * (1.0 - pow(1.0 - s, n)) / s;
-  } else if (nMiss < nHit && nMiss < clear) {
-    n = nMiss;
-    t += d0 * (1.0 - pow(1.0 - s, n + 1.0)) / s;
-  } else {
-    // Steps 0 to clear - 1 taken; the march evaluates step `clear` itself.
-    t += d0 * (1.0 - pow(1.0 - s, clear)) / s;
-    steps += int(clear);
-    return 1;
-  }
-  steps += int(n) + 1;
-  return 2;
-}
-
-// The same for a shadow ray toward a light lightDistance away, at shadowT after shadowSteps
-// samples, its plane distance h0 + sigma t: while the plane alone is near, each sample's
-// distance is the plane's, so t_(k+1) = t_k + h(t_k) gives t_k = c (1 + sigma)^k - h0 / sigma
-// (c = shadowT + h0 / sigma) and h_k = sigma c (1 + sigma)^k, and the penumbra's k h_k / t_k
-// falls with k (toward k sigma): the samples short of the ray's first stretch near another
-// member, [enter, leave], come to the estimate of the last of them, J. Takes samples 0 to J,
-// or to the ray's last sample (the light, the step limit) where that comes first, or ends
-// where the estimate is down to the umbra. The same samples in exact arithmetic.
-// Returns 0 where it takes none, 1 where the ray goes on at shadowT, 2 where it ended
-// (`shadow`). `retry`: as planeMarch's.
-int planeShadow(float h0, float sigma, float enter, float leave, float lightDistance, inout float res, inout float shadowT, inout int shadowSteps, out float shadow, out float retry) {
   shadow = 1.0;
   retry = 3.0e38;
-  float T = shadowT;
-  // sigma >= eps: no sample after the first can be a hit (h_k / t_k > sigma); the first is
-  // the march's own.
-  if (!(h0 > 0.0) || !(sigma >= max(uHitEpsilon, 1e-6))) return 0;
-  retry = T;
-  if (h0 + sigma * T < uHitEpsilon * max(T, 1.0)) return 0;
+  float eps = uHitEpsilon;
+  float D = dot(uPlane.xyz, o) + uPlane.w, E = dot(uPlane.xyz, v);
+  float d0 = D + E * t;
+  // Along the plane (|E| within 2 eps) the counts lose their sense; a shadow ray closing on
+  // the plane meets it (its steps are the march's own), as does a ray straight down (g = 0).
+  // Leaving it at E >= eps, no sample after the first can be a hit (d_n / t_n > E).
+  if (!(d0 > 0.0) || !(abs(E) > max(2.0 * eps, 1e-6)) || !(E > -1.0) || (!marching && E < eps)) return 0;
+  retry = t;
+  // d0 x < eps t_n with x = g^n: x < eps (d0 - E t) / (d0 (eps - E)) for either sign of E
+  // (both sides' signs turn), which for E > 0 (x >= 1 growing) only x = 1 can meet.
+  float hitBelow = marching ? eps * (d0 - E * t) / (d0 * (eps - E)) : 0.0;
+  if (marching ? hitBelow >= 1.0 : d0 < eps * max(t, 1.0)) return 0;  // a hit at this step: the march's own
+  float enter, leave;
+  planeZone(o, v, D, E, t, marching && E < 0.0 ? min(t - d0 / E, limit) : limit, enter, leave);
   retry = leave;
-  if (enter <= T) return 0;
-  float c = T + h0 / sigma, logG = log(1.0 + sigma);
-  // Samples short of the stretch (t_k < enter), the last before the light (t_(k+1) >=
-  // lightDistance) or the step limit.
-  float clear = enter >= 3.0e38 ? 3.0e38 : max(ceil(log((enter + h0 / sigma) / c) / logG), 1.0);
-  float last = min(max(ceil(log((lightDistance + h0 / sigma) / c) / logG) - 1.0, 0.0), float(uShadowMaxSteps - shadowSteps - 1));
-  float J = min(clear - 1.0, last);
-  float gJ = pow(1.0 + sigma, J);
-  float tJ = c * gJ - h0 / sigma;
-  if (uSoftShadows == 1 && tJ > 0.0) res = min(res, uShadowK * sigma * c * gJ / tJ);
+  if (enter <= t) return 0;
+  float logG = log(1.0 + E);
+  float rEnter = 1.0 + E * (enter - t) / d0, rLimit = 1.0 + E * (limit - t) / d0;
+  // Steps short of the stretch; the last step before t passes the limit, or at the step limit.
+  float clear = enter >= 3.0e38 || rEnter <= 0.0 ? 3.0e38 : max(ceil(log(rEnter) / logG), 1.0);
+  float last = min(rLimit <= 0.0 ? 3.0e38 : max(floor(log(rLimit) / logG), 0.0), float(countMax - count - 1));
+  float nHit = marching && E < 0.0 ? floor(log(hitBelow) / logG) + 1.0 : 3.0e38;
+  // The step the closed form ends at: a hit's, the miss's next one, the stretch's first, or
+  // a shadow ray's last one short of the stretch.
+  int ends = 1;
+  float n;
+  if (marching) {
+    bool hitFirst = nHit <= last && nHit < clear, missFirst = last < nHit && last < clear;
+    hit = hitFirst;
+    ends = hitFirst || missFirst ? 2 : 1;
+    n = hitFirst ? nHit : (missFirst ? last + 1.0 : clear);
+  } else {
+    n = min(clear - 1.0, last);
+  }
+  float gn = pow(1.0 + E, n);
+  float tn = t + d0 * (gn - 1.0) / E;
+  if (marching) {
+    t = tn;
+    count += int(n) + (hit ? 1 : 0);
+    return ends;
+  }
+  float h = d0 * gn;
+  if (uSoftShadows == 1 && tn > 0.0) res = min(res, uShadowK * h / tn);
   if (uSoftShadows == 1 && uUmbraExit == 1 && res <= uUmbra) {
     shadow = uUmbra;
     return 2;
   }
-  if (J >= last) {
+  if (n >= last) {
     shadow = max(res, uUmbra);
     return 2;
   }
-  shadowT = c * gJ * (1.0 + sigma) - h0 / sigma;
-  shadowSteps += int(J) + 1;
+  t = tn + h;
+  count += int(n) + 1;
   return 1;
 }
 
@@ -684,32 +667,35 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     do {
       // Before each step (so that where the march's end is found in closed form depends on
       // the ray alone, not on the steps its group takes together).
-      // One planeZone for both rays (one copy of its loop in the program).
       bool marching = phase == PHASE_MARCH && t >= planeRetry;
       if (uPlaneOn == 1 && (marching || (phase == PHASE_SHADOW && shadowT >= shadowRetry))) {
-        vec3 o = marching ? origin : p + n * uShadowOffset;
-        vec3 v = marching ? dir : shadowDir;
-        float from = marching ? t : shadowT;
-        float D = dot(uPlane.xyz, o) + uPlane.w, E = dot(uPlane.xyz, v);
-        float d0 = D + E * from;
-        float to = !marching ? lightDistance : (E < 0.0 ? min(from - d0 / E, maxDistance) : maxDistance);
-        float enter = 3.0e38, leave = 3.0e38;
-        if (d0 > 0.0) planeZone(o, v, D, E, from, to, enter, leave);
+        // One call for both rays (one copy of it in the program).
+        bool hit;
+        float shadow, retry;
+        float along = marching ? t : shadowT;
+        int taken = marching ? steps : shadowSteps;
+        int ended = planeSteps(marching, marching ? origin : p + n * uShadowOffset, marching ? dir : shadowDir,
+                               marching ? maxDistance : lightDistance, along, taken, marching ? maxSteps : uShadowMaxSteps,
+                               res, hit, shadow, retry);
         if (marching) {
-          bool hit;
-          if (planeMarch(D, E, enter, leave, t, steps, maxSteps, maxDistance, hit, planeRetry) == 2) {
+          t = along;
+          steps = taken;
+          planeRetry = retry;
+        } else {
+          shadowT = along;
+          shadowSteps = taken;
+          shadowRetry = retry;
+        }
+        if (ended == 2) {
+          if (marching) {
             matIndex = uPlaneWord & MATERIAL_MASK;
             object = uPlaneWord >> OBJECT_SHIFT;
             phase = hit ? PHASE_HIT : PHASE_MISS;
-            continue;  // to the loop's test: no evaluation
-          }
-        } else {
-          float shadow;
-          if (planeShadow(D, E, enter, leave, lightDistance, res, shadowT, shadowSteps, shadow, shadowRetry) == 2) {
+          } else {
             lightShadow = shadow;
             phase = PHASE_LIGHT_END;
-            continue;
           }
+          continue;  // to the loop's test: no evaluation
         }
       }
       vec3 q;
