@@ -337,7 +337,8 @@ uint gTileCullBase = 0u;
 #define STEP_AGAIN(stepping) false
 #endif
 
-// The ground plane (render::GroundPlane, Acceleration::planeMarch): the one unbounded member
+// The ground plane (render::GroundPlane, Acceleration::planeMarch; SDF_PLANE_MARCH where the
+// scene has one, so that the code is in no other scene's program): the one unbounded member
 // of the scene's top-level union, a plane, at world distance dot(uPlane.xyz, p) + uPlane.w,
 // its material and object word uPlaneWord; every other member inside one of the
 // uPlaneBoxCount boxes [uPlaneBoxLo[i], uPlaneBoxHi[i]]. With the members' grid and the
@@ -496,6 +497,15 @@ const int PHASE_CHAIN_END = 10;  // `chainColor` is the pixel's (or the queued c
 // writes its pixel and goes on with the queue's next pixel, until the queue is empty.
 bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart);
 
+// Whether a camera, reflection or shadow ray has come to its next plane march test.
+bool planeTestDue(int phase, float t, float shadowT, float planeRetry, float shadowRetry) {
+#ifdef SDF_PLANE_MARCH
+  return uPlaneOn == 1 && ((phase == PHASE_MARCH && t >= planeRetry) || (phase == PHASE_SHADOW && shadowT >= shadowRetry));
+#else
+  return false;
+#endif
+}
+
 vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, float weight0, out FirstHit first) {
   first.shadow = 1.0;
   first.cell = 0.0;
@@ -584,6 +594,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       // The normal's samples lie within 3 uNormalEpsilon of p: where the other members' box
       // is farther than the plane from all of them, they are the plane's, whose differences
       // are along its normal (the same normal in exact arithmetic).
+#ifdef SDF_PLANE_MARCH
       if (uPlaneOn == 1) {
         float reach = abs(dot(uPlane.xyz, p) + uPlane.w) + 6.0 * uNormalEpsilon * max(1.0, length(uPlane.xyz));
         if (!planeBoxHolds(p, reach)) {
@@ -592,6 +603,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
           phase = PHASE_SHADE_BEGIN;
         }
       }
+#endif
     }
     if (phase == PHASE_SHADE_BEGIN) {
       n = normalize(gradient);
@@ -662,42 +674,45 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       continue;
     }
 
+    // Before each step (so that where the march's end is found in closed form depends on the
+    // ray alone, not on the steps its group takes together): the plane march's test, where
+    // the ray has come to it (the steps below stop for it).
+#ifdef SDF_PLANE_MARCH
+    bool marching = phase == PHASE_MARCH && t >= planeRetry;
+    if (uPlaneOn == 1 && (marching || (phase == PHASE_SHADOW && shadowT >= shadowRetry))) {
+      // One call for both rays (one copy of it in the program).
+      bool hit;
+      float shadow, retry;
+      float along = marching ? t : shadowT;
+      int taken = marching ? steps : shadowSteps;
+      int ended = planeSteps(marching, marching ? origin : p + n * uShadowOffset, marching ? dir : shadowDir,
+                             marching ? maxDistance : lightDistance, along, taken, marching ? maxSteps : uShadowMaxSteps,
+                             res, hit, shadow, retry);
+      if (marching) {
+        t = along;
+        steps = taken;
+        planeRetry = retry;
+      } else {
+        shadowT = along;
+        shadowSteps = taken;
+        shadowRetry = retry;
+      }
+      if (ended == 2) {
+        if (marching) {
+          matIndex = uPlaneWord & MATERIAL_MASK;
+          object = uPlaneWord >> OBJECT_SHIFT;
+          phase = hit ? PHASE_HIT : PHASE_MISS;
+        } else {
+          lightShadow = shadow;
+          phase = PHASE_LIGHT_END;
+        }
+        continue;  // to the next turn: no evaluation
+      }
+    }
+#endif
     // The one evaluation of the loop, repeated while no invocation of the SIMD group has
     // reached a step above (STEP_AGAIN), which then all take together.
     do {
-      // Before each step (so that where the march's end is found in closed form depends on
-      // the ray alone, not on the steps its group takes together).
-      bool marching = phase == PHASE_MARCH && t >= planeRetry;
-      if (uPlaneOn == 1 && (marching || (phase == PHASE_SHADOW && shadowT >= shadowRetry))) {
-        // One call for both rays (one copy of it in the program).
-        bool hit;
-        float shadow, retry;
-        float along = marching ? t : shadowT;
-        int taken = marching ? steps : shadowSteps;
-        int ended = planeSteps(marching, marching ? origin : p + n * uShadowOffset, marching ? dir : shadowDir,
-                               marching ? maxDistance : lightDistance, along, taken, marching ? maxSteps : uShadowMaxSteps,
-                               res, hit, shadow, retry);
-        if (marching) {
-          t = along;
-          steps = taken;
-          planeRetry = retry;
-        } else {
-          shadowT = along;
-          shadowSteps = taken;
-          shadowRetry = retry;
-        }
-        if (ended == 2) {
-          if (marching) {
-            matIndex = uPlaneWord & MATERIAL_MASK;
-            object = uPlaneWord >> OBJECT_SHIFT;
-            phase = hit ? PHASE_HIT : PHASE_MISS;
-          } else {
-            lightShadow = shadow;
-            phase = PHASE_LIGHT_END;
-          }
-          continue;  // to the loop's test: no evaluation
-        }
-      }
       vec3 q;
       if (phase == PHASE_MARCH) {
         q = origin + dir * t;
@@ -764,7 +779,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
           phase = PHASE_LIGHT_END;
         }
       }
-    } while (STEP_AGAIN(phase == PHASE_MARCH || phase == PHASE_NORMAL || phase == PHASE_SHADOW));
+    } while (STEP_AGAIN((phase == PHASE_MARCH || phase == PHASE_NORMAL || phase == PHASE_SHADOW) && !planeTestDue(phase, t, shadowT, planeRetry, shadowRetry)));
   }
   gChainCut = true;  // the loop above ends by a return, unless the driver cut it short
   return color;

@@ -318,6 +318,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
                               (grid && gridPrefetch ? "#define SDF_GRID_PREFETCH\n" : "") +
                               (grid && prepared_.grid.walked == 0 ? "#define SDF_GRID_NO_WALK\n" : "") +
                               (grid && prepared_.grid.chainOperators > 0 ? "#define SDF_GRID_CHAIN_OPERATORS\n" : "") +
+                              (prepared_.groundPlane.found ? "#define SDF_PLANE_MARCH\n" : "") +
                               (compiled || allOps ? "" : walkOpDefines(gpu));
   std::string walk = compiled ? compiledWalkCode(gpu) : "";
   gpu::Program* program = nullptr;
