@@ -7,6 +7,8 @@
 // start distances that never pass a ray's first hit.
 #include <gtest/gtest.h>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -749,12 +751,25 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
       {"type": "box", "halfSize": [1, 1, 1], "translate": [0, 1, -70]},
       {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [3, 0.3, 5]}]}})", "sparse.json");
   ASSERT_TRUE(render::findGroundPlane(render::flattenScene(thesis, 1.0, {.guards = true, .hierarchy = false})).found);
+  // The gallery: 24 bounded members and an infinite cylinder (a box of its own, unbounded in
+  // y only), the bounded ones in the 4 bins left.
+  const scene::Scene gallery = scene::loadScene(test::sourcePath("scenes/gallery.json"));
+  {
+    const render::GroundPlane g = render::findGroundPlane(render::flattenScene(gallery, 0.0, {.guards = true, .hierarchy = false}));
+    ASSERT_TRUE(g.found);
+    EXPECT_EQ(g.boxCount, 5);
+    EXPECT_EQ(g.boxLo[0].y, -render::GroundPlane::kFar);
+    EXPECT_EQ(g.boxHi[0].y, render::GroundPlane::kFar);
+    EXPECT_NEAR(g.boxLo[0].x, -6.6f - 0.35f, 1e-3f);  // "cylinder": radius 0.35 at x = -6.6, z = -2.2
+    EXPECT_NEAR(g.boxHi[0].z, -2.2f + 0.35f, 1e-3f);
+  }
   for (const Case c : {Case{"limits as set", &generated, 0, 0.0f, 0.7}, Case{"distance limit", &generated, 0, 50.0f, 0.9},
                        Case{"step limit", &generated, 9, 0.0f, 0.9}, Case{"compiled walk", &thesis, 0, 0.0f, 0.4},
                        Case{"shadow view", &thesis, 0, 0.0f, 0.4, render::DebugView::Shadow},
                        Case{"hard shadows", &thesis, 0, 0.0f, 0.4, render::DebugView::Shaded, render::ShadowMode::Hard},
                        Case{"grazing light", &grazing, 0, 0.0f, 0.6, render::DebugView::Shadow},
                        Case{"sparse members", &sparse, 0, 0.0f, 0.1},
+                       Case{"infinite cylinder", &gallery, 0, 0.0f, 0.5},
                        Case{"steps, sparse members", &sparse, 0, 0.0f, 0.1, render::DebugView::Steps, render::ShadowMode::Soft, 128},
                        Case{"steps, compiled walk", &thesis, 0, 0.0f, 0.4, render::DebugView::Steps, render::ShadowMode::Soft, 256}}) {
     SCOPED_TRACE(c.name);
@@ -791,6 +806,58 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
     if (c.maxSteps > 0 || c.maxDistance > 0.0f) {
       EXPECT_GT(misses, 96 * 54 / 20);  // the limit ends rays
     }
+  }
+}
+
+// The plane march's box of an infinite cylinder holds the cylinder: finite on the world axes its
+// axis has no part along, kFar on the others, whatever its turn.
+TEST(Acceleration, ThePlaneMarchsBoxOfAnInfiniteCylinderHoldsIt) {
+  struct Case {
+    glm::vec3 rotate;  // degrees, as the scene's "rotate"
+    glm::bvec3 finite;
+  };
+  for (const Case c : {Case{{0, 0, 0}, {true, false, true}}, Case{{90, 0, 0}, {true, true, false}},
+                       Case{{0, 0, 30}, {false, false, true}}, Case{{20, 35, 0}, {false, false, false}}}) {
+    SCOPED_TRACE(c.rotate.x + 1000 * c.rotate.y + 1e6 * c.rotate.z);
+    // NOTE: appended piece by piece: g++ 12 warns (-Wrestrict, wrongly) on "[" + std::string.
+    std::string rotate = "[";
+    rotate += std::to_string(c.rotate.x);
+    rotate += ", ";
+    rotate += std::to_string(c.rotate.y);
+    rotate += ", ";
+    rotate += std::to_string(c.rotate.z);
+    rotate += "]";
+    const scene::Scene s = scene::parseScene(R"({"scene": {"type": "union", "children": [
+        {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+        {"type": "sphere", "radius": 1, "translate": [0, 1, 0]},
+        {"type": "cylinder", "radius": 0.5, "rotate": )" + rotate + R"(, "translate": [2, 1, -3]}]}})", "cylinder.json");
+    const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
+    const render::GroundPlane g = render::findGroundPlane(gpu);
+    ASSERT_TRUE(g.found);
+    ASSERT_EQ(g.boxCount, 2);
+    const glm::vec3 lo = g.boxLo[0], hi = g.boxHi[0];  // the cylinder's, ahead of the bins
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(hi[i] < render::GroundPlane::kFar, c.finite[i]) << i;
+      if (c.finite[i]) {
+        EXPECT_NEAR(hi[i] - lo[i], 1.0f, 1e-3f) << i;  // the diameter across its axis
+      }
+    }
+    // Points on its surface, along 200 units of it, in the box; the scene's distance there 0.
+    // As the scene applies "rotate": about x first, then y, then z.
+    glm::mat4 turn = glm::rotate(glm::mat4(1.0f), glm::radians(c.rotate.z), glm::vec3(0, 0, 1));
+    turn = glm::rotate(turn, glm::radians(c.rotate.y), glm::vec3(0, 1, 0));
+    turn = glm::rotate(turn, glm::radians(c.rotate.x), glm::vec3(1, 0, 0));
+    const glm::vec3 axis = glm::vec3(turn * glm::vec4(0, 1, 0, 0)), u = glm::vec3(turn * glm::vec4(1, 0, 0, 0)), w = glm::vec3(turn * glm::vec4(0, 0, 1, 0));
+    int outside = 0;
+    for (int k = 0; k < 400; ++k) {
+      const float along = -100.0f + 0.5f * static_cast<float>(k), angle = 0.7f * static_cast<float>(k);
+      const glm::vec3 p = glm::vec3(2, 1, -3) + along * axis + 0.5f * (std::cos(angle) * u + std::sin(angle) * w);
+      outside += !(glm::all(glm::greaterThanEqual(p, lo)) && glm::all(glm::lessThanEqual(p, hi)));
+      if (p.y > 0.5f && glm::length(p - glm::vec3(0, 1, 0)) > 1.5f) {
+        EXPECT_NEAR(sdf::evaluate(gpu, p).distance, 0.0f, 1e-3f * (1.0f + std::abs(along)));
+      }
+    }
+    EXPECT_EQ(outside, 0);
   }
 }
 

@@ -650,21 +650,64 @@ std::string programSourceWithSceneCode(const std::string& name, const std::strin
   });
 }
 
+namespace {
+
+// The world box of a member that is one infinite cylinder record (along its object y, radius
+// p0.x): on the world axes that its axis has no part along, the cylinder's extent; on the
+// others GroundPlane::kFar. False for any other member.
+bool cylinderBox(const GpuNode& node, glm::vec3& lo, glm::vec3& hi) {
+  if (node.header.x != kOpCylinder) return false;
+  glm::mat3 objectFromWorld;  // q = objectFromWorld p + c (rows in node.objectFromWorld)
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) objectFromWorld[c][r] = node.objectFromWorld[r][c];
+  const glm::mat3 worldFromObject = glm::inverse(objectFromWorld);
+  const glm::vec3 offset(node.objectFromWorld[0].w, node.objectFromWorld[1].w, node.objectFromWorld[2].w);
+  const glm::vec3 centre = -(worldFromObject * offset);
+  const float radius = node.p0.x;
+  for (int i = 0; i < 3; ++i) {
+    // World axis i: worldFromObject's row i times q; q.y is unbounded.
+    const float x = std::abs(worldFromObject[0][i]), y = std::abs(worldFromObject[1][i]), z = std::abs(worldFromObject[2][i]);
+    if (y > 1e-6f * (x + y + z)) {
+      lo[i] = -GroundPlane::kFar;
+      hi[i] = GroundPlane::kFar;
+      continue;
+    }
+    // NOTE: padded for the rounding of the inverse, as sdf::bounds pads its boxes.
+    const float half = (x + z) * radius;
+    const float pad = 1e-5f * (half + std::abs(centre[i])) + 1e-6f;
+    lo[i] = centre[i] - half - pad;
+    hi[i] = centre[i] + half + pad;
+  }
+  return true;
+}
+
+}  // namespace
+
 GroundPlane findGroundPlane(const GpuScene& gpu) {
   // Between the members: the unions that combine them, and the guards of union subtrees,
   // whose boxes are their members' (a guard's value is no nearer than its box).
   auto unionOrGuard = [](const GpuNode& n) { return n.header.x == kOpUnion || n.header.x == kOpGuard; };
+  constexpr int kMax = GroundPlane::kMaxBoxes;
   GroundPlane out;
   const GpuMember* plane = nullptr;
   glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
   std::uint32_t covered = 0;  // records before this are in a member, a union or a guard
+  std::size_t bounded = 0;
+  int reserved = 0;  // infinite cylinders: a box each, ahead of the bins
   for (const GpuMember& m : gpu.members) {
     for (std::uint32_t i = covered; i < m.begin; ++i)
       if (!unionOrGuard(gpu.nodes[i])) return {};
     covered = std::max(covered, m.end);
+    glm::vec3 cylinderLo, cylinderHi;
     if (m.bounded()) {
       lo = glm::min(lo, glm::min(m.lo, m.hi));
       hi = glm::max(hi, glm::max(m.lo, m.hi));
+      ++bounded;
+    } else if (m.end == m.begin + 1 && cylinderBox(gpu.nodes[m.begin], cylinderLo, cylinderHi)) {
+      if (reserved == kMax - 1) return {};  // too many to give each its box
+      out.boxLo[reserved] = cylinderLo;
+      out.boxHi[reserved] = cylinderHi;
+      ++reserved;
     } else if (plane || m.end != m.begin + 1 || gpu.nodes[m.begin].header.x != kOpPlane) {
       return {};  // a second unbounded member, or one that is not a plane
     } else {
@@ -673,20 +716,23 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   }
   for (std::uint32_t i = covered; i < gpu.nodes.size(); ++i)
     if (!unionOrGuard(gpu.nodes[i])) return {};
-  if (!plane || !(lo.x <= hi.x)) return {};
+  if (!plane || (bounded == 0 && reserved == 0)) return {};
   // The record's distance: extra.x (dot(q, n) - offset), q = objectFromWorld (p, 1).
   const GpuNode& node = gpu.nodes[plane->begin];
   const glm::vec3 n(node.p0);
   const glm::vec4 world = n.x * node.objectFromWorld[0] + n.y * node.objectFromWorld[1] + n.z * node.objectFromWorld[2];
   out.plane = node.extra.x * glm::vec4(glm::vec3(world), world.w - node.p0.w);
   out.word = node.header.y | ((plane->begin & 0xffffu) << 16);
+  out.found = true;
+  out.boxCount = reserved;
+  for (int i = 0; i < reserved; ++i) {
+    lo = glm::min(lo, out.boxLo[i]);
+    hi = glm::max(hi, out.boxHi[i]);
+  }
   out.lo = lo;
   out.hi = hi;
-  out.found = true;
-  constexpr int kMax = GroundPlane::kMaxBoxes;
-  std::size_t bounded = 0;
-  for (const GpuMember& m : gpu.members) bounded += m.bounded() ? 1 : 0;
-  if (bounded <= static_cast<std::size_t>(kMax)) {
+  const int slots = kMax - reserved;
+  if (bounded <= static_cast<std::size_t>(slots)) {
     for (const GpuMember& m : gpu.members) {
       if (!m.bounded()) continue;
       out.boxLo[out.boxCount] = glm::min(m.lo, m.hi);
@@ -695,10 +741,19 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
     }
     return out;
   }
-  // The cells: kMax = 2^3, each halving given to the axis with the longest cell side.
+  // The bounded members' box cut into as many cells as a power of two fits the free slots,
+  // each halving given to the axis with the longest cell side.
+  glm::vec3 boundedLo(std::numeric_limits<float>::infinity()), boundedHi(-std::numeric_limits<float>::infinity());
+  for (const GpuMember& m : gpu.members) {
+    if (!m.bounded()) continue;
+    boundedLo = glm::min(boundedLo, glm::min(m.lo, m.hi));
+    boundedHi = glm::max(boundedHi, glm::max(m.lo, m.hi));
+  }
+  int cells = 1;
+  while (cells * 2 <= slots) cells *= 2;
   glm::ivec3 cuts(1);
-  const glm::vec3 extent = hi - lo;
-  for (int halving = 1; halving < kMax; halving *= 2) {
+  const glm::vec3 extent = boundedHi - boundedLo;
+  for (int halving = 1; halving < cells; halving *= 2) {
     const glm::vec3 side = extent / glm::vec3(cuts);
     const int axis = side.x >= side.y && side.x >= side.z ? 0 : (side.y >= side.z ? 1 : 2);
     cuts[axis] *= 2;
@@ -710,12 +765,12 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   for (const GpuMember& m : gpu.members) {
     if (!m.bounded()) continue;
     const glm::vec3 mlo = glm::min(m.lo, m.hi), mhi = glm::max(m.lo, m.hi);
-    const glm::ivec3 c = glm::clamp(glm::ivec3((0.5f * (mlo + mhi) - lo) * scale), glm::ivec3(0), cuts - 1);
+    const glm::ivec3 c = glm::clamp(glm::ivec3((0.5f * (mlo + mhi) - boundedLo) * scale), glm::ivec3(0), cuts - 1);
     const int bin = (c.z * cuts.y + c.y) * cuts.x + c.x;
     binLo[bin] = glm::min(binLo[bin], mlo);
     binHi[bin] = glm::max(binHi[bin], mhi);
   }
-  for (int bin = 0; bin < kMax; ++bin) {
+  for (int bin = 0; bin < cells; ++bin) {
     if (!(binLo[bin].x <= binHi[bin].x)) continue;  // empty
     out.boxLo[out.boxCount] = binLo[bin];
     out.boxHi[out.boxCount] = binHi[bin];

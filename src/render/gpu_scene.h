@@ -215,9 +215,12 @@ GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const Flatt
 // boxes' centres (the whole box cut into kMaxBoxes cells, each axis in 1, 2, 4 or 8, the
 // longest first), each bin's box that of its members. A ray clear of them all is clear of
 // every member; between sparse members (the reference scene's) they leave most of the whole
-// box's space out.
+// box's space out. Infinite cylinders may be members too: each its own box, kFar on the axes
+// it runs along (the bounded members then binned in the slots left).
 struct GroundPlane {
   static constexpr int kMaxBoxes = 8;
+  // "Unbounded" in a box: finite, so that the shader's slab arithmetic stays finite.
+  static constexpr float kFar = 1e15f;
   bool found = false;
   glm::vec4 plane{0.0f};
   std::uint32_t word = 0;
