@@ -725,12 +725,12 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   out.word = node.header.y | ((plane->begin & 0xffffu) << 16);
   out.found = true;
   out.boxCount = reserved;
-  for (int i = 0; i < reserved; ++i) {
-    lo = glm::min(lo, out.boxLo[i]);
-    hi = glm::max(hi, out.boxHi[i]);
-  }
   out.lo = lo;
   out.hi = hi;
+  for (int i = 0; i < reserved; ++i) {
+    out.lo = glm::min(out.lo, out.boxLo[i]);
+    out.hi = glm::max(out.hi, out.boxHi[i]);
+  }
   const int slots = kMax - reserved;
   if (bounded <= static_cast<std::size_t>(slots)) {
     for (const GpuMember& m : gpu.members) {
@@ -741,18 +741,12 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
     }
     return out;
   }
-  // The bounded members' box cut into as many cells as a power of two fits the free slots,
-  // each halving given to the axis with the longest cell side.
-  glm::vec3 boundedLo(std::numeric_limits<float>::infinity()), boundedHi(-std::numeric_limits<float>::infinity());
-  for (const GpuMember& m : gpu.members) {
-    if (!m.bounded()) continue;
-    boundedLo = glm::min(boundedLo, glm::min(m.lo, m.hi));
-    boundedHi = glm::max(boundedHi, glm::max(m.lo, m.hi));
-  }
+  // The bounded members' box [lo, hi] cut into as many cells as a power of two fits the free
+  // slots, each halving given to the axis with the longest cell side.
   int cells = 1;
   while (cells * 2 <= slots) cells *= 2;
   glm::ivec3 cuts(1);
-  const glm::vec3 extent = boundedHi - boundedLo;
+  const glm::vec3 extent = hi - lo;
   for (int halving = 1; halving < cells; halving *= 2) {
     const glm::vec3 side = extent / glm::vec3(cuts);
     const int axis = side.x >= side.y && side.x >= side.z ? 0 : (side.y >= side.z ? 1 : 2);
@@ -765,7 +759,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   for (const GpuMember& m : gpu.members) {
     if (!m.bounded()) continue;
     const glm::vec3 mlo = glm::min(m.lo, m.hi), mhi = glm::max(m.lo, m.hi);
-    const glm::ivec3 c = glm::clamp(glm::ivec3((0.5f * (mlo + mhi) - boundedLo) * scale), glm::ivec3(0), cuts - 1);
+    const glm::ivec3 c = glm::clamp(glm::ivec3((0.5f * (mlo + mhi) - lo) * scale), glm::ivec3(0), cuts - 1);
     const int bin = (c.z * cuts.y + c.y) * cuts.x + c.x;
     binLo[bin] = glm::min(binLo[bin], mlo);
     binHi[bin] = glm::max(binHi[bin], mhi);
