@@ -525,7 +525,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   int steps = 0;
   int maxSteps = 0;
   float maxDistance = 0.0;
-  float planeRetry = -1.0;  // the plane march's next test at t >= planeRetry (planeMarch)
+  float planeRetry = -1.0;  // the plane march's next test at t >= planeRetry (planeSteps)
   uint matIndex = NO_MATERIAL, object = 0u;
   // The hit: its point, the normal's gradient so far (k samples taken), normal, albedo.
   vec3 p = vec3(0.0), gradient = vec3(0.0), n = vec3(0.0), base = vec3(0.0);
@@ -536,7 +536,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   vec3 lit = vec3(0.0);
   vec3 shadowDir = vec3(0.0);
   float lightDistance = 0.0, res = 1.0, shadowT = 0.0, lightShadow = 1.0;
-  float shadowRetry = -1.0;  // the plane march's next test at shadowT >= shadowRetry (planeShadow)
+  float shadowRetry = -1.0;  // the plane march's next test at shadowT >= shadowRetry (planeSteps)
   int shadowSteps = 0;
   vec3 chainColor = vec3(0.0);
   // NOTE: a bound no chain reaches (each turn takes a step), so that the code after the loop
@@ -678,8 +678,8 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     // ray alone, not on the steps its group takes together): the plane march's test, where
     // the ray has come to it (the steps below stop for it).
 #ifdef SDF_PLANE_MARCH
-    bool marching = phase == PHASE_MARCH && t >= planeRetry;
-    if (uPlaneOn == 1 && (marching || (phase == PHASE_SHADOW && shadowT >= shadowRetry))) {
+    if (planeTestDue(phase, t, shadowT, planeRetry, shadowRetry)) {
+      bool marching = phase == PHASE_MARCH;
       // One call for both rays (one copy of it in the program).
       bool hit;
       float shadow, retry;

@@ -206,9 +206,9 @@ struct FlattenOptions {
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options = {});
 
 // A ground plane (Acceleration::planeMarch): the one unbounded member of the top-level union
-// (GpuScene::members: a flattening with guards and no hierarchy), a plane record, where the
-// scene's distance is the minimum of its members' (every record outside them a union or a
-// union's guard). Its
+// (GpuScene::members: a flattening with guards and no hierarchy) other than infinite
+// cylinders, a plane record, where the scene's distance is the minimum of its members' (every
+// record outside them a union or a union's guard). Its
 // world distance dot(plane.xyz, p) + plane.w, its material and object word as the shader
 // packs them (material | record << 16), the box of every other member, and those members in
 // up to kMaxBoxes boxes: one each where there are that many or fewer, else binned by their
