@@ -179,6 +179,9 @@ class Renderer {
   bool walkCompiled() const { return compiledWalk_; }
   // The members' grid of the last uploadScene (not usable() where none was built).
   const SceneGrid& grid() const { return prepared_.grid; }
+  // The ground plane of the last uploadScene (not found where it has none the plane march
+  // can take, or neither the grid nor the compiled walk is in use).
+  const GroundPlane& groundPlane() const { return prepared_.groundPlane; }
   // At most `rays` reflections in the bounce queue (Acceleration::bounceQueue) from the next
   // render on, the others traced in place, as when a frame fills the queue (its capacity is
   // the image's pixels, within the driver's storage block size). For tests of that path;

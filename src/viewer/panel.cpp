@@ -190,6 +190,9 @@ void Viewer::State::drawPanel() {
       changed |= gridChanged;
       if (changed) renderer->setAcceleration(parts);
       uploadNeeded = uploadNeeded || guardsChanged || walkChanged || gridChanged;
+      // What the scene's upload took: which walk, and whether the plane march has a plane.
+      const char* walk = renderer->walkCompiled() ? "compiled walk" : (renderer->grid().usable() ? "members' grid" : "tree walk");
+      ImGui::TextDisabled("this scene: %s, %s", walk, renderer->groundPlane().found ? "a ground plane" : "no ground plane");
       ImGui::TreePop();
     }
     ImGui::SliderInt("bounces", &r.bounces, 0, render::kMaxBounces);
