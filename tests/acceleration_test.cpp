@@ -683,7 +683,9 @@ TEST(Acceleration, TheIndirectPassesSpreadPastTheGroupLimit) {
 // limit), under 0.4 with the compiled walk of the reference scene (two bounces), whose
 // shadow rays take their samples near the plane in closed form: the Shadow view's factor and
 // hard shadows the same too. Between members far apart, each one's own box leaves most rays
-// clear: a tenth of the evaluations (with the box of them all, 0.3). The plane found is the
+// clear: a tenth of the evaluations (with the box of them all, 0.3). The tree walk, whose
+// hierarchy lists no members, gets its plane from the members' flattening, with the plane's
+// object id in its own records. The plane found is the
 // floor's: away from the box the scene's distance is the plane's, and every other primitive
 // is in the box and in one of its bins.
 TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
@@ -727,6 +729,7 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
     // each pixel's count. Rounding moves a hit or a miss by a step either way at a few pixels
     // (0.4% of components), the steps counted the same on the whole.
     int heatmapMaxSteps = 0;
+    bool treeWalk = false;  // neither the compiled walk nor the members' grid
   };
   scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   thesis.settings.bounces = 2;
@@ -770,6 +773,9 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
                        Case{"grazing light", &grazing, 0, 0.0f, 0.6, render::DebugView::Shadow},
                        Case{"sparse members", &sparse, 0, 0.0f, 0.1},
                        Case{"infinite cylinder", &gallery, 0, 0.0f, 0.5},
+                       Case{"tree walk", &thesis, 0, 0.0f, 0.4, render::DebugView::Shaded, render::ShadowMode::Soft, 0, true},
+                       // The hierarchy's records ahead of the plane's: its object id found again.
+                       Case{"tree walk, object ids", &generated, 0, 0.0f, 0.7, render::DebugView::ObjectId, render::ShadowMode::Soft, 0, true},
                        Case{"steps, sparse members", &sparse, 0, 0.0f, 0.1, render::DebugView::Steps, render::ShadowMode::Soft, 128},
                        Case{"steps, compiled walk", &thesis, 0, 0.0f, 0.4, render::DebugView::Steps, render::ShadowMode::Soft, 256}}) {
     SCOPED_TRACE(c.name);
@@ -779,7 +785,9 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
     s.settings.heatmapMaxSteps = c.heatmapMaxSteps;
     if (c.maxSteps > 0) s.settings.maxSteps = c.maxSteps;
     if (c.maxDistance > 0.0f) s.settings.maxDistance = c.maxDistance;
-    render::Acceleration off;
+    render::Acceleration on;
+    if (c.treeWalk) on.compiledWalk = on.grid = on.gridLarge = false;
+    render::Acceleration off = on;
     off.planeMarch = false;
     const double t = c.scene == &thesis ? 1.0 : 0.0;
     if (c.scene == &grazing) {  // the plane's own penumbra is in the factor
@@ -789,7 +797,10 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
       EXPECT_GT(penumbra, 96 * 54 / 4);
     }
     const Rendered stepped = renderWith(s, off, 96, 54, t);
-    const Rendered closed = renderWith(s, render::Acceleration{}, 96, 54, t);
+    const Rendered closed = renderWith(s, on, 96, 54, t);
+    EXPECT_TRUE(test::renderer().groundPlane().found);
+    EXPECT_EQ(test::renderer().walkCompiled(), !c.treeWalk && c.scene != &generated);
+    EXPECT_EQ(test::renderer().grid().usable(), !c.treeWalk && c.scene == &generated);
     EXPECT_LT(differingShare(closed.color, stepped.color), c.heatmapMaxSteps > 0 ? 0.01 : 0.002);
     EXPECT_LT(differingShare(closed.surface, stepped.surface), 0.002);
     if (c.scene == &generated) {

@@ -723,6 +723,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   const glm::vec4 world = n.x * node.objectFromWorld[0] + n.y * node.objectFromWorld[1] + n.z * node.objectFromWorld[2];
   out.plane = node.extra.x * glm::vec4(glm::vec3(world), world.w - node.p0.w);
   out.word = node.header.y | ((plane->begin & 0xffffu) << 16);
+  out.record = plane->begin;
   out.found = true;
   out.boxCount = reserved;
   out.lo = lo;

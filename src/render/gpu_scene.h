@@ -224,6 +224,7 @@ struct GroundPlane {
   bool found = false;
   glm::vec4 plane{0.0f};
   std::uint32_t word = 0;
+  std::uint32_t record = 0;  // the plane's record
   glm::vec3 lo{0.0f}, hi{0.0f};
   int boxCount = 0;
   std::array<glm::vec3, kMaxBoxes> boxLo{}, boxHi{};

@@ -288,11 +288,36 @@ void prepareScene(const scene::Scene& scene, double timeSeconds, const Accelerat
       return;
     }
   }
+  // The tree walk's hierarchy leaves no members: its ground plane is the members' flattening's
+  // (out.gpu already, where the grid was tried), its record found again in the hierarchy's.
+  GroundPlane ground;
+  GpuNode planeRecord{};
+  if (!out.compiledWalk && options.guards) {
+    if (!grid) flattenScene(scene, timeSeconds, options, out.gpu);
+    ground = findGroundPlane(out.gpu);
+    if (ground.found) planeRecord = out.gpu.nodes[ground.record];
+  }
   // NOTE: a scene the grid does not take is flattened a second time, with the hierarchy.
   options.hierarchy = !out.compiledWalk;
   flattenScene(scene, timeSeconds, options, out.gpu);
-  // (The tree walk's hierarchy leaves no members: no ground plane.)
-  out.groundPlane = findGroundPlane(out.gpu);
+  if (out.compiledWalk) {
+    out.groundPlane = findGroundPlane(out.gpu);
+    return;
+  }
+  out.groundPlane = {};
+  if (!ground.found) return;
+  int matches = 0;
+  for (std::uint32_t i = 0; i < out.gpu.nodes.size(); ++i) {
+    const GpuNode& n = out.gpu.nodes[i];
+    if (n.header.x != kOpPlane || n.header.y != planeRecord.header.y || n.p0 != planeRecord.p0 ||
+        n.objectFromWorld[0] != planeRecord.objectFromWorld[0] || n.objectFromWorld[1] != planeRecord.objectFromWorld[1] ||
+        n.objectFromWorld[2] != planeRecord.objectFromWorld[2])
+      continue;
+    ++matches;
+    ground.record = i;
+    ground.word = (ground.word & 0xffffu) | ((i & 0xffffu) << 16);
+  }
+  if (matches == 1) out.groundPlane = ground;
 }
 
 void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {

@@ -141,7 +141,7 @@ struct PreparedScene {
   GpuScene gpu;
   SceneGrid grid;
   bool compiledWalk = false;
-  GroundPlane groundPlane;  // found with the members' grid and the compiled walk
+  GroundPlane groundPlane;  // with guards (the tree walk's from the members' flattening)
 };
 PreparedScene prepareScene(const scene::Scene& scene, double timeSeconds, const Acceleration& acceleration);
 // The same into `out`, reusing its lists' memory (what the renderer does at every upload).
