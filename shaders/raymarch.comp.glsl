@@ -339,10 +339,10 @@ uint gTileCullBase = 0u;
 
 // The ground plane (render::GroundPlane, Acceleration::planeMarch; SDF_PLANE_MARCH where the
 // scene has one, so that the code is in no other scene's program): the one unbounded member
-// of the scene's top-level union, a plane, at world distance dot(uPlane.xyz, p) + uPlane.w,
-// its material and object word uPlaneWord; every other member inside one of the
-// uPlaneBoxCount boxes [uPlaneBoxLo[i], uPlaneBoxHi[i]]. With the members' grid and the
-// compiled walk, where the scene has one.
+// of the scene's top-level union (infinite cylinders aside), a plane, at world distance
+// dot(uPlane.xyz, p) + uPlane.w, its material and object word uPlaneWord; every other member
+// inside one of the uPlaneBoxCount boxes [uPlaneBoxLo[i], uPlaneBoxHi[i]]. With every
+// accelerated walk (the members' grid, the compiled walk, the tree walk).
 #define PLANE_MAX_BOXES 8  // render::GroundPlane::kMaxBoxes
 uniform int uPlaneOn;
 uniform vec4 uPlane;
