@@ -803,6 +803,11 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
     EXPECT_EQ(test::renderer().grid().usable(), !c.treeWalk && c.scene == &generated);
     EXPECT_LT(differingShare(closed.color, stepped.color), c.heatmapMaxSteps > 0 ? 0.01 : 0.002);
     EXPECT_LT(differingShare(closed.surface, stepped.surface), 0.002);
+    // On the whole within 0.15/255 (0.08/255 at most as built: rounding at a few pixels); a
+    // shadow estimate taken one sample early or late darkens the low light's penumbra by 0.6/255.
+    double sum = 0.0;
+    for (size_t i = 0; i < closed.color.size(); ++i) sum += std::abs(closed.color[i] - stepped.color[i]);
+    EXPECT_LT(255.0 * sum / static_cast<double>(closed.color.size()), 0.15);
     if (c.scene == &generated) {
       // The members' grid's step-by-step march takes shorter steps than the plane's in places
       // (a cell's bound) that the closed form takes as the plane's: a few fewer steps.
