@@ -113,12 +113,12 @@ struct Acceleration {
   // at each pixel for its longest chain. The same image. With the compiled walk and the
   // members' grid, as the bounce queue.
   bool pixelQueue = true;
-  // With the members' grid, where the scene's one unbounded member is a plane (a ground
-  // plane): a ray that closes on it with nothing else near its path (the segment to the plane
-  // clear of the grid's box by the plane's distance) takes its sphere-tracing steps toward it
-  // in closed form, d_n = d0 (1 - s)^n, to the step where the march ends; a hit on it clear
-  // of the box takes the plane's normal instead of six samples. The same steps and hits in
-  // exact arithmetic (the image within rounding), with fewer evaluations.
+  // Where the scene's one unbounded member is a plane (a ground plane, render::GroundPlane;
+  // with guards, any walk): a camera, reflection or shadow ray takes its sphere-tracing steps
+  // in closed form, d_n = d0 (1 - s)^n, up to where it first comes near another member's box
+  // (grown by the plane's distance there), or to the march's end where that comes first; a
+  // hit clear of the boxes takes the plane's normal instead of six samples. The same steps
+  // and hits in exact arithmetic (the image within rounding), with fewer evaluations.
   bool planeMarch = true;
   static Acceleration none() { return {false, false, false, false, false, false, false, false, false, false, false}; }
   static Acceleration withGrid() {
@@ -180,7 +180,7 @@ class Renderer {
   // The members' grid of the last uploadScene (not usable() where none was built).
   const SceneGrid& grid() const { return prepared_.grid; }
   // The ground plane of the last uploadScene (not found where it has none the plane march
-  // can take, or neither the grid nor the compiled walk is in use).
+  // can take, or the upload had no guards).
   const GroundPlane& groundPlane() const { return prepared_.groundPlane; }
   // At most `rays` reflections in the bounce queue (Acceleration::bounceQueue) from the next
   // render on, the others traced in place, as when a frame fills the queue (its capacity is
