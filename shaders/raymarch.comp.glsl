@@ -103,7 +103,8 @@ const uint GROUP_INVOCATIONS = uint(LOCAL_SIZE_X * LOCAL_SIZE_Y);
 // Its SIMD group then no longer waits on the longer chains of its reflecting pixels, and the
 // reflections run side by side with each other.
 struct BounceRay {
-  vec4 origin;  // xyz: the reflection ray's origin; w unused
+  vec3 origin;  // the reflection ray's origin
+  uint demod;   // the first hit's FirstHit::demod
   vec4 dir;     // xyz: its direction; w: the chain's weight (the first hit's reflectivity)
   vec3 lit;     // the first hit's colour (radiance's `color` and `previous` there)
   uint pixel;   // x | y << 16
@@ -144,13 +145,18 @@ ivec2 gPixel = ivec2(0);     // the queue's pixel that the chain traces now
 uint gQueuedSteps = 0u;      // the camera-ray steps of this invocation's queued pixels
 int gQueuedPixels = 0;
 int gQueueSamples = 1;       // chains a queued pixel (4 in the refine pass)
-BounceRay gResume = BounceRay(vec4(0.0), vec4(0.0), vec3(0.0), 0u);  // pass 5: the queue's reflection
+BounceRay gResume = BounceRay(vec3(0.0), 0u, vec4(0.0), vec3(0.0), 0u);  // pass 5: the queue's reflection
 int gSample = 0;             // the one traced now
 vec3 gSampleSum = vec3(0.0);
 
 uniform ivec2 uResolution;
 uniform ivec2 uRegionOrigin;   // the pixels this dispatch writes: [origin, end)
 uniform ivec2 uRegionEnd;
+// Pass 4: the pixels whose refine decision this dispatch takes, [origin, end): the region's,
+// but in a frame rendered in bands (from the bottom) the row below the band instead of its top
+// row, whose neighbours above are the next band's (render::Renderer::render).
+uniform ivec2 uTestOrigin;
+uniform ivec2 uTestEnd;
 uniform int uLightCount;
 uniform vec3 uCameraPosition;
 uniform vec3 uCameraRight;
@@ -246,19 +252,45 @@ float valueNoise(vec3 p) {
   return mix(mix(x00, x10, w.y), mix(x01, x11, w.y), w.z);
 }
 
-vec3 albedo(Material m, vec3 p) {
+// The square wave of the two-colour patterns, +1 in even cells and -1 in odd ones, at u (in
+// cells), box-filtered over a width w (in cells): its integral is the triangle wave
+// T(u) = 1 - |mod(u, 2) - 1|, so its mean over the box is (T(u + w/2) - T(u - w/2)) / w. The
+// wave itself where w is under a thousandth of a cell (a reflected ray's point sample, or a
+// surface seen head-on along that axis).
+// `radial`: u is a radius, the wave mirrored at 0 (its integral odd: sign(u) T(|u|)), so that
+// a box reaching past the centre is the first colour's on both sides.
+float squareIntegral(float u) { return 1.0 - abs(mod(u, 2.0) - 1.0); }
+float filteredSquare(float u, float w, bool radial) {
+  if (!(w > 1e-3)) return mod(floor(u), 2.0) < 0.5 ? 1.0 : -1.0;
+  if (w > 1e6) return 0.0;
+  float a = u - 0.5 * w, b = u + 0.5 * w;
+  float below = radial && a < 0.0 ? -squareIntegral(-a) : squareIntegral(a);
+  return (squareIntegral(b) - below) / w;
+}
+
+// A material's colour at p, its pattern box-filtered over `width` (the footprint's extent
+// along each world axis, cameraFootprint; 0: a point sample). Checker, stripes and rings are
+// mixes of the two colours by the filtered square waves (the checker's, of three axes, a
+// product: the box is the product of its axes); noise is point-sampled (its minified pixels
+// get the 2x2 grid, patternMinified).
+vec3 albedo(Material m, vec3 p, vec3 width) {
   float type = m.pattern.x;
   float size = m.pattern.y;
+  vec3 u = p / size, w = width / size;
   if (type == PATTERN_CHECKER) {
-    vec3 cell = floor(p / size);
-    return mod(cell.x + cell.y + cell.z, 2.0) < 0.5 ? m.color.rgb : m.colorB.rgb;
+    float s = filteredSquare(u.x, w.x, false) * filteredSquare(u.y, w.y, false) * filteredSquare(u.z, w.z, false);
+    return mix(m.colorB.rgb, m.color.rgb, 0.5 + 0.5 * s);
   }
   if (type == PATTERN_STRIPES) {
-    float x = p[int(m.colorB.w)];
-    return mod(floor(x / size), 2.0) < 0.5 ? m.color.rgb : m.colorB.rgb;
+    int axis = int(m.colorB.w);
+    return mix(m.colorB.rgb, m.color.rgb, 0.5 + 0.5 * filteredSquare(u[axis], w[axis], false));
   }
-  if (type == PATTERN_RINGS)
-    return mod(floor(length(p.xz) / size), 2.0) < 0.5 ? m.color.rgb : m.colorB.rgb;
+  if (type == PATTERN_RINGS) {
+    // The radius's width: the box's spread along the radial direction in the xz plane.
+    float r = length(u.xz);
+    float wr = r > 0.0 ? length(u.xz * w.xz) / r : max(w.x, w.z);
+    return mix(m.colorB.rgb, m.color.rgb, 0.5 + 0.5 * filteredSquare(r, wr, true));
+  }
   if (type == PATTERN_NOISE) {
     // Three octaves, weights 1/2, 1/4, 1/8 renormalised.
     vec3 q = p / size;
@@ -308,7 +340,34 @@ bool lightUnseen(PointLight light, vec3 n, vec3 l, vec3 viewDir, Material m) {
 // The albedo at a hit. The pattern is read a thousandth of a cell inside the surface: a hit
 // point on a cell boundary (a checker floor at y = 0) lands within the hit tolerance on
 // either side of it, and the cell would flip from pixel to pixel with the driver's rounding.
-vec3 surfaceAlbedo(Material m, vec3 p, vec3 n) { return albedo(m, p - n * (1e-3 * m.pattern.y)); }
+// `width`: the footprint's box (0: a point sample).
+vec3 surfaceAlbedo(Material m, vec3 p, vec3 n, vec3 width) { return albedo(m, p - n * (1e-3 * m.pattern.y), width); }
+
+// The pattern filter's width of this invocation's camera rays, in pixels: each ray's share of
+// its pixel (1 for one ray a pixel, 0.5 for the 2x2 grid's); 0 with RAYMARCH_PATTERN_FILTER=off
+// (patterns point-sampled, SDF_NO_PATTERN_FILTER). Set in main.
+float gSampleSpacing = 0.0;
+
+// The footprint of a camera ray (direction dir) at its hit p (normal n) as a box along the
+// world axes, by ray differentials (Igehy 1999): the rays one sample spacing to the right and
+// up, through the image plane uv.x R + uv.y U + F, meet the hit's tangent plane at p + dx and
+// p + dy, so the ray's share of the pixel covers the parallelogram of dx and dy. The box has
+// its spread along each axis: width sqrt(dx_i^2 + dy_i^2) (a box of width w and the
+// parallelogram both have variance w^2 / 12 there; the bounding box, |dx_i| + |dy_i|, blurs
+// more than the 2x2 grid does). A differential ray that does not meet the plane in front of
+// the camera (a grazing hit) makes it unbounded.
+vec3 cameraFootprint(vec3 dir, vec3 p, vec3 n) {
+  vec3 F = uCameraForward;
+  vec3 u = dir * (dot(F, F) / dot(dir, F));  // R and U are orthogonal to F
+  float spacing = 2.0 * gSampleSpacing / float(min(uResolution.x, uResolution.y));
+  vec3 toHit = p - uCameraPosition;
+  float h = dot(toHit, n);
+  vec3 ux = u + uCameraRight * spacing, uy = u + uCameraUp * spacing;
+  float sx = h / dot(ux, n), sy = h / dot(uy, n);
+  if (!(sx > 0.0) || !(sy > 0.0)) return vec3(1e30);
+  vec3 dx = ux * sx - toHit, dy = uy * sy - toHit;
+  return sqrt(dx * dx + dy * dy);
+}
 
 vec3 sky(vec3 dir) { return uSkyColor + uSkyGradient * dir.y; }
 
@@ -318,8 +377,32 @@ struct FirstHit {
   uint object;    // node record index of the nearest primitive
   float shadow;   // the first light's shadow factor
   int steps;      // sphere-tracing steps of the camera ray, hit or miss
-  float cell;     // the surface pattern's cell as the ray sees it (size * |cos|; 0: none)
+  float cell;     // the surface pattern's cell as the ray sees it (size * |cos|; 0: none or
+                  // filtered)
+  uint demod;     // a filtered pattern's demodulation (packUnorm4x8 of demodulation()'s / 8;
+                  // 0: none)
 };
+
+// Edge-adaptive AA compares each pixel's primary colour with its neighbours': on a surface
+// with a filtered pattern it compares the colour demodulated from the pattern (after the
+// albedo demodulation of real-time denoisers), so that the pattern's edges, filtered
+// already, do not refine and shading, shadow and reflection edges still do. The factor per
+// channel, on gamma-encoded colour: ((mean + 0.01) / (albedo + 0.01))^(1/gamma), the mean of
+// the two colours (a channel that both colours lack stays as it is).
+uint demodulation(Material m, vec3 base) {
+#ifdef SDF_NO_PATTERN_FILTER
+  return 0u;
+#else
+  if (m.pattern.x == 0.0 || m.pattern.x == PATTERN_NOISE || gSampleSpacing == 0.0) return 0u;
+  vec3 mean = 0.5 * (m.color.rgb + m.colorB.rgb);
+  vec3 factor = pow((mean + 0.01) / (base + 0.01), vec3(uInvGamma));
+  return packUnorm4x8(vec4(factor / 8.0, 1.0));
+#endif
+}
+
+vec3 demodulated(vec3 shaded, uint demod) {
+  return demod == 0u ? shaded : shaded * 8.0 * unpackUnorm4x8(demod).rgb;
+}
 
 // The camera ray's tile list (sdf.lib.glsl's per-tile culling; 0: none), set per pixel.
 int gTileCullCount = 0;
@@ -509,6 +592,7 @@ bool planeTestDue(int phase, float t, float shadowT, float planeRetry, float sha
 vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, float weight0, out FirstHit first) {
   first.shadow = 1.0;
   first.cell = 0.0;
+  first.demod = 0u;
   first.surface = vec4(0.0, 0.0, 0.0, -1.0);
   first.object = 0u;
   first.steps = 0;
@@ -547,11 +631,12 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       // The next camera ray, from the start (pass 5: the next queued reflection, at bounce 1).
       first.shadow = 1.0;
       first.cell = 0.0;
+      first.demod = 0u;
       first.surface = vec4(0.0, 0.0, 0.0, -1.0);
       first.object = 0u;
       first.steps = 0;
       bool next = PASS == 5;
-      origin = next ? gResume.origin.xyz : uCameraPosition;
+      origin = next ? gResume.origin : uCameraPosition;
       color = next ? gResume.lit : vec3(0.0);
       previous = next ? gResume.lit : vec3(1.0);
       weight = next ? gResume.dir.w : 1.0;
@@ -607,7 +692,8 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     }
     if (phase == PHASE_SHADE_BEGIN) {
       n = normalize(gradient);
-      base = surfaceAlbedo(materials[matIndex], p, n);
+      // A camera ray's pattern filtered over its footprint, a reflected ray's point-sampled.
+      base = surfaceAlbedo(materials[matIndex], p, n, bounce == 0 && gSampleSpacing > 0.0 ? cameraFootprint(dir, p, n) : vec3(0.0));
       lit = vec3(0.0);
       light = 0;
       phase = PHASE_LIGHT_BEGIN;
@@ -640,9 +726,15 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       Material m = materials[matIndex];
       if (bounce == 0) {
         first.surface = vec4(n, t);
-        // Noise has octaves down to a quarter of its size.
+        // Noise has octaves down to a quarter of its size; the other patterns are filtered
+        // (point-sampled with SDF_NO_PATTERN_FILTER).
+#ifdef SDF_NO_PATTERN_FILTER
         if (m.pattern.x != 0.0)
+#else
+        if (m.pattern.x == PATTERN_NOISE)
+#endif
           first.cell = (m.pattern.x == PATTERN_NOISE ? 0.25 : 1.0) * m.pattern.y * abs(dot(n, dir));
+        first.demod = demodulation(m, base);
         color = lit;
         weight = m.color.a;
       } else {
@@ -661,7 +753,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       if (bounce == 1 && gDeferBounce) {
         uint entry = atomicAdd(bounceCount, 1u);
         if (entry < uBounceCapacity) {
-          bounceRays[entry] = BounceRay(vec4(origin, 0.0), vec4(dir, weight), color, gPixelWord);
+          bounceRays[entry] = BounceRay(origin, first.demod, vec4(dir, weight), color, gPixelWord);
           uint groups = entry / GROUP_INVOCATIONS + 1u;
           atomicMax(bounceGroups[0], min(groups, uMaxGroupsX));
           if (groups > uMaxGroupsX) atomicMax(bounceGroups[1], (groups + uMaxGroupsX - 1u) / uMaxGroupsX);
@@ -888,7 +980,7 @@ vec3 pixelColor(ivec2 pixel, int samples, int gridSample, BounceRay resume, out 
     FirstHit sampleHit;
     vec2 offset = samples == 4 ? GRID_OFFSETS[s] : gridSample >= 0 ? GRID_OFFSETS[gridSample] : vec2(0.5);
     bool resumed = PASS == 5;
-    vec3 origin = resumed ? resume.origin.xyz : uCameraPosition;
+    vec3 origin = resumed ? resume.origin : uCameraPosition;
     vec3 dir = resumed ? resume.dir.xyz : cameraRay(vec2(pixel) + offset);
     color += radiance(origin, dir, tStart, resumed ? 1 : 0, resume.lit, resume.dir.w, sampleHit);
     steps += uint(sampleHit.steps);
@@ -966,7 +1058,8 @@ void storePixel(ivec2 pixel, vec3 color, FirstHit first) {
   imageStore(uSurface, pixel, first.surface);
   if (PASS == 1) {
     float id = first.surface.w < 0.0 ? 0.0 : float(first.object + 1u);
-    imageStore(uPrimary, pixel, vec4(color, patternMinified(pixel, first) ? -id : id));
+    vec3 compared = uDebugView == VIEW_SHADED ? demodulated(color, first.demod) : color;
+    imageStore(uPrimary, pixel, vec4(compared, patternMinified(pixel, first) ? -id : id));
   }
 }
 
@@ -1016,7 +1109,8 @@ bool nextQueuedPixel(out vec3 dir, out float tStart) {
 bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart) {
   // NOTE: written on every path, so that no reflection's state stays live across radiance's
   // loop (pass 5 reads it right after this call).
-  gResume = BounceRay(vec4(0.0), vec4(0.0), vec3(0.0), 0u);
+  uint resumeDemod = gResume.demod;
+  gResume = BounceRay(vec3(0.0), 0u, vec4(0.0), vec3(0.0), 0u);
   gQueuedSteps += uint(first.steps);
   gSampleSum += color;
   if (++gSample < gQueueSamples) {  // the pixel's next sample
@@ -1029,7 +1123,7 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
     imageStore(uColor, gPixel, vec4(shaded, 1.0));
   } else if (PASS == 5) {  // as pass 5 without the queue
     imageStore(uColor, gPixel, vec4(shaded, 1.0));
-    imageStore(uPrimary, gPixel, vec4(shaded, imageLoad(uPrimary, gPixel).a));
+    imageStore(uPrimary, gPixel, vec4(demodulated(shaded, resumeDemod), imageLoad(uPrimary, gPixel).a));
   } else {
     storePixel(gPixel, shaded, first);
   }
@@ -1039,7 +1133,8 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
   return nextQueuedPixel(dir, tStart);
 }
 
-// Refine pass: does this pixel's primary sample differ from a neighbour's (within the region)
+// Refine pass: does this pixel's primary sample differ from a neighbour's (in the region's
+// columns, below its end: the bands so far)
 // in object, normal or colour (by more than 0.1, 26/255), or is the depth not linear across
 // it (a step, not the steady growth of a tilted plane), or is its pattern minified (object id
 // stored negative)? Then it gets the 2x2 grid.
@@ -1052,7 +1147,7 @@ bool isEdge(ivec2 pixel) {
   bool inside[4];
   for (int k = 0; k < 4; ++k) {
     ivec2 q = pixel + around[k];
-    inside[k] = all(greaterThanEqual(q, uRegionOrigin)) && all(lessThan(q, uRegionEnd));
+    inside[k] = q.x >= uRegionOrigin.x && q.y >= 0 && all(lessThan(q, uRegionEnd));
     t[k] = surface.w;
     if (!inside[k]) continue;
     vec4 other = imageLoad(uPrimary, q);
@@ -1063,9 +1158,11 @@ bool isEdge(ivec2 pixel) {
     if (surface.w >= 0.0 && dot(s.xyz, surface.xyz) < 0.95) return true;
   }
   if (surface.w < 0.0) return false;
-  // Second differences of depth across the pixel, horizontal and vertical.
-  return abs(t[0] + t[1] - 2.0 * surface.w) > 0.01 * surface.w ||
-         abs(t[2] + t[3] - 2.0 * surface.w) > 0.01 * surface.w;
+  // Second differences of depth across the pixel, horizontal and vertical (where both
+  // neighbours are there: at the image's border one side would make it a first difference,
+  // which a tilted plane's steady growth passes).
+  return (inside[0] && inside[1] && abs(t[0] + t[1] - 2.0 * surface.w) > 0.01 * surface.w) ||
+         (inside[2] && inside[3] && abs(t[2] + t[3] - 2.0 * surface.w) > 0.01 * surface.w);
 }
 
 void main() {
@@ -1077,8 +1174,9 @@ void main() {
   ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + uRegionOrigin;
   // NOTE: no early return: every invocation of the group must reach the barriers.
   if (PASS == 4) {
-    // The refine list: the region's pixels whose primary sample differs from a neighbour's.
-    if (pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y && isEdge(pixel)) {
+    // The refine list: the pixels whose primary sample differs from a neighbour's.
+    pixel = ivec2(gl_GlobalInvocationID.xy) + uTestOrigin;
+    if (pixel.x < uTestEnd.x && pixel.y < uTestEnd.y && isEdge(pixel)) {
       uint entry = atomicAdd(refineCount, 1u);
       refinePixels[entry] = uint(pixel.x) | (uint(pixel.y) << 16);
       uint groups = (entry * 4u) / GROUP_INVOCATIONS + 1u;
@@ -1102,7 +1200,7 @@ void main() {
     uint index = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * GROUP_INVOCATIONS + gl_LocalInvocationIndex;
     int gridSample = -1;
     bool traced = pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y;
-    BounceRay resume = BounceRay(vec4(0.0), vec4(0.0), vec3(0.0), 0u);
+    BounceRay resume = BounceRay(vec3(0.0), 0u, vec4(0.0), vec3(0.0), 0u);
     if (PASS == 2) {
       traced = index / 4u < refineCount;
       gridSample = int(index & 3u);
@@ -1119,6 +1217,9 @@ void main() {
     FirstHit first;
     uint cameraSteps = 0u;
     int samples = uSupersample == 1 && PASS == 0 ? 4 : 1;
+#ifndef SDF_NO_PATTERN_FILTER
+    gSampleSpacing = samples == 4 || PASS == 2 ? 0.5 : 1.0;
+#endif
     bool single = samples == 1 && (PASS == 0 || PASS == 1) && uDebugView == VIEW_SHADED;
     gDeferBounce = uDeferBounces == 1 && single;
     gPixelQueue = uPixelQueue == 1 && (single || (PASS == 2 && uQueueRefine == 1) || PASS == 5);
@@ -1157,7 +1258,7 @@ void main() {
       if (traced) {
         vec3 shaded = pow(max(color, vec3(0.0)), vec3(uInvGamma));
         imageStore(uColor, pixel, vec4(shaded, 1.0));
-        imageStore(uPrimary, pixel, vec4(shaded, imageLoad(uPrimary, pixel).a));
+        imageStore(uPrimary, pixel, vec4(demodulated(shaded, resume.demod), imageLoad(uPrimary, pixel).a));
       }
     } else if (traced) {
       if (uDebugView == VIEW_SHADED)

@@ -203,19 +203,24 @@ TEST(Acceleration, SameImageAsNaiveWithLessWork) {
   }
 }
 
-// A checker far finer than a pixel (a floor of 0.02 cells seen from 10 units up) in two
-// colours closer than the neighbour test's 0.1: one ray a pixel aliases, and the neighbour
-// test alone keeps single rays there (7% of components off without the pattern test). The primary pass marks the pattern as minified and
-// every floor pixel gets the 2x2 grid: the adaptive image is the naive grid's.
-TEST(Acceleration, AdaptiveAntiAliasingRefinesMinifiedPatterns) {
-  const scene::Scene s = scene::parseScene(R"({"camera": {"position": [0.3, 10, 0.2], "forward": [0, -1, 0], "up": [0, 0, -1]},
-      "materials": {"m": {"specular": 0, "pattern": {"type": "checker", "size": 0.02, "colors": [[0.5, 0.5, 0.5], [0.56, 0.56, 0.56]]}}},
+// A checker far finer than a pixel (a floor of 0.02 cells seen from 10 units up, about 32
+// cells across a pixel) in two colours closer than the neighbour test's 0.1. Filtered over
+// each camera ray's footprint, one ray a pixel shows the two colours' mean everywhere, as the
+// naive 2x2 grid does, and nothing refines. Point-sampled (RAYMARCH_PATTERN_FILTER=off) one
+// ray a pixel aliases: the primary pass marks the pattern as minified and every floor pixel
+// gets the 2x2 grid, which still mixes the colours in different shares. Noise is
+// point-sampled: its minified pixels still get the grid.
+TEST(Acceleration, FilteredPatternsNeedNoRefineWhereMinified) {
+  auto floor = [](const char* material) {
+    return scene::parseScene(std::string(R"({"camera": {"position": [0.3, 10, 0.2], "forward": [0, -1, 0], "up": [0, 0, -1]},
+      "materials": {"m": {"specular": 0, )") + material + R"(}},
       "lights": [{"position": [0, 50, 0], "attenuation": [1, 0, 0]}],
       "render": {"aa": true, "bounces": 0, "shadows": "hard"},
       "scene": {"type": "plane", "material": "m"}})",
-                                           "fine_checker.json");
-  auto frame = [&](bool accelerated) {
-    render::Renderer& r = test::renderer();
+                             "fine_pattern.json");
+  };
+  const scene::Scene checker = floor(R"("pattern": {"type": "checker", "size": 0.02, "colors": [[0.5, 0.5, 0.5], [0.56, 0.56, 0.56]]})");
+  auto frame = [&](render::Renderer& r, const scene::Scene& s, bool accelerated) {
     r.setAccelerated(accelerated);
     r.resize(40, 40);
     r.uploadScene(s, 0.0);
@@ -224,13 +229,32 @@ TEST(Acceleration, AdaptiveAntiAliasingRefinesMinifiedPatterns) {
     r.setAccelerated(true);
     return out;
   };
-  const Rendered naive = frame(false), fast = frame(true);
+  auto largestDifference = [](const std::vector<float>& a, const std::vector<float>& b) {
+    float largest = 0.0f;
+    for (size_t i = 0; i < a.size(); ++i) largest = std::max(largest, std::abs(a[i] - b[i]));
+    return largest;
+  };
+  // The closed form: the floor in the two colours' mean.
+  const Rendered mean = frame(test::renderer(), floor(R"("color": [0.53, 0.53, 0.53])"), true);
+  const Rendered naive = frame(test::renderer(), checker, false), fast = frame(test::renderer(), checker, true);
+  EXPECT_LT(largestDifference(fast.color, mean.color), 1.0f / 255.0f) << "one ray a pixel shows the mean";
+  EXPECT_LT(largestDifference(naive.color, mean.color), 1.0f / 255.0f);
+  EXPECT_EQ(fast.stats.refinedPixels, 0.0);
+  EXPECT_EQ(mean.stats.refinedPixels, 0.0);
+
+  setenv("RAYMARCH_PATTERN_FILTER", "off", 1);
+  render::Renderer pointSampled(test::glContext().info());
+  unsetenv("RAYMARCH_PATTERN_FILTER");
+  const Rendered naivePoints = frame(pointSampled, checker, false), fastPoints = frame(pointSampled, checker, true);
   std::set<int> levels;
-  for (size_t i = 0; i < naive.color.size(); i += 4) levels.insert(static_cast<int>(naive.color[i] * 255.0f));
+  for (size_t i = 0; i < naivePoints.color.size(); i += 4) levels.insert(static_cast<int>(naivePoints.color[i] * 255.0f));
   EXPECT_GE(levels.size(), 3u) << "the grid mixes the two colours in different shares";
-  EXPECT_LT(differingShare(fast.color, naive.color), 0.005);
-  EXPECT_EQ(fast.stats.refinedPixels, 40.0 * 40.0) << "every pixel is the floor's";
-  EXPECT_EQ(naive.stats.refinedPixels, 0.0);
+  EXPECT_LT(differingShare(fastPoints.color, naivePoints.color), 0.005);
+  EXPECT_EQ(fastPoints.stats.refinedPixels, 40.0 * 40.0) << "every pixel is the floor's";
+  EXPECT_EQ(naivePoints.stats.refinedPixels, 0.0);
+
+  const scene::Scene noise = floor(R"("pattern": {"type": "noise", "size": 0.02, "colors": [[0.5, 0.5, 0.5], [0.56, 0.56, 0.56]]})");
+  EXPECT_EQ(frame(test::renderer(), noise, true).stats.refinedPixels, 40.0 * 40.0);
 }
 
 // The interpreter's two stack layouts (shared memory, the default; a local array with

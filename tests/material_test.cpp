@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -51,41 +52,69 @@ std::vector<Hit> hits(const scene::Scene& s) {
   return out;
 }
 
-// Two-colour patterns: every pixel away from a cell edge has the colour the closed form
-// gives for its hit point (red for the first colour, blue for the second).
-void expectTwoColourPattern(const std::string& pattern, float size,
-                            const std::function<bool(glm::vec3)>& firstColour,
-                            const std::function<float(glm::vec3)>& edgeDistance) {
+// The share of the square [p.x - s/2, p.x + s/2] x [p.z - s/2, p.z + s/2] where `firstColour`
+// holds, on a 100 x 100 grid of points (to half a percent where one cell edge crosses it).
+float coverage(glm::vec3 p, float s, const std::function<bool(glm::vec3)>& firstColour) {
+  constexpr int kGrid = 100;
+  int inside = 0;
+  for (int i = 0; i < kGrid; ++i)
+    for (int j = 0; j < kGrid; ++j)
+      inside += firstColour(p + glm::vec3(((i + 0.5f) / kGrid - 0.5f) * s, 0.0f, ((j + 0.5f) / kGrid - 0.5f) * s));
+  return static_cast<float>(inside) / (kGrid * kGrid);
+}
+
+// Two-colour patterns (red the first colour, blue the second), filtered over each pixel's
+// footprint: seen from straight above, one ray a pixel, the footprint is the square between
+// the neighbouring pixels' hit points, so each pixel's red share r / (r + b) (the light
+// scales both alike) is the share of that square that the closed form gives the first colour.
+// (A grey ambient, so that the light scales red and blue alike.) Returns the largest
+// difference over the pixels at least `skipWithin` from the origin; `mixed` gets the pixels
+// that a cell edge crosses.
+float patternFilterError(const std::string& pattern, const std::function<bool(glm::vec3)>& firstColour, int& mixed,
+                         float skipWithin = 0.0f) {
   const scene::Scene s =
-      floorScene(R"({"specular": 0, "pattern": {)" + pattern + R"(, "colors": [[1, 0, 0], [0, 0, 1]]}})");
-  int checked = 0;
-  for (const Hit& h : hits(s)) {
-    if (edgeDistance(h.p) < 0.02f * size) continue;
-    const bool red = h.color.r > h.color.b;
-    ASSERT_EQ(red, firstColour(h.p)) << pattern << " at (" << h.p.x << ", " << h.p.z << ")";
-    ++checked;
+      floorScene(R"({"specular": 0, "pattern": {)" + pattern + R"(, "colors": [[1, 0, 0], [0, 0, 1]]}})",
+                 R"([{"position": [0, 50, 0], "attenuation": [1, 0, 0], "ambient": [0.1, 0.1, 0.1]}])");
+  const std::vector<Hit> h = hits(s);
+  const size_t centre = static_cast<size_t>(kSize / 2) * kSize + kSize / 2;
+  const float side = h[centre + 1].p.x - h[centre].p.x;
+  EXPECT_GT(side, 0.1f);
+  float largest = 0.0f;
+  mixed = 0;
+  for (const Hit& hit : h) {
+    if (std::hypot(hit.p.x, hit.p.z) < skipWithin) continue;
+    const float share = hit.color.r / (hit.color.r + hit.color.b);
+    const float expected = coverage(hit.p, side, firstColour);
+    mixed += expected > 0.05f && expected < 0.95f;
+    largest = std::max(largest, std::abs(share - expected));
   }
-  EXPECT_GT(checked, kSize * kSize * 3 / 4);
+  std::printf("%s: largest difference %.4f, %d pixels crossed by an edge\n", pattern.c_str(), largest, mixed);
+  return largest;
 }
 
 float parity(float x, float size) { return std::fmod(std::fmod(std::floor(x / size), 2.0f) + 2.0f, 2.0f); }
-float edge(float x, float size) {
-  const float f = x / size - std::floor(x / size);
-  return std::min(f, 1.0f - f) * size;
-}
 
 // The floor is y = 0, a checker cell boundary: the shader reads the pattern a thousandth of
 // a cell below the surface (y = -0.0015, cell -1), whichever side of 0 the hit rounded to.
-TEST(Material, PatternsMatchTheirClosedForms) {
-  expectTwoColourPattern(R"("type": "checker", "size": 1.5)", 1.5f,
-                         [](glm::vec3 p) { return parity(std::floor(p.x / 1.5f) - 1.0f + std::floor(p.z / 1.5f), 1.0f) == 0.0f; },
-                         [](glm::vec3 p) { return std::min(edge(p.x, 1.5f), edge(p.z, 1.5f)); });
-  expectTwoColourPattern(R"("type": "stripes", "size": 0.7, "axis": "z")", 0.7f,
-                         [](glm::vec3 p) { return parity(p.z, 0.7f) == 0.0f; },
-                         [](glm::vec3 p) { return edge(p.z, 0.7f); });
-  expectTwoColourPattern(R"("type": "rings", "size": 0.9)", 0.9f,
-                         [](glm::vec3 p) { return parity(std::hypot(p.x, p.z), 0.9f) == 0.0f; },
-                         [](glm::vec3 p) { return edge(std::hypot(p.x, p.z), 0.9f); });
+// Checker and stripes are box-filtered exactly (the footprint is a square along the axes);
+// rings by their radius alone, over the square's spread along it (a 1D box, not the square's
+// own spread of radii, which the pixels within a footprint of the rings' centre show most:
+// those are left out).
+TEST(Material, PatternsAreTheirClosedFormsFilteredOverEachPixel) {
+  int mixed = 0;
+  EXPECT_LT(patternFilterError(R"("type": "checker", "size": 1.5)",
+                               [](glm::vec3 p) { return parity(std::floor(p.x / 1.5f) - 1.0f + std::floor(p.z / 1.5f), 1.0f) == 0.0f; },
+                               mixed),
+            0.01f);
+  EXPECT_GT(mixed, kSize * kSize / 4) << "cell edges cross a quarter of the pixels";
+  EXPECT_LT(patternFilterError(R"("type": "stripes", "size": 0.7, "axis": "z")",
+                               [](glm::vec3 p) { return parity(p.z, 0.7f) == 0.0f; }, mixed),
+            0.01f);
+  EXPECT_GT(mixed, kSize * kSize / 4);
+  EXPECT_LT(patternFilterError(R"("type": "rings", "size": 0.9)",
+                               [](glm::vec3 p) { return parity(std::hypot(p.x, p.z), 0.9f) == 0.0f; }, mixed, 0.6f),
+            0.07f);
+  EXPECT_GT(mixed, kSize * kSize / 4);
 }
 
 TEST(Material, NoiseBlendsTheTwoColoursSmoothly) {

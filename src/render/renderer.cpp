@@ -90,6 +90,10 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // slower on llvmpipe (docs/performance.md).
   const char* branchVote = std::getenv("RAYMARCH_BRANCH_VOTE");
   if (branchVote && std::string(branchVote) == "on") defines += "#define SDF_BRANCH_VOTE\n";
+  // RAYMARCH_PATTERN_FILTER=off: surface patterns point-sampled, and edge-adaptive AA refines
+  // their edges and minified pixels as before they were filtered (an A/B measurement).
+  const char* patternFilter = std::getenv("RAYMARCH_PATTERN_FILTER");
+  if (patternFilter && std::string(patternFilter) == "off") defines += "#define SDF_NO_PATTERN_FILTER\n";
   defines_ = defines;
   // RAYMARCH_UMBRA_EXIT=off, RAYMARCH_BOUNCE_QUEUE=off, RAYMARCH_PIXEL_QUEUE=off: the
   // accelerated frames without that part (A/B measurements of the grid's frames, which bench
@@ -413,6 +417,12 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   // of the 100 000-primitive generated scene at 96x54 were cut short), and its refine pass
   // takes no queue (uQueueRefine in the shader).
   const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff_ && queueable;
+  // The refine list's decisions (pass 4) compare a pixel with its neighbours, so in a frame
+  // rendered in bands (in order from the bottom) a band's top row waits for the next band,
+  // and each band decides the row below it: the decisions, and the image, are those of one
+  // dispatch.
+  const glm::ivec2 testOrigin(origin.x, origin.y > 0 ? origin.y - 1 : 0);
+  const glm::ivec2 testEnd(end.x, end.y < height_ ? end.y - 1 : end.y);
   auto usePass = [&](int pass) {
     gpu::Program& program = passProgram(pass);
     glUseProgram(program.id());
@@ -433,6 +443,8 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUniform2i(u("uResolution"), width_, height_);
     glUniform2i(u("uRegionOrigin"), origin.x, origin.y);
     glUniform2i(u("uRegionEnd"), end.x, end.y);
+    glUniform2i(u("uTestOrigin"), testOrigin.x, testOrigin.y);
+    glUniform2i(u("uTestEnd"), testEnd.x, testEnd.y);
     glUniform1i(u("uNodeCount"), nodeCount_);
     glUniform1i(u("uLightCount"), lightCount_);
     glUniform3fv(u("uCameraPosition"), 1, &camera.position.x);
@@ -547,7 +559,8 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     // see docs/performance.md.
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     usePass(4);
-    glDispatchCompute(groupsX, groupsY, 1);
+    glDispatchCompute(static_cast<GLuint>((testEnd.x - testOrigin.x + workGroup_.x - 1) / workGroup_.x),
+                      static_cast<GLuint>((std::max(testEnd.y - testOrigin.y, 0) + workGroup_.y - 1) / workGroup_.y), 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     // The pixel queue again, over the refine list's pixels, each with its four samples.
     if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
