@@ -268,8 +268,8 @@ float filteredSquare(float u, float w, bool radial) {
   return (squareIntegral(b) - below) / w;
 }
 
-// A material's colour at p, its pattern box-filtered over `width` (the footprint's extent
-// along each world axis, cameraFootprint; 0: a point sample). Checker, stripes and rings are
+// A material's colour at p, its pattern box-filtered over `width` (a box along the world axes,
+// cameraFootprint; 0: a point sample). Checker, stripes and rings are
 // mixes of the two colours by the filtered square waves (the checker's, of three axes, a
 // product: the box is the product of its axes); noise is point-sampled (its minified pixels
 // get the 2x2 grid, patternMinified).
@@ -340,23 +340,38 @@ bool lightUnseen(PointLight light, vec3 n, vec3 l, vec3 viewDir, Material m) {
 // The albedo at a hit. The pattern is read a thousandth of a cell inside the surface: a hit
 // point on a cell boundary (a checker floor at y = 0) lands within the hit tolerance on
 // either side of it, and the cell would flip from pixel to pixel with the driver's rounding.
-// `width`: the footprint's box (0: a point sample).
-vec3 surfaceAlbedo(Material m, vec3 p, vec3 n, vec3 width) { return albedo(m, p - n * (1e-3 * m.pattern.y), width); }
+// A camera ray's (`filtered`, its footprint's differentials dx and dy from cameraFootprint;
+// `bounded` false where it has none) filtered pattern is the mean of four boxes, the
+// footprint's quarters (centres p +- dx/4 +- dy/4, each of half dx and dy) as the 2x2 grid's
+// rays see them: one box along the axes would blur a footprint sheared across them (the floor
+// to either side of the image) more than the grid does. Noise is point-sampled.
+vec3 surfaceAlbedo(Material m, vec3 p, vec3 n, bool filtered, bool bounded, vec3 dx, vec3 dy) {
+  vec3 q = p - n * (1e-3 * m.pattern.y);
+  if (!filtered || m.pattern.x == 0.0 || m.pattern.x == PATTERN_NOISE) return albedo(m, q, vec3(0.0));
+  if (!bounded) return albedo(m, q, vec3(1e30));
+  vec3 width = 0.5 * sqrt(dx * dx + dy * dy);
+  vec3 sum = vec3(0.0);
+  for (int i = 0; i < 4; ++i) {
+    vec2 o = vec2(i & 1, i >> 1) * 0.5 - 0.25;
+    sum += albedo(m, q + o.x * dx + o.y * dy, width);
+  }
+  return 0.25 * sum;
+}
 
 // The pattern filter's width of this invocation's camera rays, in pixels: each ray's share of
 // its pixel (1 for one ray a pixel, 0.5 for the 2x2 grid's); 0 with RAYMARCH_PATTERN_FILTER=off
 // (patterns point-sampled, SDF_NO_PATTERN_FILTER). Set in main.
 float gSampleSpacing = 0.0;
 
-// The footprint of a camera ray (direction dir) at its hit p (normal n) as a box along the
-// world axes, by ray differentials (Igehy 1999): the rays one sample spacing to the right and
-// up, through the image plane uv.x R + uv.y U + F, meet the hit's tangent plane at p + dx and
-// p + dy, so the ray's share of the pixel covers the parallelogram of dx and dy. The box has
-// its spread along each axis: width sqrt(dx_i^2 + dy_i^2) (a box of width w and the
-// parallelogram both have variance w^2 / 12 there; the bounding box, |dx_i| + |dy_i|, blurs
-// more than the 2x2 grid does). A differential ray that does not meet the plane in front of
-// the camera (a grazing hit) makes it unbounded.
-vec3 cameraFootprint(vec3 dir, vec3 p, vec3 n) {
+// The footprint of a camera ray (direction dir) at its hit p (normal n), by ray differentials
+// (Igehy 1999): the rays one sample spacing to the right and up, through the image plane
+// uv.x R + uv.y U + F, meet the hit's tangent plane at p + dx and p + dy, so the ray's share
+// of the pixel covers the parallelogram of dx and dy. A box along the world axes stands for a
+// parallelogram with its spread along each: width sqrt(dx_i^2 + dy_i^2) (a box of width w
+// and the parallelogram both have variance w^2 / 12 there; the bounding box, |dx_i| + |dy_i|,
+// blurs more than the 2x2 grid does). False where a differential ray does not meet the plane
+// in front of the camera (a grazing hit): the footprint is unbounded.
+bool cameraFootprint(vec3 dir, vec3 p, vec3 n, out vec3 dx, out vec3 dy) {
   vec3 F = uCameraForward;
   vec3 u = dir * (dot(F, F) / dot(dir, F));  // R and U are orthogonal to F
   float spacing = 2.0 * gSampleSpacing / float(min(uResolution.x, uResolution.y));
@@ -364,9 +379,9 @@ vec3 cameraFootprint(vec3 dir, vec3 p, vec3 n) {
   float h = dot(toHit, n);
   vec3 ux = u + uCameraRight * spacing, uy = u + uCameraUp * spacing;
   float sx = h / dot(ux, n), sy = h / dot(uy, n);
-  if (!(sx > 0.0) || !(sy > 0.0)) return vec3(1e30);
-  vec3 dx = ux * sx - toHit, dy = uy * sy - toHit;
-  return sqrt(dx * dx + dy * dy);
+  dx = ux * sx - toHit;
+  dy = uy * sy - toHit;
+  return sx > 0.0 && sy > 0.0 && sx < 1e30 && sy < 1e30;
 }
 
 vec3 sky(vec3 dir) { return uSkyColor + uSkyGradient * dir.y; }
@@ -693,7 +708,12 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     if (phase == PHASE_SHADE_BEGIN) {
       n = normalize(gradient);
       // A camera ray's pattern filtered over its footprint, a reflected ray's point-sampled.
-      base = surfaceAlbedo(materials[matIndex], p, n, bounce == 0 && gSampleSpacing > 0.0 ? cameraFootprint(dir, p, n) : vec3(0.0));
+      {
+        bool filtered = bounce == 0 && gSampleSpacing > 0.0;
+        vec3 dx = vec3(0.0), dy = vec3(0.0);
+        bool bounded = filtered && cameraFootprint(dir, p, n, dx, dy);
+        base = surfaceAlbedo(materials[matIndex], p, n, filtered, bounded, dx, dy);
+      }
       lit = vec3(0.0);
       light = 0;
       phase = PHASE_LIGHT_BEGIN;

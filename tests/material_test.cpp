@@ -96,10 +96,10 @@ float parity(float x, float size) { return std::fmod(std::fmod(std::floor(x / si
 
 // The floor is y = 0, a checker cell boundary: the shader reads the pattern a thousandth of
 // a cell below the surface (y = -0.0015, cell -1), whichever side of 0 the hit rounded to.
-// Checker and stripes are box-filtered exactly (the footprint is a square along the axes);
-// rings by their radius alone, over the square's spread along it (a 1D box, not the square's
-// own spread of radii, which the pixels within a footprint of the rings' centre show most:
-// those are left out).
+// Checker and stripes are box-filtered exactly (the footprint's four quarters are squares
+// along the axes); rings by their radius alone, over each quarter's spread along it (a 1D
+// box, not the square's own spread of radii, which the pixels within a footprint of the
+// rings' centre show most: those are left out).
 TEST(Material, PatternsAreTheirClosedFormsFilteredOverEachPixel) {
   int mixed = 0;
   EXPECT_LT(patternFilterError(R"("type": "checker", "size": 1.5)",
@@ -113,7 +113,7 @@ TEST(Material, PatternsAreTheirClosedFormsFilteredOverEachPixel) {
   EXPECT_GT(mixed, kSize * kSize / 4);
   EXPECT_LT(patternFilterError(R"("type": "rings", "size": 0.9)",
                                [](glm::vec3 p) { return parity(std::hypot(p.x, p.z), 0.9f) == 0.0f; }, mixed, 0.6f),
-            0.07f);
+            0.045f);
   EXPECT_GT(mixed, kSize * kSize / 4);
 }
 
