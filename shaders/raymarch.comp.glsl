@@ -394,29 +394,34 @@ struct FirstHit {
   int steps;      // sphere-tracing steps of the camera ray, hit or miss
   float cell;     // the surface pattern's cell as the ray sees it (size * |cos|; 0: none or
                   // filtered)
-  uint demod;     // a filtered pattern's demodulation (packUnorm4x8 of demodulation()'s / 8;
-                  // 0: none)
+  uint demod;     // a filtered pattern's demodulation (demodulation(); 0: none)
 };
 
 // Edge-adaptive AA compares each pixel's primary colour with its neighbours': on a surface
-// with a filtered pattern it compares the colour demodulated from the pattern (after the
-// albedo demodulation of real-time denoisers), so that the pattern's edges, filtered
-// already, do not refine and shading, shadow and reflection edges still do. The factor per
-// channel, on gamma-encoded colour: ((mean + 0.01) / (albedo + 0.01))^(1/gamma), the mean of
-// the two colours (a channel that both colours lack stays as it is).
+// with a filtered pattern it compares the light demodulated from the pattern instead (after
+// the albedo demodulation of real-time denoisers), so that the pattern's edges, filtered
+// already, do not refine and shading, shadow and reflection edges still do. One number, the
+// luminance: a channel that a colour lacks (red against blue) holds no light to compare. The
+// factor on linear luminance: (Y(mean) + 0.001) / (Y(albedo) + 0.001), the mean of the two
+// colours (so the demodulated light is on the pattern's mean colour), as its float's bits
+// (0: none). A black cell still shows no light: its edges refine.
 uint demodulation(Material m, vec3 base) {
 #ifdef SDF_NO_PATTERN_FILTER
   return 0u;
 #else
   if (m.pattern.x == 0.0 || m.pattern.x == PATTERN_NOISE || gSampleSpacing == 0.0) return 0u;
-  vec3 mean = 0.5 * (m.color.rgb + m.colorB.rgb);
-  vec3 factor = pow((mean + 0.01) / (base + 0.01), vec3(uInvGamma));
-  return packUnorm4x8(vec4(factor / 8.0, 1.0));
+  const vec3 luminance = vec3(0.2126, 0.7152, 0.0722);
+  float mean = dot(0.5 * (m.color.rgb + m.colorB.rgb), luminance);
+  return floatBitsToUint((mean + 0.001) / (dot(base, luminance) + 0.001));
 #endif
 }
 
+// The colour that the refine list compares: `shaded` (gamma-encoded), or its demodulated
+// luminance (gamma-encoded, in all three channels).
 vec3 demodulated(vec3 shaded, uint demod) {
-  return demod == 0u ? shaded : shaded * 8.0 * unpackUnorm4x8(demod).rgb;
+  if (demod == 0u) return shaded;
+  float light = dot(pow(max(shaded, vec3(0.0)), vec3(1.0 / uInvGamma)), vec3(0.2126, 0.7152, 0.0722));
+  return vec3(pow(light * uintBitsToFloat(demod), uInvGamma));
 }
 
 // The camera ray's tile list (sdf.lib.glsl's per-tile culling; 0: none), set per pixel.

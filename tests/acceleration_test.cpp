@@ -255,6 +255,13 @@ TEST(Acceleration, FilteredPatternsNeedNoRefineWhereMinified) {
 
   const scene::Scene noise = floor(R"("pattern": {"type": "noise", "size": 0.02, "colors": [[0.5, 0.5, 0.5], [0.56, 0.56, 0.56]]})");
   EXPECT_EQ(frame(test::renderer(), noise, true).stats.refinedPixels, 40.0 * 40.0);
+
+  // Cells of 1.5 in red and blue (a pixel is 0.64 across): the colour test sees the filtered
+  // edges' colours demodulated, the same light on either side, and refines none of them;
+  // point-sampled, every edge pixel refines.
+  const scene::Scene large = floor(R"("pattern": {"type": "checker", "size": 1.5, "colors": [[1, 0, 0], [0, 0, 1]]})");
+  EXPECT_EQ(frame(test::renderer(), large, true).stats.refinedPixels, 0.0);
+  EXPECT_GT(frame(pointSampled, large, true).stats.refinedPixels, 40.0 * 40.0 / 4.0);
 }
 
 // The interpreter's two stack layouts (shared memory, the default; a local array with
