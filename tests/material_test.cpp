@@ -68,10 +68,8 @@ float coverage(glm::vec3 p, float s, const std::function<bool(glm::vec3)>& first
 // the neighbouring pixels' hit points, so each pixel's red share r / (r + b) (the light
 // scales both alike) is the share of that square that the closed form gives the first colour.
 // (A grey ambient, so that the light scales red and blue alike.) Returns the largest
-// difference over the pixels at least `skipWithin` from the origin; `mixed` gets the pixels
-// that a cell edge crosses.
-float patternFilterError(const std::string& pattern, const std::function<bool(glm::vec3)>& firstColour, int& mixed,
-                         float skipWithin = 0.0f) {
+// difference; `mixed` gets the pixels that a cell edge crosses.
+float patternFilterError(const std::string& pattern, const std::function<bool(glm::vec3)>& firstColour, int& mixed) {
   const scene::Scene s =
       floorScene(R"({"specular": 0, "pattern": {)" + pattern + R"(, "colors": [[1, 0, 0], [0, 0, 1]]}})",
                  R"([{"position": [0, 50, 0], "attenuation": [1, 0, 0], "ambient": [0.1, 0.1, 0.1]}])");
@@ -82,7 +80,6 @@ float patternFilterError(const std::string& pattern, const std::function<bool(gl
   float largest = 0.0f;
   mixed = 0;
   for (const Hit& hit : h) {
-    if (std::hypot(hit.p.x, hit.p.z) < skipWithin) continue;
     const float share = hit.color.r / (hit.color.r + hit.color.b);
     const float expected = coverage(hit.p, side, firstColour);
     mixed += expected > 0.05f && expected < 0.95f;
@@ -98,8 +95,7 @@ float parity(float x, float size) { return std::fmod(std::fmod(std::floor(x / si
 // a cell below the surface (y = -0.0015, cell -1), whichever side of 0 the hit rounded to.
 // Checker and stripes are box-filtered exactly (the footprint's four quarters are squares
 // along the axes); rings by their radius alone, over each quarter's spread along it (a 1D
-// box, not the square's own spread of radii, which the pixels within a footprint of the
-// rings' centre show most: those are left out).
+// box, not the square's own spread of radii; at the centre the box is mirrored at r = 0).
 TEST(Material, PatternsAreTheirClosedFormsFilteredOverEachPixel) {
   int mixed = 0;
   EXPECT_LT(patternFilterError(R"("type": "checker", "size": 1.5)",
@@ -112,7 +108,7 @@ TEST(Material, PatternsAreTheirClosedFormsFilteredOverEachPixel) {
             0.01f);
   EXPECT_GT(mixed, kSize * kSize / 4);
   EXPECT_LT(patternFilterError(R"("type": "rings", "size": 0.9)",
-                               [](glm::vec3 p) { return parity(std::hypot(p.x, p.z), 0.9f) == 0.0f; }, mixed, 0.6f),
+                               [](glm::vec3 p) { return parity(std::hypot(p.x, p.z), 0.9f) == 0.0f; }, mixed),
             0.045f);
   EXPECT_GT(mixed, kSize * kSize / 4);
 }
