@@ -405,14 +405,15 @@ struct FirstHit {
 // factor on linear luminance: (Y(mean) + 0.001) / (Y(albedo) + 0.001), the mean of the two
 // colours (so the demodulated light is on the pattern's mean colour), as its float's bits
 // (0: none). A black cell still shows no light: its edges refine.
+const vec3 LUMINANCE = vec3(0.2126, 0.7152, 0.0722);  // Rec. 709's weights, of linear RGB
+
 uint demodulation(Material m, vec3 base) {
 #ifdef SDF_NO_PATTERN_FILTER
   return 0u;
 #else
   if (m.pattern.x == 0.0 || m.pattern.x == PATTERN_NOISE || gSampleSpacing == 0.0) return 0u;
-  const vec3 luminance = vec3(0.2126, 0.7152, 0.0722);
-  float mean = dot(0.5 * (m.color.rgb + m.colorB.rgb), luminance);
-  return floatBitsToUint((mean + 0.001) / (dot(base, luminance) + 0.001));
+  float mean = dot(0.5 * (m.color.rgb + m.colorB.rgb), LUMINANCE);
+  return floatBitsToUint((mean + 0.001) / (dot(base, LUMINANCE) + 0.001));
 #endif
 }
 
@@ -420,7 +421,7 @@ uint demodulation(Material m, vec3 base) {
 // luminance (gamma-encoded, in all three channels).
 vec3 demodulated(vec3 shaded, uint demod) {
   if (demod == 0u) return shaded;
-  float light = dot(pow(max(shaded, vec3(0.0)), vec3(1.0 / uInvGamma)), vec3(0.2126, 0.7152, 0.0722));
+  float light = dot(pow(max(shaded, vec3(0.0)), vec3(1.0 / uInvGamma)), LUMINANCE);
   return vec3(pow(light * uintBitsToFloat(demod), uInvGamma));
 }
 
