@@ -367,8 +367,10 @@ TEST(Acceleration, GuardAndBranchVotesKeepTheImage) {
 }
 
 // Edge-adaptive AA keeps the image: against a 16-sample reference (the naive path at twice
-// the size with its 2x2 grid, averaged down), the accelerated image's PSNR is within 1 dB
-// of the naive 2x2 image's, with fewer camera-ray steps.
+// the size with its 2x2 grid, averaged down), the accelerated image's PSNR is within 0.5 dB
+// of the naive 2x2 image's, with fewer camera-ray steps. (With filtered patterns: 37.55
+// against 37.83 dB; one box for a ray's whole footprint instead of its four quarters, which
+// blurs the floor's sides, 35.72 against 36.61.)
 TEST(Acceleration, AdaptiveAntiAliasingKeepsTheImage) {
   const scene::Scene s = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   render::RenderSettings settings = s.settings;
@@ -402,7 +404,7 @@ TEST(Acceleration, AdaptiveAntiAliasingKeepsTheImage) {
   const Rendered fast = frame(true, n);
   std::printf("PSNR against the 16-sample reference: naive 2x2 %.2f dB, adaptive %.2f dB; camera steps %.1f, %.1f\n",
               psnr(naive.color), psnr(fast.color), naive.stats.meanStepsPerPixel, fast.stats.meanStepsPerPixel);
-  EXPECT_GT(psnr(fast.color), psnr(naive.color) - 1.0);
+  EXPECT_GT(psnr(fast.color), psnr(naive.color) - 0.5);
   EXPECT_LT(fast.stats.meanStepsPerPixel, naive.stats.meanStepsPerPixel);
 }
 
