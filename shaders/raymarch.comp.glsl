@@ -411,7 +411,7 @@ uint demodulation(Material m, vec3 base) {
 #ifdef SDF_NO_PATTERN_FILTER
   return 0u;
 #else
-  if (m.pattern.x == 0.0 || m.pattern.x == PATTERN_NOISE || gSampleSpacing == 0.0) return 0u;
+  if (m.pattern.x == 0.0 || m.pattern.x == PATTERN_NOISE) return 0u;
   float mean = dot(0.5 * (m.color.rgb + m.colorB.rgb), LUMINANCE);
   return floatBitsToUint((mean + 0.001) / (dot(base, LUMINANCE) + 0.001));
 #endif

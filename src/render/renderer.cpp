@@ -512,8 +512,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2
   // grid where a pixel differs from a neighbour). The naive path traces the grid everywhere.
-  const GLuint groupsX = static_cast<GLuint>((end.x - origin.x + workGroup_.x - 1) / workGroup_.x);
-  const GLuint groupsY = static_cast<GLuint>((end.y - origin.y + workGroup_.y - 1) / workGroup_.y);
+  // One invocation a pixel of [lo, hi).
+  auto dispatchPixels = [&](glm::ivec2 lo, glm::ivec2 hi) {
+    glDispatchCompute(static_cast<GLuint>((hi.x - lo.x + workGroup_.x - 1) / workGroup_.x),
+                      static_cast<GLuint>((hi.y - lo.y + workGroup_.y - 1) / workGroup_.y), 1);
+  };
   // A list that a pass fills and the next dispatches indirectly (the refine list, the bounce
   // queue) made empty: no entry, and a dispatch of (0, 1, 1) work groups.
   auto emptyList = [](unsigned buffer) {
@@ -540,7 +543,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   if (bounceQueue) emptyList(bounceBuffer_);
   if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   usePass(adaptive ? 1 : 0);
-  glDispatchCompute(groupsX, groupsY, 1);
+  dispatchPixels(origin, end);
   if (bounceQueue) {
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
                     GL_BUFFER_UPDATE_BARRIER_BIT);
@@ -559,8 +562,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     // see docs/performance.md.
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     usePass(4);
-    glDispatchCompute(static_cast<GLuint>((testEnd.x - testOrigin.x + workGroup_.x - 1) / workGroup_.x),
-                      static_cast<GLuint>((std::max(testEnd.y - testOrigin.y, 0) + workGroup_.y - 1) / workGroup_.y), 1);
+    dispatchPixels(testOrigin, testEnd);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     // The pixel queue again, over the refine list's pixels, each with its four samples.
     if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
