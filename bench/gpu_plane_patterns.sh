@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# A/B on a GPU of the work of the tenth to twelfth sessions, each variant in its own process on
+# the same machine, so that the numbers compare:
+#   new        this build (plane march by zones, filtered patterns)
+#   pf_off     RAYMARCH_PATTERN_FILTER=off: patterns point-sampled (the eleventh session's image)
+#   plane_off  RAYMARCH_PLANE_MARCH=off: every step of the ground plane sphere-traced
+#   both_off   both off (the frame before the tenth session, the queues and umbra exit kept)
+# Round 1: the reference scene at 1920x1080 and 3840x2160 (AA, 2 bounces, --parts), every
+# variant; then the sparse scene of the plane-march test, the gallery and generated scenes of
+# 100 / 10 000 / 100 000 primitives (new and both_off); round 2: the reference scene again;
+# last, `bench --quality` at 1920x1080 with the filter on and off (PSNR against a 16-sample
+# naive render). Packs what it has into $1/res.tgz after each step, so that a call cut by its
+# limit keeps what came before.
+#
+#   bash bench/gpu_plane_patterns.sh "$OUT" [.gpu/raymarch]     # FRAMES=N (default 10)
+set -uo pipefail
+out="${1:-pp-out}"
+bin="${2:-.gpu/raymarch}"
+frames="${FRAMES:-10}"
+res="$out/r"
+mkdir -p "$res"
+pack() { tar czf "$out/res.tgz" -C "$res" . 2>/dev/null; }
+env_of() {
+  case $1 in
+    new) echo "RAYMARCH_PLANE_MARCH=on" ;;
+    pf_off) echo "RAYMARCH_PATTERN_FILTER=off" ;;
+    plane_off) echo "RAYMARCH_PLANE_MARCH=off" ;;
+    both_off) echo "RAYMARCH_PATTERN_FILTER=off RAYMARCH_PLANE_MARCH=off" ;;
+  esac
+}
+thesis() {  # round variant
+  local r=$1 v=$2
+  echo "== round $r, $v, reference 1920x1080"
+  env $(env_of "$v") timeout 120 "$bin" bench scenes/thesis.json --time 1 --size 1920x1080 --aa on --bounces 2 \
+    --frames "$frames" --naive-frames 3 --parts --json "$res/thesis_1080p_${v}_r$r.json"
+  echo "== round $r, $v, reference 3840x2160"
+  env $(env_of "$v") timeout 120 "$bin" bench scenes/thesis.json --time 1 --size 3840x2160 --aa on --bounces 2 \
+    --frames "$frames" --naive-frames 2 --parts --json "$res/thesis_4k_${v}_r$r.json"
+  pack
+}
+cat >/tmp/pp_sparse.json <<'EOF'
+{
+  "camera": {"position": [0, 3, 12], "lookAt": [0, 0, -20]},
+  "lights": [{"type": "point", "position": [4, 30, 0]}],
+  "scene": {"type": "union", "children": [
+    {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+    {"type": "sphere", "radius": 1, "translate": [-14, 1, -10]},
+    {"type": "sphere", "radius": 1, "translate": [14, 1, -10]},
+    {"type": "box", "halfSize": [1, 1, 1], "translate": [0, 1, -70]},
+    {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [3, 0.3, 5]}]}
+}
+EOF
+{
+  nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv
+  "$bin" info --gpu
+  for n in 100 10000 100000; do "$bin" generate --primitives $n -o "/tmp/pp_generated_$n.json" >/dev/null; done
+  for v in new pf_off plane_off both_off; do thesis 1 "$v"; done
+  for v in new both_off; do
+    echo "== $v, sparse and gallery, 1920x1080, AA, 2 bounces"
+    env $(env_of "$v") timeout 120 "$bin" bench /tmp/pp_sparse.json scenes/gallery.json --size 1920x1080 --aa on --bounces 2 \
+      --frames "$frames" --naive-frames 2 --parts --json "$res/scenes_${v}.json"
+    echo "== $v, generated 100 / 10 000 / 100 000, 1920x1080, AA off"
+    env $(env_of "$v") timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_10000.json \
+      /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" --naive-frames 0 --parts \
+      --json "$res/generated_${v}.json"
+    pack
+  done
+  for v in both_off plane_off pf_off new; do thesis 2 "$v"; done
+  for v in new pf_off; do
+    echo "== $v, reference 1920x1080, image quality"
+    env $(env_of "$v") timeout 150 "$bin" bench scenes/thesis.json --time 1 --size 1920x1080 --aa on --bounces 2 \
+      --frames 3 --naive-frames 2 --quality --json "$res/quality_${v}.json"
+    pack
+  done
+} 2>&1 | tee "$res/log.txt"
+pack
