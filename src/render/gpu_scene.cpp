@@ -577,10 +577,17 @@ glm::mat4 nodeTransform(const scene::Scene& scene, const scene::Transform& trans
   } else {
     // Applied to the object X first, then Y, then Z: worldFromObject = T * Rz * Ry * Rx * S.
     // A zero angle is the identity: skipped, since most nodes turn about one axis or none.
-    const glm::vec3 axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    // NOTE: m * R about axis i changes only the two other columns, a and b (a, b, i in
+    // cyclic order): m[a] c + m[b] s and m[b] c - m[a] s. A general glm::rotate builds the
+    // whole matrix and multiplies it, a tenth of a 100 000-primitive rebuild.
     for (int i = 2; i >= 0; --i)
-      if (const float degrees = scene.evaluate(rot[static_cast<size_t>(i)], timeSeconds); degrees != 0.0f)
-        m = glm::rotate(m, glm::radians(degrees), axes[i]);
+      if (const float degrees = scene.evaluate(rot[static_cast<size_t>(i)], timeSeconds); degrees != 0.0f) {
+        const float radians = glm::radians(degrees), c = std::cos(radians), s = std::sin(radians);
+        const int a = (i + 1) % 3, b = (i + 2) % 3;
+        const glm::vec4 ma = m[a], mb = m[b];
+        m[a] = ma * c + mb * s;
+        m[b] = mb * c - ma * s;
+      }
   }
   scaleOut = std::max(scene.evaluate(transform.scale, timeSeconds), 1e-6f);
   return glm::scale(m, glm::vec3(scaleOut));

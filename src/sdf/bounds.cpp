@@ -97,14 +97,17 @@ Bounds toWorld(const GpuNode& node, Box box) {
   if (box.lo.x > box.hi.x || box.lo.y > box.hi.y || box.lo.z > box.hi.z) return {box.lo, box.hi};
   // worldFromObject: the inverse of the stored 3x4 objectFromWorld rows. The box's centre
   // maps to the centre, its half-size through |M| (the 8 corners' hull, Arvo 1990).
-  glm::mat4 objectFromWorld(1.0f);
+  // (glm::affineInverse's arithmetic on the 3x3 part alone.)
+  glm::mat3 objectFromWorld;
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) objectFromWorld[c][r] = node.objectFromWorld[r][c];
-  const glm::mat4 worldFromObject = glm::affineInverse(objectFromWorld);
-  const glm::mat3 linear(worldFromObject);
+    for (int c = 0; c < 3; ++c) objectFromWorld[c][r] = node.objectFromWorld[r][c];
+  const glm::vec3 translation(node.objectFromWorld[0].w, node.objectFromWorld[1].w, node.objectFromWorld[2].w);
+  const glm::mat3 linear = glm::inverse(objectFromWorld);
+  const glm::vec3 origin = -(linear * translation);
   glm::mat3 absolute;
   for (int c = 0; c < 3; ++c) absolute[c] = glm::abs(linear[c]);
-  const glm::vec3 centre = glm::vec3(worldFromObject * glm::vec4(0.5f * (box.lo + box.hi), 1.0f));
+  const glm::vec3 middle = 0.5f * (box.lo + box.hi);
+  const glm::vec3 centre = (linear[0] * middle.x + linear[1] * middle.y) + (linear[2] * middle.z + origin);
   const glm::vec3 half = absolute * (0.5f * (box.hi - box.lo));
   Bounds out{centre - half, centre + half};
   // NOTE: padded for the rounding of the inverse and of the box's transform.
