@@ -6,7 +6,7 @@
 #   plane_off  RAYMARCH_PLANE_MARCH=off: every step of the ground plane sphere-traced
 #   both_off   both off (the frame before the tenth session, the queues and umbra exit kept)
 # Round 1: the reference scene at 1920x1080 and 3840x2160 (AA, 2 bounces, --parts), every
-# variant; then the sparse scene of the plane-march test, the gallery and generated scenes of
+# variant; then the sparse and smooth-union-floor scenes of the plane-march test, the gallery and generated scenes of
 # 100 / 10 000 / 100 000 primitives (new and both_off); round 2: the reference scene again;
 # last, `bench --quality` at 1920x1080 with the filter on and off (PSNR against a 16-sample
 # naive render). Packs what it has into $1/res.tgz after each step, so that a call cut by its
@@ -50,14 +50,27 @@ cat >/tmp/pp_sparse.json <<'EOF'
     {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [3, 0.3, 5]}]}
 }
 EOF
+cat >/tmp/pp_blended.json <<'EOF2'
+{
+  "camera": {"position": [0, 3, 10], "lookAt": [0, 0.5, 0], "fovDegrees": 40},
+  "lights": [{"type": "point", "position": [4, 12, 6]}],
+  "materials": {"floor": {"pattern": {"type": "checker", "size": 1, "colors": [[0.8, 0.8, 0.8], [0.3, 0.3, 0.3]]}}},
+  "scene": {"type": "union", "children": [
+    {"type": "smoothUnion", "radius": 0.6, "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0, "material": "floor"},
+      {"type": "sphere", "radius": 1, "translate": [-2, 0.8, 0]},
+      {"type": "box", "halfSize": [0.6, 0.6, 0.6], "translate": [2, 0.4, -1]}]},
+    {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [0, 1.5, -4]}]}
+}
+EOF2
 {
   nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv
   "$bin" info --gpu
   for n in 100 10000 100000; do "$bin" generate --primitives $n -o "/tmp/pp_generated_$n.json" >/dev/null; done
   for v in new pf_off plane_off both_off; do thesis 1 "$v"; done
   for v in new both_off; do
-    echo "== $v, sparse and gallery, 1920x1080, AA, 2 bounces"
-    env $(env_of "$v") timeout 120 "$bin" bench /tmp/pp_sparse.json scenes/gallery.json --size 1920x1080 --aa on --bounces 2 \
+    echo "== $v, sparse, smooth-union floor and gallery, 1920x1080, AA, 2 bounces"
+    env $(env_of "$v") timeout 120 "$bin" bench /tmp/pp_sparse.json /tmp/pp_blended.json scenes/gallery.json --size 1920x1080 --aa on --bounces 2 \
       --frames "$frames" --naive-frames 2 --parts --json "$res/scenes_${v}.json"
     echo "== $v, generated 100 / 10 000 / 100 000, 1920x1080, AA off"
     env $(env_of "$v") timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_10000.json \

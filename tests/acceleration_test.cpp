@@ -786,6 +786,17 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
       {"type": "sphere", "radius": 1, "translate": [14, 1, -10]},
       {"type": "box", "halfSize": [1, 1, 1], "translate": [0, 1, -70]},
       {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [3, 0.3, 5]}]}})", "sparse.json");
+  // A floor that two shapes melt into (a smooth union member), beside a plain member: the
+  // plane's steps are its own outside the shapes' box grown by the blend radius.
+  const scene::Scene blended = scene::parseScene(R"({
+    "camera": {"position": [0, 3, 10], "lookAt": [0, 0.5, 0], "fovDegrees": 40},
+    "lights": [{"type": "point", "position": [4, 12, 6]}],
+    "scene": {"type": "union", "children": [
+      {"type": "smoothUnion", "radius": 0.6, "children": [
+        {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+        {"type": "sphere", "radius": 1, "translate": [-2, 0.8, 0]},
+        {"type": "box", "halfSize": [0.6, 0.6, 0.6], "translate": [2, 0.4, -1]}]},
+      {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [0, 1.5, -4]}]}})", "blended.json");
   ASSERT_TRUE(render::findGroundPlane(render::flattenScene(thesis, 1.0, {.guards = true, .hierarchy = false})).found);
   // The gallery: 24 bounded members and an infinite cylinder (a box of its own, unbounded in
   // y only), the bounded ones in the 4 bins left.
@@ -806,6 +817,8 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
                        Case{"grazing light", &grazing, 0, 0.0f, 0.6, render::DebugView::Shadow},
                        Case{"sparse members", &sparse, 0, 0.0f, 0.1},
                        Case{"infinite cylinder", &gallery, 0, 0.0f, 0.5},
+                       Case{"smooth union with the floor", &blended, 0, 0.0f, 0.15},
+                       Case{"tree walk, smooth union with the floor", &blended, 0, 0.0f, 0.15, render::DebugView::Shaded, render::ShadowMode::Soft, 0, true},
                        Case{"tree walk", &thesis, 0, 0.0f, 0.4, render::DebugView::Shaded, render::ShadowMode::Soft, 0, true},
                        // The hierarchy's records ahead of the plane's: its object id found again.
                        Case{"tree walk, object ids", &generated, 0, 0.0f, 0.7, render::DebugView::ObjectId, render::ShadowMode::Soft, 0, true},
@@ -860,6 +873,49 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
 
 // The plane march's box of an infinite cylinder holds the cylinder: finite on the world axes its
 // axis has no part along, kFar on the others, whatever its turn.
+// A smooth union member with one plane among its children is the ground plane, the other
+// children's box grown by the blend radius (in world units: a scaled member's too); with a
+// second plane, or a second unbounded child, there is none.
+TEST(Acceleration, ASmoothUnionsPlaneIsTheGroundPlaneBeyondItsBlend) {
+  auto ground = [](const std::string& member) {
+    const scene::Scene s = scene::parseScene(R"({"scene": {"type": "union", "children": [)" + member +
+                                                 R"(, {"type": "sphere", "radius": 0.5, "translate": [0, 4, -9]}]}})",
+                                             "blend.json");
+    return render::findGroundPlane(render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false}));
+  };
+  const render::GroundPlane g = ground(R"({"type": "smoothUnion", "radius": 0.6, "children": [
+      {"type": "sphere", "radius": 1, "translate": [-2, 0.8, 0]},
+      {"type": "plane", "normal": [0, 1, 0], "offset": -1},
+      {"type": "box", "halfSize": [0.6, 0.6, 0.6], "translate": [2, 0.4, -1]}]})");
+  ASSERT_TRUE(g.found);
+  EXPECT_EQ(g.plane, glm::vec4(0, 1, 0, 1));  // y + 1: the plane at y = -1
+  EXPECT_EQ(g.record, 1u);                    // after the sphere (a member of three primitives has no guard)
+  ASSERT_EQ(g.boxCount, 2);
+  // The sphere's and the box's hull, grown by 0.6, then the other member's box.
+  const glm::vec3 lo(-3.0f - 0.6f, -0.2f - 0.6f, -1.6f - 0.6f), hi(2.6f + 0.6f, 1.8f + 0.6f, 1.0f + 0.6f);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(g.boxLo[1][i], lo[i], 1e-3f) << i;
+    EXPECT_NEAR(g.boxHi[1][i], hi[i], 1e-3f) << i;
+  }
+  EXPECT_NEAR(g.boxLo[0].y, 3.5f, 1e-3f);
+  // Scaled by 2: the radius 0.3 blends 0.6 in the world.
+  const render::GroundPlane scaled = ground(R"({"type": "smoothUnion", "radius": 0.3, "scale": 2, "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+      {"type": "sphere", "radius": 0.5, "translate": [0, 0.4, 0]}]})");
+  ASSERT_TRUE(scaled.found);
+  ASSERT_EQ(scaled.boxCount, 2);
+  EXPECT_NEAR(scaled.boxHi[1].x, 1.0f + 0.6f, 1e-3f);
+  EXPECT_NEAR(scaled.boxLo[1].y, -0.2f - 0.6f, 1e-3f);
+  EXPECT_FALSE(ground(R"({"type": "smoothUnion", "radius": 0.6, "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0}, {"type": "plane", "normal": [1, 0, 0], "offset": 0},
+      {"type": "sphere", "radius": 1}]})").found);
+  EXPECT_FALSE(ground(R"({"type": "smoothUnion", "radius": 0.6, "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0}, {"type": "cylinder", "radius": 0.5}]})").found);
+  // A plain union below the top level is a member of its own kind: its plane is not the floor.
+  EXPECT_FALSE(ground(R"({"type": "intersection", "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0}, {"type": "sphere", "radius": 1}]})").found);
+}
+
 TEST(Acceleration, ThePlaneMarchsBoxOfAnInfiniteCylinderHoldsIt) {
   struct Case {
     glm::vec3 rotate;  // degrees, as the scene's "rotate"

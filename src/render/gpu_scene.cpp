@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -118,15 +119,23 @@ class Flattener {
       out_.nodes.push_back(record);
     }
     const bool chain = unionChain_;
+    // A member of the top-level union (GpuScene::members); a hierarchy would reorder them.
+    const bool member = chain && domains_ == 0 && node.type != NodeType::Union && options_.guards && !options_.hierarchy;
+    blendMember_ = member && node.type == NodeType::SmoothUnion;
     // Below anything but a union, a member cannot be dropped: the chain to the root ends.
     unionChain_ = chain && node.type == NodeType::Union;
     emitNode(node, worldFromParent, parentScale, inheritedMaterial, guardable);
     unionChain_ = chain;
     if (guarded) closeGuard(guard, chain);
-    // A member of the top-level union (GpuScene::members); a hierarchy would reorder them.
-    if (chain && domains_ == 0 && node.type != NodeType::Union && options_.guards && !options_.hierarchy) {
+    if (member) {
       const sdf::Bounds& b = walker_.top();
-      out_.members.push_back({static_cast<std::uint32_t>(guard), static_cast<std::uint32_t>(out_.nodes.size()), b.lo, b.hi});
+      GpuMember m;
+      m.begin = static_cast<std::uint32_t>(guard);
+      m.end = static_cast<std::uint32_t>(out_.nodes.size());
+      m.lo = b.lo;
+      m.hi = b.hi;
+      if (node.type == NodeType::SmoothUnion) m.blend = blend_;
+      out_.members.push_back(m);
     }
   }
 
@@ -196,11 +205,37 @@ class Flattener {
     // Operators: the first child, then each further child followed by one binary op.
     // A unary operator follows its only child and leaves the depth as it was.
     const bool unary = opcodeOf(node.type) == kOpOnion || opcodeOf(node.type) == kOpRound;
+    // A smooth union member (emit): its one plane child and the others' box (GpuMember::blend).
+    const bool blendMember = std::exchange(blendMember_, false);
+    GpuMember::Blend blend;
+    int planes = 0;
+    bool othersBounded = true;
+    glm::vec3 othersLo(std::numeric_limits<float>::infinity()), othersHi(-std::numeric_limits<float>::infinity());
     for (size_t i = 0; i < node.children.size(); ++i) {
       emit(node.children[i], worldFromNode, scale, material, guardable && childGuardable(node, i));
+      if (blendMember && options_.guards) {
+        const sdf::Bounds& b = walker_.top();
+        if (node.children[i].type == NodeType::Plane) {
+          ++planes;
+          blend.plane = static_cast<std::uint32_t>(out_.nodes.size() - 1);  // a primitive: one record
+        } else if (b.infinite() || !(b.lo.x <= b.hi.x && b.lo.y <= b.hi.y && b.lo.z <= b.hi.z)) {
+          othersBounded = false;
+        } else {
+          othersLo = glm::min(othersLo, b.lo);
+          othersHi = glm::max(othersHi, b.hi);
+        }
+      }
       if (i == 0 && !unary) continue;
       append(operatorRecord(node, scale));
       if (!unary) --depth_;
+    }
+    blend_ = {};
+    if (blendMember && planes == 1 && othersBounded && node.children.size() >= 2) {
+      blend.found = true;
+      blend.radius = operatorRecord(node, scale).p0.x;
+      blend.lo = othersLo;
+      blend.hi = othersHi;
+      blend_ = blend;
     }
   }
 
@@ -558,6 +593,8 @@ class Flattener {
   FlattenOptions options_;
   sdf::BoundsWalker walker_;  // with guards: the box of every value on the shader's stack
   bool unionChain_ = true;    // the node emitted now reaches the root through unions alone
+  bool blendMember_ = false;  // the node emitted now is a smooth union member (emit)
+  GpuMember::Blend blend_;    // what emitNode found of that member's children
   int depth_ = 0;
   int domains_ = 0;
 };
@@ -697,6 +734,10 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   constexpr int kMax = GroundPlane::kMaxBoxes;
   GroundPlane out;
   const GpuMember* plane = nullptr;
+  std::uint32_t planeRecord = 0;
+  // A smooth union member's other children: one more bounded box, grown by the blend radius.
+  glm::vec3 blendLo(0.0f), blendHi(0.0f);
+  bool blended = false;
   glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
   std::uint32_t covered = 0;  // records before this are in a member, a union or a guard
   std::size_t bounded = 0;
@@ -715,22 +756,40 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
       out.boxLo[reserved] = cylinderLo;
       out.boxHi[reserved] = cylinderHi;
       ++reserved;
-    } else if (plane || m.end != m.begin + 1 || gpu.nodes[m.begin].header.x != kOpPlane) {
-      return {};  // a second unbounded member, or one that is not a plane
-    } else {
+    } else if (plane) {
+      return {};  // a second unbounded member
+    } else if (m.end == m.begin + 1 && gpu.nodes[m.begin].header.x == kOpPlane) {
       plane = &m;
+      planeRecord = m.begin;
+    } else if (m.blend.found) {
+      plane = &m;
+      planeRecord = m.blend.plane;
+      blendLo = m.blend.lo - m.blend.radius;
+      blendHi = m.blend.hi + m.blend.radius;
+      blended = true;
+      lo = glm::min(lo, blendLo);
+      hi = glm::max(hi, blendHi);
+      ++bounded;
+    } else {
+      return {};  // an unbounded member that is not a plane
     }
   }
   for (std::uint32_t i = covered; i < gpu.nodes.size(); ++i)
     if (!unionOrGuard(gpu.nodes[i])) return {};
   if (!plane || (bounded == 0 && reserved == 0)) return {};
+  // Each bounded box: the bounded members', then a smooth union member's other children's.
+  auto forEachBox = [&](const auto& visit) {
+    for (const GpuMember& m : gpu.members)
+      if (m.bounded()) visit(glm::min(m.lo, m.hi), glm::max(m.lo, m.hi));
+    if (blended) visit(blendLo, blendHi);
+  };
   // The record's distance: extra.x (dot(q, n) - offset), q = objectFromWorld (p, 1).
-  const GpuNode& node = gpu.nodes[plane->begin];
+  const GpuNode& node = gpu.nodes[planeRecord];
   const glm::vec3 n(node.p0);
   const glm::vec4 world = n.x * node.objectFromWorld[0] + n.y * node.objectFromWorld[1] + n.z * node.objectFromWorld[2];
   out.plane = node.extra.x * glm::vec4(glm::vec3(world), world.w - node.p0.w);
-  out.word = node.header.y | ((plane->begin & 0xffffu) << 16);
-  out.record = plane->begin;
+  out.word = node.header.y | ((planeRecord & 0xffffu) << 16);
+  out.record = planeRecord;
   out.found = true;
   out.boxCount = reserved;
   out.lo = lo;
@@ -741,12 +800,11 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   }
   const int slots = kMax - reserved;
   if (bounded <= static_cast<std::size_t>(slots)) {
-    for (const GpuMember& m : gpu.members) {
-      if (!m.bounded()) continue;
-      out.boxLo[out.boxCount] = glm::min(m.lo, m.hi);
-      out.boxHi[out.boxCount] = glm::max(m.lo, m.hi);
+    forEachBox([&](glm::vec3 boxLo, glm::vec3 boxHi) {
+      out.boxLo[out.boxCount] = boxLo;
+      out.boxHi[out.boxCount] = boxHi;
       ++out.boxCount;
-    }
+    });
     return out;
   }
   // The bounded members' box [lo, hi] cut into as many cells as a power of two fits the free
@@ -764,14 +822,12 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   binLo.fill(glm::vec3(std::numeric_limits<float>::infinity()));
   binHi.fill(glm::vec3(-std::numeric_limits<float>::infinity()));
   const glm::vec3 scale = glm::vec3(cuts) / glm::max(extent, glm::vec3(1e-30f));
-  for (const GpuMember& m : gpu.members) {
-    if (!m.bounded()) continue;
-    const glm::vec3 mlo = glm::min(m.lo, m.hi), mhi = glm::max(m.lo, m.hi);
+  forEachBox([&](glm::vec3 mlo, glm::vec3 mhi) {
     const glm::ivec3 c = glm::clamp(glm::ivec3((0.5f * (mlo + mhi) - lo) * scale), glm::ivec3(0), cuts - 1);
     const int bin = (c.z * cuts.y + c.y) * cuts.x + c.x;
     binLo[bin] = glm::min(binLo[bin], mlo);
     binHi[bin] = glm::max(binHi[bin], mhi);
-  }
+  });
   for (int bin = 0; bin < cells; ++bin) {
     if (!(binLo[bin].x <= binHi[bin].x)) continue;  // empty
     out.boxLo[out.boxCount] = binLo[bin];

@@ -157,6 +157,18 @@ struct GpuMember {
   std::uint32_t end = 0;
   glm::vec3 lo{0.0f};
   glm::vec3 hi{0.0f};
+  // A smooth union member with one plane among its children (a floor that shapes melt into):
+  // the plane's record, the blend radius (world units) and the other children's box. Farther
+  // than the radius beyond the plane's distance from that box, the member's distance is the
+  // plane's (the polynomial smooth minimum is the minimum where its operands differ by the
+  // radius or more): render::findGroundPlane's ground plane.
+  struct Blend {
+    bool found = false;
+    std::uint32_t plane = 0;
+    float radius = 0.0f;
+    glm::vec3 lo{0.0f}, hi{0.0f};
+  };
+  Blend blend;
   // Whether its box is finite (a plane's is not).
   bool bounded() const {
     return std::isfinite(lo.x) && std::isfinite(lo.y) && std::isfinite(lo.z) && std::isfinite(hi.x) &&
