@@ -23,8 +23,9 @@ constexpr int kSize = 48;
 // A floor plane y = 0 seen from straight above (image +x = world +x, image +y = world -z),
 // lit from above; the material is spliced in. Gamma 1, no AA, hard shadows.
 scene::Scene floorScene(const std::string& material, const std::string& lights =
-                                                         R"([{"position": [0, 50, 0], "attenuation": [1, 0, 0]}])") {
-  return scene::parseScene(R"({"camera": {"position": [0.3, 10, 0.2], "forward": [0, -1, 0], "up": [0, 0, -1]},
+                                                         R"([{"position": [0, 50, 0], "attenuation": [1, 0, 0]}])",
+                        const std::string& camera = "[0.3, 10, 0.2]") {
+  return scene::parseScene(R"({"camera": {"position": )" + camera + R"(, "forward": [0, -1, 0], "up": [0, 0, -1]},
       "materials": {"m": )" + material + R"(},
       "lights": )" + lights + R"(,
       "render": {"gamma": 1, "aa": false, "bounces": 0, "shadows": "hard"},
@@ -69,10 +70,11 @@ float coverage(glm::vec3 p, float s, const std::function<bool(glm::vec3)>& first
 // scales both alike) is the share of that square that the closed form gives the first colour.
 // (A grey ambient, so that the light scales red and blue alike.) Returns the largest
 // difference; `mixed` gets the pixels that a cell edge crosses.
-float patternFilterError(const std::string& pattern, const std::function<bool(glm::vec3)>& firstColour, int& mixed) {
+float patternFilterError(const std::string& pattern, const std::function<bool(glm::vec3)>& firstColour, int& mixed,
+                         const std::string& camera = "[0.3, 10, 0.2]") {
   const scene::Scene s =
       floorScene(R"({"specular": 0, "pattern": {)" + pattern + R"(, "colors": [[1, 0, 0], [0, 0, 1]]}})",
-                 R"([{"position": [0, 50, 0], "attenuation": [1, 0, 0], "ambient": [0.1, 0.1, 0.1]}])");
+                 R"([{"position": [0, 50, 0], "attenuation": [1, 0, 0], "ambient": [0.1, 0.1, 0.1]}])", camera);
   const std::vector<Hit> h = hits(s);
   const size_t centre = static_cast<size_t>(kSize / 2) * kSize + kSize / 2;
   const float side = h[centre + 1].p.x - h[centre].p.x;
@@ -107,10 +109,13 @@ TEST(Material, PatternsAreTheirClosedFormsFilteredOverEachPixel) {
                                [](glm::vec3 p) { return parity(p.z, 0.7f) == 0.0f; }, mixed),
             0.01f);
   EXPECT_GT(mixed, kSize * kSize / 4);
-  EXPECT_LT(patternFilterError(R"("type": "rings", "size": 0.9)",
-                               [](glm::vec3 p) { return parity(std::hypot(p.x, p.z), 0.9f) == 0.0f; }, mixed),
-            0.045f);
+  auto rings = [](glm::vec3 p) { return parity(std::hypot(p.x, p.z), 0.9f) == 0.0f; };
+  EXPECT_LT(patternFilterError(R"("type": "rings", "size": 0.9)", rings, mixed), 0.045f);
   EXPECT_GT(mixed, kSize * kSize / 4);
+  // The rings' centre on the centre of a footprint's quarter: the image's centre is a pixel
+  // corner, a quarter's centre a quarter of a pixel (25.48 / 48 / 4 = 0.1327 units) from it.
+  // There the radial box reaches below r = 0, mirrored back (without the mirror: 0.125 off).
+  EXPECT_LT(patternFilterError(R"("type": "rings", "size": 0.9)", rings, mixed, "[0.1327, 10, -0.1327]"), 0.045f);
 }
 
 TEST(Material, NoiseBlendsTheTwoColoursSmoothly) {
