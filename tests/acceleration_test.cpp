@@ -797,6 +797,19 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
         {"type": "sphere", "radius": 1, "translate": [-2, 0.8, 0]},
         {"type": "box", "halfSize": [0.6, 0.6, 0.6], "translate": [2, 0.4, -1]}]},
       {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [0, 1.5, -4]}]}})", "blended.json");
+  // A room: floor, ceiling and three walls (planes along the world axes, each a box of its
+  // own), a sphere and a box on the floor, the camera inside.
+  const scene::Scene room = scene::parseScene(R"({
+    "camera": {"position": [0, 2, 6], "lookAt": [0, 1, -2], "fovDegrees": 70},
+    "lights": [{"type": "point", "position": [1, 3.5, 1]}],
+    "scene": {"type": "union", "children": [
+      {"type": "plane", "normal": [1, 0, 0], "offset": -5},
+      {"type": "plane", "normal": [0, -1, 0], "offset": -4},
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+      {"type": "plane", "normal": [-1, 0, 0], "offset": -5},
+      {"type": "plane", "normal": [0, 0, 1], "offset": -8},
+      {"type": "sphere", "radius": 1, "translate": [-2, 1, -3]},
+      {"type": "box", "halfSize": [0.7, 0.7, 0.7], "translate": [2, 0.7, -1]}]}})", "room.json");
   ASSERT_TRUE(render::findGroundPlane(render::flattenScene(thesis, 1.0, {.guards = true, .hierarchy = false})).found);
   // The gallery: 24 bounded members and an infinite cylinder (a box of its own, unbounded in
   // y only), the bounded ones in the 4 bins left.
@@ -818,6 +831,7 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
                        Case{"sparse members", &sparse, 0, 0.0f, 0.1},
                        Case{"infinite cylinder", &gallery, 0, 0.0f, 0.5},
                        Case{"smooth union with the floor", &blended, 0, 0.0f, 0.15},
+                       Case{"a room", &room, 0, 0.0f, 0.75},
                        Case{"tree walk, smooth union with the floor", &blended, 0, 0.0f, 0.15, render::DebugView::Shaded, render::ShadowMode::Soft, 0, true},
                        Case{"tree walk", &thesis, 0, 0.0f, 0.4, render::DebugView::Shaded, render::ShadowMode::Soft, 0, true},
                        // The hierarchy's records ahead of the plane's: its object id found again.
@@ -869,6 +883,36 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
       EXPECT_GT(misses, 96 * 54 / 20);  // the limit ends rays
     }
   }
+}
+
+// Of a room's planes the ground is the one facing up; the others, along the world axes, are
+// walls, each a box of the half-space behind it (unbounded along the other axes). A plane at
+// a slant has no such box: then there is no ground plane.
+TEST(Acceleration, ARoomsFloorIsTheGroundPlaneAndItsWallsBoxes) {
+  auto ground = [](const std::string& walls) {
+    const scene::Scene s = scene::parseScene(R"({"scene": {"type": "union", "children": [)" + walls +
+                                                 R"(, {"type": "sphere", "radius": 0.5, "translate": [0, 1, -2]}]}})",
+                                             "room.json");
+    return render::findGroundPlane(render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false}));
+  };
+  const render::GroundPlane g = ground(R"({"type": "plane", "normal": [1, 0, 0], "offset": -5},
+      {"type": "plane", "normal": [0, -1, 0], "offset": -4}, {"type": "plane", "normal": [0, 1, 0], "offset": 0.5},
+      {"type": "plane", "normal": [0, 0, 2], "offset": -8, "rotate": [0, 90, 0]})");
+  ASSERT_TRUE(g.found);
+  EXPECT_EQ(g.plane, glm::vec4(0, 1, 0, -0.5f));  // the floor y = 0.5, not the ceiling
+  ASSERT_EQ(g.boxCount, 4);                       // three walls, then the sphere
+  const float far = render::GroundPlane::kFar;
+  // x + 5 <= 0; -y + 4 <= 0; the last turned to face +x: x + 8 <= 0 (its normal unit length).
+  const glm::vec3 lo[3] = {{-far, -far, -far}, {-far, 4, -far}, {-far, -far, -far}};
+  const glm::vec3 hi[3] = {{-5, far, far}, {far, far, far}, {-8, far, far}};
+  for (int b = 0; b < 3; ++b)
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(g.boxLo[b][i], lo[b][i], 1e-3f * std::max(1.0f, std::abs(lo[b][i]))) << b << " " << i;
+      EXPECT_NEAR(g.boxHi[b][i], hi[b][i], 1e-3f * std::max(1.0f, std::abs(hi[b][i]))) << b << " " << i;
+    }
+  EXPECT_NEAR(g.boxLo[3].x, -0.5f, 1e-3f);
+  EXPECT_FALSE(ground(R"({"type": "plane", "normal": [0, 1, 0], "offset": 0},
+      {"type": "plane", "normal": [1, 0.2, 0], "offset": -5})").found);
 }
 
 // The plane march's box of an infinite cylinder holds the cylinder: finite on the world axes its

@@ -725,6 +725,35 @@ bool cylinderBox(const GpuNode& node, glm::vec3& lo, glm::vec3& hi) {
   return true;
 }
 
+// A plane record's world distance dot(plane.xyz, p) + plane.w: extra.x (dot(q, n) - offset),
+// q = objectFromWorld (p, 1).
+glm::vec4 worldPlane(const GpuNode& node) {
+  const glm::vec3 n(node.p0);
+  const glm::vec4 world = n.x * node.objectFromWorld[0] + n.y * node.objectFromWorld[1] + n.z * node.objectFromWorld[2];
+  return node.extra.x * glm::vec4(glm::vec3(world), world.w - node.p0.w);
+}
+
+// A wall beside the ground plane: a plane whose world normal runs along a world axis, its box
+// the half-space behind it (where its distance is <= 0), kFar on the other axes. Outside
+// that box grown by g along the axis the wall is more than g away (its distance's gradient
+// is the unit normal). False for a plane at a slant.
+bool wallBox(const GpuNode& node, glm::vec3& lo, glm::vec3& hi) {
+  if (node.header.x != kOpPlane) return false;
+  const glm::vec4 plane = worldPlane(node);
+  const glm::vec3 a = glm::abs(glm::vec3(plane));
+  const int axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+  if (a[(axis + 1) % 3] > 1e-6f * a[axis] || a[(axis + 2) % 3] > 1e-6f * a[axis] || !(a[axis] > 0.5f)) return false;
+  // NOTE: the surface where plane[axis] x + w = 0, padded for rounding as sdf::bounds pads
+  // its boxes (the normal's length is 1 within rounding).
+  const float surface = -plane.w / plane[axis];
+  const float pad = 1e-5f * std::abs(surface) + 1e-6f;
+  lo = glm::vec3(-GroundPlane::kFar);
+  hi = glm::vec3(GroundPlane::kFar);
+  if (plane[axis] > 0.0f) hi[axis] = surface + pad;
+  else lo[axis] = surface - pad;
+  return true;
+}
+
 }  // namespace
 
 GroundPlane findGroundPlane(const GpuScene& gpu) {
@@ -733,8 +762,9 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   auto unionOrGuard = [](const GpuNode& n) { return n.header.x == kOpUnion || n.header.x == kOpGuard; };
   constexpr int kMax = GroundPlane::kMaxBoxes;
   GroundPlane out;
-  const GpuMember* plane = nullptr;
+  bool ground = false;
   std::uint32_t planeRecord = 0;
+  std::vector<std::uint32_t> planes;  // the one-record plane members
   // A smooth union member's other children: one more bounded box, grown by the blend radius.
   glm::vec3 blendLo(0.0f), blendHi(0.0f);
   bool blended = false;
@@ -756,13 +786,9 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
       out.boxLo[reserved] = cylinderLo;
       out.boxHi[reserved] = cylinderHi;
       ++reserved;
-    } else if (plane) {
-      return {};  // a second unbounded member
-    } else if (m.end == m.begin + 1 && gpu.nodes[m.begin].header.x == kOpPlane) {
-      plane = &m;
-      planeRecord = m.begin;
     } else if (m.blend.found) {
-      plane = &m;
+      if (blended) return {};  // a second floor that shapes melt into
+      ground = true;
       planeRecord = m.blend.plane;
       blendLo = m.blend.lo - m.blend.radius;
       blendHi = m.blend.hi + m.blend.radius;
@@ -770,24 +796,41 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
       lo = glm::min(lo, blendLo);
       hi = glm::max(hi, blendHi);
       ++bounded;
+    } else if (m.end == m.begin + 1 && gpu.nodes[m.begin].header.x == kOpPlane) {
+      planes.push_back(m.begin);
     } else {
       return {};  // an unbounded member that is not a plane
     }
   }
+  // Of several planes (a room: floor, walls, ceiling) the ground is the one facing up the
+  // most (+y), unless a smooth union member's is; each other one is a wall with a box of
+  // its own, which a plane at a slant cannot have.
+  if (!blended && !planes.empty()) {
+    size_t best = 0;
+    for (size_t k = 1; k < planes.size(); ++k)
+      if (worldPlane(gpu.nodes[planes[k]]).y > worldPlane(gpu.nodes[planes[best]]).y) best = k;
+    planeRecord = planes[best];
+    ground = true;
+    planes.erase(planes.begin() + static_cast<long>(best));
+  }
+  for (const std::uint32_t wall : planes) {
+    glm::vec3 wallLo, wallHi;
+    if (reserved == kMax - 1 || !wallBox(gpu.nodes[wall], wallLo, wallHi)) return {};
+    out.boxLo[reserved] = wallLo;
+    out.boxHi[reserved] = wallHi;
+    ++reserved;
+  }
   for (std::uint32_t i = covered; i < gpu.nodes.size(); ++i)
     if (!unionOrGuard(gpu.nodes[i])) return {};
-  if (!plane || (bounded == 0 && reserved == 0)) return {};
+  if (!ground || (bounded == 0 && reserved == 0)) return {};
   // Each bounded box: the bounded members', then a smooth union member's other children's.
   auto forEachBox = [&](const auto& visit) {
     for (const GpuMember& m : gpu.members)
       if (m.bounded()) visit(glm::min(m.lo, m.hi), glm::max(m.lo, m.hi));
     if (blended) visit(blendLo, blendHi);
   };
-  // The record's distance: extra.x (dot(q, n) - offset), q = objectFromWorld (p, 1).
   const GpuNode& node = gpu.nodes[planeRecord];
-  const glm::vec3 n(node.p0);
-  const glm::vec4 world = n.x * node.objectFromWorld[0] + n.y * node.objectFromWorld[1] + n.z * node.objectFromWorld[2];
-  out.plane = node.extra.x * glm::vec4(glm::vec3(world), world.w - node.p0.w);
+  out.plane = worldPlane(node);
   out.word = node.header.y | ((planeRecord & 0xffffu) << 16);
   out.record = planeRecord;
   out.found = true;
