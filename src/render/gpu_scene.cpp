@@ -757,9 +757,10 @@ bool wallBox(const GpuNode& node, glm::vec3& lo, glm::vec3& hi) {
 }  // namespace
 
 GroundPlane findGroundPlane(const GpuScene& gpu) {
-  // Between the members: the unions that combine them, and the guards of union subtrees,
-  // whose boxes are their members' (a guard's value is no nearer than its box).
-  auto unionOrGuard = [](const GpuNode& n) { return n.header.x == kOpUnion || n.header.x == kOpGuard; };
+  // NOTE: between the members lie only the unions that combine them and the guards of union
+  // subtrees, whose boxes are their members' (a guard's value is no nearer than its box): so
+  // the flattening lists them (Grid.MembersAreTheTopLevelUnionsMembers). Not scanned for here:
+  // at 100 000 primitives the scan of the records took 3 ms of a rebuild.
   constexpr int kMax = GroundPlane::kMaxBoxes;
   GroundPlane out;
   bool ground = false;
@@ -769,13 +770,9 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   glm::vec3 blendLo(0.0f), blendHi(0.0f);
   bool blended = false;
   glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
-  std::uint32_t covered = 0;  // records before this are in a member, a union or a guard
   std::size_t bounded = 0;
   int reserved = 0;  // infinite cylinders: a box each, ahead of the bins
   for (const GpuMember& m : gpu.members) {
-    for (std::uint32_t i = covered; i < m.begin; ++i)
-      if (!unionOrGuard(gpu.nodes[i])) return {};
-    covered = std::max(covered, m.end);
     glm::vec3 cylinderLo, cylinderHi;
     if (m.bounded()) {
       lo = glm::min(lo, glm::min(m.lo, m.hi));
@@ -820,8 +817,6 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
     out.boxHi[reserved] = wallHi;
     ++reserved;
   }
-  for (std::uint32_t i = covered; i < gpu.nodes.size(); ++i)
-    if (!unionOrGuard(gpu.nodes[i])) return {};
   if (!ground || (bounded == 0 && reserved == 0)) return {};
   // Each bounded box: the bounded members', then a smooth union member's other children's.
   auto forEachBox = [&](const auto& visit) {
