@@ -14,6 +14,7 @@
 # limit keeps what came before.
 #
 #   bash bench/gpu_plane_patterns.sh "$OUT" [.gpu/raymarch]     # FRAMES=N (default 10)
+#   SHORT=1: no second round, the quality run with the filter on only (about half the time)
 set -uo pipefail
 out="${1:-pp-out}"
 bin="${2:-.gpu/raymarch}"
@@ -94,8 +95,13 @@ EOF2
       --json "$res/generated_${v}.json"
     pack
   done
-  for v in both_off plane_off pf_off new; do thesis 2 "$v"; done
-  for v in new pf_off; do
+  quality="new pf_off"
+  if [ -n "${SHORT:-}" ]; then
+    quality=new
+  else
+    for v in both_off plane_off pf_off new; do thesis 2 "$v"; done
+  fi
+  for v in $quality; do
     echo "== $v, reference 1920x1080, image quality"
     env $(env_of "$v") timeout 150 "$bin" bench scenes/thesis.json --time 1 --size 1920x1080 --aa on --bounces 2 \
       --frames 3 --naive-frames 2 --quality --json "$res/quality_${v}.json"
