@@ -322,11 +322,13 @@ vec2 phongTerms(PointLight light, vec3 n, vec3 l, vec3 viewDir, Material m) {
 }
 
 // Phong: one light's share of the colour at p (normal n, albedo base), its shadow factor given.
-vec3 lightShare(PointLight light, vec3 p, vec3 n, vec3 viewDir, Material m, vec3 base, float shadow) {
+// `onAlbedo` gets the part that the albedo scales added (ambient and diffuse light).
+vec3 lightShare(PointLight light, vec3 p, vec3 n, vec3 viewDir, Material m, vec3 base, float shadow, inout vec3 onAlbedo) {
   vec3 l;
   float distance, attenuation;
   lightGeometry(light, p, l, distance, attenuation);
   vec2 terms = phongTerms(light, n, l, viewDir, m);
+  onAlbedo += attenuation * (light.ambient.rgb + shadow * light.color.rgb * terms.x);
   return attenuation * (light.ambient.rgb * base + shadow * light.color.rgb * (terms.x * base + terms.y));
 }
 
@@ -402,18 +404,21 @@ struct FirstHit {
 // the albedo demodulation of real-time denoisers), so that the pattern's edges, filtered
 // already, do not refine and shading, shadow and reflection edges still do. One number, the
 // luminance: a channel that a colour lacks (red against blue) holds no light to compare. The
-// factor on linear luminance: (Y(mean) + 0.001) / (Y(albedo) + 0.001), the mean of the two
-// colours (so the demodulated light is on the pattern's mean colour), as its float's bits
-// (0: none). A black cell still shows no light: its edges refine.
+// pixel's linear luminance as if its albedo were the pattern's mean (the mean of its two
+// colours): the first hit's light on the albedo times (mean - albedo) added, which leaves
+// the specular highlight as it is and shows the light on a black cell too; as the offset's
+// float bits (0: none; an offset of +0 is stored as -0). A reflective pattern's reflection,
+// which this renderer scales by the hit's light, is not demodulated.
 const vec3 LUMINANCE = vec3(0.2126, 0.7152, 0.0722);  // Rec. 709's weights, of linear RGB
 
-uint demodulation(Material m, vec3 base) {
+uint demodulation(Material m, vec3 base, vec3 onAlbedo) {
 #ifdef SDF_NO_PATTERN_FILTER
   return 0u;
 #else
   if (m.pattern.x == 0.0 || m.pattern.x == PATTERN_NOISE) return 0u;
-  float mean = dot(0.5 * (m.color.rgb + m.colorB.rgb), LUMINANCE);
-  return floatBitsToUint((mean + 0.001) / (dot(base, LUMINANCE) + 0.001));
+  float offset = dot((0.5 * (m.color.rgb + m.colorB.rgb) - base) * onAlbedo, LUMINANCE);
+  uint bits = floatBitsToUint(offset);
+  return bits == 0u ? 0x80000000u : bits;
 #endif
 }
 
@@ -422,7 +427,7 @@ uint demodulation(Material m, vec3 base) {
 vec3 demodulated(vec3 shaded, uint demod) {
   if (demod == 0u) return shaded;
   float light = dot(pow(max(shaded, vec3(0.0)), vec3(1.0 / uInvGamma)), LUMINANCE);
-  return vec3(pow(light * uintBitsToFloat(demod), uInvGamma));
+  return vec3(pow(max(light + uintBitsToFloat(demod), 0.0), uInvGamma));
 }
 
 // The camera ray's tile list (sdf.lib.glsl's per-tile culling; 0: none), set per pixel.
@@ -639,6 +644,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   // penumbra, ray distance, steps; its factor once ended (lightShadow).
   int light = 0;
   vec3 lit = vec3(0.0);
+  vec3 litOnAlbedo = vec3(0.0);  // the part of lit that the albedo scales (lightShare)
   vec3 shadowDir = vec3(0.0);
   float lightDistance = 0.0, res = 1.0, shadowT = 0.0, lightShadow = 1.0;
   float shadowRetry = -1.0;  // the plane march's next test at shadowT >= shadowRetry (planeSteps)
@@ -721,6 +727,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         base = surfaceAlbedo(materials[matIndex], p, n, filtered, bounded, dx, dy);
       }
       lit = vec3(0.0);
+      litOnAlbedo = vec3(0.0);
       light = 0;
       phase = PHASE_LIGHT_BEGIN;
     }
@@ -728,7 +735,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     while (phase == PHASE_LIGHT_BEGIN || phase == PHASE_LIGHT_END) {
       if (phase == PHASE_LIGHT_END) {
         if (light == 0 && bounce == 0) first.shadow = lightShadow;
-        lit += lightShare(lights[light], p, n, dir, materials[matIndex], base, lightShadow);
+        lit += lightShare(lights[light], p, n, dir, materials[matIndex], base, lightShadow, litOnAlbedo);
         ++light;
       }
       if (light >= uLightCount) {
@@ -760,7 +767,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         if (m.pattern.x == PATTERN_NOISE)
 #endif
           first.cell = (m.pattern.x == PATTERN_NOISE ? 0.25 : 1.0) * m.pattern.y * abs(dot(n, dir));
-        first.demod = demodulation(m, base);
+        first.demod = demodulation(m, base, litOnAlbedo);
         color = lit;
         weight = m.color.a;
       } else {

@@ -262,6 +262,16 @@ TEST(Acceleration, FilteredPatternsNeedNoRefineWhereMinified) {
   const scene::Scene large = floor(R"("pattern": {"type": "checker", "size": 1.5, "colors": [[1, 0, 0], [0, 0, 1]]})");
   EXPECT_EQ(frame(test::renderer(), large, true).stats.refinedPixels, 0.0);
   EXPECT_GT(frame(pointSampled, large, true).stats.refinedPixels, 40.0 * 40.0 / 4.0);
+  // Black and white under the light's highlight: the demodulated light is the white cell's
+  // light on the mean albedo plus the highlight, which the albedo does not scale; on a black
+  // cell too (no light on it to divide by).
+  const scene::Scene highlit = scene::parseScene(R"({"camera": {"position": [0.3, 10, 0.2], "forward": [0, -1, 0], "up": [0, 0, -1]},
+      "materials": {"m": {"specular": 1, "pattern": {"type": "checker", "size": 1.5, "colors": [[1, 1, 1], [0, 0, 0]]}}},
+      "lights": [{"position": [0, 50, 0], "attenuation": [1, 0, 0], "specular": 1, "shininess": 8}],
+      "render": {"aa": true, "bounces": 0, "shadows": "hard"},
+      "scene": {"type": "plane", "material": "m"}})", "highlit.json");
+  EXPECT_EQ(frame(test::renderer(), highlit, true).stats.refinedPixels, 0.0);
+  EXPECT_GT(frame(pointSampled, highlit, true).stats.refinedPixels, 40.0 * 40.0 / 4.0);
 }
 
 // The interpreter's two stack layouts (shared memory, the default; a local array with
