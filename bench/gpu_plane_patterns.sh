@@ -15,6 +15,7 @@
 #
 #   bash bench/gpu_plane_patterns.sh "$OUT" [.gpu/raymarch]     # FRAMES=N (default 10)
 #   SHORT=1: no second round, the quality run with the filter on only (about half the time)
+#   MIN=1: the reference scene's round 1 with this build and both_off only (about a minute)
 set -uo pipefail
 out="${1:-pp-out}"
 bin="${2:-.gpu/raymarch}"
@@ -84,6 +85,10 @@ EOF2
   nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv
   "$bin" info --gpu
   for n in 100 10000 100000; do "$bin" generate --primitives $n -o "/tmp/pp_generated_$n.json" >/dev/null; done
+  if [ -n "${MIN:-}" ]; then
+    for v in new both_off; do thesis 1 "$v"; done
+    exit 0
+  fi
   for v in new pf_off plane_off both_off; do thesis 1 "$v"; done
   for v in new both_off; do
     echo "== $v, sparse, smooth-union floor, room and gallery, 1920x1080, AA, 2 bounces"
