@@ -6,7 +6,7 @@
 #   plane_off  RAYMARCH_PLANE_MARCH=off: every step of the ground plane sphere-traced
 #   both_off   both off (the frame before the tenth session, the queues and umbra exit kept)
 # Round 1: the reference scene at 1920x1080 and 3840x2160 (AA, 2 bounces, --parts), every
-# variant; then the sparse, smooth-union-floor and room scenes of the plane-march test, the
+# variant; then the plane march test's scenes (bench/scenes: sparse, smooth floor, room), the
 # gallery and generated scenes of 100 / 10 000 / 100 000 primitives (new and both_off);
 # round 2: the reference scene again;
 # last, `bench --quality` at 1920x1080 with the filter on and off (PSNR against a 16-sample
@@ -41,46 +41,6 @@ thesis() {  # round variant
     --frames "$frames" --naive-frames 2 --parts --json "$res/thesis_4k_${v}_r$r.json"
   pack
 }
-cat >/tmp/pp_sparse.json <<'EOF'
-{
-  "camera": {"position": [0, 3, 12], "lookAt": [0, 0, -20]},
-  "lights": [{"type": "point", "position": [4, 30, 0]}],
-  "scene": {"type": "union", "children": [
-    {"type": "plane", "normal": [0, 1, 0], "offset": 0},
-    {"type": "sphere", "radius": 1, "translate": [-14, 1, -10]},
-    {"type": "sphere", "radius": 1, "translate": [14, 1, -10]},
-    {"type": "box", "halfSize": [1, 1, 1], "translate": [0, 1, -70]},
-    {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [3, 0.3, 5]}]}
-}
-EOF
-cat >/tmp/pp_blended.json <<'EOF2'
-{
-  "camera": {"position": [0, 3, 10], "lookAt": [0, 0.5, 0], "fovDegrees": 40},
-  "lights": [{"type": "point", "position": [4, 12, 6]}],
-  "materials": {"floor": {"pattern": {"type": "checker", "size": 1, "colors": [[0.8, 0.8, 0.8], [0.3, 0.3, 0.3]]}}},
-  "scene": {"type": "union", "children": [
-    {"type": "smoothUnion", "radius": 0.6, "children": [
-      {"type": "plane", "normal": [0, 1, 0], "offset": 0, "material": "floor"},
-      {"type": "sphere", "radius": 1, "translate": [-2, 0.8, 0]},
-      {"type": "box", "halfSize": [0.6, 0.6, 0.6], "translate": [2, 0.4, -1]}]},
-    {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [0, 1.5, -4]}]}
-}
-EOF2
-cat >/tmp/pp_room.json <<'EOF2'
-{
-  "camera": {"position": [0, 2, 6], "lookAt": [0, 1, -2], "fovDegrees": 70},
-  "lights": [{"type": "point", "position": [1, 3.5, 1]}],
-  "materials": {"floor": {"pattern": {"type": "checker", "size": 1, "colors": [[0.8, 0.8, 0.8], [0.3, 0.3, 0.3]]}}},
-  "scene": {"type": "union", "children": [
-    {"type": "plane", "normal": [1, 0, 0], "offset": -5},
-    {"type": "plane", "normal": [0, -1, 0], "offset": -4},
-    {"type": "plane", "normal": [0, 1, 0], "offset": 0, "material": "floor"},
-    {"type": "plane", "normal": [-1, 0, 0], "offset": -5},
-    {"type": "plane", "normal": [0, 0, 1], "offset": -8},
-    {"type": "sphere", "radius": 1, "translate": [-2, 1, -3]},
-    {"type": "box", "halfSize": [0.7, 0.7, 0.7], "translate": [2, 0.7, -1]}]}
-}
-EOF2
 {
   nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv
   "$bin" info --gpu
@@ -92,7 +52,8 @@ EOF2
   for v in new pf_off plane_off both_off; do thesis 1 "$v"; done
   for v in new both_off; do
     echo "== $v, sparse, smooth-union floor, room and gallery, 1920x1080, AA, 2 bounces"
-    env $(env_of "$v") timeout 120 "$bin" bench /tmp/pp_sparse.json /tmp/pp_blended.json /tmp/pp_room.json scenes/gallery.json --size 1920x1080 --aa on --bounces 2 \
+    env $(env_of "$v") timeout 120 "$bin" bench bench/scenes/sparse_floor.json bench/scenes/smooth_floor.json \
+      bench/scenes/room.json scenes/gallery.json --size 1920x1080 --aa on --bounces 2 \
       --frames "$frames" --naive-frames 2 --parts --json "$res/scenes_${v}.json"
     echo "== $v, generated 100 / 10 000 / 100 000, 1920x1080, AA off"
     env $(env_of "$v") timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_10000.json \

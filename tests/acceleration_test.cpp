@@ -785,41 +785,12 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
       {"type": "plane", "normal": [0, 1, 0], "offset": 0},
       {"type": "sphere", "radius": 1, "translate": [0, 1, 0]},
       {"type": "box", "halfSize": [0.5, 0.5, 0.5], "translate": [-3, 0.5, 2]}]}})", "grazing.json");
-  // Members far apart over the floor: the rays between them (most of the floor, the far floor
-  // and the sky beyond them) clear of each member's box, not of the box of them all.
-  const scene::Scene sparse = scene::parseScene(R"({
-    "camera": {"position": [0, 3, 12], "lookAt": [0, 0, -20]},
-    "lights": [{"type": "point", "position": [4, 30, 0]}],
-    "scene": {"type": "union", "children": [
-      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
-      {"type": "sphere", "radius": 1, "translate": [-14, 1, -10]},
-      {"type": "sphere", "radius": 1, "translate": [14, 1, -10]},
-      {"type": "box", "halfSize": [1, 1, 1], "translate": [0, 1, -70]},
-      {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [3, 0.3, 5]}]}})", "sparse.json");
-  // A floor that two shapes melt into (a smooth union member), beside a plain member: the
-  // plane's steps are its own outside the shapes' box grown by the blend radius.
-  const scene::Scene blended = scene::parseScene(R"({
-    "camera": {"position": [0, 3, 10], "lookAt": [0, 0.5, 0], "fovDegrees": 40},
-    "lights": [{"type": "point", "position": [4, 12, 6]}],
-    "scene": {"type": "union", "children": [
-      {"type": "smoothUnion", "radius": 0.6, "children": [
-        {"type": "plane", "normal": [0, 1, 0], "offset": 0},
-        {"type": "sphere", "radius": 1, "translate": [-2, 0.8, 0]},
-        {"type": "box", "halfSize": [0.6, 0.6, 0.6], "translate": [2, 0.4, -1]}]},
-      {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [0, 1.5, -4]}]}})", "blended.json");
-  // A room: floor, ceiling and three walls (planes along the world axes, each a box of its
-  // own), a sphere and a box on the floor, the camera inside.
-  const scene::Scene room = scene::parseScene(R"({
-    "camera": {"position": [0, 2, 6], "lookAt": [0, 1, -2], "fovDegrees": 70},
-    "lights": [{"type": "point", "position": [1, 3.5, 1]}],
-    "scene": {"type": "union", "children": [
-      {"type": "plane", "normal": [1, 0, 0], "offset": -5},
-      {"type": "plane", "normal": [0, -1, 0], "offset": -4},
-      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
-      {"type": "plane", "normal": [-1, 0, 0], "offset": -5},
-      {"type": "plane", "normal": [0, 0, 1], "offset": -8},
-      {"type": "sphere", "radius": 1, "translate": [-2, 1, -3]},
-      {"type": "box", "halfSize": [0.7, 0.7, 0.7], "translate": [2, 0.7, -1]}]}})", "room.json");
+  // bench/scenes: members far apart over the floor (the rays between them clear of each
+  // member's box, not of the box of them all); a floor that two shapes melt into (a smooth
+  // union member) beside a torus; a room (floor, ceiling, three walls along the world axes).
+  const scene::Scene sparse = scene::loadScene(test::sourcePath("bench/scenes/sparse_floor.json"));
+  const scene::Scene blended = scene::loadScene(test::sourcePath("bench/scenes/smooth_floor.json"));
+  const scene::Scene room = scene::loadScene(test::sourcePath("bench/scenes/room.json"));
   ASSERT_TRUE(render::findGroundPlane(render::flattenScene(thesis, 1.0, {.guards = true, .hierarchy = false})).found);
   // The gallery: 24 bounded members and an infinite cylinder (a box of its own, unbounded in
   // y only), the bounded ones in the 4 bins left.
@@ -895,17 +866,20 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
   }
 }
 
+// The ground plane of a top-level union of `members` (JSON, comma-separated) and a sphere of
+// radius 0.5 at (0, 4, -9).
+render::GroundPlane groundPlaneBeside(const std::string& members) {
+  const scene::Scene s = scene::parseScene(R"({"scene": {"type": "union", "children": [)" + members +
+                                               R"(, {"type": "sphere", "radius": 0.5, "translate": [0, 4, -9]}]}})",
+                                           "ground.json");
+  return render::findGroundPlane(render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false}));
+}
+
 // Of a room's planes the ground is the one facing up; the others, along the world axes, are
 // walls, each a box of the half-space behind it (unbounded along the other axes). A plane at
 // a slant has no such box: then there is no ground plane.
 TEST(Acceleration, ARoomsFloorIsTheGroundPlaneAndItsWallsBoxes) {
-  auto ground = [](const std::string& walls) {
-    const scene::Scene s = scene::parseScene(R"({"scene": {"type": "union", "children": [)" + walls +
-                                                 R"(, {"type": "sphere", "radius": 0.5, "translate": [0, 1, -2]}]}})",
-                                             "room.json");
-    return render::findGroundPlane(render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false}));
-  };
-  const render::GroundPlane g = ground(R"({"type": "plane", "normal": [1, 0, 0], "offset": -5},
+  const render::GroundPlane g = groundPlaneBeside(R"({"type": "plane", "normal": [1, 0, 0], "offset": -5},
       {"type": "plane", "normal": [0, -1, 0], "offset": -4}, {"type": "plane", "normal": [0, 1, 0], "offset": 0.5},
       {"type": "plane", "normal": [0, 0, 2], "offset": -8, "rotate": [0, 90, 0]})");
   ASSERT_TRUE(g.found);
@@ -921,23 +895,15 @@ TEST(Acceleration, ARoomsFloorIsTheGroundPlaneAndItsWallsBoxes) {
       EXPECT_NEAR(g.boxHi[b][i], hi[b][i], 1e-3f * std::max(1.0f, std::abs(hi[b][i]))) << b << " " << i;
     }
   EXPECT_NEAR(g.boxLo[3].x, -0.5f, 1e-3f);
-  EXPECT_FALSE(ground(R"({"type": "plane", "normal": [0, 1, 0], "offset": 0},
+  EXPECT_FALSE(groundPlaneBeside(R"({"type": "plane", "normal": [0, 1, 0], "offset": 0},
       {"type": "plane", "normal": [1, 0.2, 0], "offset": -5})").found);
 }
 
-// The plane march's box of an infinite cylinder holds the cylinder: finite on the world axes its
-// axis has no part along, kFar on the others, whatever its turn.
 // A smooth union member with one plane among its children is the ground plane, the other
 // children's box grown by the blend radius (in world units: a scaled member's too); with a
 // second plane, or a second unbounded child, there is none.
 TEST(Acceleration, ASmoothUnionsPlaneIsTheGroundPlaneBeyondItsBlend) {
-  auto ground = [](const std::string& member) {
-    const scene::Scene s = scene::parseScene(R"({"scene": {"type": "union", "children": [)" + member +
-                                                 R"(, {"type": "sphere", "radius": 0.5, "translate": [0, 4, -9]}]}})",
-                                             "blend.json");
-    return render::findGroundPlane(render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false}));
-  };
-  const render::GroundPlane g = ground(R"({"type": "smoothUnion", "radius": 0.6, "children": [
+  const render::GroundPlane g = groundPlaneBeside(R"({"type": "smoothUnion", "radius": 0.6, "children": [
       {"type": "sphere", "radius": 1, "translate": [-2, 0.8, 0]},
       {"type": "plane", "normal": [0, 1, 0], "offset": -1},
       {"type": "box", "halfSize": [0.6, 0.6, 0.6], "translate": [2, 0.4, -1]}]})");
@@ -953,23 +919,25 @@ TEST(Acceleration, ASmoothUnionsPlaneIsTheGroundPlaneBeyondItsBlend) {
   }
   EXPECT_NEAR(g.boxLo[0].y, 3.5f, 1e-3f);
   // Scaled by 2: the radius 0.3 blends 0.6 in the world.
-  const render::GroundPlane scaled = ground(R"({"type": "smoothUnion", "radius": 0.3, "scale": 2, "children": [
+  const render::GroundPlane scaled = groundPlaneBeside(R"({"type": "smoothUnion", "radius": 0.3, "scale": 2, "children": [
       {"type": "plane", "normal": [0, 1, 0], "offset": 0},
       {"type": "sphere", "radius": 0.5, "translate": [0, 0.4, 0]}]})");
   ASSERT_TRUE(scaled.found);
   ASSERT_EQ(scaled.boxCount, 2);
   EXPECT_NEAR(scaled.boxHi[1].x, 1.0f + 0.6f, 1e-3f);
   EXPECT_NEAR(scaled.boxLo[1].y, -0.2f - 0.6f, 1e-3f);
-  EXPECT_FALSE(ground(R"({"type": "smoothUnion", "radius": 0.6, "children": [
+  EXPECT_FALSE(groundPlaneBeside(R"({"type": "smoothUnion", "radius": 0.6, "children": [
       {"type": "plane", "normal": [0, 1, 0], "offset": 0}, {"type": "plane", "normal": [1, 0, 0], "offset": 0},
       {"type": "sphere", "radius": 1}]})").found);
-  EXPECT_FALSE(ground(R"({"type": "smoothUnion", "radius": 0.6, "children": [
+  EXPECT_FALSE(groundPlaneBeside(R"({"type": "smoothUnion", "radius": 0.6, "children": [
       {"type": "plane", "normal": [0, 1, 0], "offset": 0}, {"type": "cylinder", "radius": 0.5}]})").found);
-  // A plain union below the top level is a member of its own kind: its plane is not the floor.
-  EXPECT_FALSE(ground(R"({"type": "intersection", "children": [
+  // A plane inside another operator (an intersection) is not the floor.
+  EXPECT_FALSE(groundPlaneBeside(R"({"type": "intersection", "children": [
       {"type": "plane", "normal": [0, 1, 0], "offset": 0}, {"type": "sphere", "radius": 1}]})").found);
 }
 
+// The plane march's box of an infinite cylinder holds the cylinder: finite on the world axes its
+// axis has no part along, kFar on the others, whatever its turn.
 TEST(Acceleration, ThePlaneMarchsBoxOfAnInfiniteCylinderHoldsIt) {
   struct Case {
     glm::vec3 rotate;  // degrees, as the scene's "rotate"
