@@ -763,7 +763,6 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   // at 100 000 primitives the scan of the records took 3 ms of a rebuild.
   constexpr int kMax = GroundPlane::kMaxBoxes;
   GroundPlane out;
-  bool ground = false;
   std::uint32_t planeRecord = 0;
   std::vector<std::uint32_t> planes;  // the one-record plane members
   // A smooth union member's other children: one more bounded box, grown by the blend radius.
@@ -785,7 +784,6 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
       ++reserved;
     } else if (m.blend.found) {
       if (blended) return {};  // a second floor that shapes melt into
-      ground = true;
       planeRecord = m.blend.plane;
       blendLo = m.blend.lo - m.blend.radius;
       blendHi = m.blend.hi + m.blend.radius;
@@ -802,12 +800,12 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   // Of several planes (a room: floor, walls, ceiling) the ground is the one facing up the
   // most (+y), unless a smooth union member's is; each other one is a wall with a box of
   // its own, which a plane at a slant cannot have.
-  if (!blended && !planes.empty()) {
+  if (!blended) {
+    if (planes.empty()) return {};
     size_t best = 0;
     for (size_t k = 1; k < planes.size(); ++k)
       if (worldPlane(gpu.nodes[planes[k]]).y > worldPlane(gpu.nodes[planes[best]]).y) best = k;
     planeRecord = planes[best];
-    ground = true;
     planes.erase(planes.begin() + static_cast<long>(best));
   }
   for (const std::uint32_t wall : planes) {
@@ -817,7 +815,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
     out.boxHi[reserved] = wallHi;
     ++reserved;
   }
-  if (!ground || (bounded == 0 && reserved == 0)) return {};
+  if (bounded == 0 && reserved == 0) return {};
   // Each bounded box: the bounded members', then a smooth union member's other children's.
   auto forEachBox = [&](const auto& visit) {
     for (const GpuMember& m : gpu.members)
