@@ -701,12 +701,9 @@ namespace {
 // others GroundPlane::kFar. False for any other member.
 bool cylinderBox(const GpuNode& node, glm::vec3& lo, glm::vec3& hi) {
   if (node.header.x != kOpCylinder) return false;
-  glm::mat3 objectFromWorld;  // q = objectFromWorld p + c (rows in node.objectFromWorld)
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) objectFromWorld[c][r] = node.objectFromWorld[r][c];
-  const glm::mat3 worldFromObject = glm::inverse(objectFromWorld);
-  const glm::vec3 offset(node.objectFromWorld[0].w, node.objectFromWorld[1].w, node.objectFromWorld[2].w);
-  const glm::vec3 centre = -(worldFromObject * offset);
+  glm::mat3 worldFromObject;
+  glm::vec3 centre;
+  sdf::worldFromObject(node, worldFromObject, centre);
   const float radius = node.p0.x;
   for (int i = 0; i < 3; ++i) {
     // World axis i: worldFromObject's row i times q; q.y is unbounded.

@@ -97,13 +97,9 @@ Bounds toWorld(const GpuNode& node, Box box) {
   if (box.lo.x > box.hi.x || box.lo.y > box.hi.y || box.lo.z > box.hi.z) return {box.lo, box.hi};
   // worldFromObject: the inverse of the stored 3x4 objectFromWorld rows. The box's centre
   // maps to the centre, its half-size through |M| (the 8 corners' hull, Arvo 1990).
-  // (glm::affineInverse's arithmetic on the 3x3 part alone.)
-  glm::mat3 objectFromWorld;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) objectFromWorld[c][r] = node.objectFromWorld[r][c];
-  const glm::vec3 translation(node.objectFromWorld[0].w, node.objectFromWorld[1].w, node.objectFromWorld[2].w);
-  const glm::mat3 linear = glm::inverse(objectFromWorld);
-  const glm::vec3 origin = -(linear * translation);
+  glm::mat3 linear;
+  glm::vec3 origin;
+  worldFromObject(node, linear, origin);
   glm::mat3 absolute;
   for (int c = 0; c < 3; ++c) absolute[c] = glm::abs(linear[c]);
   const glm::vec3 middle = 0.5f * (box.lo + box.hi);
@@ -275,6 +271,16 @@ Bounds primitiveBounds(const GpuNode& node) {
   Box box;
   if (!objectBox(node, box)) return Bounds::everything();
   return toWorld(node, box);
+}
+
+void worldFromObject(const GpuNode& node, glm::mat3& linear, glm::vec3& origin) {
+  // (glm::affineInverse's arithmetic on the 3x3 part alone.)
+  glm::mat3 objectFromWorld;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) objectFromWorld[c][r] = node.objectFromWorld[r][c];
+  const glm::vec3 translation(node.objectFromWorld[0].w, node.objectFromWorld[1].w, node.objectFromWorld[2].w);
+  linear = glm::inverse(objectFromWorld);
+  origin = -(linear * translation);
 }
 
 float objectRadius(const GpuNode& node) {

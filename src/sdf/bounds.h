@@ -44,6 +44,10 @@ Bounds primitiveBounds(const render::GpuNode& node);
 // operand bounds' promise (render::FlattenOptions::operandBounds).
 float objectRadius(const render::GpuNode& node);
 
+// A record's worldFromObject: the inverse of its stored 3x4 objectFromWorld rows, as the
+// linear part and the world point of the object's origin.
+void worldFromObject(const render::GpuNode& node, glm::mat3& linear, glm::vec3& origin);
+
 // One box per record of gpu.nodes, in the same postfix order: primitives as primitiveBounds;
 // union and morph the hull of their children's; intersection (hard or smooth) the
 // intersection; subtraction (hard or smooth) the first child's; smooth union the hull grown by
