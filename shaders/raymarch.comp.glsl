@@ -181,6 +181,9 @@ uniform int uBounces;
 uniform int uSupersample;      // 1: 2x2 grid per pixel
 uniform float uInvGamma;
 uniform int uDebugView;          // VIEW_*
+// The alpha that the refine pass writes: 1, or 2 for the Refine view (render::DebugView::Refine,
+// which is VIEW_SHADED here), whose pass (shaders/refine_view.comp.glsl) reads it as the mark.
+uniform float uRefinedAlpha;
 uniform float uStepsFullScale;   // steps the Steps heat map shows as red
 uniform float uCostFullScale;    // scene evaluations the Cost heat map shows as red
 
@@ -1153,7 +1156,7 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
   }
   vec3 shaded = pow(max(gQueueSamples == 4 ? gSampleSum * 0.25 : gSampleSum, vec3(0.0)), vec3(uInvGamma));
   if (PASS == 2) {
-    imageStore(uColor, gPixel, vec4(shaded, 1.0));
+    imageStore(uColor, gPixel, vec4(shaded, uRefinedAlpha));
   } else if (PASS == 5) {  // as pass 5 without the queue
     imageStore(uColor, gPixel, vec4(shaded, 1.0));
     imageStore(uPrimary, gPixel, vec4(demodulated(shaded, resumeDemod), imageLoad(uPrimary, gPixel).a));
@@ -1283,7 +1286,7 @@ void main() {
         uint k = gl_LocalInvocationIndex;
         vec3 sum = sRefineColor[k] + sRefineColor[k + 1u] + sRefineColor[k + 2u] + sRefineColor[k + 3u];
         cut = sRefineCut[k] || sRefineCut[k + 1u] || sRefineCut[k + 2u] || sRefineCut[k + 3u];
-        imageStore(uColor, pixel, vec4(pow(max(sum * 0.25, vec3(0.0)), vec3(uInvGamma)), 1.0));
+        imageStore(uColor, pixel, vec4(pow(max(sum * 0.25, vec3(0.0)), vec3(uInvGamma)), uRefinedAlpha));
       }
     } else if (PASS == 5) {
       // The pixel's whole chain now: its colour, and the primary colour that the refine list

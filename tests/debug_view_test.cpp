@@ -297,6 +297,95 @@ TEST(DebugView, ShadowIsTheUmbraUnderTheSphereAndOneFarAway) {
   EXPECT_EQ(c.r, c.b);
 }
 
+// A red sphere and a blue box on a grey floor, AA on: silhouettes and shadow edges to refine.
+constexpr const char* kRefineScene = R"({
+  "camera": { "position": [0, 1.5, 6], "lookAt": [0, 0.5, 0], "fovDegrees": 40 },
+  "lights": [ { "position": [3, 6, 4], "attenuation": [1, 0, 0] } ],
+  "materials": { "red": { "color": [0.9, 0.15, 0.1] }, "blue": { "color": [0.1, 0.3, 0.9] },
+                 "floor": { "color": [0.6, 0.6, 0.6] } },
+  "render": { "aa": true, "bounces": 0 },
+  "scene": { "type": "union", "children": [
+    { "type": "sphere", "radius": 0.8, "translate": [-0.9, 0.8, 0], "material": "red" },
+    { "type": "box", "halfSize": [0.5, 0.5, 0.5], "translate": [1.0, 0.5, -0.3], "material": "blue" },
+    { "type": "plane", "normal": [0, 1, 0], "offset": 0, "material": "floor" } ] }
+})";
+
+// The Refine view against the shaded frame: a pixel is either its shaded colour (refined) or
+// render::refineViewGrey of it; the coloured ones are as many as the refine list held, they
+// include every pixel whose hit or object differs from a neighbour's (the object test of
+// isEdge: the silhouettes), and the same holds when the frame is rendered in bands. With AA
+// off or in the naive mode nothing is refined: the whole frame is grey.
+TEST(DebugView, RefineShowsTheRefinedPixelsInColourAndTheOthersGrey) {
+  const scene::Scene scene = scene::parseScene(kRefineScene, "refine.json");
+  constexpr int kWidth = 48, kHeight = 32;
+  render::Renderer& r = test::renderer();
+  r.resize(kWidth, kHeight);
+  r.uploadScene(scene, 0.0);
+  auto frame = [&](render::RenderSettings settings, DebugView view, int bands, double* refined = nullptr) {
+    settings.view = view;
+    for (int b = 0; b < bands; ++b)
+      r.render({scene.camera, scene.sky, settings},
+               glm::ivec4(0, kHeight * b / bands, kWidth, kHeight * (b + 1) / bands - kHeight * b / bands));
+    if (refined) *refined = r.lastStats().refinedPixels;
+    return r.readColor();
+  };
+  const render::RenderSettings settings = scene.settings;
+  // The object of each pixel's ray through its centre (the object-id view's colour, AA off),
+  // which is adaptive AA's primary ray, for the silhouettes.
+  render::RenderSettings off = settings;
+  off.supersample = false;
+  const std::vector<float> ids = frame(off, DebugView::ObjectId, 1);
+  const std::vector<float> shaded = frame(settings, DebugView::Shaded, 1);
+  auto at = [&](const std::vector<float>& image, int x, int y) {
+    const float* c = &image[(static_cast<size_t>(y) * kWidth + x) * 4];
+    return glm::vec3(c[0], c[1], c[2]);
+  };
+  for (const int bands : {1, 3}) {
+    double refined = 0.0;
+    const std::vector<float> view = frame(settings, DebugView::Refine, bands, &refined);
+    int coloured = 0, grey = 0, edges = 0, edgesColoured = 0;
+    for (int y = 0; y < kHeight; ++y)
+      for (int x = 0; x < kWidth; ++x) {
+        const glm::vec3 v = at(view, x, y), c = at(shaded, x, y);
+        const bool isColour = glm::length(v - c) < 1e-5f;
+        const bool isGrey = glm::length(v - render::refineViewGrey(c)) < 1e-5f;
+        ASSERT_TRUE(isColour != isGrey) << x << ", " << y << " bands " << bands;
+        EXPECT_EQ(view[(static_cast<size_t>(y) * kWidth + x) * 4 + 3], 1.0f);
+        coloured += isColour ? 1 : 0;
+        grey += isGrey ? 1 : 0;
+        bool edge = false;
+        const glm::ivec2 around[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+        for (const glm::ivec2 d : around) {
+          const int qx = x + d.x, qy = y + d.y;
+          if (qx >= 0 && qy >= 0 && qx < kWidth && qy < kHeight && at(ids, qx, qy) != at(ids, x, y)) edge = true;
+        }
+        edges += edge ? 1 : 0;
+        edgesColoured += edge && isColour ? 1 : 0;
+      }
+    if (bands == 1) {
+      EXPECT_EQ(coloured, static_cast<int>(refined));
+    }
+    EXPECT_GT(edges, 100) << bands;
+    EXPECT_EQ(edgesColoured, edges) << bands;
+    EXPECT_LT(coloured, kWidth * kHeight / 2) << bands;
+    EXPECT_GT(grey, kWidth * kHeight / 2) << bands;
+  }
+  // The shaded frame is the same after the Refine view (the view only marks it).
+  EXPECT_EQ(frame(settings, DebugView::Shaded, 1), shaded);
+
+  auto allGrey = [&](const std::vector<float>& view, const std::vector<float>& reference) {
+    for (int y = 0; y < kHeight; ++y)
+      for (int x = 0; x < kWidth; ++x)
+        if (glm::length(at(view, x, y) - render::refineViewGrey(at(reference, x, y))) > 1e-5f) return false;
+    return true;
+  };
+  EXPECT_TRUE(allGrey(frame(off, DebugView::Refine, 1), frame(off, DebugView::Shaded, 1)));
+  {
+    const NaiveRenderer naive;
+    EXPECT_TRUE(allGrey(frame(settings, DebugView::Refine, 1), frame(settings, DebugView::Shaded, 1)));
+  }
+}
+
 TEST(FrameStats, AreClearedEachFrameAndFollowTheWork) {
   const scene::Scene scene = sphereScene();
   const Rendered first = renderView(scene, DebugView::Shaded);

@@ -24,7 +24,7 @@ int fail(const std::string& message) {
 
 raymarch::render::DebugView parseView(const std::string& name) {
   if (auto view = raymarch::render::parseDebugView(name)) return *view;
-  throw std::invalid_argument("--view must be shaded, normals, depth, steps, object-id, shadow or cost, got '" +
+  throw std::invalid_argument("--view must be shaded, normals, depth, steps, object-id, shadow, cost or refine, got '" +
                               name + "'");
 }
 
@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 10000));
   renderCmd->add_option("--camera", render.cameraJson, "Camera as JSON, e.g. '{\"position\": [0, 2, 8], \"lookAt\": [0, 0, 0]}'");
   std::string renderView = "shaded";
-  renderCmd->add_option("--view", renderView, "shaded, normals, depth, steps, object-id, shadow or cost");
+  renderCmd->add_option("--view", renderView, "shaded, normals, depth, steps, object-id, shadow, cost or refine");
   renderCmd->add_flag("--naive", render.naive, "Plain sphere tracing of the whole tree at every step (the baseline)");
   renderCmd->add_flag("--grid", render.grid,
                       "Accelerated with a uniform grid of the top-level union's members from 33 primitives on (the "
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
   viewCmd->add_option("--screenshot", view.screenshotPath, "Write the last frame to this PNG on exit");
   std::string viewCamera;
   std::string viewView = "shaded";
-  viewCmd->add_option("--view", viewView, "Start in this view: shaded, normals, depth, steps, object-id, shadow or cost");
+  viewCmd->add_option("--view", viewView, "Start in this view: shaded, normals, depth, steps, object-id, shadow, cost or refine");
   double viewTime = 0.0;
   auto* viewTimeOption = viewCmd->add_option("--time", viewTime, "Start at scene time T, paused (Space resumes)");
   viewCmd->add_option("--camera", viewCamera, "Start camera as JSON, e.g. '{\"position\": [0, 2, 8]}'");

@@ -403,14 +403,17 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   // The frame's uniforms are set in the program of each pass before its dispatch (usePass):
   // one program for all, or with pass programs each pass its own.
   const bool grid = prepared_.grid.usable();
-  const bool adaptive = acceleration_.adaptiveAA && s.supersample && s.view == DebugView::Shaded;
+  // The Refine view is the shaded frame, with the refine pass's pixels marked (uRefinedAlpha).
+  const bool refineView = s.view == DebugView::Refine;
+  const bool shadedFrame = s.view == DebugView::Shaded || refineView;
+  const bool adaptive = acceleration_.adaptiveAA && s.supersample && shadedFrame;
   const bool prePass = acceleration_.coneStart || acceleration_.tileCulling;
   // The bounce queue where the camera rays are one a pixel (adaptive AA's primary pass, or AA
   // off) in the shaded view; its pass counts in the image's time.
   // NOTE: not with the interpreter's tree walk: its guard vote makes a distance depend (in
   // rounding) on which invocations share its SIMD group, and the queue's order, that of the
   // appends, changes from frame to frame; the frame would not repeat exactly.
-  const bool queueable = s.view == DebugView::Shaded && (adaptive || !s.supersample) && (compiledWalk_ || grid);
+  const bool queueable = shadedFrame && (adaptive || !s.supersample) && (compiledWalk_ || grid);
   const bool bounceQueue = acceleration_.bounceQueue && !bounceQueueOff_ && s.bounces > 0 && queueable;
   // The pixel queue, on the same conditions. NOTE: llvmpipe ends an invocation's loops after
   // 65 535 iterations in all; 4 pixels an invocation stay below that (at 8, 3 pixels of 5 184
@@ -469,7 +472,8 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUniform1i(u("uBounces"), std::clamp(s.bounces, 0, kMaxBounces));
     glUniform1i(u("uSupersample"), s.supersample ? 1 : 0);
     glUniform1f(u("uInvGamma"), 1.0f / s.gamma);
-    glUniform1i(u("uDebugView"), static_cast<int>(s.view));
+    glUniform1i(u("uDebugView"), static_cast<int>(shadedFrame ? DebugView::Shaded : s.view));
+    glUniform1f(u("uRefinedAlpha"), refineView ? 2.0f : 1.0f);
     glUniform1f(u("uStepsFullScale"), static_cast<float>(heatmapFullScale(s, DebugView::Steps)));
     glUniform1f(u("uCostFullScale"), static_cast<float>(heatmapFullScale(s, DebugView::Cost)));
     if (grid) {
@@ -574,6 +578,20 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   if (passMarks_) passMarks_->mark(3);
   if (timer_) timer_->end();
   timed_ = timer_ != nullptr;
+  if (refineView) {
+    // After the frame's time: the rows this region's refine list decided, each row once.
+    if (!refineViewProgram_)
+      refineViewProgram_ = std::make_unique<gpu::Program>(gpu::Program::compute(
+          "refine_view.comp.glsl", std::string(gpu::embeddedShader("refine_view.comp.glsl"))));
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    glUseProgram(refineViewProgram_->id());
+    glUniform2i(refineViewProgram_->uniform("uRowsOrigin"), testOrigin.x, testOrigin.y);
+    glUniform2i(refineViewProgram_->uniform("uRowsEnd"), testEnd.x, testEnd.y);
+    glBindImageTexture(0, colorTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+    if (testEnd.x > testOrigin.x && testEnd.y > testOrigin.y)
+      glDispatchCompute(static_cast<GLuint>((testEnd.x - testOrigin.x + 7) / 8),
+                        static_cast<GLuint>((testEnd.y - testOrigin.y + 7) / 8), 1);
+  }
   // Make the image visible to readback and to the present pass's sampler, the counters to
   // lastStats().
   glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |

@@ -270,6 +270,7 @@ class Renderer {
   };
   std::vector<CachedProgram> programs_;  // most recently used last
   gpu::Program* program_ = nullptr;  // in programs_
+  std::unique_ptr<gpu::Program> refineViewProgram_;  // DebugView::Refine's pass, made at its first frame
   // The last uploadScene's program parts, and its pass programs where it took them.
   std::string programDefines_, programScene_, programWalk_;
   gpu::Program* passPrograms_[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};

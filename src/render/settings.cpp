@@ -13,6 +13,7 @@ const char* debugViewName(DebugView view) {
     case DebugView::ObjectId: return "object-id";
     case DebugView::Shadow: return "shadow";
     case DebugView::Cost: return "cost";
+    case DebugView::Refine: return "refine";
   }
   return "shaded";
 }
@@ -29,6 +30,10 @@ int heatmapFullScale(const RenderSettings& settings, DebugView view) {
   if (view == DebugView::Steps) return steps;
   if (view == DebugView::Cost) return steps * kCostEvaluationsPerStep;
   return 0;
+}
+
+glm::vec3 refineViewGrey(glm::vec3 shaded) {
+  return glm::vec3(kRefineViewGrey * glm::dot(shaded, glm::vec3(0.2126f, 0.7152f, 0.0722f)));
 }
 
 glm::vec3 heatmapColor(float x) {

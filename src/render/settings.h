@@ -31,13 +31,20 @@ enum class ShadowMode { Soft, Hard };
 //             `umbra` in the umbra; 1 where the scene has no light).
 //   Cost:     heatmapColor(evaluations / heatmapFullScale), evaluations the scene-distance
 //             calls of the whole pixel (all its rays: camera, normals, shadows, reflections).
+//   Refine:   the shaded frame, in colour where edge-adaptive AA gave the pixel the 2x2 grid
+//             (its refine list), elsewhere grey (refineViewGrey of the shaded colour). Nothing
+//             is refined where adaptive AA is not in the frame (AA off, the naive mode).
 // "The first camera ray" is the pixel's only ray without AA, its (0.25, 0.25) sample with AA.
-enum class DebugView { Shaded, Normals, Depth, Steps, ObjectId, Shadow, Cost };
+enum class DebugView { Shaded, Normals, Depth, Steps, ObjectId, Shadow, Cost, Refine };
 
-inline constexpr DebugView kDebugViews[] = {DebugView::Shaded,   DebugView::Normals,
-                                            DebugView::Depth,    DebugView::Steps,
-                                            DebugView::ObjectId, DebugView::Shadow,
-                                            DebugView::Cost};
+inline constexpr DebugView kDebugViews[] = {DebugView::Shaded,   DebugView::Normals, DebugView::Depth,
+                                            DebugView::Steps,    DebugView::ObjectId, DebugView::Shadow,
+                                            DebugView::Cost,     DebugView::Refine};
+
+// The Refine view's grey for a pixel that took one ray: its shaded (gamma-encoded) colour's
+// luminance (Rec. 709 weights) times this (keep in sync with shaders/refine_view.comp.glsl).
+inline constexpr float kRefineViewGrey = 0.4f;
+glm::vec3 refineViewGrey(glm::vec3 shaded);
 
 // The Cost heat map's full scale is this many scene evaluations per step of the Steps one.
 inline constexpr int kCostEvaluationsPerStep = 8;
@@ -65,7 +72,7 @@ struct RenderSettings {
 
 inline constexpr int kMaxBounces = 5;
 
-// "shaded", "normals", "depth", "steps", "object-id", "shadow", "cost".
+// "shaded", "normals", "depth", "steps", "object-id", "shadow", "cost", "refine".
 const char* debugViewName(DebugView view);
 // The view of one of the names above (exact, lower case), or nullopt.
 std::optional<DebugView> parseDebugView(std::string_view name);

@@ -60,6 +60,7 @@ void drawLegend(const render::RenderSettings& settings) {
     case DebugView::Depth: ImGui::TextDisabled("white at t=0 to black at max distance (log); sky black"); return;
     case DebugView::ObjectId: ImGui::TextDisabled("one colour per primitive; sky black"); return;
     case DebugView::Shadow: ImGui::TextDisabled("first light's shadow factor: white lit, dark umbra"); return;
+    case DebugView::Refine: ImGui::TextDisabled("in colour: pixels adaptive AA gave the 2x2 grid; grey: one ray"); return;
     case DebugView::Steps:
     case DebugView::Cost: break;
   }
