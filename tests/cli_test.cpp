@@ -113,6 +113,7 @@ std::vector<BadInput> badInputs() {
       {"bad_aa", "render " + sphere + " -o OUT --aa maybe", "--aa must be 'on' or 'off'"},
       {"bad_view", "render " + sphere + " -o OUT --view heat", "--view must be shaded, normals"},
       {"gpu_and_cpu", "render " + sphere + " -o OUT --gpu --cpu", "excludes"},
+      {"heatmap_max_zero", "render " + sphere + " -o OUT --heatmap-max 0", "--heatmap-max: Value 0 not in range"},
       {"no_subcommand", "", "subcommand"},
       {"generate_too_few", "generate --primitives 5 -o OUT", "--primitives must be 10 to 100000, got 5"},
       {"generate_too_many", "generate --primitives 200000 -o OUT", "--primitives must be 10 to 100000, got 200000"},
@@ -326,6 +327,25 @@ TEST(Cli, GenerateWritesASceneThatRenders) {
     if (rgb != 0) objects.insert(rgb);  // black is the sky
   }
   EXPECT_GE(objects.size(), 6u) << "the floor and at least five primitives in view";
+}
+
+// --heatmap-max sets the steps view's red: the sphere's middle pixel takes a few steps, a dark
+// blue of 512 (the scene's maxSteps) and the ramp's red at 1.
+TEST(Cli, HeatmapMaxSetsTheStepsViewsRed) {
+  const std::string sphere = test::sourcePath("scenes/sphere.json");
+  auto middle = [&](const std::string& flags) {
+    const std::string path = test::outputPath("cli_heatmap.png");
+    const RunResult result = runRaymarch("render " + sphere + " -o " + path + " --size 33x33 --view steps " + flags);
+    EXPECT_EQ(result.exitCode, 0) << result.err;
+    const util::Image8 image = util::readPng(path);
+    const std::uint8_t* c = &image.rgba[(static_cast<size_t>(16) * 33 + 16) * 4];
+    return glm::ivec3(c[0], c[1], c[2]);
+  };
+  const glm::ivec3 scene = middle(""), red = middle("--heatmap-max 1");
+  EXPECT_EQ(scene.r, 0);
+  EXPECT_LT(scene.g, 40);  // under 5 of 512 steps' worth of the ramp's first quarter
+  EXPECT_EQ(scene.b, 255);
+  EXPECT_EQ(red, glm::ivec3(255, 0, 0));
 }
 
 TEST(Cli, RenderCpuForcesLlvmpipe) {

@@ -27,6 +27,7 @@ struct RenderOptions {
   int repeat = 1;                // frames rendered; the median GPU time is reported
   std::string cameraJson;        // replaces the scene's camera when set
   render::DebugView view = render::DebugView::Shaded;
+  int heatmapMaxSteps = 0;       // the steps and cost heat maps' red (RenderSettings); 0: maxSteps
   bool naive = false;            // plain sphere tracing of the whole tree, the baseline
   bool grid = false;             // accelerated with the members' grid (render::Acceleration::grid)
 };

@@ -55,6 +55,10 @@ int main(int argc, char** argv) {
   renderCmd->add_option("--camera", render.cameraJson, "Camera as JSON, e.g. '{\"position\": [0, 2, 8], \"lookAt\": [0, 0, 0]}'");
   std::string renderView = "shaded";
   renderCmd->add_option("--view", renderView, "shaded, normals, depth, steps, object-id, shadow, cost or refine");
+  renderCmd->add_option("--heatmap-max", render.heatmapMaxSteps,
+                        "Steps that the steps view shows red, the cost view 8x as many evaluations (default: "
+                        "the scene's maxSteps)")
+      ->check(CLI::Range(1, 1000000));
   renderCmd->add_flag("--naive", render.naive, "Plain sphere tracing of the whole tree at every step (the baseline)");
   renderCmd->add_flag("--grid", render.grid,
                       "Accelerated with a uniform grid of the top-level union's members from 33 primitives on (the "
@@ -83,6 +87,10 @@ int main(int argc, char** argv) {
   std::string viewCamera;
   std::string viewView = "shaded";
   viewCmd->add_option("--view", viewView, "Start in this view: shaded, normals, depth, steps, object-id, shadow, cost or refine");
+  viewCmd->add_option("--heatmap-max", view.heatmapMaxSteps,
+                      "Steps that the steps view shows red, the cost view 8x as many evaluations (default: the "
+                      "scene's maxSteps; the panel has a slider)")
+      ->check(CLI::Range(1, 1000000));
   double viewTime = 0.0;
   auto* viewTimeOption = viewCmd->add_option("--time", viewTime, "Start at scene time T, paused (Space resumes)");
   viewCmd->add_option("--camera", viewCamera, "Start camera as JSON, e.g. '{\"position\": [0, 2, 8]}'");

@@ -64,6 +64,7 @@ int renderCommand(const RenderOptions& options) {
   if (options.aa) settings.supersample = *options.aa;
   if (options.bounces) settings.bounces = *options.bounces;
   settings.view = options.view;
+  settings.heatmapMaxSteps = options.heatmapMaxSteps;
 
   auto context = gpu::createHeadlessContext(options.device);
   const gpu::ContextInfo& info = context->info();

@@ -161,6 +161,12 @@ void Viewer::State::drawPanel() {
     std::string names;
     for (render::DebugView v : render::kDebugViews) names += std::string(render::debugViewName(v)) + '\0';
     if (ImGui::Combo("view", &view, names.c_str())) r.view = static_cast<render::DebugView>(view);
+    if (r.view == render::DebugView::Steps || r.view == render::DebugView::Cost) {
+      // The heat maps' red, in steps (0: the scene's maxSteps).
+      int red = render::heatmapFullScale(r, render::DebugView::Steps);
+      if (ImGui::SliderInt("red at steps", &red, 1, std::max(r.maxSteps, 1), "%d", ImGuiSliderFlags_Logarithmic))
+        r.heatmapMaxSteps = red;
+    }
     drawLegend(r);
     ImGui::Checkbox("2x2 supersampling", &r.supersample);
     ImGui::SameLine();

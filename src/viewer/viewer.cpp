@@ -235,6 +235,7 @@ Viewer::Viewer(std::string scenePath, ViewerOptions options) {
   ImGui_ImplOpenGL3_Init("#version 450 core");
 
   s.settings.view = s.options.view;
+  s.settings.heatmapMaxSteps = s.options.heatmapMaxSteps;
   if (s.options.timeSeconds) {
     s.timeSeconds = *s.options.timeSeconds;
     s.paused = true;
@@ -263,7 +264,12 @@ void Viewer::checkReload() {
     // GLSL); on failure the renderer keeps the last good scene's program and buffers.
     s.renderer->uploadScene(next, s.timeSeconds);
     s.scene = std::move(next);
+    // The file's render settings, with the viewer's own choices kept: the view and its scale.
+    const render::DebugView view = s.settings.view;
+    const int heatmapMaxSteps = s.settings.heatmapMaxSteps;
     s.settings = s.scene.settings;
+    s.settings.view = view;
+    s.settings.heatmapMaxSteps = heatmapMaxSteps;
     if (!s.error.empty()) std::fprintf(stderr, "raymarch: %s reloaded, error cleared\n", s.scenePath.c_str());
     else std::fprintf(stderr, "raymarch: %s reloaded\n", s.scenePath.c_str());
     s.error.clear();
@@ -377,6 +383,8 @@ void Viewer::renderStill(int width, int height, bool supersample, const std::str
 float Viewer::stillProgress() const { return state_->still ? state_->still->progress() : -1.0f; }
 
 void Viewer::setDebugView(render::DebugView view) { state_->settings.view = view; }
+render::DebugView Viewer::debugView() const { return state_->settings.view; }
+int Viewer::heatmapMaxSteps() const { return state_->settings.heatmapMaxSteps; }
 
 bool Viewer::pickOrbitTarget(double windowX, double windowY) {
   return state_->pickOrbitTarget(windowX, windowY);

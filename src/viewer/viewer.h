@@ -31,6 +31,7 @@ struct ViewerOptions {
   std::optional<scene::Camera> camera;  // replaces the scene's camera at start
   std::optional<double> timeSeconds;    // start at this scene time, paused (scripted use)
   render::DebugView view = render::DebugView::Shaded;
+  int heatmapMaxSteps = 0;  // the steps and cost heat maps' red (RenderSettings); 0: maxSteps
 };
 
 enum class CameraMode { Fly, Orbit };
@@ -59,6 +60,9 @@ class Viewer {
   // Progress of the still in [0, 1), or -1 when none is rendering.
   float stillProgress() const;
   void setDebugView(render::DebugView view);
+  // The view and heat-map scale shown (the panel's, kept across reloads of the scene file).
+  render::DebugView debugView() const;
+  int heatmapMaxSteps() const;
   // What a double-click does: the surface under the window point (screen coordinates from
   // the top left) becomes the orbit target, and the camera switches to orbit. False on sky.
   bool pickOrbitTarget(double windowX, double windowY);

@@ -96,6 +96,26 @@ TEST(Viewer, HotReloadKeepsTheLastGoodSceneAndPicksUpTheFix) {
   EXPECT_GT(differing, 64 * 48 / 10) << "largest difference " << largest;
 }
 
+// A reload takes the file's render settings but keeps the viewer's view and heat-map scale.
+TEST(Viewer, HotReloadKeepsTheDebugViewAndItsScale) {
+  const std::string path = test::outputPath("hot_reload_view.json");
+  const std::string good = readText(test::sourcePath("scenes/sphere.json"));
+  writeScene(path, good);
+  viewer::ViewerOptions options = smallWindow();
+  options.view = render::DebugView::Cost;
+  options.heatmapMaxSteps = 7;
+  viewer::Viewer viewer(path, options);
+  ASSERT_TRUE(viewer.frame());
+  std::string edited = good;
+  edited.replace(edited.find("\"radius\": 1"), 11, "\"radius\": 1.5");
+  writeScene(path, edited);
+  viewer.checkReload();
+  ASSERT_EQ(viewer.reloadCount(), 1);
+  EXPECT_EQ(viewer.debugView(), render::DebugView::Cost);
+  EXPECT_EQ(viewer.heatmapMaxSteps(), 7);
+  ASSERT_TRUE(viewer.frame());
+}
+
 TEST(Viewer, ScreenshotEqualsTheHeadlessRender) {
   // Tolerance: at most 0.5% of pixels may differ by more than 2/255 (both paths run the
   // same compute shader; only the GL platform differs).
