@@ -5,6 +5,8 @@
 #   pf_off     RAYMARCH_PATTERN_FILTER=off: patterns point-sampled (the eleventh session's image)
 #   plane_off  RAYMARCH_PLANE_MARCH=off: every step of the ground plane sphere-traced
 #   both_off   both off (the frame before the tenth session, the queues and umbra exit kept)
+#   le_off     RAYMARCH_LIGHT_EXIT=off: shadow rays marched to their end (the fourteenth session's
+#              light exit off; plane_off and both_off have none either)
 # Round 1: the reference scene at 1920x1080 and 3840x2160 (AA, 2 bounces, --parts), every
 # variant; then the plane march test's scenes (bench/scenes: sparse, smooth floor, room), the
 # gallery and generated scenes of 100 / 10 000 / 100 000 primitives (new and both_off);
@@ -29,6 +31,7 @@ env_of() {
     pf_off) echo "RAYMARCH_PATTERN_FILTER=off" ;;
     plane_off) echo "RAYMARCH_PLANE_MARCH=off" ;;
     both_off) echo "RAYMARCH_PATTERN_FILTER=off RAYMARCH_PLANE_MARCH=off" ;;
+    le_off) echo "RAYMARCH_LIGHT_EXIT=off" ;;
   esac
 }
 thesis() {  # round variant
@@ -46,10 +49,14 @@ thesis() {  # round variant
   "$bin" info --gpu
   for n in 100 10000 100000; do "$bin" generate --primitives $n -o "/tmp/pp_generated_$n.json" >/dev/null; done
   if [ -n "${MIN:-}" ]; then
-    for v in new both_off; do thesis 1 "$v"; done
+    for v in new le_off both_off; do thesis 1 "$v"; done
     exit 0
   fi
-  for v in new pf_off plane_off both_off; do thesis 1 "$v"; done
+  for v in new le_off pf_off plane_off both_off; do thesis 1 "$v"; done
+  echo "== le_off, sparse, smooth-union floor, room and gallery, 1920x1080, AA, 2 bounces"
+  env $(env_of le_off) timeout 120 "$bin" bench bench/scenes/sparse_floor.json bench/scenes/smooth_floor.json \
+    bench/scenes/room.json scenes/gallery.json --size 1920x1080 --aa on --bounces 2 \
+    --frames "$frames" --naive-frames 2 --parts --json "$res/scenes_le_off.json"
   for v in new both_off; do
     echo "== $v, sparse, smooth-union floor, room and gallery, 1920x1080, AA, 2 bounces"
     env $(env_of "$v") timeout 120 "$bin" bench bench/scenes/sparse_floor.json bench/scenes/smooth_floor.json \

@@ -462,6 +462,10 @@ uniform uint uPlaneWord;
 uniform int uPlaneBoxCount;
 uniform vec3 uPlaneBoxLo[PLANE_MAX_BOXES];
 uniform vec3 uPlaneBoxHi[PLANE_MAX_BOXES];
+// How far below its box's distance a member's distance may be outside it (GpuMember::slack):
+// the light exit grows each box by it too.
+uniform float uPlaneBoxSlack[PLANE_MAX_BOXES];
+uniform int uLightExit;  // render::Acceleration::lightExit (with uPlaneOn): lightInTheClear
 
 // Whether the point p is inside one of the other members' boxes grown by `grow` in each axis.
 bool planeBoxHolds(vec3 p, float grow) {
@@ -475,7 +479,8 @@ bool planeBoxHolds(vec3 p, float grow) {
 // in each axis by the plane's distance there, D + E t (outside it a point is at least that
 // far from each of the box's members). Inside box i means a t + b >= 0 for six lines in t:
 // x + D + E t >= lo and hi + D + E t >= x on each axis. enter = 3e38 where there is none.
-void planeZone(vec3 o, vec3 v, float D, float E, float t0, float t1, out float enter, out float leave) {
+// `slack`: each box grown by its uPlaneBoxSlack too (the light exit).
+void planeZone(vec3 o, vec3 v, float D, float E, float t0, float t1, bool slack, out float enter, out float leave) {
   enter = 3.0e38;
   leave = 3.0e38;
   // a = 0 as a tiny positive a: no bound where b >= 0, an empty stretch where b < 0.
@@ -487,7 +492,8 @@ void planeZone(vec3 o, vec3 v, float D, float E, float t0, float t1, out float e
   // The lines' roots -b / a: (lo - o - D) / a1 and (o - hi - D) / a2.
   vec3 k1 = (o + D) * inv1, k2 = (o - D) * inv2;
   for (int i = 0; i < uPlaneBoxCount; ++i) {
-    vec3 r1 = uPlaneBoxLo[i] * inv1 - k1, r2 = k2 - uPlaneBoxHi[i] * inv2;
+    float s = slack ? uPlaneBoxSlack[i] : 0.0;
+    vec3 r1 = uPlaneBoxLo[i] * inv1 - k1 - s * inv1, r2 = k2 - uPlaneBoxHi[i] * inv2 - s * inv2;
     vec3 lo = max(mix(vec3(-3.0e38), r1, up1), mix(vec3(-3.0e38), r2, up2));
     vec3 hi = min(mix(r1, vec3(3.0e38), up1), mix(r2, vec3(3.0e38), up2));
     float from = max(max(max(lo.x, lo.y), lo.z), t0), to = min(min(min(hi.x, hi.y), hi.z), t1);
@@ -496,6 +502,36 @@ void planeZone(vec3 o, vec3 v, float D, float E, float t0, float t1, out float e
       leave = to;
     }
   }
+}
+
+// The light exit (render::Acceleration::lightExit): whether no sample of a shadow ray from t on
+// (origin o, direction v, the light at `limit`) can lower its penumbra estimate res or be a
+// hit, so that the march would end with the factor max(res, uUmbra) it has now. The scene is
+// the ground plane and members inside the uPlaneBoxCount boxes; a sample at t' lowers res only
+// where a surface is nearer than res t' / k, and is a hit only nearer than uHitEpsilon
+// max(t', 1): both within g(t') = uHitEpsilon + e t', e = max(res / k, uHitEpsilon) (hard
+// shadows: e = uHitEpsilon, res 1). So where the ray keeps out of every box grown by g and by
+// its slack (planeZone: how far below its box's distance its members' may be; huge where one
+// is a bound that may be far below the true distance, a twist's or a displacement's) up to the light, and the plane's distance D + E t' is at least g at t and at the
+// light (their difference is linear in t', so between them too), no sample can. `retry`: the
+// next t where the test may pass (past the first stretch in a box, or where the plane's
+// distance comes to g); 3e38: never.
+bool lightInTheClear(vec3 o, vec3 v, float t, float limit, float res, out float retry) {
+  float e = uSoftShadows == 1 ? max(res / uShadowK, uHitEpsilon) : uHitEpsilon;
+  float D = dot(uPlane.xyz, o) + uPlane.w - uHitEpsilon, E = dot(uPlane.xyz, v) - e;
+  retry = 3.0e38;
+  if (!(D + E * limit >= 0.0)) return false;
+  float from = t;
+  if (!(D + E * t >= 0.0)) {
+    if (!(E > 0.0)) return false;
+    from = -D / E;  // where the plane's distance comes to g (E > 0: before the light)
+    retry = from;
+    return false;
+  }
+  float enter, leave;
+  planeZone(o, v, uHitEpsilon, e, from, limit, true, enter, leave);
+  retry = leave;
+  return enter >= 3.0e38;
 }
 
 // Sphere tracing against the ground plane where nothing else is near, for a camera or
@@ -536,7 +572,7 @@ int planeSteps(bool marching, vec3 o, vec3 v, float limit, inout float t, inout 
   float hitBelow = marching ? eps * (d0 - E * t) / (d0 * (eps - E)) : 0.0;
   if (marching ? hitBelow >= 1.0 : d0 < eps * max(t, 1.0)) return 0;  // a hit at this step: the march's own
   float enter, leave;
-  planeZone(o, v, D, E, t, marching && E < 0.0 ? min(t - d0 / E, limit) : limit, enter, leave);
+  planeZone(o, v, D, E, t, marching && E < 0.0 ? min(t - d0 / E, limit) : limit, false, enter, leave);
   retry = leave;
   if (enter <= t) return 0;
   float logG = log(1.0 + E);
@@ -610,9 +646,10 @@ const int PHASE_CHAIN_END = 10;  // `chainColor` is the pixel's (or the queued c
 bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart);
 
 // Whether a camera, reflection or shadow ray has come to its next plane march test.
-bool planeTestDue(int phase, float t, float shadowT, float planeRetry, float shadowRetry) {
+bool planeTestDue(int phase, float t, float shadowT, float planeRetry, float shadowRetry, float exitRetry) {
 #ifdef SDF_PLANE_MARCH
-  return uPlaneOn == 1 && ((phase == PHASE_MARCH && t >= planeRetry) || (phase == PHASE_SHADOW && shadowT >= shadowRetry));
+  return uPlaneOn == 1 && ((phase == PHASE_MARCH && t >= planeRetry) ||
+                           (phase == PHASE_SHADOW && (shadowT >= shadowRetry || shadowT >= exitRetry)));
 #else
   return false;
 #endif
@@ -651,6 +688,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   vec3 shadowDir = vec3(0.0);
   float lightDistance = 0.0, res = 1.0, shadowT = 0.0, lightShadow = 1.0;
   float shadowRetry = -1.0;  // the plane march's next test at shadowT >= shadowRetry (planeSteps)
+  float exitRetry = 3.0e38;  // the light exit's next test at shadowT >= exitRetry (lightInTheClear)
   int shadowSteps = 0;
   vec3 chainColor = vec3(0.0);
   // NOTE: a bound no chain reaches (each turn takes a step), so that the code after the loop
@@ -753,6 +791,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       if (uShadowMaxSteps > 0 && lightDistance > 0.0 && !(uUmbraExit == 1 && uDebugView != VIEW_SHADOW && lightUnseen(lights[light], n, shadowDir, dir, materials[matIndex]))) {
         phase = PHASE_SHADOW;
         shadowRetry = -1.0;
+        exitRetry = uLightExit == 1 ? -1.0 : 3.0e38;
       } else {  // a shadow ray of no steps
         lightShadow = max(res, uUmbra);
         phase = PHASE_LIGHT_END;
@@ -806,7 +845,19 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     // ray alone, not on the steps its group takes together): the plane march's test, where
     // the ray has come to it (the steps below stop for it).
 #ifdef SDF_PLANE_MARCH
-    if (planeTestDue(phase, t, shadowT, planeRetry, shadowRetry)) {
+    if (planeTestDue(phase, t, shadowT, planeRetry, shadowRetry, exitRetry)) {
+      bool marching = phase == PHASE_MARCH;
+      if (!marching && shadowT >= exitRetry) {
+        float retry;
+        if (lightInTheClear(p + n * uShadowOffset, shadowDir, shadowT, lightDistance, res, retry)) {
+          lightShadow = max(res, uUmbra);
+          phase = PHASE_LIGHT_END;
+          continue;  // to the next turn: no evaluation
+        }
+        exitRetry = retry;
+      }
+    }
+    if (planeTestDue(phase, t, shadowT, planeRetry, shadowRetry, 3.0e38)) {
       bool marching = phase == PHASE_MARCH;
       // One call for both rays (one copy of it in the program).
       bool hit;
@@ -907,7 +958,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
           phase = PHASE_LIGHT_END;
         }
       }
-    } while (STEP_AGAIN((phase == PHASE_MARCH || phase == PHASE_NORMAL || phase == PHASE_SHADOW) && !planeTestDue(phase, t, shadowT, planeRetry, shadowRetry)));
+    } while (STEP_AGAIN((phase == PHASE_MARCH || phase == PHASE_NORMAL || phase == PHASE_SHADOW) && !planeTestDue(phase, t, shadowT, planeRetry, shadowRetry, exitRetry)));
   }
   gChainCut = true;  // the loop above ends by a return, unless the driver cut it short
   return color;

@@ -866,6 +866,116 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
   }
 }
 
+// The light exit: a shadow ray ends, with the factor it has, once no later sample can lower its
+// estimate. The frame is the same to the bit as with every shadow ray marched to its end (the
+// light, the step limit or the umbra): soft and hard shadows, a point and a directional light,
+// the plane's own penumbra under a low light, reflections, every walk; and where the members'
+// distances are exact outside their boxes it takes fewer evaluations. Where some member's
+// distance is a bound that may be far below the true one (an ellipsoid: the gallery's and the
+// generated scenes'; a displacement divided by its Lipschitz factor and a twist: the showcase's;
+// a custom gyroid), its box is never clear (GpuMember::slack): without that, the exit would
+// drop the false penumbra that the march reads far from such a member (3.4% of the showcase's
+// colour components off by more than 3/255, the far floor lit where the march darkens it).
+TEST(Acceleration, TheLightExitKeepsTheShadowsWithFewerEvaluations) {
+  scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  thesis.settings.bounces = 2;
+  const scene::Scene gallery = scene::loadScene(test::sourcePath("scenes/gallery.json"));
+  const scene::Scene room = scene::loadScene(test::sourcePath("bench/scenes/room.json"));
+  const scene::Scene blended = scene::loadScene(test::sourcePath("bench/scenes/smooth_floor.json"));
+  const scene::Scene generated = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  const scene::Scene showcase = scene::loadScene(test::sourcePath("scenes/showcase.json"));
+  const scene::Scene custom = scene::loadScene(test::sourcePath("scenes/custom.json"));
+  // A low point light (the plane's own penumbra, k sigma below 1) and a sun.
+  const scene::Scene grazing = scene::parseScene(R"({
+    "camera": {"position": [0, 6, 14], "lookAt": [0, 0, 0]},
+    "lights": [{"type": "point", "position": [40, 1, -5]}],
+    "scene": {"type": "union", "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+      {"type": "sphere", "radius": 1, "translate": [0, 1, 0]},
+      {"type": "box", "halfSize": [0.5, 0.5, 0.5], "translate": [-3, 0.5, 2]}]}})", "grazing.json");
+  const scene::Scene sun = scene::parseScene(R"({
+    "camera": {"position": [0, 4, 12], "lookAt": [0, 0.5, 0]},
+    "lights": [{"type": "directional", "direction": [-0.4, 1, 0.3]}],
+    "scene": {"type": "union", "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+      {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [-1.5, 0.3, 0]},
+      {"type": "capsule", "a": [0, 0, 0], "b": [0, 2, 0], "radius": 0.4, "translate": [1.5, 0.4, -1]}]}})", "sun.json");
+  struct Case {
+    const char* name;
+    const scene::Scene* scene;
+    double evaluations;  // at most this share of the frame's without the exit
+    render::DebugView view = render::DebugView::Shaded;
+    render::ShadowMode shadows = render::ShadowMode::Soft;
+    bool treeWalk = false;
+  };
+  for (const Case c : {Case{"compiled walk, two bounces", &thesis, 0.96}, Case{"shadow view", &thesis, 0.96, render::DebugView::Shadow},
+                       Case{"hard shadows", &thesis, 0.96, render::DebugView::Shaded, render::ShadowMode::Hard},
+                       Case{"tree walk", &thesis, 0.96, render::DebugView::Shaded, render::ShadowMode::Soft, true},
+                       Case{"gallery (an ellipsoid)", &gallery, 1.0}, Case{"a room", &room, 0.7},
+                       Case{"smooth union with the floor", &blended, 0.8}, Case{"members' grid (ellipsoids)", &generated, 1.0},
+                       Case{"low light (the plane march's already)", &grazing, 1.0, render::DebugView::Shadow},
+                       Case{"sun", &sun, 0.2}, Case{"displaced and twisted", &showcase, 1.0}, Case{"custom gyroid", &custom, 1.0}}) {
+    SCOPED_TRACE(c.name);
+    scene::Scene s = *c.scene;
+    s.settings.view = c.view;
+    s.settings.shadows = c.shadows;
+    render::Acceleration on;
+    if (c.treeWalk) on.compiledWalk = on.grid = on.gridLarge = false;
+    render::Acceleration off = on;
+    off.lightExit = false;
+    const double t = c.scene == &thesis || c.scene == &custom || c.scene == &showcase ? 1.0 : 0.0;
+    const Rendered marched = renderWith(s, off, 96, 54, t);
+    const Rendered exited = renderWith(s, on, 96, 54, t);
+    ASSERT_TRUE(test::renderer().groundPlane().found);
+    EXPECT_EQ(exited.color, marched.color);
+    EXPECT_EQ(exited.surface, marched.surface);
+    EXPECT_EQ(exited.stats.meanStepsPerPixel, marched.stats.meanStepsPerPixel);
+    if (c.evaluations < 1.0) {
+      EXPECT_LT(exited.stats.meanEvaluationsPerPixel, c.evaluations * marched.stats.meanEvaluationsPerPixel);
+    } else {
+      EXPECT_LE(exited.stats.meanEvaluationsPerPixel, marched.stats.meanEvaluationsPerPixel);
+    }
+    std::printf("%s: %.2f -> %.2f evaluations a pixel\n", c.name, marched.stats.meanEvaluationsPerPixel,
+                exited.stats.meanEvaluationsPerPixel);
+  }
+}
+
+// GpuMember::slack in closed form: exact distances 0, a blend its radius (world units), a bound
+// that may be far below the true distance GroundPlane::kFar; a bin of the ground plane's boxes
+// takes its members' largest.
+TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
+  const scene::Scene s = scene::parseScene(R"({
+    "scene": {"type": "union", "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+      {"type": "sphere", "radius": 1, "translate": [0, 1, 0]},
+      {"type": "union", "children": [{"type": "box", "halfSize": [1, 1, 1]}, {"type": "torus", "majorRadius": 1, "minorRadius": 0.2}],
+       "translate": [4, 1, 0]},
+      {"type": "smoothUnion", "radius": 0.3, "scale": 2, "translate": [8, 1, 0], "children": [
+        {"type": "sphere", "radius": 1}, {"type": "sphere", "radius": 1, "translate": [1, 0, 0]}]},
+      {"type": "subtraction", "translate": [12, 1, 0], "children": [
+        {"type": "box", "halfSize": [1, 1, 1]}, {"type": "sphere", "radius": 1.2}]},
+      {"type": "ellipsoid", "radii": [1, 0.3, 0.5], "translate": [16, 1, 0]},
+      {"type": "twist", "rate": 1, "translate": [20, 1, 0], "children": [{"type": "box", "halfSize": [0.5, 1, 0.5]}]},
+      {"type": "intersection", "translate": [24, 1, 0], "children": [
+        {"type": "box", "halfSize": [1, 1, 1]}, {"type": "sphere", "radius": 1.3}]}]}})", "slack.json");
+  const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
+  // The plain union's box and torus are members of their own (the top-level union's).
+  ASSERT_EQ(gpu.members.size(), 9u);
+  const float expected[9] = {0.0f, 0.0f, 0.0f, 0.0f, 0.6f, 0.0f, render::GroundPlane::kFar, render::GroundPlane::kFar,
+                             render::GroundPlane::kFar};
+  for (size_t i = 0; i < 9; ++i) EXPECT_NEAR(gpu.members[i].slack, expected[i], 1e-6f) << i;
+  const render::GroundPlane ground = render::findGroundPlane(gpu);
+  ASSERT_TRUE(ground.found);
+  ASSERT_EQ(ground.boxCount, 8);  // one box a bounded member: they fit the slots
+  for (int b = 0; b < ground.boxCount; ++b) EXPECT_NEAR(ground.boxSlack[b], expected[b + 1], 1e-6f) << b;
+  // 300 generated members in 8 bins: each bin holds an ellipsoid.
+  const render::GpuScene many = render::flattenScene(scene::parseScene(scene::generateScene(300, 4), "generated.json"), 0.0,
+                                                     {.guards = true, .hierarchy = false});
+  const render::GroundPlane binned = render::findGroundPlane(many);
+  ASSERT_EQ(binned.boxCount, render::GroundPlane::kMaxBoxes);
+  for (int b = 0; b < binned.boxCount; ++b) EXPECT_EQ(binned.boxSlack[b], render::GroundPlane::kFar) << b;
+}
+
 // The ground plane of a top-level union of `members` (JSON, comma-separated) and a sphere of
 // radius 0.5 at (0, 4, -9).
 render::GroundPlane groundPlaneBeside(const std::string& members) {

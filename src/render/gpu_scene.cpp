@@ -135,6 +135,7 @@ class Flattener {
       m.lo = b.lo;
       m.hi = b.hi;
       if (node.type == NodeType::SmoothUnion) m.blend = blend_;
+      m.slack = memberSlack(out_.nodes, m.begin, m.end);
       out_.members.push_back(m);
     }
   }
@@ -753,6 +754,35 @@ bool wallBox(const GpuNode& node, glm::vec3& lo, glm::vec3& hi) {
 
 }  // namespace
 
+float memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::uint32_t end) {
+  float slack = 0.0f;
+  for (std::uint32_t i = begin; i < end; ++i) {
+    const GpuNode& n = nodes[i];
+    switch (n.header.x) {
+      case kOpEllipsoid:
+      case kOpMandelbulb:
+      case kOpCustom:
+      case kOpIntersection:
+      case kOpSmoothIntersection:
+      case kOpChamferIntersection:
+      case kOpRoundIntersection: return GroundPlane::kFar;
+      case kOpDomainBegin:
+        if (n.header.z == kDomainTwist || n.header.z == kDomainBend || n.header.z == kDomainDisplace) return GroundPlane::kFar;
+        break;
+      case kOpSmoothUnion:
+      case kOpSmoothSubtraction:
+      case kOpChamferUnion:
+      case kOpChamferSubtraction:
+      case kOpRoundUnion:
+      case kOpRoundSubtraction:
+      case kOpOnion:
+      case kOpRound: slack = std::max(slack, std::abs(n.p0.x)); break;
+      default: break;
+    }
+  }
+  return slack;
+}
+
 GroundPlane findGroundPlane(const GpuScene& gpu) {
   // NOTE: between the members lie only the unions that combine them and the guards of union
   // subtrees, whose boxes are their members' (a guard's value is no nearer than its box): so
@@ -764,6 +794,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   std::vector<std::uint32_t> planes;  // the one-record plane members
   // A smooth union member's other children: one more bounded box, grown by the blend radius.
   glm::vec3 blendLo(0.0f), blendHi(0.0f);
+  float blendSlack = 0.0f;
   bool blended = false;
   glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
   std::size_t bounded = 0;
@@ -784,6 +815,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
       planeRecord = m.blend.plane;
       blendLo = m.blend.lo - m.blend.radius;
       blendHi = m.blend.hi + m.blend.radius;
+      blendSlack = m.slack;
       blended = true;
       lo = glm::min(lo, blendLo);
       hi = glm::max(hi, blendHi);
@@ -816,8 +848,8 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   // Each bounded box: the bounded members', then a smooth union member's other children's.
   auto forEachBox = [&](const auto& visit) {
     for (const GpuMember& m : gpu.members)
-      if (m.bounded()) visit(glm::min(m.lo, m.hi), glm::max(m.lo, m.hi));
-    if (blended) visit(blendLo, blendHi);
+      if (m.bounded()) visit(glm::min(m.lo, m.hi), glm::max(m.lo, m.hi), m.slack);
+    if (blended) visit(blendLo, blendHi, blendSlack);
   };
   const GpuNode& node = gpu.nodes[planeRecord];
   out.plane = worldPlane(node);
@@ -833,9 +865,10 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   }
   const int slots = kMax - reserved;
   if (bounded <= static_cast<std::size_t>(slots)) {
-    forEachBox([&](glm::vec3 boxLo, glm::vec3 boxHi) {
+    forEachBox([&](glm::vec3 boxLo, glm::vec3 boxHi, float slack) {
       out.boxLo[out.boxCount] = boxLo;
       out.boxHi[out.boxCount] = boxHi;
+      out.boxSlack[out.boxCount] = slack;
       ++out.boxCount;
     });
     return out;
@@ -852,12 +885,15 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
     cuts[axis] *= 2;
   }
   std::array<glm::vec3, kMax> binLo, binHi;
+  std::array<float, kMax> binSlack;
+  binSlack.fill(0.0f);
   binLo.fill(glm::vec3(std::numeric_limits<float>::infinity()));
   binHi.fill(glm::vec3(-std::numeric_limits<float>::infinity()));
   const glm::vec3 scale = glm::vec3(cuts) / glm::max(extent, glm::vec3(1e-30f));
-  forEachBox([&](glm::vec3 mlo, glm::vec3 mhi) {
+  forEachBox([&](glm::vec3 mlo, glm::vec3 mhi, float slack) {
     const glm::ivec3 c = glm::clamp(glm::ivec3((0.5f * (mlo + mhi) - lo) * scale), glm::ivec3(0), cuts - 1);
     const int bin = (c.z * cuts.y + c.y) * cuts.x + c.x;
+    binSlack[bin] = std::max(binSlack[bin], slack);
     binLo[bin] = glm::min(binLo[bin], mlo);
     binHi[bin] = glm::max(binHi[bin], mhi);
   });
@@ -865,6 +901,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
     if (!(binLo[bin].x <= binHi[bin].x)) continue;  // empty
     out.boxLo[out.boxCount] = binLo[bin];
     out.boxHi[out.boxCount] = binHi[bin];
+    out.boxSlack[out.boxCount] = binSlack[bin];
     ++out.boxCount;
   }
   return out;

@@ -169,6 +169,13 @@ struct GpuMember {
     glm::vec3 lo{0.0f}, hi{0.0f};
   };
   Blend blend;
+  // How far below the distance to its box (lo, hi) the member's distance may be outside it
+  // (memberSlack): 0 where every record's distance is exact or no nearer than its box
+  // (primitives with exact distances, unions, morphs, subtractions, elongation, repetition,
+  // mirrors), the largest blend or rounding radius where there are blends; GroundPlane::kFar
+  // where some distance is a bound that may be far below the true one (an ellipsoid, the
+  // Mandelbulb, a custom function, twist, bend, displacement, an intersection's box).
+  float slack = 0.0f;
   // Whether its box is finite (a plane's is not).
   bool bounded() const {
     return std::isfinite(lo.x) && std::isfinite(lo.y) && std::isfinite(lo.z) && std::isfinite(hi.x) &&
@@ -240,7 +247,11 @@ struct GroundPlane {
   glm::vec3 lo{0.0f}, hi{0.0f};
   int boxCount = 0;
   std::array<glm::vec3, kMaxBoxes> boxLo{}, boxHi{};
+  // Per box the largest GpuMember::slack of its members (walls and cylinders: 0).
+  std::array<float, kMaxBoxes> boxSlack{};
 };
+// GpuMember::slack of the records [begin, end).
+float memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::uint32_t end);
 GroundPlane findGroundPlane(const GpuScene& gpu);
 // The same into `out`, whose record lists keep their memory: a rebuild per edit then touches
 // no fresh pages (at 100 000 primitives, tens of milliseconds of page faults on a VM).

@@ -106,6 +106,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   bounceQueueOff_ = off("RAYMARCH_BOUNCE_QUEUE");
   pixelQueueOff_ = off("RAYMARCH_PIXEL_QUEUE");
   planeMarchOff_ = off("RAYMARCH_PLANE_MARCH");
+  lightExitOff_ = off("RAYMARCH_LIGHT_EXIT");
   const char* passPrograms = std::getenv("RAYMARCH_PASS_PROGRAMS");
   passProgramsOn_ = passPrograms && std::string(passPrograms) == "on";
   llvmpipe_ = info.renderer.find("llvmpipe") != std::string::npos;
@@ -484,12 +485,15 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
       glUniform1i(u("uGridGlobals"), static_cast<GLint>(prepared_.grid.globals));
     }
     const GroundPlane& ground = prepared_.groundPlane;
-    glUniform1i(u("uPlaneOn"), acceleration_.planeMarch && !planeMarchOff_ && ground.found ? 1 : 0);
+    const bool planeOn = acceleration_.planeMarch && !planeMarchOff_ && ground.found;
+    glUniform1i(u("uPlaneOn"), planeOn ? 1 : 0);
+    glUniform1i(u("uLightExit"), planeOn && acceleration_.lightExit && !lightExitOff_ ? 1 : 0);
     glUniform4fv(u("uPlane"), 1, &ground.plane.x);
     glUniform1ui(u("uPlaneWord"), ground.word);
     glUniform1i(u("uPlaneBoxCount"), ground.boxCount);
     glUniform3fv(u("uPlaneBoxLo"), GroundPlane::kMaxBoxes, &ground.boxLo[0].x);
     glUniform3fv(u("uPlaneBoxHi"), GroundPlane::kMaxBoxes, &ground.boxHi[0].x);
+    glUniform1fv(u("uPlaneBoxSlack"), GroundPlane::kMaxBoxes, ground.boxSlack.data());
   };
 
   const GLuint zero = 0;

@@ -120,13 +120,22 @@ struct Acceleration {
   // hit clear of the boxes takes the plane's normal instead of six samples. The same steps
   // and hits in exact arithmetic (the image within rounding), with fewer evaluations.
   bool planeMarch = true;
-  static Acceleration none() { return {false, false, false, false, false, false, false, false, false, false, false}; }
+  // With the plane march: a shadow ray ends, lit by the estimate it has, once no later sample
+  // can lower that estimate (or be a hit): where the rest of the ray to the light keeps out of
+  // the other members' boxes grown by the distance res t / k that a sample's estimate k h / t
+  // needs to go below res (and by the box's GpuMember::slack), and the plane's distance stays
+  // above it. The same factor to the bit (what the whole march would give), in fewer steps: a
+  // shadow ray leaves a lit shape's box and ends, instead of stepping on to the light. A box
+  // whose members' distances may be bounds far below the true one (GpuMember::slack) is never
+  // clear, so that their penumbrae far from them stay as the march reads them.
+  bool lightExit = true;
+  static Acceleration none() { return {false, false, false, false, false, false, false, false, false, false, false, false}; }
   static Acceleration withGrid() {
     Acceleration a;
     a.grid = true;
     return a;
   }
-  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit || bounceQueue || pixelQueue || planeMarch; }
+  bool any() const { return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit || bounceQueue || pixelQueue || planeMarch || lightExit; }
 };
 
 // The scene size (primitives) from which the accelerated renderer uses the members' grid by
@@ -298,6 +307,7 @@ class Renderer {
   bool bounceQueueOff_ = false;  // RAYMARCH_BOUNCE_QUEUE=off
   bool pixelQueueOff_ = false;   // RAYMARCH_PIXEL_QUEUE=off
   bool planeMarchOff_ = false;   // RAYMARCH_PLANE_MARCH=off
+  bool lightExitOff_ = false;    // RAYMARCH_LIGHT_EXIT=off
   bool llvmpipe_ = false;        // the pixel queue's cap (its loop limit)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;

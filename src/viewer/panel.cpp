@@ -190,6 +190,7 @@ void Viewer::State::drawPanel() {
       changed |= ImGui::Checkbox("bounce queue (reflections in a pass of their own)", &parts.bounceQueue);
       changed |= ImGui::Checkbox("pixel queue (the next pixel as soon as a chain ends)", &parts.pixelQueue);
       changed |= ImGui::Checkbox("plane march (a ground plane's steps in closed form)", &parts.planeMarch);
+      changed |= ImGui::Checkbox("light exit (a shadow ray ends once nothing is near its way)", &parts.lightExit);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
       bool gridChanged = ImGui::Checkbox("members' grid (the default's sizes)", &parts.gridLarge);
