@@ -716,6 +716,16 @@ TEST(Acceleration, TheIndirectPassesSpreadPastTheGroupLimit) {
   }
 }
 
+// A light low over the floor: its shadow rays leave the plane at a grazing angle, where the
+// plane's own penumbra, k sigma, is below 1 (the factor darkens away from the light).
+constexpr const char* kLowLight = R"({
+  "camera": {"position": [0, 6, 14], "lookAt": [0, 0, 0]},
+  "lights": [{"type": "point", "position": [40, 1, -5]}],
+  "scene": {"type": "union", "children": [
+    {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+    {"type": "sphere", "radius": 1, "translate": [0, 1, 0]},
+    {"type": "box", "halfSize": [0.5, 0.5, 0.5], "translate": [-3, 0.5, 2]}]}})";
+
 // The plane march (Acceleration::planeMarch): above a ground plane, the steps of a ray that
 // fall short of its first stretch near another member's box (grown by the plane's distance
 // there) are taken in closed form, to the march's end where that comes first, and hits clear
@@ -776,15 +786,7 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
   };
   scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   thesis.settings.bounces = 2;
-  // A light low over the floor: its shadow rays leave the plane at a grazing angle, where the
-  // plane's own penumbra, k sigma, is below 1 (the factor darkens away from the light).
-  const scene::Scene grazing = scene::parseScene(R"({
-    "camera": {"position": [0, 6, 14], "lookAt": [0, 0, 0]},
-    "lights": [{"type": "point", "position": [40, 1, -5]}],
-    "scene": {"type": "union", "children": [
-      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
-      {"type": "sphere", "radius": 1, "translate": [0, 1, 0]},
-      {"type": "box", "halfSize": [0.5, 0.5, 0.5], "translate": [-3, 0.5, 2]}]}})", "grazing.json");
+  const scene::Scene grazing = scene::parseScene(kLowLight, "grazing.json");
   // bench/scenes: members far apart over the floor (the rays between them clear of each
   // member's box, not of the box of them all); a floor that two shapes melt into (a smooth
   // union member) beside a torus; a room (floor, ceiling, three walls along the world axes).
@@ -885,14 +887,8 @@ TEST(Acceleration, TheLightExitKeepsTheShadowsWithFewerEvaluations) {
   const scene::Scene generated = scene::parseScene(scene::generateScene(300, 4), "generated.json");
   const scene::Scene showcase = scene::loadScene(test::sourcePath("scenes/showcase.json"));
   const scene::Scene custom = scene::loadScene(test::sourcePath("scenes/custom.json"));
-  // A low point light (the plane's own penumbra, k sigma below 1) and a sun.
-  const scene::Scene grazing = scene::parseScene(R"({
-    "camera": {"position": [0, 6, 14], "lookAt": [0, 0, 0]},
-    "lights": [{"type": "point", "position": [40, 1, -5]}],
-    "scene": {"type": "union", "children": [
-      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
-      {"type": "sphere", "radius": 1, "translate": [0, 1, 0]},
-      {"type": "box", "halfSize": [0.5, 0.5, 0.5], "translate": [-3, 0.5, 2]}]}})", "grazing.json");
+  // A low point light (kLowLight) and a sun.
+  const scene::Scene grazing = scene::parseScene(kLowLight, "grazing.json");
   const scene::Scene sun = scene::parseScene(R"({
     "camera": {"position": [0, 4, 12], "lookAt": [0, 0.5, 0]},
     "lights": [{"type": "directional", "direction": [-0.4, 1, 0.3]}],
