@@ -512,8 +512,9 @@ void planeZone(vec3 o, vec3 v, float D, float E, float t0, float t1, bool slack,
 // max(t', 1): both within g(t') = uHitEpsilon + e t', e = max(res / k, uHitEpsilon) (hard
 // shadows: e = uHitEpsilon, res 1). So where the ray keeps out of every box grown by g and by
 // its slack (planeZone: how far below its box's distance its members' may be; huge where one
-// is a bound that may be far below the true distance, a twist's or a displacement's) up to the light, and the plane's distance D + E t' is at least g at t and at the
-// light (their difference is linear in t', so between them too), no sample can. `retry`: the
+// is a bound that may be far below the true distance, a twist's or a displacement's) up to
+// the light, and the plane's distance D + E t' is at least g at t and at the light (their
+// difference is linear in t', so between them too), no sample can. `retry`: the
 // next t where the test may pass (past the first stretch in a box, or where the plane's
 // distance comes to g); 3e38: never.
 bool lightInTheClear(vec3 o, vec3 v, float t, float limit, float res, out float retry) {
@@ -845,17 +846,15 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     // ray alone, not on the steps its group takes together): the plane march's test, where
     // the ray has come to it (the steps below stop for it).
 #ifdef SDF_PLANE_MARCH
-    if (planeTestDue(phase, t, shadowT, planeRetry, shadowRetry, exitRetry)) {
-      bool marching = phase == PHASE_MARCH;
-      if (!marching && shadowT >= exitRetry) {
-        float retry;
-        if (lightInTheClear(p + n * uShadowOffset, shadowDir, shadowT, lightDistance, res, retry)) {
-          lightShadow = max(res, uUmbra);
-          phase = PHASE_LIGHT_END;
-          continue;  // to the next turn: no evaluation
-        }
-        exitRetry = retry;
+    // The light exit's test first (exitRetry is 3e38 without it), then the plane march's.
+    if (phase == PHASE_SHADOW && shadowT >= exitRetry) {
+      float retry;
+      if (lightInTheClear(p + n * uShadowOffset, shadowDir, shadowT, lightDistance, res, retry)) {
+        lightShadow = max(res, uUmbra);
+        phase = PHASE_LIGHT_END;
+        continue;  // to the next turn: no evaluation
       }
+      exitRetry = retry;
     }
     if (planeTestDue(phase, t, shadowT, planeRetry, shadowRetry, 3.0e38)) {
       bool marching = phase == PHASE_MARCH;
