@@ -462,9 +462,10 @@ uniform uint uPlaneWord;
 uniform int uPlaneBoxCount;
 uniform vec3 uPlaneBoxLo[PLANE_MAX_BOXES];
 uniform vec3 uPlaneBoxHi[PLANE_MAX_BOXES];
-// How far below its box's distance a member's distance may be outside it (GpuMember::slack):
-// the light exit grows each box by it too.
+// How far below its box's distance a member's distance f may be outside it (GpuMember::slack
+// and stretch: f >= (dist - slack) / stretch): the light exit grows box i by stretch g + slack.
 uniform float uPlaneBoxSlack[PLANE_MAX_BOXES];
+uniform float uPlaneBoxStretch[PLANE_MAX_BOXES];
 uniform int uLightExit;  // render::Acceleration::lightExit (with uPlaneOn): lightInTheClear
 
 // Whether the point p is inside one of the other members' boxes grown by `grow` in each axis.
@@ -479,7 +480,7 @@ bool planeBoxHolds(vec3 p, float grow) {
 // in each axis by the plane's distance there, D + E t (outside it a point is at least that
 // far from each of the box's members). Inside box i means a t + b >= 0 for six lines in t:
 // x + D + E t >= lo and hi + D + E t >= x on each axis. enter = 3e38 where there is none.
-// `slack`: each box grown by its uPlaneBoxSlack too (the light exit).
+// `slack`: box i grown by uPlaneBoxStretch[i] (D + E t) + uPlaneBoxSlack[i] instead (the light exit).
 void planeZone(vec3 o, vec3 v, float D, float E, float t0, float t1, bool slack, out float enter, out float leave) {
   enter = 3.0e38;
   leave = 3.0e38;
@@ -492,10 +493,23 @@ void planeZone(vec3 o, vec3 v, float D, float E, float t0, float t1, bool slack,
   // The lines' roots -b / a: (lo - o - D) / a1 and (o - hi - D) / a2.
   vec3 k1 = (o + D) * inv1, k2 = (o - D) * inv2;
   for (int i = 0; i < uPlaneBoxCount; ++i) {
-    float s = slack ? uPlaneBoxSlack[i] : 0.0;
-    vec3 r1 = uPlaneBoxLo[i] * inv1 - k1 - s * inv1, r2 = k2 - uPlaneBoxHi[i] * inv2 - s * inv2;
-    vec3 lo = max(mix(vec3(-3.0e38), r1, up1), mix(vec3(-3.0e38), r2, up2));
-    vec3 hi = min(mix(r1, vec3(3.0e38), up1), mix(r2, vec3(3.0e38), up2));
+    vec3 i1 = inv1, i2 = inv2, c1 = k1, c2 = k2;
+    bvec3 u1 = up1, u2 = up2;
+    if (slack) {  // this box's growth: m (D + E t) + s
+      float m = uPlaneBoxStretch[i], Di = m * D + uPlaneBoxSlack[i];
+      vec3 b1 = v + m * E, b2 = m * E - v;
+      b1 = mix(b1, vec3(1e-20), equal(b1, vec3(0.0)));
+      b2 = mix(b2, vec3(1e-20), equal(b2, vec3(0.0)));
+      i1 = 1.0 / b1;
+      i2 = 1.0 / b2;
+      u1 = greaterThan(b1, vec3(0.0));
+      u2 = greaterThan(b2, vec3(0.0));
+      c1 = (o + Di) * i1;
+      c2 = (o - Di) * i2;
+    }
+    vec3 r1 = uPlaneBoxLo[i] * i1 - c1, r2 = c2 - uPlaneBoxHi[i] * i2;
+    vec3 lo = max(mix(vec3(-3.0e38), r1, u1), mix(vec3(-3.0e38), r2, u2));
+    vec3 hi = min(mix(r1, vec3(3.0e38), u1), mix(r2, vec3(3.0e38), u2));
     float from = max(max(max(lo.x, lo.y), lo.z), t0), to = min(min(min(hi.x, hi.y), hi.z), t1);
     if (from <= to && from < enter) {
       enter = from;

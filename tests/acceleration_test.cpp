@@ -871,13 +871,13 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
 // The light exit: a shadow ray ends, with the factor it has, once no later sample can lower its
 // estimate. The frame is the same to the bit as with every shadow ray marched to its end (the
 // light, the step limit or the umbra): soft and hard shadows, a point and a directional light,
-// the plane's own penumbra under a low light, reflections, every walk; and where the members'
-// distances are exact outside their boxes it takes fewer evaluations. Where some member's
-// distance is a bound that may be far below the true one (an ellipsoid: the gallery's and the
-// generated scenes'; a displacement divided by its Lipschitz factor and a twist: the showcase's;
-// a custom gyroid), its box is never clear (GpuMember::slack): without that, the exit would
-// drop the false penumbra that the march reads far from such a member (3.4% of the showcase's
-// colour components off by more than 3/255, the far floor lit where the march darkens it).
+// the plane's own penumbra under a low light, reflections, every walk, blends and ellipsoids
+// (their boxes grown by GpuMember::slack and stretch: the gallery, the generated scenes); and
+// it takes fewer evaluations. Where some member's distance is a bound that may be far below
+// the true one (a displacement divided by its Lipschitz factor and a twist: the showcase's; a
+// custom gyroid), its box is never clear: without that, the exit would drop the false penumbra
+// that the march reads far from such a member (3.4% of the showcase's colour components off
+// by more than 3/255, the far floor lit where the march darkens it).
 TEST(Acceleration, TheLightExitKeepsTheShadowsWithFewerEvaluations) {
   scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   thesis.settings.bounces = 2;
@@ -907,8 +907,8 @@ TEST(Acceleration, TheLightExitKeepsTheShadowsWithFewerEvaluations) {
   for (const Case c : {Case{"compiled walk, two bounces", &thesis, 0.96}, Case{"shadow view", &thesis, 0.96, render::DebugView::Shadow},
                        Case{"hard shadows", &thesis, 0.96, render::DebugView::Shaded, render::ShadowMode::Hard},
                        Case{"tree walk", &thesis, 0.96, render::DebugView::Shaded, render::ShadowMode::Soft, true},
-                       Case{"gallery (an ellipsoid)", &gallery, 1.0}, Case{"a room", &room, 0.7},
-                       Case{"smooth union with the floor", &blended, 0.8}, Case{"members' grid (ellipsoids)", &generated, 1.0},
+                       Case{"gallery", &gallery, 0.8}, Case{"a room", &room, 0.7},
+                       Case{"smooth union with the floor", &blended, 0.8}, Case{"members' grid", &generated, 0.9},
                        Case{"low light (the plane march's already)", &grazing, 1.0, render::DebugView::Shadow},
                        Case{"sun", &sun, 0.2}, Case{"displaced and twisted", &showcase, 1.0}, Case{"custom gyroid", &custom, 1.0}}) {
     SCOPED_TRACE(c.name);
@@ -936,9 +936,10 @@ TEST(Acceleration, TheLightExitKeepsTheShadowsWithFewerEvaluations) {
   }
 }
 
-// GpuMember::slack in closed form: exact distances 0, a blend its radius (world units), a bound
-// that may be far below the true distance GroundPlane::kFar; a bin of the ground plane's boxes
-// takes its members' largest.
+// GpuMember::slack and stretch in closed form: exact distances 0 and 1, a blend its radius
+// (world units), an ellipsoid r_max / r_min and r_max - r_min (padded), a bound that may be far
+// below the true distance slack GroundPlane::kFar; a bin of the ground plane's boxes takes its
+// members' largest.
 TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
   const scene::Scene s = scene::parseScene(R"({
     "scene": {"type": "union", "children": [
@@ -957,19 +958,32 @@ TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
   const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
   // The plain union's box and torus are members of their own (the top-level union's).
   ASSERT_EQ(gpu.members.size(), 9u);
-  const float expected[9] = {0.0f, 0.0f, 0.0f, 0.0f, 0.6f, 0.0f, render::GroundPlane::kFar, render::GroundPlane::kFar,
-                             render::GroundPlane::kFar};
-  for (size_t i = 0; i < 9; ++i) EXPECT_NEAR(gpu.members[i].slack, expected[i], 1e-6f) << i;
+  const float far = render::GroundPlane::kFar;
+  const float expected[9] = {0.0f, 0.0f, 0.0f, 0.0f, 0.6f, 0.0f, 0.7f, far, far};
+  const float stretched[9] = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f / 0.3f, 1.0f, 1.0f};
+  for (size_t i = 0; i < 9; ++i) {
+    EXPECT_NEAR(gpu.members[i].slack, expected[i], 1e-4f * (1.0f + expected[i])) << i;
+    EXPECT_NEAR(gpu.members[i].stretch, stretched[i], 1e-4f) << i;
+  }
   const render::GroundPlane ground = render::findGroundPlane(gpu);
   ASSERT_TRUE(ground.found);
   ASSERT_EQ(ground.boxCount, 8);  // one box a bounded member: they fit the slots
-  for (int b = 0; b < ground.boxCount; ++b) EXPECT_NEAR(ground.boxSlack[b], expected[b + 1], 1e-6f) << b;
-  // 300 generated members in 8 bins: each bin holds an ellipsoid.
+  for (int b = 0; b < ground.boxCount; ++b) {
+    EXPECT_NEAR(ground.boxSlack[b], expected[b + 1], 1e-4f * (1.0f + expected[b + 1])) << b;
+    EXPECT_NEAR(ground.boxStretch[b], stretched[b + 1], 1e-4f) << b;
+  }
+  // The padding: never below the closed form.
+  EXPECT_GE(gpu.members[6].stretch, 1.0f / 0.3f);
+  EXPECT_GE(gpu.members[6].slack, 0.7f);
+  // 300 generated members in 8 bins: each bin holds an ellipsoid and smooth clusters.
   const render::GpuScene many = render::flattenScene(scene::parseScene(scene::generateScene(300, 4), "generated.json"), 0.0,
                                                      {.guards = true, .hierarchy = false});
   const render::GroundPlane binned = render::findGroundPlane(many);
   ASSERT_EQ(binned.boxCount, render::GroundPlane::kMaxBoxes);
-  for (int b = 0; b < binned.boxCount; ++b) EXPECT_EQ(binned.boxSlack[b], render::GroundPlane::kFar) << b;
+  for (int b = 0; b < binned.boxCount; ++b) {
+    EXPECT_GT(binned.boxStretch[b], 1.0f) << b;
+    EXPECT_LT(binned.boxSlack[b], 10.0f) << b;
+  }
 }
 
 // The ground plane of a top-level union of `members` (JSON, comma-separated) and a sphere of

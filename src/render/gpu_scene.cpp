@@ -135,7 +135,7 @@ class Flattener {
       m.lo = b.lo;
       m.hi = b.hi;
       if (node.type == NodeType::SmoothUnion) m.blend = blend_;
-      m.slack = memberSlack(out_.nodes, m.begin, m.end);
+      memberSlack(out_.nodes, m.begin, m.end, m.slack, m.stretch);
       out_.members.push_back(m);
     }
   }
@@ -754,21 +754,36 @@ bool wallBox(const GpuNode& node, glm::vec3& lo, glm::vec3& hi) {
 
 }  // namespace
 
-float memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::uint32_t end) {
-  float slack = 0.0f;
+void memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::uint32_t end, float& slack, float& stretch) {
+  // f >= (dist - ellipsoids) / stretch - blends, so f >= (dist - slack) / stretch with slack =
+  // ellipsoids + stretch blends.
+  float blends = 0.0f, ellipsoids = 0.0f;
+  slack = GroundPlane::kFar;
+  stretch = 1.0f;
+  int domains = 0;  // an ellipsoid's record's scale is its world one outside domains only
   for (std::uint32_t i = begin; i < end; ++i) {
     const GpuNode& n = nodes[i];
     switch (n.header.x) {
-      case kOpEllipsoid:
+      case kOpEllipsoid: {
+        if (domains > 0) return;
+        // NOTE: padded, so that rounding never takes a bound above the distance.
+        const float rMin = std::min({n.p0.x, n.p0.y, n.p0.z}), rMax = std::max({n.p0.x, n.p0.y, n.p0.z});
+        if (!(rMin > 0.0f)) return;
+        stretch = std::max(stretch, rMax / rMin * (1.0f + 1e-5f));
+        ellipsoids = std::max(ellipsoids, (rMax - rMin) * std::abs(n.extra.x) * (1.0f + 1e-5f) + 1e-6f);
+        break;
+      }
       case kOpMandelbulb:
       case kOpCustom:
       case kOpIntersection:
       case kOpSmoothIntersection:
       case kOpChamferIntersection:
-      case kOpRoundIntersection: return GroundPlane::kFar;
+      case kOpRoundIntersection: return;
       case kOpDomainBegin:
-        if (n.header.z == kDomainTwist || n.header.z == kDomainBend || n.header.z == kDomainDisplace) return GroundPlane::kFar;
+        if (n.header.z == kDomainTwist || n.header.z == kDomainBend || n.header.z == kDomainDisplace) return;
+        ++domains;
         break;
+      case kOpDomainEnd: --domains; break;
       case kOpSmoothUnion:
       case kOpSmoothSubtraction:
       case kOpChamferUnion:
@@ -776,11 +791,11 @@ float memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::u
       case kOpRoundUnion:
       case kOpRoundSubtraction:
       case kOpOnion:
-      case kOpRound: slack = std::max(slack, std::abs(n.p0.x)); break;
+      case kOpRound: blends = std::max(blends, std::abs(n.p0.x)); break;
       default: break;
     }
   }
-  return slack;
+  slack = ellipsoids + stretch * blends;
 }
 
 GroundPlane findGroundPlane(const GpuScene& gpu) {
@@ -794,7 +809,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   std::vector<std::uint32_t> planes;  // the one-record plane members
   // A smooth union member's other children: one more bounded box, grown by the blend radius.
   glm::vec3 blendLo(0.0f), blendHi(0.0f);
-  float blendSlack = 0.0f;
+  float blendSlack = 0.0f, blendStretch = 1.0f;
   bool blended = false;
   glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
   std::size_t bounded = 0;
@@ -816,6 +831,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
       blendLo = m.blend.lo - m.blend.radius;
       blendHi = m.blend.hi + m.blend.radius;
       blendSlack = m.slack;
+      blendStretch = m.stretch;
       blended = true;
       lo = glm::min(lo, blendLo);
       hi = glm::max(hi, blendHi);
@@ -848,8 +864,8 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   // Each bounded box: the bounded members', then a smooth union member's other children's.
   auto forEachBox = [&](const auto& visit) {
     for (const GpuMember& m : gpu.members)
-      if (m.bounded()) visit(glm::min(m.lo, m.hi), glm::max(m.lo, m.hi), m.slack);
-    if (blended) visit(blendLo, blendHi, blendSlack);
+      if (m.bounded()) visit(glm::min(m.lo, m.hi), glm::max(m.lo, m.hi), m.slack, m.stretch);
+    if (blended) visit(blendLo, blendHi, blendSlack, blendStretch);
   };
   const GpuNode& node = gpu.nodes[planeRecord];
   out.plane = worldPlane(node);
@@ -865,10 +881,11 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   }
   const int slots = kMax - reserved;
   if (bounded <= static_cast<std::size_t>(slots)) {
-    forEachBox([&](glm::vec3 boxLo, glm::vec3 boxHi, float slack) {
+    forEachBox([&](glm::vec3 boxLo, glm::vec3 boxHi, float slack, float stretch) {
       out.boxLo[out.boxCount] = boxLo;
       out.boxHi[out.boxCount] = boxHi;
       out.boxSlack[out.boxCount] = slack;
+      out.boxStretch[out.boxCount] = stretch;
       ++out.boxCount;
     });
     return out;
@@ -885,15 +902,17 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
     cuts[axis] *= 2;
   }
   std::array<glm::vec3, kMax> binLo, binHi;
-  std::array<float, kMax> binSlack;
+  std::array<float, kMax> binSlack, binStretch;
   binSlack.fill(0.0f);
+  binStretch.fill(1.0f);
   binLo.fill(glm::vec3(std::numeric_limits<float>::infinity()));
   binHi.fill(glm::vec3(-std::numeric_limits<float>::infinity()));
   const glm::vec3 scale = glm::vec3(cuts) / glm::max(extent, glm::vec3(1e-30f));
-  forEachBox([&](glm::vec3 mlo, glm::vec3 mhi, float slack) {
+  forEachBox([&](glm::vec3 mlo, glm::vec3 mhi, float slack, float stretch) {
     const glm::ivec3 c = glm::clamp(glm::ivec3((0.5f * (mlo + mhi) - lo) * scale), glm::ivec3(0), cuts - 1);
     const int bin = (c.z * cuts.y + c.y) * cuts.x + c.x;
     binSlack[bin] = std::max(binSlack[bin], slack);
+    binStretch[bin] = std::max(binStretch[bin], stretch);
     binLo[bin] = glm::min(binLo[bin], mlo);
     binHi[bin] = glm::max(binHi[bin], mhi);
   });
@@ -902,6 +921,7 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
     out.boxLo[out.boxCount] = binLo[bin];
     out.boxHi[out.boxCount] = binHi[bin];
     out.boxSlack[out.boxCount] = binSlack[bin];
+    out.boxStretch[out.boxCount] = binStretch[bin];
     ++out.boxCount;
   }
   return out;

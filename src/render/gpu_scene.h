@@ -169,13 +169,17 @@ struct GpuMember {
     glm::vec3 lo{0.0f}, hi{0.0f};
   };
   Blend blend;
-  // How far below the distance to its box (lo, hi) the member's distance may be outside it
-  // (memberSlack): 0 where every record's distance is exact or no nearer than its box
-  // (primitives with exact distances, unions, morphs, subtractions, elongation, repetition,
-  // mirrors), the largest blend or rounding radius where there are blends; GroundPlane::kFar
-  // where some distance is a bound that may be far below the true one (an ellipsoid, the
-  // Mandelbulb, a custom function, twist, bend, displacement, an intersection's box).
+  // How far below the distance to its box (lo, hi) the member's distance f may be outside it
+  // (memberSlack): f >= (dist - slack) / stretch. slack 0 and stretch 1 where every record's
+  // distance is exact or no nearer than its box (primitives with exact distances, unions,
+  // morphs, subtractions, elongation, repetition, mirrors); a blend or rounding radius k adds
+  // stretch k; an ellipsoid (whose bound k0 (k0 - 1) / k1 is at least c |box distance| -
+  // r_min (1 - c), c = r_min / r_max: k1 <= k0 / r_min, k0 >= |p| / r_max) stretches by
+  // r_max / r_min and adds r_max - r_min; GroundPlane::kFar where some distance is a bound
+  // that may be far below the true one (the Mandelbulb, a custom function, twist, bend,
+  // displacement, an intersection's box).
   float slack = 0.0f;
+  float stretch = 1.0f;
   // Whether its box is finite (a plane's is not).
   bool bounded() const {
     return std::isfinite(lo.x) && std::isfinite(lo.y) && std::isfinite(lo.z) && std::isfinite(hi.x) &&
@@ -247,11 +251,12 @@ struct GroundPlane {
   glm::vec3 lo{0.0f}, hi{0.0f};
   int boxCount = 0;
   std::array<glm::vec3, kMaxBoxes> boxLo{}, boxHi{};
-  // Per box the largest GpuMember::slack of its members (walls and cylinders: 0).
+  // Per box the largest GpuMember::slack and stretch of its members (walls and cylinders: 0, 1).
   std::array<float, kMaxBoxes> boxSlack{};
+  std::array<float, kMaxBoxes> boxStretch{1, 1, 1, 1, 1, 1, 1, 1};
 };
-// GpuMember::slack of the records [begin, end).
-float memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::uint32_t end);
+// GpuMember::slack and stretch of the records [begin, end).
+void memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::uint32_t end, float& slack, float& stretch);
 GroundPlane findGroundPlane(const GpuScene& gpu);
 // The same into `out`, whose record lists keep their memory: a rebuild per edit then touches
 // no fresh pages (at 100 000 primitives, tens of milliseconds of page faults on a VM).

@@ -494,6 +494,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUniform3fv(u("uPlaneBoxLo"), GroundPlane::kMaxBoxes, &ground.boxLo[0].x);
     glUniform3fv(u("uPlaneBoxHi"), GroundPlane::kMaxBoxes, &ground.boxHi[0].x);
     glUniform1fv(u("uPlaneBoxSlack"), GroundPlane::kMaxBoxes, ground.boxSlack.data());
+    glUniform1fv(u("uPlaneBoxStretch"), GroundPlane::kMaxBoxes, ground.boxStretch.data());
   };
 
   const GLuint zero = 0;
