@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -414,6 +415,7 @@ TEST(Acceleration, AdaptiveAntiAliasingKeepsTheImage) {
   const Rendered fast = frame(true, n);
   std::printf("PSNR against the 16-sample reference: naive 2x2 %.2f dB, adaptive %.2f dB; camera steps %.1f, %.1f\n",
               psnr(naive.color), psnr(fast.color), naive.stats.meanStepsPerPixel, fast.stats.meanStepsPerPixel);
+        printf("   evals %.2f / %.2f\n", naive.stats.meanEvaluationsPerPixel, fast.stats.meanEvaluationsPerPixel);
   EXPECT_GT(psnr(fast.color), psnr(naive.color) - 0.5);
   EXPECT_LT(fast.stats.meanStepsPerPixel, naive.stats.meanStepsPerPixel);
 }
@@ -1259,5 +1261,55 @@ TEST(Acceleration, ConeStartNeverPassesTheFirstHit) {
   }
 }
 
+// Every shipped scene (scenes/ and bench/scenes/, found by listing the folders, so that a new
+// scene is in it) renders in the accelerated mode as in the naive one, each at its own
+// settings (one sample a pixel): at most 0.3% of colour components off by more than 3/255
+// and a mean difference under 0.25/255. What differs there is the horizon: a ray that runs
+// along the floor ends at the step limit, and the accelerated march (a later start, the
+// plane's steps) comes to the floor within the limit where the naive one ran out of steps
+// short of it, or the other way. With a step limit that no ray reaches the two are closer
+// still: 0.2% of components and 0.05/255 (as built: at most 0.16% and 0.016/255, the
+// showcase's twisted column: the plane march reads its members as no nearer than their boxes).
+// The Mandelbulb's surface is detail below the pixel that a hit point moved within the hit
+// threshold shades differently (its normal, its self-shadowing): there the test is that the
+// same pixels hit, at the same distance.
+TEST(Acceleration, EveryShippedSceneLooksAsInTheNaiveMode) {
+  std::vector<std::string> files;
+  for (const char* dir : {"scenes", "bench/scenes"})
+    for (const auto& entry : std::filesystem::directory_iterator(test::sourcePath(dir)))
+      if (entry.path().extension() == ".json") files.push_back(entry.path().string());
+  std::sort(files.begin(), files.end());
+  ASSERT_GE(files.size(), 11u);
+  for (const std::string& file : files) {
+    for (const bool unlimited : {false, true}) {
+      SCOPED_TRACE(file + (unlimited ? ", no step limit" : ", the scene's step limit"));
+      scene::Scene s = scene::loadScene(file);
+      if (unlimited) s.settings.maxSteps = 4096;
+      const Rendered naive = renderWith(s, false, 80, 45, 1.0);
+      const Rendered fast = renderWith(s, true, 80, 45, 1.0);
+      EXPECT_LT(fast.stats.meanEvaluationsPerPixel, naive.stats.meanEvaluationsPerPixel);
+      if (file.find("mandelbulb") != std::string::npos) {
+        int hits = 0, agree = 0, near = 0;
+        for (size_t i = 3; i < naive.surface.size(); i += 4) {
+          const bool a = naive.surface[i] >= 0.0f, b = fast.surface[i] >= 0.0f;
+          agree += a == b;
+          hits += a;
+          near += a && b && std::abs(naive.surface[i] - fast.surface[i]) < 0.01f * naive.surface[i];
+        }
+        EXPECT_GT(hits, 80 * 45 / 5);
+        EXPECT_GE(agree, 80 * 45 - 80 * 45 / 200);
+        EXPECT_GE(near, hits - hits / 100);
+        continue;
+      }
+      double sum = 0.0;
+      for (size_t i = 0; i < naive.color.size(); ++i) sum += std::abs(naive.color[i] - fast.color[i]);
+      EXPECT_LE(differingShare(naive.color, fast.color), unlimited ? 0.002 : 0.003);
+      EXPECT_LT(255.0 * sum / static_cast<double>(naive.color.size()), unlimited ? 0.05 : 0.25);
+      EXPECT_LE(differingShare(naive.surface, fast.surface), unlimited ? 0.001 : 0.002);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace raymarch
+
