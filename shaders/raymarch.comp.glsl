@@ -526,7 +526,7 @@ void planeZone(vec3 o, vec3 v, float D, float E, float t0, float t1, bool slack,
 // max(t', 1): both within g(t') = uHitEpsilon + e t', e = max(res / k, uHitEpsilon) (hard
 // shadows: e = uHitEpsilon, res 1). So where the ray keeps out of every box grown by g and by
 // its slack (planeZone: how far below its box's distance its members' may be; huge where one
-// is a bound that may be far below the true distance, a twist's or a displacement's) up to
+// is an estimate with no such bound, a custom function's or the Mandelbulb's) up to
 // the light, and the plane's distance D + E t' is at least g at t and at the light (their
 // difference is linear in t', so between them too), no sample can. `retry`: the
 // next t where the test may pass (past the first stretch in a box, or where the plane's

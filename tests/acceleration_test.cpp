@@ -898,6 +898,7 @@ TEST(Acceleration, TheLightExitKeepsTheShadowsWithFewerEvaluations) {
       {"type": "plane", "normal": [0, 1, 0], "offset": 0},
       {"type": "torus", "majorRadius": 1, "minorRadius": 0.3, "translate": [-1.5, 0.3, 0]},
       {"type": "capsule", "a": [0, 0, 0], "b": [0, 2, 0], "radius": 0.4, "translate": [1.5, 0.4, -1]}]}})", "sun.json");
+  const scene::Scene csg = scene::loadScene(test::sourcePath("scenes/csg.json"));
   struct Case {
     const char* name;
     const scene::Scene* scene;
@@ -912,7 +913,8 @@ TEST(Acceleration, TheLightExitKeepsTheShadowsWithFewerEvaluations) {
                        Case{"gallery", &gallery, 0.8}, Case{"a room", &room, 0.7},
                        Case{"smooth union with the floor", &blended, 0.8}, Case{"members' grid", &generated, 0.9},
                        Case{"low light (the plane march's already)", &grazing, 1.0, render::DebugView::Shadow},
-                       Case{"sun", &sun, 0.2}, Case{"displaced and twisted", &showcase, 1.0}, Case{"custom gyroid", &custom, 1.0}}) {
+                       Case{"sun", &sun, 0.2}, Case{"displaced and twisted", &showcase, 0.8}, Case{"custom gyroid", &custom, 1.0},
+                       Case{"intersections (csg)", &csg, 0.9}}) {
     SCOPED_TRACE(c.name);
     scene::Scene s = *c.scene;
     s.settings.view = c.view;
@@ -961,8 +963,11 @@ TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
   // The plain union's box and torus are members of their own (the top-level union's).
   ASSERT_EQ(gpu.members.size(), 9u);
   const float far = render::GroundPlane::kFar;
-  const float expected[9] = {0.0f, 0.0f, 0.0f, 0.0f, 0.6f, 0.0f, 0.7f, far, far};
-  const float stretched[9] = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f / 0.3f, 1.0f, 1.0f};
+  // The smooth union none (it lowers the minimum by up to k / 4 and its box is grown by
+  // k / 4); the twist none (its value is at least the distance to the cylinder holding its
+  // child); the intersection sqrt(3).
+  const float expected[9] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.7f, 0.0f, 0.0f};
+  const float stretched[9] = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f / 0.3f, 1.0f, std::sqrt(3.0f)};
   for (size_t i = 0; i < 9; ++i) {
     EXPECT_NEAR(gpu.members[i].slack, expected[i], 1e-4f * (1.0f + expected[i])) << i;
     EXPECT_NEAR(gpu.members[i].stretch, stretched[i], 1e-4f) << i;
@@ -977,6 +982,34 @@ TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
   // The padding: never below the closed form.
   EXPECT_GE(gpu.members[6].stretch, 1.0f / 0.3f);
   EXPECT_GE(gpu.members[6].slack, 0.7f);
+  // Nested: an ellipsoid in a smooth union (its slack, then (m - 1) k / 4), in a domain scaled
+  // by 2 (the slack scaled); a displacement (A = 0.1, L = 0.5) of a chamfer union (r / sqrt(2)
+  // less the box's r / 2, and sqrt(2)); an intersection of an intersection; a custom function
+  // kFar, and an onion of a twist of it none (the cylinder's distance, then m = 1).
+  const scene::Scene nested = scene::parseScene(R"json({
+    "functions": {"blob": {"glsl": ["float blob(vec3 p) { return length(p) - 1.0; }"], "lipschitz": 1, "bounds": [1, 1, 1]}},
+    "scene": {"type": "union", "children": [
+      {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+      {"type": "elongate", "amount": [0.5, 0, 0], "scale": 2, "translate": [0, 1, 0], "children": [
+        {"type": "smoothUnion", "radius": 0.4, "children": [
+          {"type": "ellipsoid", "radii": [1, 0.5, 0.5]}, {"type": "sphere", "radius": 0.5, "translate": [1, 0, 0]}]}]},
+      {"type": "displace", "expression": "0.1 * sin(4 * x)", "lipschitz": 0.5, "maxAmount": 0.1, "translate": [6, 1, 0], "children": [
+        {"type": "chamferUnion", "radius": 0.2, "children": [{"type": "box", "halfSize": [1, 1, 1]}, {"type": "sphere", "radius": 1, "translate": [1, 0, 0]}]}]},
+      {"type": "intersection", "translate": [12, 1, 0], "children": [
+        {"type": "intersection", "children": [{"type": "box", "halfSize": [1, 1, 1]}, {"type": "sphere", "radius": 1.3}]},
+        {"type": "sphere", "radius": 1.2, "translate": [0.3, 0, 0]}]},
+      {"type": "blob", "translate": [18, 1, 0]},
+      {"type": "onion", "thickness": 0.05, "translate": [24, 1, 0], "children": [
+        {"type": "twist", "rate": 1, "children": [{"type": "blob"}]}]}]}})json", "nested.json");
+  const render::GpuScene deep = render::flattenScene(nested, 0.0, {.guards = true, .hierarchy = false});
+  ASSERT_EQ(deep.members.size(), 6u);
+  const float nestedSlack[6] = {0.0f, 2.0f * (0.5f + (2.0f - 1.0f) * 0.25f * 0.4f),
+                                (0.70710678f - 0.5f) * 0.2f + (1.41421356f - 1.0f) * 0.1f, 0.0f, far, 0.0f};
+  const float nestedStretch[6] = {1.0f, 2.0f, 1.41421356f * 1.5f, 3.0f, 1.0f, 1.0f};
+  for (size_t i = 0; i < 6; ++i) {
+    EXPECT_NEAR(deep.members[i].slack, nestedSlack[i], 1e-4f * (1.0f + nestedSlack[i])) << i;
+    EXPECT_NEAR(deep.members[i].stretch, nestedStretch[i], 1e-4f) << i;
+  }
   // 300 generated members in 8 bins: each bin holds an ellipsoid and smooth clusters.
   const render::GpuScene many = render::flattenScene(scene::parseScene(scene::generateScene(300, 4), "generated.json"), 0.0,
                                                      {.guards = true, .hierarchy = false});
@@ -985,6 +1018,65 @@ TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
   for (int b = 0; b < binned.boxCount; ++b) {
     EXPECT_GT(binned.boxStretch[b], 1.0f) << b;
     EXPECT_LT(binned.boxSlack[b], 10.0f) << b;
+  }
+}
+
+// The bound that GpuMember::slack and stretch state, f >= (dist - slack) / stretch wherever
+// dist >= slack (dist: the distance to the member's box), checked on the CPU evaluator at
+// random points around each member: crossed bars (their intersection a cube, whose diagonals
+// read the bars' distances, down to 1 / sqrt(3) of the cube's box distance), a flat ellipsoid
+// and one in a scaled domain, blends, rounding, an onion, a displaced sphere (the showcase's),
+// twisted and bent bars, repetition and a mirror. The member is the scene's only one but a
+// plane 1000 units below.
+TEST(Acceleration, AMembersDistanceIsNoNearerThanItsSlackAllows) {
+  const std::vector<std::string> members = {
+      R"m({"type": "intersection", "translate": [0, 1.2, 0], "children": [{"type": "box", "halfSize": [3, 0.8, 0.8]},
+          {"type": "box", "halfSize": [0.8, 3, 0.8]}, {"type": "box", "halfSize": [0.8, 0.8, 3]}]})m",
+      R"m({"type": "ellipsoid", "radii": [1.5, 0.1, 1], "rotate": [0, 30, 0]})m",
+      R"m({"type": "elongate", "amount": [0.5, 0, 0], "scale": 2, "children": [{"type": "repeat", "period": [0, 0, 0], "children": [{"type": "ellipsoid", "radii": [1.5, 0.1, 1]}]}]})m",
+      R"m({"type": "elongate", "amount": [0.5, 0, 0], "scale": 2, "children": [{"type": "smoothUnion", "radius": 0.4, "children": [
+          {"type": "ellipsoid", "radii": [1, 0.2, 0.5]}, {"type": "sphere", "radius": 0.5, "translate": [1, 0, 0]}]}]})m",
+      R"m({"type": "smoothUnion", "radius": 0.8, "children": [{"type": "sphere", "radius": 0.5, "translate": [-0.5, 0, 0]},
+          {"type": "sphere", "radius": 0.5, "translate": [0.5, 0, 0]}]})m",
+      R"m({"type": "chamferUnion", "radius": 0.5, "children": [{"type": "box", "halfSize": [1, 0.3, 0.3]}, {"type": "box", "halfSize": [0.3, 1, 0.3]}]})m",
+      R"m({"type": "roundUnion", "radius": 0.5, "children": [{"type": "box", "halfSize": [1, 0.3, 0.3]}, {"type": "box", "halfSize": [0.3, 1, 0.3]}]})m",
+      R"m({"type": "onion", "thickness": 0.1, "children": [{"type": "round", "radius": 0.2, "children": [{"type": "box", "halfSize": [0.5, 0.5, 0.5]}]}]})m",
+      R"m({"type": "displace", "expression": "0.15 * sin(9 * x) * sin(9 * y) * sin(9 * z)", "lipschitz": 2.4, "maxAmount": 0.15,
+          "children": [{"type": "sphere", "radius": 0.7}]})m",
+      R"m({"type": "twist", "rate": 1.2, "children": [{"type": "roundedBox", "halfSize": [0.45, 1.5, 0.45], "radius": 0.06}]})m",
+      R"m({"type": "bend", "rate": 0.45, "children": [{"type": "box", "halfSize": [2, 0.12, 0.25]}]})m",
+      R"m({"type": "repeat", "period": [1, 0, 1], "limit": [2, 0, 1], "children": [{"type": "ellipsoid", "radii": [0.3, 0.1, 0.2]}]})m",
+      R"m({"type": "mirror", "normal": [1, 0, 0], "offset": 0.2, "children": [{"type": "torus", "majorRadius": 0.6, "minorRadius": 0.1,
+          "translate": [1, 0, 0]}]})m",
+      R"m({"type": "subtraction", "children": [{"type": "ellipsoid", "radii": [1, 0.4, 0.6]}, {"type": "sphere", "radius": 0.5}]})m"};
+  std::mt19937 random(7);
+  for (const std::string& member : members) {
+    SCOPED_TRACE(member.substr(0, 60));
+    const scene::Scene s = scene::parseScene(R"({"scene": {"type": "union", "children": [{"type": "plane", "normal": [0, 1, 0], "offset": -1000}, )" +
+                                                 member + "]}}",
+                                             "member.json");
+    const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
+    ASSERT_EQ(gpu.members.size(), 2u);
+    const render::GpuMember& m = gpu.members[1];
+    ASSERT_TRUE(m.bounded());
+    ASSERT_LT(m.slack, 10.0f);
+    const glm::vec3 lo = m.lo - 4.0f, hi = m.hi + 4.0f;
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    int checked = 0, tight = 0;
+    float needed = 0.0f;  // the least slack that this stretch needs at the points checked
+    for (int k = 0; k < 20000; ++k) {
+      const glm::vec3 p = lo + (hi - lo) * glm::vec3(u(random), u(random), u(random));
+      const float dist = glm::length(glm::max(glm::max(m.lo - p, p - m.hi), 0.0f));
+      if (dist < m.slack || dist == 0.0f) continue;
+      const float f = sdf::evaluate(gpu, p).distance;
+      const float bound = (dist - m.slack) / m.stretch;
+      ++checked;
+      tight += f < dist;  // below the box distance: where the slack or stretch is needed
+      needed = std::max(needed, dist - m.stretch * f);
+      ASSERT_GE(f, bound - 1e-5f * (1.0f + dist)) << "at " << p.x << ", " << p.y << ", " << p.z << ": box distance " << dist;
+    }
+    EXPECT_GT(checked, 5000);
+    std::printf("slack %.3f (%.3f needed) stretch %.3f: %d points, %d below the box distance\n", m.slack, needed, m.stretch, checked, tight);
   }
 }
 

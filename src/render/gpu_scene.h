@@ -167,17 +167,18 @@ struct GpuMember {
     std::uint32_t plane = 0;
     float radius = 0.0f;
     glm::vec3 lo{0.0f}, hi{0.0f};
+    // The others' slack and stretch, for their box grown by the radius (memberSlack).
+    float slack = 0.0f;
+    float stretch = 1.0f;
   };
   Blend blend;
-  // How far below the distance to its box (lo, hi) the member's distance f may be outside it
-  // (memberSlack): f >= (dist - slack) / stretch. slack 0 and stretch 1 where every record's
-  // distance is exact or no nearer than its box (primitives with exact distances, unions,
-  // morphs, subtractions, elongation, repetition, mirrors); a blend or rounding radius k adds
-  // stretch k; an ellipsoid (whose bound k0 (k0 - 1) / k1 is at least c |box distance| -
-  // r_min (1 - c), c = r_min / r_max: k1 <= k0 / r_min, k0 >= |p| / r_max) stretches by
-  // r_max / r_min and adds r_max - r_min; GroundPlane::kFar where some distance is a bound
-  // that may be far below the true one (the Mandelbulb, a custom function, twist, bend,
-  // displacement, an intersection's box).
+  // How far below the distance dist to its box (lo, hi) the member's distance f may be
+  // (memberSlack): f >= (dist - slack) / stretch wherever dist >= slack. slack 0 and stretch
+  // 1 where every record's distance is exact or no nearer than its box (exact primitives,
+  // unions, morphs, subtractions, elongation, repetition, mirrors, twist and bend); blends,
+  // rounding and onions add to the slack, an ellipsoid, an intersection and a displacement
+  // stretch it (memberSlack has the rules); GroundPlane::kFar where some value is an estimate
+  // that may be far below the true distance (the Mandelbulb, a custom function).
   float slack = 0.0f;
   float stretch = 1.0f;
   // Whether its box is finite (a plane's is not).

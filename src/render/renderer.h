@@ -126,8 +126,9 @@ struct Acceleration {
   // needs to go below res (and by the box's GpuMember::slack), and the plane's distance stays
   // above it. The same factor to the bit (what the whole march would give), in fewer steps: a
   // shadow ray leaves a lit shape's box and ends, instead of stepping on to the light. A box
-  // whose members' distances may be bounds far below the true one (GpuMember::slack) is never
-  // clear, so that their penumbrae far from them stay as the march reads them.
+  // whose members' distances are estimates with no bound below (GpuMember::slack: a custom
+  // function, the Mandelbulb) is never clear, so that their penumbrae far from them stay as
+  // the march reads them.
   bool lightExit = true;
   static Acceleration none() { return {false, false, false, false, false, false, false, false, false, false, false, false}; }
   static Acceleration withGrid() {
