@@ -212,6 +212,10 @@ class Flattener {
     int planes = 0;
     bool othersBounded = true;
     glm::vec3 othersLo(std::numeric_limits<float>::infinity()), othersHi(-std::numeric_limits<float>::infinity());
+    // NOTE: the others' slack only where a plane is among the children (a generated scene's
+    // smooth clusters have none, and need no second scan of their children).
+    const bool floorBlend = blendMember && options_.guards &&
+                            std::any_of(node.children.begin(), node.children.end(), [](const Node& c) { return c.type == NodeType::Plane; });
     for (size_t i = 0; i < node.children.size(); ++i) {
       const auto childBegin = static_cast<std::uint32_t>(out_.nodes.size());
       emit(node.children[i], worldFromNode, scale, material, guardable && childGuardable(node, i));
@@ -225,10 +229,12 @@ class Flattener {
         } else {
           othersLo = glm::min(othersLo, b.lo);
           othersHi = glm::max(othersHi, b.hi);
-          float childSlack = 0.0f, childStretch = 1.0f;
-          memberSlack(out_.nodes, childBegin, static_cast<std::uint32_t>(out_.nodes.size()), childSlack, childStretch);
-          blend.slack = std::max(blend.slack, childSlack);
-          blend.stretch = std::max(blend.stretch, childStretch);
+          if (floorBlend) {
+            float childSlack = 0.0f, childStretch = 1.0f;
+            memberSlack(out_.nodes, childBegin, static_cast<std::uint32_t>(out_.nodes.size()), childSlack, childStretch);
+            blend.slack = std::max(blend.slack, childSlack);
+            blend.stretch = std::max(blend.stretch, childStretch);
+          }
         }
       }
       if (i == 0 && !unary) continue;
@@ -814,6 +820,12 @@ void memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::ui
   auto capped = [&](Pair p) {
     return p.s < kFar && p.m < kFar && std::isfinite(p.s) && std::isfinite(p.m) ? p : Pair{kFar, 1.0f};
   };
+  if (end == begin + 1 && nodes[begin].header.x < kOpUnion && nodes[begin].header.x != kOpEllipsoid) {
+    // One primitive, the most common member: exact, or an estimate.
+    const std::uint32_t op = nodes[begin].header.x;
+    if (op != kOpMandelbulb && op != kOpCustom) slack = 0.0f;
+    return;
+  }
   for (std::uint32_t i = begin; i < end; ++i) {
     const GpuNode& n = nodes[i];
     const std::uint32_t op = n.header.x;
