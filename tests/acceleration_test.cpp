@@ -415,7 +415,6 @@ TEST(Acceleration, AdaptiveAntiAliasingKeepsTheImage) {
   const Rendered fast = frame(true, n);
   std::printf("PSNR against the 16-sample reference: naive 2x2 %.2f dB, adaptive %.2f dB; camera steps %.1f, %.1f\n",
               psnr(naive.color), psnr(fast.color), naive.stats.meanStepsPerPixel, fast.stats.meanStepsPerPixel);
-        printf("   evals %.2f / %.2f\n", naive.stats.meanEvaluationsPerPixel, fast.stats.meanEvaluationsPerPixel);
   EXPECT_GT(psnr(fast.color), psnr(naive.color) - 0.5);
   EXPECT_LT(fast.stats.meanStepsPerPixel, naive.stats.meanStepsPerPixel);
 }
