@@ -6,7 +6,8 @@
 #   plane_off  RAYMARCH_PLANE_MARCH=off: every step of the ground plane sphere-traced
 #   both_off   both off (the frame before the tenth session, the queues and umbra exit kept)
 #   le_off     RAYMARCH_LIGHT_EXIT=off: shadow rays marched to their end (the fourteenth session's
-#              light exit off; plane_off and both_off have none either)
+#              light exit off; plane_off and both_off have none either). The showcase and csg
+#              scenes' boxes clear since the fifteenth session's member slacks.
 # Round 1: the reference scene at 1920x1080 and 3840x2160 (AA, 2 bounces, --parts), every
 # variant; then the plane march test's scenes (bench/scenes: sparse, smooth floor, room), the
 # gallery and generated scenes of 100 / 10 000 / 100 000 primitives (new and both_off);
@@ -53,14 +54,14 @@ thesis() {  # round variant
     exit 0
   fi
   for v in new le_off pf_off plane_off both_off; do thesis 1 "$v"; done
-  echo "== le_off, sparse, smooth-union floor, room and gallery, 1920x1080, AA, 2 bounces"
-  env $(env_of le_off) timeout 120 "$bin" bench bench/scenes/sparse_floor.json bench/scenes/smooth_floor.json \
-    bench/scenes/room.json scenes/gallery.json --size 1920x1080 --aa on --bounces 2 \
+  echo "== le_off, sparse, smooth-union floor, room, gallery, showcase and csg, 1920x1080, AA, 2 bounces"
+  env $(env_of le_off) timeout 150 "$bin" bench bench/scenes/sparse_floor.json bench/scenes/smooth_floor.json \
+    bench/scenes/room.json scenes/gallery.json scenes/showcase.json scenes/csg.json --size 1920x1080 --aa on --bounces 2 \
     --frames "$frames" --naive-frames 2 --parts --json "$res/scenes_le_off.json"
   for v in new both_off; do
-    echo "== $v, sparse, smooth-union floor, room and gallery, 1920x1080, AA, 2 bounces"
-    env $(env_of "$v") timeout 120 "$bin" bench bench/scenes/sparse_floor.json bench/scenes/smooth_floor.json \
-      bench/scenes/room.json scenes/gallery.json --size 1920x1080 --aa on --bounces 2 \
+    echo "== $v, sparse, smooth-union floor, room, gallery, showcase and csg, 1920x1080, AA, 2 bounces"
+    env $(env_of "$v") timeout 150 "$bin" bench bench/scenes/sparse_floor.json bench/scenes/smooth_floor.json \
+      bench/scenes/room.json scenes/gallery.json scenes/showcase.json scenes/csg.json --size 1920x1080 --aa on --bounces 2 \
       --frames "$frames" --naive-frames 2 --parts --json "$res/scenes_${v}.json"
     echo "== $v, generated 100 / 10 000 / 100 000, 1920x1080, AA off"
     env $(env_of "$v") timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_10000.json \
