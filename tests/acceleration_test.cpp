@@ -983,8 +983,9 @@ TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
   EXPECT_GE(gpu.members[6].slack, 0.7f);
   // Nested: an ellipsoid in a smooth union (its slack, then (m - 1) k / 4), in a domain scaled
   // by 2 (the slack scaled); a displacement (A = 0.1, L = 0.5) of a chamfer union (r / sqrt(2)
-  // less the box's r / 2, and sqrt(2)); an intersection of an intersection; a custom function
-  // kFar, and an onion of a twist of it none (the cylinder's distance, then m = 1).
+  // less the box's r / 2, and sqrt(2)); an intersection of an intersection (sqrt(3) once); a
+  // custom function kFar, and an onion of a twist of it none (the cylinder's distance, then
+  // m = 1).
   const scene::Scene nested = scene::parseScene(R"json({
     "functions": {"blob": {"glsl": ["float blob(vec3 p) { return length(p) - 1.0; }"], "lipschitz": 1, "bounds": [1, 1, 1]}},
     "scene": {"type": "union", "children": [
@@ -1004,7 +1005,7 @@ TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
   ASSERT_EQ(deep.members.size(), 6u);
   const float nestedSlack[6] = {0.0f, 2.0f * (0.5f + (2.0f - 1.0f) * 0.25f * 0.4f),
                                 (0.70710678f - 0.5f) * 0.2f + (1.41421356f - 1.0f) * 0.1f, 0.0f, far, 0.0f};
-  const float nestedStretch[6] = {1.0f, 2.0f, 1.41421356f * 1.5f, 3.0f, 1.0f, 1.0f};
+  const float nestedStretch[6] = {1.0f, 2.0f, 1.41421356f * 1.5f, std::sqrt(3.0f), 1.0f, 1.0f};
   for (size_t i = 0; i < 6; ++i) {
     EXPECT_NEAR(deep.members[i].slack, nestedSlack[i], 1e-4f * (1.0f + nestedSlack[i])) << i;
     EXPECT_NEAR(deep.members[i].stretch, nestedStretch[i], 1e-4f) << i;
@@ -1023,7 +1024,8 @@ TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
 // The bound that GpuMember::slack and stretch state, f >= (dist - slack) / stretch wherever
 // dist >= slack (dist: the distance to the member's box), checked on the CPU evaluator at
 // random points around each member: crossed bars (their intersection a cube, whose diagonals
-// read the bars' distances, down to 1 / sqrt(3) of the cube's box distance), a flat ellipsoid
+// read the bars' distances, down to 1 / sqrt(3) of the cube's box distance; and nested, less
+// a sphere: sqrt(3) once for the nest), a flat ellipsoid
 // and one in a scaled domain, blends, rounding, an onion, a displaced sphere (the showcase's),
 // twisted and bent bars, repetition and a mirror. The member is the scene's only one but a
 // plane 1000 units below.
@@ -1031,6 +1033,9 @@ TEST(Acceleration, AMembersDistanceIsNoNearerThanItsSlackAllows) {
   const std::vector<std::string> members = {
       R"m({"type": "intersection", "translate": [0, 1.2, 0], "children": [{"type": "box", "halfSize": [3, 0.8, 0.8]},
           {"type": "box", "halfSize": [0.8, 3, 0.8]}, {"type": "box", "halfSize": [0.8, 0.8, 3]}]})m",
+      R"m({"type": "subtraction", "children": [{"type": "intersection", "children": [
+          {"type": "intersection", "children": [{"type": "box", "halfSize": [3, 0.5, 0.5]}, {"type": "box", "halfSize": [0.5, 3, 0.5]}]},
+          {"type": "box", "halfSize": [0.5, 0.5, 3]}]}, {"type": "sphere", "radius": 0.6}]})m",
       R"m({"type": "ellipsoid", "radii": [1.5, 0.1, 1], "rotate": [0, 30, 0]})m",
       R"m({"type": "elongate", "amount": [0.5, 0, 0], "scale": 2, "children": [{"type": "repeat", "period": [0, 0, 0], "children": [{"type": "ellipsoid", "radii": [1.5, 0.1, 1]}]}]})m",
       R"m({"type": "elongate", "amount": [0.5, 0, 0], "scale": 2, "children": [{"type": "smoothUnion", "radius": 0.4, "children": [
@@ -1067,7 +1072,8 @@ TEST(Acceleration, AMembersDistanceIsNoNearerThanItsSlackAllows) {
       const glm::vec3 p = lo + (hi - lo) * glm::vec3(u(random), u(random), u(random));
       const float dist = glm::length(glm::max(glm::max(m.lo - p, p - m.hi), 0.0f));
       if (dist < m.slack || dist == 0.0f) continue;
-      const float f = sdf::evaluate(gpu, p).distance;
+      // Guards never skipping (a guard's value, its box's distance, is no nearer than the box).
+      const float f = sdf::evaluate(gpu, p, false, 1e30f).distance;
       const float bound = (dist - m.slack) / m.stretch;
       ++checked;
       tight += f < dist;  // below the box distance: where the slack or stretch is needed
@@ -1075,6 +1081,10 @@ TEST(Acceleration, AMembersDistanceIsNoNearerThanItsSlackAllows) {
       ASSERT_GE(f, bound - 1e-5f * (1.0f + dist)) << "at " << p.x << ", " << p.y << ", " << p.z << ": box distance " << dist;
     }
     EXPECT_GT(checked, 5000);
+    // Where the member stretches, the points reach where its distance is below its box's.
+    if (m.stretch > 1.01f) {
+      EXPECT_GT(tight, checked / 4);
+    }
     std::printf("slack %.3f (%.3f needed) stretch %.3f: %d points, %d below the box distance\n", m.slack, needed, m.stretch, checked, tight);
   }
 }

@@ -792,7 +792,8 @@ void memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::ui
   // - an intersection (hard, smooth, chamfer, round: each at least max(a, b)) multiplies both
   //   by sqrt(3): its box is the intersection of its operands' boxes, and on each axis the
   //   distance to it is at most the larger of the distances to theirs, so dist <= sqrt(3)
-  //   max(dist_a, dist_b);
+  //   max(dist_a, dist_b); once for a nest of hard and smooth intersections (and
+  //   subtractions from them), whose value is at least the largest of all their operands';
   // - chamfer and round blends are divided by their Lipschitz bound sqrt(2) (the walk's
   //   safe step): they stretch by sqrt(2) too;
   // - elongation, repetition, mirrors and symmetry keep their child's (the warped point is no
@@ -804,8 +805,13 @@ void memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::ui
   // NOTE: constants padded up, so that rounding never takes a bound above the distance.
   constexpr float kFar = GroundPlane::kFar;
   constexpr float kSqrt2 = 1.4142137f, kSqrt3 = 1.7320509f;
+  // `chain`: a hard or smooth intersection's value (or a subtraction from one), at least the
+  // largest of its operands' down to the last that is not one; ps and pm are those operands'
+  // largest slack and stretch, so that an intersection of such values takes sqrt(3) once.
   struct Pair {
     float s, m;
+    float ps = 0.0f, pm = 1.0f;
+    bool chain = false;
   };
   // NOTE: on the stack, not the heap: 100 000 members' scans were 18 ms of a rebuild with a
   // std::vector each. Deeper than the shader's stack, a member could not be walked anyway.
@@ -859,6 +865,7 @@ void memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::ui
     Pair& a = stack[top - 1];
     const Pair both{std::max(a.s, b.s), std::max(a.m, b.m)};
     const float r = std::abs(n.p0.x);
+    const Pair operands{std::max(a.chain ? a.ps : a.s, b.chain ? b.ps : b.s), std::max(a.chain ? a.pm : a.m, b.chain ? b.pm : b.m)};
     switch (op) {
       case kOpUnion:
       case kOpMorph: a = both; break;
@@ -870,9 +877,9 @@ void memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::ui
       case kOpChamferUnion: a = {both.s + grownBy(both.m * 0.70710678f, 0.5f) * r, both.m * kSqrt2}; break;
       case kOpRoundUnion: a = {both.s + grownBy(both.m * 0.41421356f, 0.5f) * r, both.m * kSqrt2}; break;
       case kOpIntersection:
-      case kOpSmoothIntersection: a = {both.s * kSqrt3, both.m * kSqrt3}; break;
+      case kOpSmoothIntersection: a = {operands.s * kSqrt3, operands.m * kSqrt3, operands.s, operands.m, true}; break;
       case kOpChamferIntersection:
-      case kOpRoundIntersection: a = {both.s * kSqrt3, both.m * kSqrt3 * kSqrt2}; break;
+      case kOpRoundIntersection: a = {operands.s * kSqrt3, operands.m * kSqrt3 * kSqrt2}; break;
       default: return;  // a record this scan does not know: kFar
     }
     a = capped(a);
