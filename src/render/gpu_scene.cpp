@@ -813,8 +813,8 @@ void memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::ui
     float ps = 0.0f, pm = 1.0f;
     bool chain = false;
   };
-  // NOTE: on the stack, not the heap: 100 000 members' scans were 18 ms of a rebuild with a
-  // std::vector each. Deeper than the shader's stack, a member could not be walked anyway.
+  // NOTE: on the stack, not the heap (a vector would be allocated once a member, 100 000 times
+  // in the largest rebuild). Deeper than the shader's stack, a member could not be walked anyway.
   std::array<Pair, kGpuMaxStack> stack;
   int top = 0;
   slack = kFar;
