@@ -913,7 +913,9 @@ TEST(Acceleration, TheLightExitKeepsTheShadowsWithFewerEvaluations) {
                        Case{"smooth union with the floor", &blended, 0.8}, Case{"members' grid", &generated, 0.9},
                        Case{"low light (the plane march's already)", &grazing, 1.0, render::DebugView::Shadow},
                        Case{"sun", &sun, 0.2}, Case{"displaced and twisted", &showcase, 0.8}, Case{"custom gyroid", &custom, 1.0},
-                       Case{"intersections (csg)", &csg, 0.9}}) {
+                       Case{"intersections (csg)", &csg, 0.9},
+                       Case{"displaced and twisted, hard shadows", &showcase, 0.9, render::DebugView::Shaded, render::ShadowMode::Hard},
+                       Case{"gallery, hard shadows", &gallery, 0.9, render::DebugView::Shaded, render::ShadowMode::Hard}}) {
     SCOPED_TRACE(c.name);
     scene::Scene s = *c.scene;
     s.settings.view = c.view;
