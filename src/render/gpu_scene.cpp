@@ -98,6 +98,14 @@ bool planarFrame(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::mat4& frameFromObje
   return true;
 }
 
+// GpuMember::slack and stretch from the bounds walker's: GroundPlane::kFar (and 1) where
+// there is no bound.
+void memberSlack(const sdf::Slack& from, float& slack, float& stretch) {
+  const bool known = from.known() && from.slack < GroundPlane::kFar && from.stretch < GroundPlane::kFar;
+  slack = known ? from.slack : GroundPlane::kFar;
+  stretch = known ? from.stretch : 1.0f;
+}
+
 class Flattener {
  public:
   Flattener(const scene::Scene& scene, double t, GpuScene& out, const FlattenOptions& options)
@@ -135,7 +143,7 @@ class Flattener {
       m.lo = b.lo;
       m.hi = b.hi;
       if (node.type == NodeType::SmoothUnion) m.blend = blend_;
-      memberSlack(out_.nodes, m.begin, m.end, m.slack, m.stretch);
+      memberSlack(walker_.topSlack(), m.slack, m.stretch);
       out_.members.push_back(m);
     }
   }
@@ -212,12 +220,7 @@ class Flattener {
     int planes = 0;
     bool othersBounded = true;
     glm::vec3 othersLo(std::numeric_limits<float>::infinity()), othersHi(-std::numeric_limits<float>::infinity());
-    // NOTE: the others' slack only where a plane is among the children (a generated scene's
-    // smooth clusters have none, and need no second scan of their children).
-    const bool floorBlend = blendMember && options_.guards &&
-                            std::any_of(node.children.begin(), node.children.end(), [](const Node& c) { return c.type == NodeType::Plane; });
     for (size_t i = 0; i < node.children.size(); ++i) {
-      const auto childBegin = static_cast<std::uint32_t>(out_.nodes.size());
       emit(node.children[i], worldFromNode, scale, material, guardable && childGuardable(node, i));
       if (blendMember && options_.guards) {
         const sdf::Bounds& b = walker_.top();
@@ -229,12 +232,10 @@ class Flattener {
         } else {
           othersLo = glm::min(othersLo, b.lo);
           othersHi = glm::max(othersHi, b.hi);
-          if (floorBlend) {
-            float childSlack = 0.0f, childStretch = 1.0f;
-            memberSlack(out_.nodes, childBegin, static_cast<std::uint32_t>(out_.nodes.size()), childSlack, childStretch);
-            blend.slack = std::max(blend.slack, childSlack);
-            blend.stretch = std::max(blend.stretch, childStretch);
-          }
+          float childSlack = 0.0f, childStretch = 1.0f;
+          memberSlack(walker_.topSlack(), childSlack, childStretch);
+          blend.slack = std::max(blend.slack, childSlack);
+          blend.stretch = std::max(blend.stretch, childStretch);
         }
       }
       if (i == 0 && !unary) continue;
@@ -770,124 +771,6 @@ bool wallBox(const GpuNode& node, glm::vec3& lo, glm::vec3& hi) {
 }
 
 }  // namespace
-
-void memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::uint32_t end, float& slack, float& stretch) {
-  // The records' stack machine over (slack, stretch) pairs, in the units of the frame each
-  // record's values are in (a domain's child in the domain's own, its end record scaling them
-  // back). Each pair (s, m) says f >= (dist - s) / m wherever dist >= s, dist the distance to
-  // the record's box (sdf::BoundsWalker's), which is all that the plane march and the light
-  // exit read (they grow a box by m g + s, g >= 0). The rules, per record:
-  // - an exact primitive (0, 1); an ellipsoid (r_max - r_min, r_max / r_min) in its frame
-  //   (its bound k0 (k0 - 1) / k1 is at least c |box distance| - r_min (1 - c), c = r_min /
-  //   r_max: k1 <= k0 / r_min, k0 >= |p| / r_max); the Mandelbulb and a custom function kFar
-  //   (their values are estimates, not bounds);
-  // - union, morph: the larger slack and stretch (f >= min(a, b), the box their hull); a
-  //   subtraction its first operand's (f >= a, its box);
-  // - a smooth union lowers the minimum by up to k / 4 (the polynomial smooth min), a chamfer
-  //   union by r / sqrt(2) and a round union by (sqrt(2) - 1) r (where min >= 0), onion and
-  //   round by their thickness or radius, a displacement by its amount A: each grows its box
-  //   by about as much (k / 4, r / 2, r / 2, the thickness, A), outside which the distance
-  //   to the operands' box is that much more, so only m c - g of it adds to the slack
-  //   (grownBy; nothing where m = 1);
-  // - an intersection (hard, smooth, chamfer, round: each at least max(a, b)) multiplies both
-  //   by sqrt(3): its box is the intersection of its operands' boxes, and on each axis the
-  //   distance to it is at most the larger of the distances to theirs, so dist <= sqrt(3)
-  //   max(dist_a, dist_b); once for a nest of hard and smooth intersections (and
-  //   subtractions from them), whose value is at least the largest of all their operands';
-  // - chamfer and round blends are divided by their Lipschitz bound sqrt(2) (the walk's
-  //   safe step): they stretch by sqrt(2) too;
-  // - elongation, repetition, mirrors and symmetry keep their child's (the warped point is no
-  //   nearer the child's box than the point is to the domain's); twist and bend take (0, 1),
-  //   whatever their child (their value is at least the distance to the capped cylinder
-  //   holding the child, inside their box: warpedDistance); a displacement with Lipschitz
-  //   bound L stretches by 1 + L;
-  //   a domain's end scales the slack by its scale.
-  // NOTE: constants padded up, so that rounding never takes a bound above the distance.
-  constexpr float kFar = GroundPlane::kFar;
-  constexpr float kSqrt2 = 1.4142137f, kSqrt3 = 1.7320509f;
-  // `chain`: a hard or smooth intersection's value (or a subtraction from one), at least the
-  // largest of its operands' down to the last that is not one; ps and pm are those operands'
-  // largest slack and stretch, so that an intersection of such values takes sqrt(3) once.
-  struct Pair {
-    float s, m;
-    float ps = 0.0f, pm = 1.0f;
-    bool chain = false;
-  };
-  // NOTE: on the stack, not the heap (a vector would be allocated once a member, 100 000 times
-  // in the largest rebuild). Deeper than the shader's stack, a member could not be walked anyway.
-  std::array<Pair, kGpuMaxStack> stack;
-  int top = 0;
-  slack = kFar;
-  stretch = 1.0f;
-  // A record that lowers its operands' minimum by up to c r and whose box is theirs grown by
-  // g r in each axis (outside which the distance to their box is at least g r more): f >=
-  // (dist - s - (m c - g) r) / m, so the slack grows by max(m c - g, 0) r (padded).
-  auto grownBy = [](float mc, float g) { return std::max(mc * (1.0f + 1e-6f) - g * (1.0f - 1e-6f), 0.0f); };
-  auto capped = [&](Pair p) {
-    return p.s < kFar && p.m < kFar && std::isfinite(p.s) && std::isfinite(p.m) ? p : Pair{kFar, 1.0f};
-  };
-  if (end == begin + 1 && nodes[begin].header.x < kOpUnion && nodes[begin].header.x != kOpEllipsoid) {
-    // One primitive, the most common member: exact, or an estimate.
-    const std::uint32_t op = nodes[begin].header.x;
-    if (op != kOpMandelbulb && op != kOpCustom) slack = 0.0f;
-    return;
-  }
-  for (std::uint32_t i = begin; i < end; ++i) {
-    const GpuNode& n = nodes[i];
-    const std::uint32_t op = n.header.x;
-    if (op < kOpUnion) {
-      Pair p{0.0f, 1.0f};
-      if (op == kOpMandelbulb || op == kOpCustom) p = {kFar, 1.0f};
-      if (op == kOpEllipsoid) {
-        const float rMin = std::min({n.p0.x, n.p0.y, n.p0.z}), rMax = std::max({n.p0.x, n.p0.y, n.p0.z});
-        p = rMin > 0.0f ? Pair{(rMax - rMin) * std::abs(n.extra.x) * (1.0f + 1e-5f) + 1e-6f, rMax / rMin * (1.0f + 1e-5f)}
-                        : Pair{kFar, 1.0f};
-      }
-      if (top == kGpuMaxStack) return;
-      stack[top++] = p;
-      continue;
-    }
-    if (op == kOpGuard || op == kOpDomainBegin) continue;  // a guard's value is its box's distance or its subtree's
-    if (top == 0) return;
-    Pair& last = stack[top - 1];
-    if (op == kOpDomainEnd) {
-      if (n.header.z == kDomainTwist || n.header.z == kDomainBend) last = {0.0f, 1.0f};
-      if (n.header.z == kDomainDisplace) last = {last.s + grownBy(last.m, 1.0f) * n.p0.y, last.m * (1.0f + n.p0.x)};
-      last = capped({last.s * std::abs(n.extra.x) * (1.0f + 1e-5f), last.m * (1.0f + 1e-6f)});
-      continue;
-    }
-    if (op == kOpOnion || op == kOpRound) {
-      last = capped({last.s + grownBy(last.m, 1.0f) * std::abs(n.p0.x), last.m});
-      continue;
-    }
-    if (top < 2) return;
-    const Pair b = stack[--top];
-    Pair& a = stack[top - 1];
-    const Pair both{std::max(a.s, b.s), std::max(a.m, b.m)};
-    const float r = std::abs(n.p0.x);
-    const Pair operands{std::max(a.chain ? a.ps : a.s, b.chain ? b.ps : b.s), std::max(a.chain ? a.pm : a.m, b.chain ? b.pm : b.m)};
-    switch (op) {
-      case kOpUnion:
-      case kOpMorph: a = both; break;
-      case kOpSubtraction:
-      case kOpSmoothSubtraction: break;  // a's own
-      case kOpChamferSubtraction:
-      case kOpRoundSubtraction: a = {a.s, a.m * kSqrt2}; break;
-      case kOpSmoothUnion: a = {both.s + grownBy(both.m * 0.25f, 0.25f) * r, both.m}; break;
-      case kOpChamferUnion: a = {both.s + grownBy(both.m * 0.70710678f, 0.5f) * r, both.m * kSqrt2}; break;
-      case kOpRoundUnion: a = {both.s + grownBy(both.m * 0.41421356f, 0.5f) * r, both.m * kSqrt2}; break;
-      case kOpIntersection:
-      case kOpSmoothIntersection: a = {operands.s * kSqrt3, operands.m * kSqrt3, operands.s, operands.m, true}; break;
-      case kOpChamferIntersection:
-      case kOpRoundIntersection: a = {operands.s * kSqrt3, operands.m * kSqrt3 * kSqrt2}; break;
-      default: return;  // a record this scan does not know: kFar
-    }
-    a = capped(a);
-  }
-  if (top != 1) return;
-  slack = stack[0].s;
-  stretch = stack[0].s < kFar ? stack[0].m : 1.0f;
-}
 
 GroundPlane findGroundPlane(const GpuScene& gpu) {
   // NOTE: between the members lie only the unions that combine them and the guards of union

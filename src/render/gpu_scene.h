@@ -167,17 +167,17 @@ struct GpuMember {
     std::uint32_t plane = 0;
     float radius = 0.0f;
     glm::vec3 lo{0.0f}, hi{0.0f};
-    // The others' slack and stretch, for their box grown by the radius (memberSlack).
+    // The others' slack and stretch, for their box grown by the radius (sdf::Slack).
     float slack = 0.0f;
     float stretch = 1.0f;
   };
   Blend blend;
   // How far below the distance dist to its box (lo, hi) the member's distance f may be
-  // (memberSlack): f >= (dist - slack) / stretch wherever dist >= slack. slack 0 and stretch
+  // (sdf::Slack, from sdf::BoundsWalker): f >= (dist - slack) / stretch wherever dist >= slack. slack 0 and stretch
   // 1 where every record's distance is exact or no nearer than its box (exact primitives,
   // unions, morphs, subtractions, elongation, repetition, mirrors, twist and bend); blends,
   // rounding and onions add to the slack, an ellipsoid, an intersection and a displacement
-  // stretch it (memberSlack has the rules); GroundPlane::kFar where some value is an estimate
+  // stretch it (sdf::BoundsWalker::add has the rules); GroundPlane::kFar where some value is an estimate
   // that may be far below the true distance (the Mandelbulb, a custom function).
   float slack = 0.0f;
   float stretch = 1.0f;
@@ -256,8 +256,6 @@ struct GroundPlane {
   std::array<float, kMaxBoxes> boxSlack{};
   std::array<float, kMaxBoxes> boxStretch{1, 1, 1, 1, 1, 1, 1, 1};
 };
-// GpuMember::slack and stretch of the records [begin, end).
-void memberSlack(const std::vector<GpuNode>& nodes, std::uint32_t begin, std::uint32_t end, float& slack, float& stretch);
 GroundPlane findGroundPlane(const GpuScene& gpu);
 // The same into `out`, whose record lists keep their memory: a rebuild per edit then touches
 // no fresh pages (at 100 000 primitives, tens of milliseconds of page faults on a VM).

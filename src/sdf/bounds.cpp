@@ -175,10 +175,86 @@ Box domainBox(const GpuNode& node, Bounds child, float& lipschitz) {
 
 }  // namespace
 
-void BoundsWalker::push(Bounds bounds, float lipschitz) {
+void BoundsWalker::push(Bounds bounds, float lipschitz, Slack slack) {
   stack_.push_back(bounds);
   lipschitz_.push_back(lipschitz);
+  slack_.push_back(slack);
 }
+
+namespace {
+
+// The Slack rules (each from the operator's formula and the box add() gives its value):
+// - an exact primitive (0, 1); an ellipsoid (r_max - r_min, r_max / r_min) in its frame (its
+//   bound k0 (k0 - 1) / k1 is at least c |box distance| - r_min (1 - c), c = r_min / r_max:
+//   k1 <= k0 / r_min, k0 >= |p| / r_max); the Mandelbulb and a custom function unknown (their
+//   values are estimates, not bounds);
+// - union, morph: the larger slack and stretch (f >= min(a, b), the box their hull); a
+//   subtraction its first operand's (f >= a, its box);
+// - a smooth union lowers the minimum by up to k / 4 (the polynomial smooth min), a chamfer
+//   union by r / sqrt(2) and a round union by (sqrt(2) - 1) r (where min >= 0), onion and
+//   round by their thickness or radius, a displacement by its amount A: each grows its box by
+//   about as much (k / 4, r / 2, r / 2, the thickness, A), outside which the distance to the
+//   operands' box is that much more, so only m c - g of it adds to the slack (grownBy;
+//   nothing where m = 1);
+// - an intersection (hard, smooth, chamfer, round: each at least max(a, b)) multiplies both by
+//   sqrt(3): its box is the intersection of its operands' boxes, and on each axis the distance
+//   to it is at most the larger of the distances to theirs, so dist <= sqrt(3) max(dist_a,
+//   dist_b); once for a nest of hard and smooth intersections (Slack::nest);
+// - chamfer and round blends are divided by their Lipschitz bound sqrt(2) (the walk's safe
+//   step): they stretch by sqrt(2) too;
+// - elongation, repetition, mirrors and symmetry keep their child's (the warped point is no
+//   nearer the child's box than the point is to the domain's); twist and bend take (0, 1),
+//   whatever their child (their value is at least the distance to the capped cylinder holding
+//   the child, inside their box: warpedDistance); a displacement with Lipschitz bound L
+//   stretches by 1 + L; a domain's end scales the slack by its scale.
+// NOTE: constants padded up, so that rounding never takes a bound above the distance.
+constexpr float kSqrt2 = 1.4142137f, kSqrt3 = 1.7320509f;
+
+// A record that lowers its operands' minimum by up to c r (mc: m c) and grows their box by g r.
+float grownBy(float mc, float g) { return std::max(mc * (1.0f + 1e-6f) - g * (1.0f - 1e-6f), 0.0f); }
+
+Slack checked(Slack s) { return std::isfinite(s.slack) && std::isfinite(s.stretch) ? s : Slack::unknown(); }
+
+Slack primitiveSlack(const GpuNode& n) {
+  const std::uint32_t op = n.header.x;
+  if (op == kOpMandelbulb || op == kOpCustom) return Slack::unknown();
+  if (op != kOpEllipsoid) return {};
+  const float rMin = std::min({n.p0.x, n.p0.y, n.p0.z}), rMax = std::max({n.p0.x, n.p0.y, n.p0.z});
+  if (!(rMin > 0.0f)) return Slack::unknown();
+  return {(rMax - rMin) * std::abs(n.extra.x) * (1.0f + 1e-5f) + 1e-6f, rMax / rMin * (1.0f + 1e-5f)};
+}
+
+Slack domainSlack(const GpuNode& n, Slack s) {
+  if (n.header.z == kDomainTwist || n.header.z == kDomainBend) s = {};
+  if (n.header.z == kDomainDisplace) s = {s.slack + grownBy(s.stretch, 1.0f) * n.p0.y, s.stretch * (1.0f + n.p0.x)};
+  return checked({s.slack * std::abs(n.extra.x) * (1.0f + 1e-5f), s.stretch * (1.0f + 1e-6f)});
+}
+
+Slack combinedSlack(std::uint32_t op, float radius, const Slack& a, const Slack& b) {
+  const float s = std::max(a.slack, b.slack), m = std::max(a.stretch, b.stretch);
+  const float r = std::abs(radius);
+  // The operands of a nest of intersections.
+  const float ns = std::max(a.nest ? a.nestSlack : a.slack, b.nest ? b.nestSlack : b.slack);
+  const float nm = std::max(a.nest ? a.nestStretch : a.stretch, b.nest ? b.nestStretch : b.stretch);
+  switch (op) {
+    case kOpUnion:
+    case kOpMorph: return {s, m};
+    case kOpSubtraction:
+    case kOpSmoothSubtraction: return a;  // a nest stays one
+    case kOpChamferSubtraction:
+    case kOpRoundSubtraction: return {a.slack, a.stretch * kSqrt2};
+    case kOpSmoothUnion: return {s + grownBy(m * 0.25f, 0.25f) * r, m};
+    case kOpChamferUnion: return {s + grownBy(m * 0.70710678f, 0.5f) * r, m * kSqrt2};
+    case kOpRoundUnion: return {s + grownBy(m * 0.41421356f, 0.5f) * r, m * kSqrt2};
+    case kOpIntersection:
+    case kOpSmoothIntersection: return {ns * kSqrt3, nm * kSqrt3, ns, nm, true};
+    case kOpChamferIntersection:
+    case kOpRoundIntersection: return {ns * kSqrt3, nm * kSqrt3 * kSqrt2};
+    default: return Slack::unknown();
+  }
+}
+
+}  // namespace
 
 bool BoundsWalker::add(const GpuNode& node) {
   auto grown = [](Bounds b, float amount) {
@@ -191,7 +267,7 @@ bool BoundsWalker::add(const GpuNode& node) {
     Box box;
     // A custom function's declared bound travels in header.w (the shader divides by it).
     push(objectBox(node, box) ? toWorld(node, box) : Bounds::everything(),
-         op == kOpCustom ? glm::uintBitsToFloat(node.header.w) : 1.0f);
+         op == kOpCustom ? glm::uintBitsToFloat(node.header.w) : 1.0f, primitiveSlack(node));
     return true;
   }
   if (op == kOpDomainBegin || op == kOpGuard) return false;  // the subtree's not known yet
@@ -201,18 +277,24 @@ bool BoundsWalker::add(const GpuNode& node) {
     const Box box = domainBox(node, stack_.back(), own);
     stack_.back() = toWorld(node, box);
     lipschitz_.back() *= own;
+    slack_.back() = domainSlack(node, slack_.back());
     return true;
   }
   if (op == kOpOnion || op == kOpRound) {
     if (stack_.empty()) return false;
     stack_.back() = grown(stack_.back(), node.p0.x);  // onion, round: d <= r + thickness
+    const Slack s = slack_.back();
+    slack_.back() = checked({s.slack + grownBy(s.stretch, 1.0f) * std::abs(node.p0.x), s.stretch});
     return true;
   }
   if (stack_.size() < 2) return false;
   const Bounds b = stack_.back();
   const float lb = lipschitz_.back();
+  const Slack sb = slack_.back();
   stack_.pop_back();
   lipschitz_.pop_back();
+  slack_.pop_back();
+  slack_.back() = checked(combinedSlack(op, node.p0.x, slack_.back(), sb));
   Bounds& a = stack_.back();
   lipschitz_.back() = std::max(lipschitz_.back(), lb);
   // Chamfer and round blends: |grad| <= sqrt(2) where both children's gradients align.

@@ -58,22 +58,41 @@ std::vector<Bounds> nodeBounds(const render::GpuScene& gpu);
 // nodeBounds and lipschitzBounds one record at a time, for code that emits records (the
 // flattener fills guard boxes as it goes). add() returns false for records that leave the
 // stack as it was (domain begin, guard); top() is then the last value's box, unchanged.
+// How far below the distance dist to its box a value f may be: f >= (dist - slack) /
+// stretch wherever dist >= slack (render::GpuMember::slack and stretch; BoundsWalker::add has
+// the rules). slack kInfinity: no such bound (an estimate).
+struct Slack {
+  float slack = 0.0f;
+  float stretch = 1.0f;
+  // A hard or smooth intersection's value (or a subtraction from one) is at least the
+  // largest of its operands' down to the last that is not one: their largest slack and
+  // stretch, so that a nest of intersections takes its sqrt(3) once.
+  float nestSlack = 0.0f;
+  float nestStretch = 1.0f;
+  bool nest = false;
+  static Slack unknown() { return {kInfinity, 1.0f}; }
+  bool known() const { return slack < kInfinity; }
+};
+
 class BoundsWalker {
  public:
   bool add(const render::GpuNode& node);
   // A subtree whose box is known already (a child flattened on its own, spliced in).
-  void push(Bounds bounds, float lipschitz);
+  void push(Bounds bounds, float lipschitz, Slack slack = Slack::unknown());
   void pop() {
     stack_.pop_back();
     lipschitz_.pop_back();
+    slack_.pop_back();
   }
   const Bounds& top() const { return stack_.back(); }
   float topLipschitz() const { return lipschitz_.back(); }
+  const Slack& topSlack() const { return slack_.back(); }
   bool empty() const { return stack_.empty(); }
 
  private:
   std::vector<Bounds> stack_;
   std::vector<float> lipschitz_;  // per stack entry
+  std::vector<Slack> slack_;      // per stack entry
 };
 
 // The Lipschitz bound of the raw distance of each record (same order as gpu.nodes) over
