@@ -173,12 +173,13 @@ struct GpuMember {
   };
   Blend blend;
   // How far below the distance dist to its box (lo, hi) the member's distance f may be
-  // (sdf::Slack, from sdf::BoundsWalker): f >= (dist - slack) / stretch wherever dist >= slack. slack 0 and stretch
-  // 1 where every record's distance is exact or no nearer than its box (exact primitives,
-  // unions, morphs, subtractions, elongation, repetition, mirrors, twist and bend); blends,
-  // rounding and onions add to the slack, an ellipsoid, an intersection and a displacement
-  // stretch it (sdf::BoundsWalker::add has the rules); GroundPlane::kFar where some value is an estimate
-  // that may be far below the true distance (the Mandelbulb, a custom function).
+  // (sdf::Slack, from sdf::BoundsWalker): f >= (dist - slack) / stretch wherever dist >=
+  // slack. slack 0 and stretch 1 where every record's distance is exact or no nearer than its
+  // box (exact primitives, unions, morphs, subtractions, elongation, repetition, mirrors,
+  // twist and bend); blends, rounding and onions add to the slack, an ellipsoid, an
+  // intersection and a displacement stretch it (src/sdf/bounds.cpp has the rules);
+  // GroundPlane::kFar where some value is an estimate that may be far below the true distance
+  // (the Mandelbulb, a custom function).
   float slack = 0.0f;
   float stretch = 1.0f;
   // Whether its box is finite (a plane's is not).

@@ -176,9 +176,7 @@ Box domainBox(const GpuNode& node, Bounds child, float& lipschitz) {
 }  // namespace
 
 void BoundsWalker::push(Bounds bounds, float lipschitz, Slack slack) {
-  stack_.push_back(bounds);
-  lipschitz_.push_back(lipschitz);
-  slack_.push_back(slack);
+  stack_.push_back({bounds, lipschitz, slack});
 }
 
 namespace {
@@ -274,31 +272,30 @@ bool BoundsWalker::add(const GpuNode& node) {
   if (op == kOpDomainEnd) {
     if (stack_.empty()) return false;
     float own = 1.0f;
-    const Box box = domainBox(node, stack_.back(), own);
-    stack_.back() = toWorld(node, box);
-    lipschitz_.back() *= own;
-    slack_.back() = domainSlack(node, slack_.back());
+    Entry& e = stack_.back();
+    const Box box = domainBox(node, e.bounds, own);
+    e.bounds = toWorld(node, box);
+    e.lipschitz *= own;
+    e.slack = domainSlack(node, e.slack);
     return true;
   }
   if (op == kOpOnion || op == kOpRound) {
     if (stack_.empty()) return false;
-    stack_.back() = grown(stack_.back(), node.p0.x);  // onion, round: d <= r + thickness
-    const Slack s = slack_.back();
-    slack_.back() = checked({s.slack + grownBy(s.stretch, 1.0f) * std::abs(node.p0.x), s.stretch});
+    Entry& e = stack_.back();
+    e.bounds = grown(e.bounds, node.p0.x);  // onion, round: d <= r + thickness
+    e.slack = checked({e.slack.slack + grownBy(e.slack.stretch, 1.0f) * std::abs(node.p0.x), e.slack.stretch});
     return true;
   }
   if (stack_.size() < 2) return false;
-  const Bounds b = stack_.back();
-  const float lb = lipschitz_.back();
-  const Slack sb = slack_.back();
+  const Entry second = stack_.back();
+  const Bounds& b = second.bounds;
   stack_.pop_back();
-  lipschitz_.pop_back();
-  slack_.pop_back();
-  slack_.back() = checked(combinedSlack(op, node.p0.x, slack_.back(), sb));
-  Bounds& a = stack_.back();
-  lipschitz_.back() = std::max(lipschitz_.back(), lb);
+  Entry& first = stack_.back();
+  first.slack = checked(combinedSlack(op, node.p0.x, first.slack, second.slack));
+  Bounds& a = first.bounds;
+  first.lipschitz = std::max(first.lipschitz, second.lipschitz);
   // Chamfer and round blends: |grad| <= sqrt(2) where both children's gradients align.
-  if (op >= kOpChamferUnion) lipschitz_.back() *= 1.41421356f;
+  if (op >= kOpChamferUnion) first.lipschitz *= 1.41421356f;
   switch (op) {
     case kOpIntersection:
     case kOpSmoothIntersection:  // smooth max >= max

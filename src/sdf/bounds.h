@@ -79,20 +79,19 @@ class BoundsWalker {
   bool add(const render::GpuNode& node);
   // A subtree whose box is known already (a child flattened on its own, spliced in).
   void push(Bounds bounds, float lipschitz, Slack slack = Slack::unknown());
-  void pop() {
-    stack_.pop_back();
-    lipschitz_.pop_back();
-    slack_.pop_back();
-  }
-  const Bounds& top() const { return stack_.back(); }
-  float topLipschitz() const { return lipschitz_.back(); }
-  const Slack& topSlack() const { return slack_.back(); }
+  void pop() { stack_.pop_back(); }
+  const Bounds& top() const { return stack_.back().bounds; }
+  float topLipschitz() const { return stack_.back().lipschitz; }
+  const Slack& topSlack() const { return stack_.back().slack; }
   bool empty() const { return stack_.empty(); }
 
  private:
-  std::vector<Bounds> stack_;
-  std::vector<float> lipschitz_;  // per stack entry
-  std::vector<Slack> slack_;      // per stack entry
+  struct Entry {  // one value on the shader's stack
+    Bounds bounds;
+    float lipschitz;
+    Slack slack;
+  };
+  std::vector<Entry> stack_;
 };
 
 // The Lipschitz bound of the raw distance of each record (same order as gpu.nodes) over
