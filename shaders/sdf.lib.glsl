@@ -210,12 +210,16 @@ float sdRoundCone(vec3 p, float r1, float r2, float h) {
   return dot(q, vec2(a, b)) - r1;
 }
 
-// NOTE: a bound, not exact.
+// NOTE: a bound, not exact: the larger of Quilez's k0 (k0 - 1) / k1 (close to the distance
+// near the surface) and the distance to the ball of radius r_max that holds the ellipsoid
+// (|p| - r_max: far from a flat ellipsoid, off its long axes, k0 (k0 - 1) / k1 falls far
+// below the distance; 1.3 at (10, 1, 0) for radii (1.5, 0.1, 1), against 8.5 for the ball).
+// Keep in sync with sdEllipsoid in src/sdf/primitives.h.
 float sdEllipsoid(vec3 p, vec3 r) {
   float k0 = length(p / r);
   float k1 = length(p / (r * r));
   if (k1 == 0.0) return -min(r.x, min(r.y, r.z));
-  return k0 * (k0 - 1.0) / k1;
+  return max(k0 * (k0 - 1.0) / k1, length(p) - max(r.x, max(r.y, r.z)));
 }
 
 float sdOctahedron(vec3 p, float s) {

@@ -942,7 +942,8 @@ TEST(Acceleration, TheLightExitKeepsTheShadowsWithFewerEvaluations) {
 }
 
 // GpuMember::slack and stretch in closed form: exact distances 0 and 1, a blend its radius
-// (world units), an ellipsoid r_max / r_min and r_max - r_min (padded), a bound that may be far
+// (world units), an ellipsoid r_max / r_min and r_max - r_min (padded) or, flat, 1 and r_max
+// (its ball's bound, which then grows a box less), a bound that may be far
 // below the true distance slack GroundPlane::kFar; a bin of the ground plane's boxes takes its
 // members' largest.
 TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
@@ -967,8 +968,9 @@ TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
   // The smooth union none (it lowers the minimum by up to k / 4 and its box is grown by
   // k / 4); the twist none (its value is at least the distance to the cylinder holding its
   // child); the intersection sqrt(3).
-  const float expected[9] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.7f, 0.0f, 0.0f};
-  const float stretched[9] = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f / 0.3f, 1.0f, std::sqrt(3.0f)};
+  // The ellipsoid (1, 0.3, 0.5) is flat: its ball's bound (r_max, 1).
+  const float expected[9] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f};
+  const float stretched[9] = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f, std::sqrt(3.0f)};
   for (size_t i = 0; i < 9; ++i) {
     EXPECT_NEAR(gpu.members[i].slack, expected[i], 1e-4f * (1.0f + expected[i])) << i;
     EXPECT_NEAR(gpu.members[i].stretch, stretched[i], 1e-4f) << i;
@@ -981,8 +983,8 @@ TEST(Acceleration, AMembersSlackIsHowFarBelowItsBoxItsDistanceMayBe) {
     EXPECT_NEAR(ground.boxStretch[b], stretched[b + 1], 1e-4f) << b;
   }
   // The padding: never below the closed form.
-  EXPECT_GE(gpu.members[6].stretch, 1.0f / 0.3f);
-  EXPECT_GE(gpu.members[6].slack, 0.7f);
+  EXPECT_GE(gpu.members[6].stretch, 1.0f);
+  EXPECT_GE(gpu.members[6].slack, 1.0f);
   // Nested: an ellipsoid in a smooth union (its slack, then (m - 1) k / 4), in a domain scaled
   // by 2 (the slack scaled); a displacement (A = 0.1, L = 0.5) of a chamfer union (r / sqrt(2)
   // less the box's r / 2, and sqrt(2)); an intersection of an intersection (sqrt(3) once); a
@@ -1083,9 +1085,10 @@ TEST(Acceleration, AMembersDistanceIsNoNearerThanItsSlackAllows) {
       ASSERT_GE(f, bound - 1e-5f * (1.0f + dist)) << "at " << p.x << ", " << p.y << ", " << p.z << ": box distance " << dist;
     }
     EXPECT_GT(checked, 5000);
-    // Where the member stretches, the points reach where its distance is below its box's.
+    // Where the member stretches, the points reach where its distance is below its box's
+    // (a round ellipsoid's, 13% of them: its ball's bound holds it up far out).
     if (m.stretch > 1.01f) {
-      EXPECT_GT(tight, checked / 4);
+      EXPECT_GT(tight, checked / 20);
     }
     std::printf("slack %.3f (%.3f needed) stretch %.3f: %d points, %d below the box distance\n", m.slack, needed, m.stretch, checked, tight);
   }

@@ -16,6 +16,7 @@
 #include "scene/scene.h"
 #include "sdf/bounds.h"
 #include "sdf/evaluate.h"
+#include "sdf/primitives.h"
 #include "support/gl_test.h"
 #include "support/scene_errors.h"
 
@@ -211,8 +212,8 @@ TEST_P(SdfPrimitives, DistancesKeepTheirLipschitzBound) {
 
 // The operand bounds' promise (sdf::objectRadius): a primitive's distance is never below
 // (|q| - radius) * scale, q the object-space point, near it and far from it; the ones without
-// a radius (unbounded, or estimates that can fall below it: the ellipsoid, the Mandelbulb)
-// get 0 and are never left out.
+// a radius (unbounded, or estimates that can fall below it: the Mandelbulb) get 0 and are
+// never left out; the ellipsoid's is its largest radius.
 TEST_P(SdfPrimitives, DistancesStayAboveTheirBallBound) {
   const render::GpuScene gpu = render::flattenScene(sceneOf(GetParam()), 0.0);
   std::vector<glm::vec3> points = randomPoints(20000, 4, 6.0f);
@@ -222,9 +223,12 @@ TEST_P(SdfPrimitives, DistancesStayAboveTheirBallBound) {
   for (const render::GpuNode& node : gpu.nodes) {
     if (node.header.x >= render::kOpUnion) continue;
     const float radius = sdf::objectRadius(node);
-    if (node.header.x == render::kOpEllipsoid || node.header.x == render::kOpMandelbulb ||
-        node.header.x == render::kOpPlane || node.header.x == render::kOpCylinder) {
+    if (node.header.x == render::kOpMandelbulb || node.header.x == render::kOpPlane ||
+        node.header.x == render::kOpCylinder) {
       EXPECT_EQ(radius, 0.0f);
+    }
+    if (node.header.x == render::kOpEllipsoid) {
+      EXPECT_NEAR(radius, std::max({node.p0.x, node.p0.y, node.p0.z}), 1e-4f);
     }
     if (!(radius > 0.0f)) continue;
     for (const glm::vec3& p : points) {
@@ -233,7 +237,7 @@ TEST_P(SdfPrimitives, DistancesStayAboveTheirBallBound) {
       ++checked;
     }
   }
-  if (const std::string label = GetParam().label; GetParam().bounded && label != "ellipsoid" && label != "mandelbulb") {
+  if (const std::string label = GetParam().label; GetParam().bounded && label != "mandelbulb") {
     EXPECT_GT(checked, 0);
   }
 }
@@ -461,10 +465,55 @@ TEST(Sdf, KnownValues) {
   EXPECT_NEAR(at(R"("type": "cappedCone", "height": 1, "radiusBottom": 1, "radiusTop": 0.5)", {0, 2, 0}), 1.0f, 1e-6f);
   EXPECT_NEAR(at(R"("type": "roundCone", "radiusBottom": 1, "radiusTop": 0.5, "height": 2)", {0, 3, 0}), 0.5f, 1e-6f);
   EXPECT_NEAR(at(R"("type": "ellipsoid", "radii": [1, 2, 3])", {0, 0, 3}), 0.0f, 1e-6f);
+  // Off a flat ellipsoid's axes, far out: its ball's bound (Quilez's alone gives 1.3 there).
+  EXPECT_NEAR(at(R"("type": "ellipsoid", "radii": [1.5, 0.1, 1])", {10, 1, 0}), std::sqrt(101.0f) - 1.5f, 1e-5f);
   EXPECT_NEAR(at(R"("type": "link", "length": 1, "majorRadius": 1, "minorRadius": 0.25)", {0, 0, 0}), 0.75f, 1e-6f);
   EXPECT_NEAR(at(R"("type": "boxFrame", "halfSize": [1, 1, 1], "thickness": 0.1)", {0, 0, 0}), std::sqrt(0.9f * 0.9f * 2), 1e-5f);
   EXPECT_NEAR(at(R"("type": "cappedTorus", "angleDegrees": 90, "majorRadius": 1, "minorRadius": 0.25)", {0, 1, 0}), -0.25f, 1e-6f);
   EXPECT_NEAR(at(R"("type": "roundedCylinder", "radius": 1, "rounding": 0.2, "height": 1)", {0, 3, 0}), 2.0f, 1e-6f);
+}
+
+// The ellipsoid's value is a bound: never above the distance to its surface (here the
+// nearest of 640 000 surface points, which lies at most about 0.005 farther than the true
+// distance) at random points near it and far from it, for flat, long and round radii; and
+// within 1% of it along the axes and near the surface, where the march ends.
+TEST(Sdf, TheEllipsoidsValueIsNeverAboveItsDistance) {
+  const glm::vec3 radii[] = {{1.5f, 0.1f, 1.0f}, {0.2f, 2.0f, 0.3f}, {1.0f, 0.8f, 0.9f}};
+  std::mt19937 random(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (const glm::vec3& r : radii) {
+    SCOPED_TRACE(r.x + r.y + r.z);
+    std::vector<glm::vec3> surface;
+    constexpr int kRings = 800, kAround = 800;
+    surface.reserve(kRings * kAround);
+    for (int i = 0; i < kRings; ++i)
+      for (int j = 0; j < kAround; ++j) {
+        const float theta = 3.14159265f * (static_cast<float>(i) + 0.5f) / kRings;
+        const float phi = 6.2831853f * static_cast<float>(j) / kAround;
+        surface.emplace_back(r * glm::vec3(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)));
+      }
+    const float rMax = std::max({r.x, r.y, r.z});
+    int tight = 0;
+    for (int k = 0; k < 300; ++k) {
+      // Half near the surface, half up to 8 r_max away.
+      const float reach = k % 2 == 0 ? 1.3f : 8.0f;
+      glm::vec3 p = glm::vec3(u(random), u(random), u(random)) * rMax * reach;
+      if (k % 2 == 0) p = p * 0.3f + r * glm::normalize(glm::vec3(u(random), u(random), u(random))) * 1.02f;
+      float nearest = 1e30f;
+      for (const glm::vec3& q : surface) nearest = std::min(nearest, glm::length(p - q));
+      const float f = sdf::sdEllipsoid(p, r);
+      if (f <= 0.0f) continue;  // inside: the sign is what counts
+      ASSERT_LE(f, nearest + 1e-4f) << p.x << ", " << p.y << ", " << p.z;
+      tight += f >= 0.99f * nearest - 6e-3f ? 1 : 0;
+    }
+    EXPECT_GT(tight, 30);
+    // On each axis, outside: the distance to the tip exactly.
+    for (int axis = 0; axis < 3; ++axis) {
+      glm::vec3 p(0.0f);
+      p[axis] = r[axis] + 0.5f;
+      EXPECT_NEAR(sdf::sdEllipsoid(p, r), 0.5f, 0.5f * 0.01f) << axis;
+    }
+  }
 }
 
 using test::SceneErrors;

@@ -182,10 +182,12 @@ void BoundsWalker::push(Bounds bounds, float lipschitz, Slack slack) {
 namespace {
 
 // The Slack rules (each from the operator's formula and the box add() gives its value):
-// - an exact primitive (0, 1); an ellipsoid (r_max - r_min, r_max / r_min) in its frame (its
-//   bound k0 (k0 - 1) / k1 is at least c |box distance| - r_min (1 - c), c = r_min / r_max:
-//   k1 <= k0 / r_min, k0 >= |p| / r_max); the Mandelbulb and a custom function unknown (their
-//   values are estimates, not bounds);
+// - an exact primitive (0, 1); an ellipsoid, in its frame, (r_max - r_min, r_max / r_min)
+//   (Quilez's k0 (k0 - 1) / k1 is at least c |box distance| - r_min (1 - c), c = r_min /
+//   r_max: k1 <= k0 / r_min, k0 >= |p| / r_max) or (r_max, 1) (its ball's |p| - r_max, and
+//   |p| is at least the distance to the box, which holds the centre), the one that grows a
+//   box less; the Mandelbulb and a custom function unknown (their values are estimates, not
+//   bounds);
 // - union, morph: the larger slack and stretch (f >= min(a, b), the box their hull); a
 //   subtraction its first operand's (f >= a, its box);
 // - a smooth union lowers the minimum by up to k / 4 (the polynomial smooth min), a chamfer
@@ -219,7 +221,11 @@ Slack primitiveSlack(const GpuNode& n) {
   if (op != kOpEllipsoid) return {};
   const float rMin = std::min({n.p0.x, n.p0.y, n.p0.z}), rMax = std::max({n.p0.x, n.p0.y, n.p0.z});
   if (!(rMin > 0.0f)) return Slack::unknown();
-  return {(rMax - rMin) * std::abs(n.extra.x) * (1.0f + 1e-5f) + 1e-6f, rMax / rMin * (1.0f + 1e-5f)};
+  // Of its two bounds the one that grows a box less by g = r_max / 4: m g + s, the ball's
+  // (r_max, 1) for a flat ellipsoid (r_min below about 0.39 r_max), else Quilez's.
+  const float m = rMax / rMin;
+  if (rMin < (m - 1.0f) * 0.25f * rMax) return {rMax * std::abs(n.extra.x) * (1.0f + 1e-5f) + 1e-6f, 1.0f};
+  return {(rMax - rMin) * std::abs(n.extra.x) * (1.0f + 1e-5f) + 1e-6f, m * (1.0f + 1e-5f)};
 }
 
 Slack domainSlack(const GpuNode& n, Slack s) {
@@ -363,8 +369,11 @@ void worldFromObject(const GpuNode& node, glm::mat3& linear, glm::vec3& origin) 
 }
 
 float objectRadius(const GpuNode& node) {
-  // NOTE: the ellipsoid's k0 (k0 - 1) / k1 falls below |q| - radius away from its axes.
-  if (node.header.x == kOpEllipsoid || node.header.x == kOpMandelbulb || node.header.x == kOpCustom) return 0.0f;
+  if (node.header.x == kOpMandelbulb || node.header.x == kOpCustom) return 0.0f;
+  if (node.header.x == kOpEllipsoid) {  // its value is at least its ball's, |q| - r_max
+    const float rMax = std::max({node.p0.x, node.p0.y, node.p0.z});
+    return std::isfinite(rMax) && rMax > 0.0f ? rMax * (1.0f + 1e-5f) + 1e-6f : 0.0f;
+  }
   Box box;
   if (!objectBox(node, box)) return 0.0f;
   const glm::vec3 corner = glm::max(glm::abs(box.lo), glm::abs(box.hi));

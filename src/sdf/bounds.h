@@ -39,7 +39,8 @@ Bounds primitiveBounds(const render::GpuNode& node);
 // The radius of a ball about the primitive record's object-space origin that holds its
 // surface and inside, in object units (padded for rounding), or 0 where there is none to
 // trust: unbounded shapes (a plane, an infinite cylinder) and the estimates whose value may
-// lie below the distance to that ball (the ellipsoid, the Mandelbulb, custom functions).
+// lie below the distance to that ball (the Mandelbulb, custom functions). The ellipsoid's
+// is its largest radius (its bound is never below that ball's).
 // Exact distances obey d(p) >= (|q| - radius) * scale, q the object-space point: the
 // operand bounds' promise (render::FlattenOptions::operandBounds).
 float objectRadius(const render::GpuNode& node);

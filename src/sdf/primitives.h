@@ -106,13 +106,15 @@ inline float sdRoundCone(glm::vec3 p, float r1, float r2, float h) {
   return glm::dot(q, glm::vec2(a, b)) - r1;
 }
 
-// NOTE: a bound, not exact: it never overestimates much near the surface but is not a
-// true Euclidean distance away from it.
+// NOTE: a bound, not exact: the larger of Quilez's k0 (k0 - 1) / k1, close to the distance
+// near the surface but far below it away from a flat ellipsoid's axes, and the distance to
+// the ball of radius r_max that holds the ellipsoid (shaders/sdf.lib.glsl's, the same
+// operations).
 inline float sdEllipsoid(glm::vec3 p, glm::vec3 r) {
   float k0 = glm::length(p / r);
   float k1 = glm::length(p / (r * r));
   if (k1 == 0.0f) return -glm::min(r.x, glm::min(r.y, r.z));
-  return k0 * (k0 - 1.0f) / k1;
+  return glm::max(k0 * (k0 - 1.0f) / k1, glm::length(p) - glm::max(r.x, glm::max(r.y, r.z)));
 }
 
 inline float sdOctahedron(glm::vec3 p, float s) {
