@@ -5,6 +5,9 @@
 #   pf_off     RAYMARCH_PATTERN_FILTER=off: patterns point-sampled (the eleventh session's image)
 #   plane_off  RAYMARCH_PLANE_MARCH=off: every step of the ground plane sphere-traced
 #   both_off   both off (the frame before the tenth session, the queues and umbra exit kept)
+#   along_off  RAYMARCH_GRID_ALONG=off: the members' grid's camera and reflection rays step by
+#              its bound in every direction, not along the ray (the sixteenth session's, the
+#              generated scenes only)
 #   le_off     RAYMARCH_LIGHT_EXIT=off: shadow rays marched to their end (the fourteenth session's
 #              light exit off; plane_off and both_off have none either). The showcase and csg
 #              scenes' boxes clear since the fifteenth session's member slacks.
@@ -18,7 +21,8 @@
 #
 #   bash bench/gpu_plane_patterns.sh "$OUT" [.gpu/raymarch]     # FRAMES=N (default 10)
 #   SHORT=1: no second round, the quality run with the filter on only (about half the time)
-#   MIN=1: the reference scene's round 1 with this build and both_off only (about a minute)
+#   MIN=1: the reference scene's round 1 with this build, le_off and both_off, and the along_off pair
+#   (about two minutes)
 set -uo pipefail
 out="${1:-pp-out}"
 bin="${2:-.gpu/raymarch}"
@@ -33,6 +37,7 @@ env_of() {
     plane_off) echo "RAYMARCH_PLANE_MARCH=off" ;;
     both_off) echo "RAYMARCH_PATTERN_FILTER=off RAYMARCH_PLANE_MARCH=off" ;;
     le_off) echo "RAYMARCH_LIGHT_EXIT=off" ;;
+    along_off) echo "RAYMARCH_GRID_ALONG=off" ;;
   esac
 }
 thesis() {  # round variant
@@ -45,15 +50,28 @@ thesis() {  # round variant
     --frames "$frames" --naive-frames 2 --parts --json "$res/thesis_4k_${v}_r$r.json"
   pack
 }
+along_pair() {  # the members' grid along the ray, off then on, the generated scenes
+  echo "== along_off, generated 100 / 1 000 / 10 000 / 100 000, 1920x1080, AA off"
+  env $(env_of along_off) timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
+    /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
+    --naive-frames 0 --json "$res/generated_along_off.json"
+  echo "== new, generated 100 / 1 000 / 10 000 / 100 000, 1920x1080, AA off (beside along_off)"
+  timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
+    /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
+    --naive-frames 0 --json "$res/generated_along_new.json"
+  pack
+}
 {
   nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv
   "$bin" info --gpu
-  for n in 100 10000 100000; do "$bin" generate --primitives $n -o "/tmp/pp_generated_$n.json" >/dev/null; done
+  for n in 100 1000 10000 100000; do "$bin" generate --primitives $n -o "/tmp/pp_generated_$n.json" >/dev/null; done
   if [ -n "${MIN:-}" ]; then
     for v in new le_off both_off; do thesis 1 "$v"; done
+    along_pair
     exit 0
   fi
   for v in new le_off pf_off plane_off both_off; do thesis 1 "$v"; done
+  along_pair
   echo "== le_off, sparse, smooth-union floor, room, gallery, showcase and csg, 1920x1080, AA, 2 bounces"
   env $(env_of le_off) timeout 150 "$bin" bench bench/scenes/sparse_floor.json bench/scenes/smooth_floor.json \
     bench/scenes/room.json scenes/gallery.json scenes/showcase.json scenes/csg.json --size 1920x1080 --aa on --bounces 2 \

@@ -99,6 +99,10 @@ float gGuardMinimum = 0.0;
 // Whether the last sdfSceneDistance returned the members' grid's bound (SDF_GRID): a safe
 // step, not a surface's distance, so no hit and no penumbra sample.
 bool gGridBound = false;
+// A camera or reflection ray's direction (gMarchAlong: the members' grid's bound may then be
+// a safe step along that ray alone, farther than a safe step in every direction; SDF_GRID).
+bool gMarchAlong = false;
+vec3 gMarchDirection = vec3(0.0, 0.0, 1.0);
 // Primitive distance evaluations so far (the renderer's work counter; the caller resets it).
 uint gPrimitiveEvaluations = 0u;
 // header.z of domain records (render::DomainKind).
@@ -885,7 +889,9 @@ shared uint gridBvhStack[GRID_BVH_STACK * SDF_SHARED_STACK];
 // cell's bound (res t/k), every member whose box comes within that of p, through the members'
 // BVH. The distance is exact where it is below the bound (or res t/k), a lower bound above
 // it: the cell's, or the nearest unopened box's (by the boxes' promise, in the chessboard
-// metric); then gGridBound is set.
+// metric); then gGridBound is set. For a camera or reflection ray (gMarchAlong) the bound is
+// the larger one along its direction (render::SceneGrid's comment).
+// RAYMARCH_GRID_ALONG=off (SDF_GRID_NO_ALONG): the bound in every direction alone.
 // NOTE: one loop and one call of memberDistance for both (the BVH only finds the next leaf
 // member): with the BVH's members evaluated in a loop of their own, a second copy of the
 // member's walk, the kernel took 1.5x as long on an NVIDIA H100 (2026-12-16).
@@ -895,15 +901,32 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   float bound;
   uint offset = 0u;
   int count = 0;
+  // Along a marching ray (gMarchAlong), per axis the grid units from g to the planes x = 0 and
+  // x = dims (or a cell's faces) are (plane - g) / v.
+  vec3 v = mix(gMarchDirection, vec3(1e-20), equal(gMarchDirection, vec3(0.0)));
+  vec3 inv = 1.0 / v;
   if (any(lessThan(g, vec3(0.0))) || any(greaterThanEqual(g, dims))) {
-    // Outside the grid: every bounded member lies margin inside its box.
+    // Outside the grid: every bounded member lies margin inside its box. Along the ray: no
+    // member before it enters the box, and none within margin of where it does.
     bound = length(max(max(-g, g - dims), 0.0)) * uGridCell + uGridMargin;
+    if (gMarchAlong) {
+      vec3 a = -g * inv, b = (dims - g) * inv;
+      vec3 near = min(a, b), far = max(a, b);
+      float enter = max(max(near.x, near.y), near.z), leave = min(min(far.x, far.y), far.z);
+      bound = max(bound, enter <= leave && leave > 0.0 ? enter * uGridCell + uGridMargin : 3.0e38);
+    }
   } else {
     ivec3 c = min(ivec3(g), uGridDims - 1);
     GridCell cell = gridCells[(c.z * uGridDims.y + c.y) * uGridDims.x + c.x];
     vec3 f = g - vec3(c);
     vec3 toFace = min(f, 1.0 - f);
     bound = max(min(toFace.x, min(toFace.y, toFace.z)), 0.0) * uGridCell + cell.clearance;
+    // Along the ray: the cell's face it leaves by, at whose every point each unlisted member
+    // is at least clearance away.
+    if (gMarchAlong) {
+      vec3 exit = (vec3(c) + step(0.0, v) - g) * inv;
+      bound = max(bound, max(min(exit.x, min(exit.y, exit.z)), 0.0) * uGridCell + cell.clearance);
+    }
     offset = cell.offset;
     count = int(cell.count);
   }

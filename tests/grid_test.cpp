@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <random>
 #include <string>
@@ -221,6 +222,79 @@ TEST(Grid, UnlistedMembersLieBeyondTheBound) {
   EXPECT_GT(exactBelow, 50);
 }
 
+// A camera or reflection ray's step along its direction v (the shader's gMarchAlong): in a
+// cell, to the face it leaves by (t_face) plus the cell's clearance; outside the grid, to
+// where it enters the grid's box plus the margin, or on to the far limit where it misses the
+// box. Safe because every point of the way up to t_face lies in the cell (or outside the box)
+// and every unlisted member is at least C (the clearance, or the margin) from the face's
+// points: at every point s along the step each unlisted member is at least
+// C - max(0, s - t_face) away, which this checks at random rays in and around the grid.
+TEST(Grid, NoUnlistedMemberLiesOnARaysStepAlongIt) {
+  const scene::Scene s = scene::parseScene(scene::generateScene(300, 7), "generated.json");
+  const render::GpuScene gpu = render::flattenScene(s, 0.0);
+  const render::SceneGrid grid = render::buildSceneGrid(gpu);
+  ASSERT_TRUE(grid.usable());
+  const std::vector<render::RecordRange> members = render::topLevelMembers(gpu);
+  std::vector<render::GpuScene> scenes;
+  for (const render::RecordRange& m : members) scenes.push_back(memberScene(gpu, m));
+  const glm::vec3 dims(grid.dims);
+  const glm::vec3 size = dims * grid.cellSize;
+  std::mt19937 random(9);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  int inCells = 0, entering = 0, missing = 0, longer = 0;
+  for (int n = 0; n < 400; ++n) {
+    glm::vec3 f, v;
+    f.x = unit(random);
+    f.y = unit(random);
+    f.z = unit(random);
+    v.x = unit(random) * 2.0f - 1.0f;
+    v.y = unit(random) * 2.0f - 1.0f;
+    v.z = unit(random) * 2.0f - 1.0f;
+    if (glm::length(v) < 0.1f) continue;
+    v = glm::normalize(v);
+    const glm::vec3 p = grid.origin - 3.0f + f * (size + 6.0f);
+    const glm::vec3 g = (p - grid.origin) / grid.cellSize;
+    const glm::vec3 inv = 1.0f / glm::vec3(v.x == 0.0f ? 1e-20f : v.x, v.y == 0.0f ? 1e-20f : v.y, v.z == 0.0f ? 1e-20f : v.z);
+    std::vector<glm::uvec2> listed(grid.entries.begin(), grid.entries.begin() + grid.globals);
+    float face = 0.0f, clearance = grid.margin, isotropic = 0.0f;
+    if (glm::any(glm::lessThan(g, glm::vec3(0.0f))) || glm::any(glm::greaterThanEqual(g, dims))) {
+      const glm::vec3 a = -g * inv, b = (dims - g) * inv;
+      const glm::vec3 near = glm::min(a, b), far = glm::max(a, b);
+      const float enter = std::max({near.x, near.y, near.z}), leave = std::min({far.x, far.y, far.z});
+      isotropic = glm::length(glm::max(glm::max(-g, g - dims), 0.0f)) * grid.cellSize + grid.margin;
+      // A ray that misses the box: checked over three times the box's size.
+      face = enter <= leave && leave > 0.0f ? enter * grid.cellSize : 3.0f * glm::length(size);
+      (enter <= leave && leave > 0.0f ? entering : missing) += 1;
+    } else {
+      ++inCells;
+      const glm::ivec3 c = glm::min(glm::ivec3(g), grid.dims - 1);
+      const render::GpuGridCell& cell = grid.cells[(static_cast<size_t>(c.z) * grid.dims.y + c.y) * grid.dims.x + c.x];
+      const glm::vec3 exit = (glm::vec3(c) + glm::step(glm::vec3(0.0f), v) - g) * inv;
+      const glm::vec3 q = g - glm::vec3(c), toFace = glm::min(q, 1.0f - q);
+      isotropic = std::max(std::min({toFace.x, toFace.y, toFace.z}), 0.0f) * grid.cellSize + cell.clearance;
+      face = std::max(std::min({exit.x, exit.y, exit.z}), 0.0f) * grid.cellSize;
+      clearance = cell.clearance;
+      listed.insert(listed.end(), grid.entries.begin() + cell.offset, grid.entries.begin() + cell.offset + cell.count);
+    }
+    const float step = face + clearance;
+    ASSERT_GE(step, isotropic - 1e-4f);
+    longer += step > 1.5f * isotropic ? 1 : 0;
+    for (size_t k = 0; k < members.size(); ++k) {
+      if (std::any_of(listed.begin(), listed.end(), [&](glm::uvec2 e) { return e.x == members[k].begin; })) continue;
+      for (int i = 0; i <= 24; ++i) {
+        const float along = step * static_cast<float>(i) / 24.0f;
+        const float d = sdf::distance(scenes[k], p + v * along);
+        ASSERT_GE(d, clearance - std::max(0.0f, along - face) - 1e-4f * (1.0f + along))
+            << "member " << k << ", " << along << " along the ray from (" << p.x << ", " << p.y << ", " << p.z << ")";
+      }
+    }
+  }
+  EXPECT_GT(inCells, 100);
+  EXPECT_GT(entering, 20);
+  EXPECT_GT(missing, 20);
+  EXPECT_GT(longer, 100);  // the step along the ray is the longer one, often by far
+}
+
 // The grid from the members and boxes the flattening recorded is the one built from the
 // records alone.
 TEST(Grid, FlatteningsMembersGiveTheSameGrid) {
@@ -372,6 +446,28 @@ TEST(Grid, SameImageAsNaive) {
     EXPECT_LT(sum / static_cast<double>(naive.color.size()), 0.5 / 255.0);
     EXPECT_LE(differingShare(naive.surface, fast.surface), 0.01);
     EXPECT_LT(fast.stats.meanPrimitivesPerPixel, 0.5 * naive.stats.meanPrimitivesPerPixel);
+  }
+}
+
+// Camera and reflection rays step by the grid's bound along them (NoUnlistedMemberLiesOnARaysStepAlongIt)
+// instead of in every direction (RAYMARCH_GRID_ALONG=off): the same image within the march's
+// rounding, with fewer evaluations. Measured at 96x54, 300 and 1 000 generated primitives:
+// 12.0% and 9.6% fewer, 0.03% and 0.02% of colour components off by more than 3/255.
+TEST(Grid, StepsAlongTheRayKeepTheImageWithFewerEvaluations) {
+  for (const int primitives : {300, 1000}) {
+    SCOPED_TRACE(primitives);
+    const scene::Scene s = scene::parseScene(scene::generateScene(primitives, 3), "generated.json");
+    setenv("RAYMARCH_GRID_ALONG", "off", 1);
+    const Rendered isotropic = renderWith(s, render::Acceleration{}, 96, 54);
+    unsetenv("RAYMARCH_GRID_ALONG");
+    const Rendered along = renderWith(s, render::Acceleration{}, 96, 54);
+    ASSERT_TRUE(along.grid);
+    EXPECT_LE(differingShare(isotropic.color, along.color), 0.002);
+    EXPECT_LE(differingShare(isotropic.surface, along.surface), 0.002);
+    EXPECT_LT(along.stats.meanEvaluationsPerPixel, 0.95 * isotropic.stats.meanEvaluationsPerPixel);
+    std::printf("%d primitives: %.2f -> %.2f evaluations a pixel, %.3f%% of components off\n", primitives,
+                isotropic.stats.meanEvaluationsPerPixel, along.stats.meanEvaluationsPerPixel,
+                100.0 * differingShare(isotropic.color, along.color));
   }
 }
 

@@ -341,10 +341,15 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   const bool noShadowBvh = shadowBvh && std::string(shadowBvh) == "off";
   // RAYMARCH_GRID_PREFETCH=on: the cell list's next entry loaded one member ahead (an A/B
   // measurement on a GPU; the same image).
+  // RAYMARCH_GRID_ALONG=off: camera and reflection rays step by the grid's bound in every
+  // direction, not along the ray (an A/B measurement; the image within rounding).
+  const char* along = std::getenv("RAYMARCH_GRID_ALONG");
+  const bool noAlong = along && std::string(along) == "off";
   const char* prefetch = std::getenv("RAYMARCH_GRID_PREFETCH");
   const bool gridPrefetch = prefetch && std::string(prefetch) == "on";
   const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +
                               (grid && noShadowBvh ? "#define SDF_GRID_NO_SHADOW_BVH\n" : "") +
+                              (grid && noAlong ? "#define SDF_GRID_NO_ALONG\n" : "") +
                               (grid && gridPrefetch ? "#define SDF_GRID_PREFETCH\n" : "") +
                               (grid && prepared_.grid.walked == 0 ? "#define SDF_GRID_NO_WALK\n" : "") +
                               (grid && prepared_.grid.chainOperators > 0 ? "#define SDF_GRID_CHAIN_OPERATORS\n" : "") +
