@@ -922,10 +922,11 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       gCullBase = gTileCullBase;
       gGuardMinimum = phase == PHASE_SHADOW && uSoftShadows == 1 ? res * shadowT / uShadowK : 0.0;
       uint sampleMaterial, sampleObject;
-      // A camera or reflection ray's step may be the members' grid's bound along it.
+      // A camera, reflection or hard shadow ray's step may be the members' grid's bound along
+      // it (a soft shadow ray's samples read the distance in every direction: its penumbra).
 #if defined(SDF_GRID) && !defined(SDF_GRID_NO_ALONG)
-      gMarchAlong = phase == PHASE_MARCH;
-      gMarchDirection = dir;
+      gMarchAlong = phase == PHASE_MARCH || (phase == PHASE_SHADOW && uSoftShadows == 0);
+      gMarchDirection = phase == PHASE_SHADOW ? shadowDir : dir;
 #endif
       float d = sceneDistance(q, sampleMaterial, sampleObject);
       gMarchAlong = false;

@@ -434,9 +434,12 @@ TEST(Grid, SoftShadowsMatchTheTreeWalk) {
 // NOTE: generated scenes stay small: on llvmpipe a naive ray ends after 65535 loop
 // iterations (see Acceleration.SameImageAsNaiveWithLessWork), which would spoil the reference.
 TEST(Grid, SameImageAsNaive) {
-  for (const std::string& text : {std::string(kMembers), scene::generateScene(48, 11)}) {
+  for (const std::string& text : {std::string(kMembers), scene::generateScene(48, 11), "hard " + scene::generateScene(48, 11)}) {
     SCOPED_TRACE(text.substr(0, 60));
-    const scene::Scene s = scene::parseScene(text, "scene.json");
+    // "hard ": the scene with hard shadows (whose rays step along the ray in the grid).
+    const bool hard = text.rfind("hard ", 0) == 0;
+    scene::Scene s = scene::parseScene(hard ? text.substr(5) : text, "scene.json");
+    if (hard) s.settings.shadows = render::ShadowMode::Hard;
     const Rendered naive = renderWith(s, render::Acceleration::none(), 64, 36);
     const Rendered fast = renderWith(s, withGrid(), 64, 36);
     ASSERT_TRUE(fast.grid);
@@ -449,14 +452,15 @@ TEST(Grid, SameImageAsNaive) {
   }
 }
 
-// Camera and reflection rays step by the grid's bound along them (NoUnlistedMemberLiesOnARaysStepAlongIt)
-// instead of in every direction (RAYMARCH_GRID_ALONG=off): the same image within the march's
-// rounding, with fewer evaluations. Measured at 96x54, 300 and 1 000 generated primitives:
-// 12.0% and 9.6% fewer, 0.03% and 0.02% of colour components off by more than 3/255.
+// Camera, reflection and hard shadow rays step by the grid's bound along them
+// (NoUnlistedMemberLiesOnARaysStepAlongIt) instead of in every direction
+// (RAYMARCH_GRID_ALONG=off): the same image within the march's rounding, with fewer
+// evaluations.
 TEST(Grid, StepsAlongTheRayKeepTheImageWithFewerEvaluations) {
-  for (const int primitives : {300, 1000}) {
+  for (const int primitives : {300, 1000, -1000}) {  // -: hard shadows
     SCOPED_TRACE(primitives);
-    const scene::Scene s = scene::parseScene(scene::generateScene(primitives, 3), "generated.json");
+    scene::Scene s = scene::parseScene(scene::generateScene(std::abs(primitives), 3), "generated.json");
+    if (primitives < 0) s.settings.shadows = render::ShadowMode::Hard;
     setenv("RAYMARCH_GRID_ALONG", "off", 1);
     const Rendered isotropic = renderWith(s, render::Acceleration{}, 96, 54);
     unsetenv("RAYMARCH_GRID_ALONG");
