@@ -66,8 +66,9 @@ along_pair() {  # the members' grid along the ray, off then on, the generated sc
   "$bin" info --gpu
   for n in 100 1000 10000 100000; do "$bin" generate --primitives $n -o "/tmp/pp_generated_$n.json" >/dev/null; done
   if [ -n "${MIN:-}" ]; then
-    for v in new le_off both_off; do thesis 1 "$v"; done
+    thesis 1 new
     along_pair
+    for v in le_off both_off; do thesis 1 "$v"; done
     exit 0
   fi
   for v in new le_off pf_off plane_off both_off; do thesis 1 "$v"; done
