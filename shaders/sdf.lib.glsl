@@ -903,13 +903,12 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   int count = 0;
   // Along a marching ray (gMarchAlong), per axis the grid units from g to the planes x = 0 and
   // x = dims (or a cell's faces) are (plane - g) / v.
-  vec3 v = mix(gMarchDirection, vec3(1e-20), equal(gMarchDirection, vec3(0.0)));
-  vec3 inv = 1.0 / v;
   if (any(lessThan(g, vec3(0.0))) || any(greaterThanEqual(g, dims))) {
     // Outside the grid: every bounded member lies margin inside its box. Along the ray: no
     // member before it enters the box, and none within margin of where it does.
     bound = length(max(max(-g, g - dims), 0.0)) * uGridCell + uGridMargin;
     if (gMarchAlong) {
+      vec3 inv = 1.0 / mix(gMarchDirection, vec3(1e-20), equal(gMarchDirection, vec3(0.0)));
       vec3 a = -g * inv, b = (dims - g) * inv;
       vec3 near = min(a, b), far = max(a, b);
       float enter = max(max(near.x, near.y), near.z), leave = min(min(far.x, far.y), far.z);
@@ -924,7 +923,8 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     // Along the ray: the cell's face it leaves by, at whose every point each unlisted member
     // is at least clearance away.
     if (gMarchAlong) {
-      vec3 exit = (vec3(c) + step(0.0, v) - g) * inv;
+      vec3 v = mix(gMarchDirection, vec3(1e-20), equal(gMarchDirection, vec3(0.0)));
+      vec3 exit = (vec3(c) + step(0.0, v) - g) / v;
       bound = max(bound, max(min(exit.x, min(exit.y, exit.z)), 0.0) * uGridCell + cell.clearance);
     }
     offset = cell.offset;

@@ -55,6 +55,24 @@ render::GpuScene memberScene(const render::GpuScene& gpu, render::RecordRange m)
   return sub;
 }
 
+// A scene's members' grid, with each top-level member as a scene of its own (the grid's
+// promises are checked against each member's own distance).
+struct MemberGrid {
+  render::GpuScene gpu;
+  render::SceneGrid grid;
+  std::vector<render::RecordRange> members;
+  std::vector<render::GpuScene> scenes;
+};
+
+MemberGrid memberGrid(const std::string& text) {
+  MemberGrid out;
+  out.gpu = render::flattenScene(scene::parseScene(text, "generated.json"), 0.0);
+  out.grid = render::buildSceneGrid(out.gpu);
+  out.members = render::topLevelMembers(out.gpu);
+  for (const render::RecordRange& m : out.members) out.scenes.push_back(memberScene(out.gpu, m));
+  return out;
+}
+
 TEST(Grid, MembersAreTheTopLevelUnionsMembers) {
   const scene::Scene s = scene::parseScene(kMembers, "members.json");
   for (bool guards : {false, true}) {
@@ -110,15 +128,14 @@ TEST(Grid, MembersAreTheTopLevelUnionsMembers) {
 // the grid's distance never exceeds the naive one and equals it wherever that is below the
 // bound.
 TEST(Grid, UnlistedMembersLieBeyondTheBound) {
-  const scene::Scene s = scene::parseScene(scene::generateScene(300, 7), "generated.json");
-  const render::GpuScene gpu = render::flattenScene(s, 0.0);
-  const render::SceneGrid grid = render::buildSceneGrid(gpu);
+  const MemberGrid generated = memberGrid(scene::generateScene(300, 7));
+  const render::GpuScene& gpu = generated.gpu;
+  const render::SceneGrid& grid = generated.grid;
   ASSERT_TRUE(grid.usable());
-  const std::vector<render::RecordRange> members = render::topLevelMembers(gpu);
+  const std::vector<render::RecordRange>& members = generated.members;
+  const std::vector<render::GpuScene>& scenes = generated.scenes;
   EXPECT_EQ(grid.globals, 1u);  // the floor
   EXPECT_EQ(grid.members + grid.globals, members.size());
-  std::vector<render::GpuScene> scenes;
-  for (const render::RecordRange& m : members) scenes.push_back(memberScene(gpu, m));
 
   const glm::vec3 size = glm::vec3(grid.dims) * grid.cellSize;
   std::mt19937 random(5);
@@ -230,13 +247,11 @@ TEST(Grid, UnlistedMembersLieBeyondTheBound) {
 // points: at every point s along the step each unlisted member is at least
 // C - max(0, s - t_face) away, which this checks at random rays in and around the grid.
 TEST(Grid, NoUnlistedMemberLiesOnARaysStepAlongIt) {
-  const scene::Scene s = scene::parseScene(scene::generateScene(300, 7), "generated.json");
-  const render::GpuScene gpu = render::flattenScene(s, 0.0);
-  const render::SceneGrid grid = render::buildSceneGrid(gpu);
+  const MemberGrid generated = memberGrid(scene::generateScene(300, 7));
+  const render::SceneGrid& grid = generated.grid;
   ASSERT_TRUE(grid.usable());
-  const std::vector<render::RecordRange> members = render::topLevelMembers(gpu);
-  std::vector<render::GpuScene> scenes;
-  for (const render::RecordRange& m : members) scenes.push_back(memberScene(gpu, m));
+  const std::vector<render::RecordRange>& members = generated.members;
+  const std::vector<render::GpuScene>& scenes = generated.scenes;
   const glm::vec3 dims(grid.dims);
   const glm::vec3 size = dims * grid.cellSize;
   std::mt19937 random(9);
