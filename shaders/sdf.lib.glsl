@@ -99,8 +99,9 @@ float gGuardMinimum = 0.0;
 // Whether the last sdfSceneDistance returned the members' grid's bound (SDF_GRID): a safe
 // step, not a surface's distance, so no hit and no penumbra sample.
 bool gGridBound = false;
-// A camera or reflection ray's direction (gMarchAlong: the members' grid's bound may then be
-// a safe step along that ray alone, farther than a safe step in every direction; SDF_GRID).
+// A camera, reflection or hard shadow ray's direction (gMarchAlong: the members' grid's bound
+// may then be a safe step along that ray alone, farther than a safe step in every direction;
+// SDF_GRID).
 bool gMarchAlong = false;
 vec3 gMarchDirection = vec3(0.0, 0.0, 1.0);
 // Primitive distance evaluations so far (the renderer's work counter; the caller resets it).
@@ -889,7 +890,7 @@ shared uint gridBvhStack[GRID_BVH_STACK * SDF_SHARED_STACK];
 // cell's bound (res t/k), every member whose box comes within that of p, through the members'
 // BVH. The distance is exact where it is below the bound (or res t/k), a lower bound above
 // it: the cell's, or the nearest unopened box's (by the boxes' promise, in the chessboard
-// metric); then gGridBound is set. For a camera or reflection ray (gMarchAlong) the bound is
+// metric); then gGridBound is set. For a camera, reflection or hard shadow ray (gMarchAlong) the bound is
 // the larger one along its direction (render::SceneGrid's comment).
 // RAYMARCH_GRID_ALONG=off (SDF_GRID_NO_ALONG): the bound in every direction alone.
 // NOTE: one loop and one call of memberDistance for both (the BVH only finds the next leaf

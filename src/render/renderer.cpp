@@ -339,12 +339,12 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // penumbra; for an A/B measurement of the BVH's cost).
   const char* shadowBvh = std::getenv("RAYMARCH_GRID_SHADOW_BVH");
   const bool noShadowBvh = shadowBvh && std::string(shadowBvh) == "off";
-  // RAYMARCH_GRID_PREFETCH=on: the cell list's next entry loaded one member ahead (an A/B
-  // measurement on a GPU; the same image).
-  // RAYMARCH_GRID_ALONG=off: camera and reflection rays step by the grid's bound in every
-  // direction, not along the ray (an A/B measurement; the image within rounding).
+  // RAYMARCH_GRID_ALONG=off: camera, reflection and hard shadow rays step by the grid's bound
+  // in every direction, not along the ray (an A/B measurement; the image within rounding).
   const char* along = std::getenv("RAYMARCH_GRID_ALONG");
   const bool noAlong = along && std::string(along) == "off";
+  // RAYMARCH_GRID_PREFETCH=on: the cell list's next entry loaded one member ahead (an A/B
+  // measurement on a GPU; the same image).
   const char* prefetch = std::getenv("RAYMARCH_GRID_PREFETCH");
   const bool gridPrefetch = prefetch && std::string(prefetch) == "on";
   const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +

@@ -15,8 +15,9 @@
 // never lets a step shrink below margin. Empty cells far from every box get a larger
 // clearance (from the chessboard distance to the nearest block of 4^3 cells a box touches). Unbounded
 // members (a floor plane) are evaluated everywhere. Outside the grid's box (the members'
-// boxes grown by margin) the bound is the distance to that box plus margin. A camera or
-// reflection ray, which needs a safe step along its own direction only, takes the larger
+// boxes grown by margin) the bound is the distance to that box plus margin. A camera,
+// reflection or hard shadow ray, which needs a safe step along its own direction only (a
+// soft shadow ray's penumbra reads the distance in every direction), takes the larger
 // bound along it: to the cell's face it leaves by plus the cell's clearance (every point of
 // the way is in the cell, and each unlisted member is that far from the face's points), or
 // outside the grid to where it enters the grid's box plus margin (on to the far limit where
