@@ -21,13 +21,14 @@
 #
 #   bash bench/gpu_plane_patterns.sh "$OUT" [.gpu/raymarch]     # FRAMES=N (default 10)
 #   SHORT=1: no second round, the quality run with the filter on only (about half the time)
-#   MIN=1: the reference scene's round 1 with this build, le_off and both_off, and the along_off pair
-#   (about two minutes)
+#   MIN=1: the along_off pair, the grid kernel's binary and the branch vote on the grid, then the
+#   reference scene's round 1 with this build, le_off and both_off (about three minutes)
 set -uo pipefail
 out="${1:-pp-out}"
 bin="${2:-.gpu/raymarch}"
 frames="${FRAMES:-10}"
-res="$out/r"
+# The results gather outside $1 (the device tool brings back at most 8 files), packed into $1/res.tgz.
+res="${RES_DIR:-/tmp/pp_res}"
 mkdir -p "$res"
 pack() { tar czf "$out/res.tgz" -C "$res" . 2>/dev/null; }
 env_of() {
@@ -61,18 +62,33 @@ along_pair() {  # the members' grid along the ray, off then on, the generated sc
     --naive-frames 0 --json "$res/generated_along_new.json"
   pack
 }
+kernel_facts() {  # the members' grid's kernel: its driver binary, and the branch vote beside the default
+  echo "== the generated 10 000-primitive kernel's binary (64x36 render)"
+  mkdir -p "$res/bin"
+  RAYMARCH_PROGRAM_BINARY_DIR="$res/bin" timeout 60 "$bin" render /tmp/pp_generated_10000.json -o /tmp/pp_k.png \
+    --size 64x36 >/dev/null
+  python3 bench/nv_binary.py "$res"/bin/* 2>&1 | head -60
+  # keep the largest binary only if small (the copy back has limits)
+  find "$res/bin" -size +4M -delete
+  echo "== branch vote on, generated 1 000 / 10 000, 1920x1080, AA off (beside along_new)"
+  env RAYMARCH_BRANCH_VOTE=on timeout 100 "$bin" bench /tmp/pp_generated_1000.json /tmp/pp_generated_10000.json \
+    --size 1920x1080 --aa off --frames "$frames" --naive-frames 0 --json "$res/generated_branch_vote.json"
+  pack
+}
 {
   nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv
   "$bin" info --gpu
   for n in 100 1000 10000 100000; do "$bin" generate --primitives $n -o "/tmp/pp_generated_$n.json" >/dev/null; done
   if [ -n "${MIN:-}" ]; then
-    thesis 1 new
     along_pair
+    kernel_facts
+    thesis 1 new
     for v in le_off both_off; do thesis 1 "$v"; done
     exit 0
   fi
-  for v in new le_off pf_off plane_off both_off; do thesis 1 "$v"; done
   along_pair
+  kernel_facts
+  for v in new le_off pf_off plane_off both_off; do thesis 1 "$v"; done
   echo "== le_off, sparse, smooth-union floor, room, gallery, showcase and csg, 1920x1080, AA, 2 bounces"
   env $(env_of le_off) timeout 150 "$bin" bench bench/scenes/sparse_floor.json bench/scenes/smooth_floor.json \
     bench/scenes/room.json scenes/gallery.json scenes/showcase.json scenes/csg.json --size 1920x1080 --aa on --bounces 2 \
@@ -102,3 +118,4 @@ along_pair() {  # the members' grid along the ray, off then on, the generated sc
   done
 } 2>&1 | tee "$res/log.txt"
 pack
+cp "$res/log.txt" "$out/log.txt"
