@@ -5,6 +5,8 @@
 #   pf_off     RAYMARCH_PATTERN_FILTER=off: patterns point-sampled (the eleventh session's image)
 #   plane_off  RAYMARCH_PLANE_MARCH=off: every step of the ground plane sphere-traced
 #   both_off   both off (the frame before the tenth session, the queues and umbra exit kept)
+#   hint_off   RAYMARCH_GRID_HINT=off: the grid's lists in their order, not from the member nearest
+#              at the lane's last evaluation in the cell (the seventeenth session's; generated only)
 #   along_off  RAYMARCH_GRID_ALONG=off: the members' grid's camera and reflection rays step by
 #              its bound in every direction, not along the ray (the sixteenth session's, the
 #              generated scenes only)
@@ -21,7 +23,7 @@
 #
 #   bash bench/gpu_plane_patterns.sh "$OUT" [.gpu/raymarch]     # FRAMES=N (default 10)
 #   SHORT=1: no second round, the quality run with the filter on only (about half the time)
-#   MIN=1: the along_off pair, the grid kernel's binary and the branch vote on the grid, then the
+#   MIN=1: the along_off pair, the grid kernel's binaries and three untried switches on the grid, then the
 #   reference scene's round 1 with this build, le_off and both_off (about three minutes)
 set -uo pipefail
 out="${1:-pp-out}"
@@ -39,6 +41,7 @@ env_of() {
     both_off) echo "RAYMARCH_PATTERN_FILTER=off RAYMARCH_PLANE_MARCH=off" ;;
     le_off) echo "RAYMARCH_LIGHT_EXIT=off" ;;
     along_off) echo "RAYMARCH_GRID_ALONG=off" ;;
+    hint_off) echo "RAYMARCH_GRID_HINT=off" ;;
   esac
 }
 thesis() {  # round variant
@@ -56,6 +59,10 @@ along_pair() {  # the members' grid along the ray, off then on, the generated sc
   env $(env_of along_off) timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
     /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
     --naive-frames 0 --json "$res/generated_along_off.json"
+  echo "== hint_off, generated 100 / 1 000 / 10 000 / 100 000, 1920x1080, AA off"
+  env $(env_of hint_off) timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
+    /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
+    --naive-frames 0 --json "$res/generated_hint_off.json"
   echo "== new, generated 100 / 1 000 / 10 000 / 100 000, 1920x1080, AA off (beside along_off)"
   timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
     /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
@@ -70,9 +77,20 @@ kernel_facts() {  # the members' grid's kernel: its driver binary, and the branc
   python3 bench/nv_binary.py "$res"/bin/* 2>&1 | head -60
   # keep the largest binary only if small (the copy back has limits)
   find "$res/bin" -size +4M -delete
-  echo "== branch vote on, generated 1 000 / 10 000, 1920x1080, AA off (beside along_new)"
-  env RAYMARCH_BRANCH_VOTE=on timeout 100 "$bin" bench /tmp/pp_generated_1000.json /tmp/pp_generated_10000.json \
-    --size 1920x1080 --aa off --frames "$frames" --naive-frames 0 --json "$res/generated_branch_vote.json"
+  # Switches that never ran on a GPU (off by default), beside along_new: the branch vote, one
+  # program a pass (its own register count), the grid's entry prefetch.
+  for sw in RAYMARCH_BRANCH_VOTE=on RAYMARCH_PASS_PROGRAMS=on RAYMARCH_GRID_PREFETCH=on; do
+    echo "== $sw, generated 1 000 / 10 000, 1920x1080, AA off (beside along_new)"
+    env "$sw" timeout 100 "$bin" bench /tmp/pp_generated_1000.json /tmp/pp_generated_10000.json \
+      --size 1920x1080 --aa off --frames "$frames" --naive-frames 0 --json "$res/generated_${sw%%=*}.json"
+    pack
+  done
+  echo "== RAYMARCH_PASS_PROGRAMS=on, its binaries (64x36 render)"
+  mkdir -p "$res/bin_pass"
+  RAYMARCH_PASS_PROGRAMS=on RAYMARCH_PROGRAM_BINARY_DIR="$res/bin_pass" timeout 60 "$bin" render \
+    /tmp/pp_generated_10000.json -o /tmp/pp_k.png --size 64x36 >/dev/null
+  python3 bench/nv_binary.py "$res"/bin_pass/* 2>&1 | head -60
+  find "$res/bin_pass" -size +4M -delete
   pack
 }
 {

@@ -736,6 +736,11 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       planeRetry = -1.0;
       matIndex = NO_MATERIAL;
       object = 0u;
+#ifdef SDF_GRID
+      // Each march from no hint, so that a ray's work does not hang on what the invocation
+      // traced before (the queues hand rays to other invocations).
+      gGridHintCell = -1;
+#endif
       phase = t > maxDistance || maxSteps <= 0 ? PHASE_MISS : PHASE_MARCH;
     }
     if (phase == PHASE_MISS) {

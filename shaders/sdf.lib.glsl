@@ -104,6 +104,12 @@ bool gGridBound = false;
 // SDF_GRID).
 bool gMarchAlong = false;
 vec3 gMarchDirection = vec3(0.0, 0.0, 1.0);
+// The members' grid's hint (SDF_GRID): where in the list of the cell gGridHintCell (-2:
+// outside the grid, -1: none) the member nearest at this invocation's last evaluation there
+// stands. The next evaluation in that cell takes the list from there (and round), so that
+// the nearest so far, against which the others are left out, is near from the start.
+int gGridHint = 0;
+int gGridHintCell = -1;
 // Primitive distance evaluations so far (the renderer's work counter; the caller resets it).
 uint gPrimitiveEvaluations = 0u;
 // header.z of domain records (render::DomainKind).
@@ -902,6 +908,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   float bound;
   uint offset = 0u;
   int count = 0;
+  int cellIndex = -2;
   // Along a marching ray (gMarchAlong), per axis the grid units from g to the planes x = 0 and
   // x = dims (or a cell's faces) are (plane - g) / v.
   if (any(lessThan(g, vec3(0.0))) || any(greaterThanEqual(g, dims))) {
@@ -917,7 +924,8 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     }
   } else {
     ivec3 c = min(ivec3(g), uGridDims - 1);
-    GridCell cell = gridCells[(c.z * uGridDims.y + c.y) * uGridDims.x + c.x];
+    cellIndex = (c.z * uGridDims.y + c.y) * uGridDims.x + c.x;
+    GridCell cell = gridCells[cellIndex];
     vec3 f = g - vec3(c);
     vec3 toFace = min(f, 1.0 - f);
     bound = max(min(toFace.x, min(toFace.y, toFace.z)), 0.0) * uGridCell + cell.clearance;
@@ -935,6 +943,19 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   uint bestWord = NO_MATERIAL;
   int listed = uGridGlobals + count;
   int k = 0;
+  // The list from the hint's place (and round), the same members as in its order, so the same
+  // distance: a member is left out only where it lies no nearer than the nearest so far. The
+  // place of the listed member that gave `best` is the next hint. NOTE: a hint only in its own
+  // cell: another cell's member, evaluated first, may lie nearer than this cell's bound by its
+  // box alone, which would then be the result (a shorter step). And no extra turn of the loop
+  // for it: on llvmpipe, the hint evaluated first and passed over in the list took longer than
+  // the list alone.
+#if defined(SDF_GRID_PREFETCH) || defined(SDF_GRID_NO_HINT)
+  const int start = 0;
+#else
+  int start = gGridHintCell == cellIndex && gGridHint < listed ? gGridHint : 0;
+#endif
+  int place = -1, memberPlace = -1, bestPlace = -1;
   bool bvh = false;
   int top = 0;
   uint leaf = 0u, leafEnd = 0u;
@@ -966,7 +987,8 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       ++k;
       if (k < listed) nextEntry = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
 #else
-      range = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
+      place = k + start < listed ? k + start : k + start - listed;
+      range = gridEntries[place < uGridGlobals ? uint(place) : offset + uint(place - uGridGlobals)];
       ++k;
 #endif
     } else {
@@ -976,6 +998,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
         if (value < best) {
           best = value;
           bestWord = valueWord;
+          bestPlace = memberPlace;
         }
         value = CULLED_DISTANCE;
 #ifdef SDF_GRID_NO_SHADOW_BVH
@@ -1009,13 +1032,16 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       }
       if (leaf == leafEnd) break;
       range = gridBvhMembers[leaf++];
+      place = -1;
     }
     if (!link) {  // a member begins: the last one's value is final
       if (value < best) {
         best = value;
         bestWord = valueWord;
+        bestPlace = memberPlace;
       }
       value = CULLED_DISTANCE;
+      memberPlace = place;
     }
     int i = int(range.x);
     if ((range.y & GRID_ENTRY_HEAD) != 0u) {
@@ -1076,7 +1102,11 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   if (value < best) {
     best = value;
     bestWord = valueWord;
+    bestPlace = memberPlace;
   }
+  // A member the BVH found (place -1) need not be in this cell's list: no hint from it.
+  gGridHint = bestPlace;
+  gGridHintCell = bestPlace >= 0 ? cellIndex : -1;
   if (bvh) {
     gGridBound = lower < best;
     best = min(best, lower);

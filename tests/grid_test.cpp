@@ -490,6 +490,34 @@ TEST(Grid, StepsAlongTheRayKeepTheImageWithFewerEvaluations) {
   }
 }
 
+// The hint (gGridHint in shaders/sdf.lib.glsl): each evaluation takes its cell's list from
+// the place of the member that was nearest at the invocation's last evaluation in that cell,
+// so that the others are left out against a near value from the start. The same members
+// are evaluated or passed over by their bound, so the distance, and the image, are the same
+// to the bit (RAYMARCH_GRID_HINT=off against on), with fewer primitive evaluations. The
+// members' scene holds a chain with a subtraction and a member for the interpreter.
+TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
+  for (const int primitives : {0, 300, 1000, -1000}) {  // 0: the members' scene; -: hard shadows
+    SCOPED_TRACE(primitives);
+    scene::Scene s = primitives == 0 ? scene::parseScene(kMembers, "members.json")
+                                     : scene::parseScene(scene::generateScene(std::abs(primitives), 3), "generated.json");
+    if (primitives < 0) s.settings.shadows = render::ShadowMode::Hard;
+    setenv("RAYMARCH_GRID_HINT", "off", 1);
+    const Rendered listOrder = renderWith(s, withGrid(), 96, 54);
+    unsetenv("RAYMARCH_GRID_HINT");
+    const Rendered hinted = renderWith(s, withGrid(), 96, 54);
+    ASSERT_TRUE(hinted.grid);
+    EXPECT_EQ(differingShare(listOrder.color, hinted.color), 0.0);
+    EXPECT_EQ(differingShare(listOrder.surface, hinted.surface), 0.0);
+    EXPECT_EQ(listOrder.stats.meanEvaluationsPerPixel, hinted.stats.meanEvaluationsPerPixel);
+    if (primitives != 0) {
+      EXPECT_LT(hinted.stats.meanPrimitivesPerPixel, 0.95 * listOrder.stats.meanPrimitivesPerPixel);
+    }
+    std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel\n", primitives,
+                listOrder.stats.meanPrimitivesPerPixel, hinted.stats.meanPrimitivesPerPixel);
+  }
+}
+
 // Chains (GridOptions::chains): a member that is a chain of primitives and binary operators
 // (a smooth cluster, a subtraction) is flagged, and the shader's list loop takes its
 // primitives itself instead of the interpreter, with the same operations in the same order:

@@ -347,7 +347,12 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // measurement on a GPU; the same image).
   const char* prefetch = std::getenv("RAYMARCH_GRID_PREFETCH");
   const bool gridPrefetch = prefetch && std::string(prefetch) == "on";
+  // RAYMARCH_GRID_HINT=off: each evaluation takes the cell's list in its order, not the
+  // member nearest at the last evaluation in that cell first (an A/B measurement; the same image).
+  const char* hint = std::getenv("RAYMARCH_GRID_HINT");
+  const bool noHint = hint && std::string(hint) == "off";
   const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +
+                              (grid && noHint ? "#define SDF_GRID_NO_HINT\n" : "") +
                               (grid && noShadowBvh ? "#define SDF_GRID_NO_SHADOW_BVH\n" : "") +
                               (grid && noAlong ? "#define SDF_GRID_NO_ALONG\n" : "") +
                               (grid && gridPrefetch ? "#define SDF_GRID_PREFETCH\n" : "") +
