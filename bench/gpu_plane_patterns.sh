@@ -7,6 +7,8 @@
 #   both_off   both off (the frame before the tenth session, the queues and umbra exit kept)
 #   hint_off   RAYMARCH_GRID_HINT=off: the grid's lists in their order, not from the member nearest
 #              at the lane's last evaluation in the cell (the seventeenth session's; generated only)
+#   balls_off  RAYMARCH_GRID_BALLS=off: the grid's primitives' operand balls tested from their records
+#              in their frames, not from their world balls (the seventeenth session's; generated only)
 #   along_off  RAYMARCH_GRID_ALONG=off: the members' grid's camera and reflection rays step by
 #              its bound in every direction, not along the ray (the sixteenth session's, the
 #              generated scenes only)
@@ -42,6 +44,7 @@ env_of() {
     le_off) echo "RAYMARCH_LIGHT_EXIT=off" ;;
     along_off) echo "RAYMARCH_GRID_ALONG=off" ;;
     hint_off) echo "RAYMARCH_GRID_HINT=off" ;;
+    balls_off) echo "RAYMARCH_GRID_BALLS=off" ;;
   esac
 }
 thesis() {  # round variant
@@ -59,10 +62,12 @@ along_pair() {  # the members' grid along the ray, off then on, the generated sc
   env $(env_of along_off) timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
     /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
     --naive-frames 0 --json "$res/generated_along_off.json"
-  echo "== hint_off, generated 100 / 1 000 / 10 000 / 100 000, 1920x1080, AA off"
-  env $(env_of hint_off) timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
-    /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
-    --naive-frames 0 --json "$res/generated_hint_off.json"
+  for v in hint_off balls_off; do
+    echo "== $v, generated 100 / 1 000 / 10 000 / 100 000, 1920x1080, AA off"
+    env $(env_of $v) timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
+      /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
+      --naive-frames 0 --json "$res/generated_$v.json"
+  done
   echo "== new, generated 100 / 1 000 / 10 000 / 100 000, 1920x1080, AA off (beside along_off)"
   timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
     /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \

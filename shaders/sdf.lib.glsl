@@ -858,6 +858,9 @@ struct GridBvhNode {
 };
 layout(std430, binding = 10) readonly buffer GridBvh { GridBvhNode gridBvh[]; };
 layout(std430, binding = 11) readonly buffer GridBvhMembers { uvec2 gridBvhMembers[]; };
+// Per record: a primitive's ball in world space, xyz its centre, w its radius plus its reach
+// (render::gridBall; w 3e38 where none).
+layout(std430, binding = 15) readonly buffer GridBalls { vec4 gridBalls[]; };
 uniform vec3 uGridOrigin;
 uniform float uGridCell;
 uniform ivec3 uGridDims;
@@ -1068,16 +1071,37 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       // A primitive: a one-record member (left out where its operand bound reaches no nearer
       // than the nearest so far), or a chain's (combined into the chain's value as the
       // interpreter combines a right operand into the top of its stack, walkRecords).
+      // Its ball tested first (SceneGrid::balls: the operand bound in world terms, reach
+      // included), so that a record left out is never read; two thirds of the primitives a
+      // generated frame comes to are (llvmpipe, 2026-12-17). RAYMARCH_GRID_BALLS=off
+      // (SDF_GRID_NO_BALLS): the record read and the ball tested in its own frame.
+      float ceiling;
+      bool near;
+#ifdef SDF_GRID_NO_BALLS
       uvec4 header = nodes[i].header;
       vec4 extra = nodes[i].extra;
       vec3 q = nodePoint(i, pWorld);
-      float ceiling = link ? value + extra.y + 1e-5 * abs(value) : best;
+      ceiling = link ? value + extra.y + 1e-5 * abs(value) : best;
+#else
+      vec4 ball = gridBalls[i];
+      ceiling = link ? value + 1e-5 * abs(value) : best;
+#endif
 #ifdef SDF_GRID_CHAIN_OPERATORS
       // A chain's primitive that its operator (the next record) combines: never left out.
-      bool combined = link && i != chainStart && extra.w <= 0.0;
+      bool combined = link && i != chainStart && nodes[i].extra.w <= 0.0;
       if (combined) ceiling = 3.0e38;
 #endif
-      if (!primitiveBeyond(header.x, extra, q, ceiling)) {
+#ifdef SDF_GRID_NO_BALLS
+      near = !primitiveBeyond(header.x, extra, q, ceiling);
+#else
+      near = length(pWorld - ball.xyz) - ball.w < ceiling;
+#endif
+      if (near) {
+#ifndef SDF_GRID_NO_BALLS
+        uvec4 header = nodes[i].header;
+        vec4 extra = nodes[i].extra;
+        vec3 q = nodePoint(i, pWorld);
+#endif
         ++gPrimitiveEvaluations;
         float d = primitiveShape(header.x, q, nodes[i].p0, nodes[i].p1, header.z) * extra.x;
         uint word = header.y | (uint(i) << OBJECT_SHIFT);

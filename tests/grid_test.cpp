@@ -518,6 +518,77 @@ TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
   }
 }
 
+// A primitive's world ball (render::gridBall): its operand ball's centre and world radius,
+// plus its reach, so that |p - centre| - w + reach never exceeds the object-space bound
+// (|q| - z) x the shader tested before, and is within rounding of it. None for a custom
+// primitive, an operator, or a frame that is not a rotation with the record's scale.
+TEST(Grid, TheWorldBallIsTheOperandBallInWorldTerms) {
+  const scene::Scene s = scene::parseScene(R"({"scene": {"type": "union", "children": [
+      {"type": "box", "halfSize": [0.5, 0.2, 0.3], "translate": [3, -1, 2], "rotate": [30, 70, 10], "scale": 2.5},
+      {"type": "smoothUnion", "radius": 0.4, "children": [
+        {"type": "torus", "majorRadius": 1, "minorRadius": 0.25, "translate": [-2, 0.5, 1], "rotate": [80, 0, 45]},
+        {"type": "capsule", "a": [0, 0, 0], "b": [1, 1, 0], "radius": 0.2, "translate": [-1, 0, 1], "scale": 0.5}]}]}})",
+                                           "balls.json");
+  const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
+  std::mt19937 random(7);
+  std::uniform_real_distribution<float> coordinate(-8.0f, 8.0f);
+  int primitives = 0, reached = 0;
+  for (const render::GpuNode& record : gpu.nodes) {
+    const glm::vec4 ball = render::gridBall(record);
+    if (record.header.x >= render::kOpUnion) {
+      EXPECT_EQ(ball.w, render::kGridNoBall);
+      continue;
+    }
+    ASSERT_LT(ball.w, render::kGridNoBall);
+    ++primitives;
+    for (int k = 0; k < 2000; ++k) {
+      const glm::vec3 p(coordinate(random), coordinate(random), coordinate(random));
+      const glm::vec3 q(glm::dot(record.objectFromWorld[0], glm::vec4(p, 1.0f)), glm::dot(record.objectFromWorld[1], glm::vec4(p, 1.0f)),
+                        glm::dot(record.objectFromWorld[2], glm::vec4(p, 1.0f)));
+      const float object = (glm::length(q) - record.extra.z) * record.extra.x;
+      const float world = glm::length(p - glm::vec3(ball)) - ball.w + record.extra.y;
+      EXPECT_LE(world, object + 1e-5f * (1.0f + std::abs(object)));
+      EXPECT_GE(world, object - 1e-3f * (1.0f + std::abs(object)));
+      reached += std::abs(world - object) < 1e-3f * (1.0f + std::abs(object)) ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(primitives, 3);
+  EXPECT_EQ(reached, 3 * 2000);
+  // The smooth union's right operand carries its reach.
+  bool reach = false;
+  for (const render::GpuNode& record : gpu.nodes) reach = reach || (record.header.x < render::kOpUnion && record.extra.y > 0.3f);
+  EXPECT_TRUE(reach);
+  // A frame that is not a rotation with the record's scale, and a custom primitive: no ball.
+  render::GpuNode stretched = gpu.nodes[0].header.x < render::kOpUnion ? gpu.nodes[0] : gpu.nodes[1];
+  stretched.objectFromWorld[0] *= 1.5f;
+  EXPECT_EQ(render::gridBall(stretched).w, render::kGridNoBall);
+  render::GpuNode custom = stretched;
+  custom.header.x = render::kOpCustom;
+  EXPECT_EQ(render::gridBall(custom).w, render::kGridNoBall);
+}
+
+// The shader tests a primitive's world ball before it reads its record (SceneGrid::balls):
+// the same image as the record's own test in its frame (RAYMARCH_GRID_BALLS=off), and within
+// rounding the same primitive evaluations. The members' scene holds a chain with a
+// subtraction (SDF_GRID_CHAIN_OPERATORS) and a member for the interpreter.
+TEST(Grid, WorldBallsKeepTheImage) {
+  for (const int primitives : {0, 1000}) {  // 0: the members' scene
+    SCOPED_TRACE(primitives);
+    const scene::Scene s = primitives == 0 ? scene::parseScene(kMembers, "members.json")
+                                           : scene::parseScene(scene::generateScene(primitives, 3), "generated.json");
+    setenv("RAYMARCH_GRID_BALLS", "off", 1);
+    const Rendered records = renderWith(s, withGrid(), 96, 54);
+    unsetenv("RAYMARCH_GRID_BALLS");
+    const Rendered balls = renderWith(s, withGrid(), 96, 54);
+    ASSERT_TRUE(balls.grid);
+    EXPECT_EQ(differingShare(records.color, balls.color), 0.0);
+    EXPECT_EQ(differingShare(records.surface, balls.surface), 0.0);
+    EXPECT_EQ(records.stats.meanEvaluationsPerPixel, balls.stats.meanEvaluationsPerPixel);
+    EXPECT_NEAR(balls.stats.meanPrimitivesPerPixel, records.stats.meanPrimitivesPerPixel,
+                0.002 * records.stats.meanPrimitivesPerPixel);
+  }
+}
+
 // Chains (GridOptions::chains): a member that is a chain of primitives and binary operators
 // (a smooth cluster, a subtraction) is flagged, and the shader's list loop takes its
 // primitives itself instead of the interpreter, with the same operations in the same order:
@@ -571,10 +642,15 @@ TEST(Grid, ChainsGiveTheInterpretersImage) {
   for (const std::string& text : {std::string(kMembers), scene::generateScene(300, 3)}) {
     SCOPED_TRACE(text.substr(0, 60));
     const scene::Scene scene = scene::parseScene(text, "scene.json");
+    // NOTE: the chains' primitives tested as the interpreter tests them, in their own frames:
+    // their world balls (Grid.WorldBallsKeepTheImage) are a part in 10^5 larger, which moves
+    // the count of primitive evaluations by as much.
+    setenv("RAYMARCH_GRID_BALLS", "off", 1);
     const Rendered chains = renderWith(scene, withGrid(), 64, 36);
     setenv("RAYMARCH_GRID_CHAINS", "off", 1);
     const Rendered interpreted = renderWith(scene, withGrid(), 64, 36);
     unsetenv("RAYMARCH_GRID_CHAINS");
+    unsetenv("RAYMARCH_GRID_BALLS");
     ASSERT_TRUE(chains.grid);
     EXPECT_EQ(differingShare(chains.color, interpreted.color), 0.0);
     EXPECT_EQ(differingShare(chains.surface, interpreted.surface), 0.0);

@@ -115,7 +115,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   glCreateBuffers(kBufferCount, buffers_);
   glCreateBuffers(1, &pixelQueueBuffer_);
   glNamedBufferData(pixelQueueBuffer_, sizeof(GLuint), nullptr, GL_DYNAMIC_COPY);
-  glCreateBuffers(4, gridBuffers_);
+  glCreateBuffers(5, gridBuffers_);
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_READ);
   if (info.timerQueries) {
@@ -126,7 +126,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
 
 Renderer::~Renderer() {
   glDeleteBuffers(kBufferCount, buffers_);
-  glDeleteBuffers(4, gridBuffers_);
+  glDeleteBuffers(5, gridBuffers_);
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
   if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
@@ -351,8 +351,13 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // member nearest at the last evaluation in that cell first (an A/B measurement; the same image).
   const char* hint = std::getenv("RAYMARCH_GRID_HINT");
   const bool noHint = hint && std::string(hint) == "off";
+  // RAYMARCH_GRID_BALLS=off: a primitive's operand ball tested in its own frame, from its
+  // record, not from its world ball (SceneGrid::balls; an A/B measurement, the same image).
+  const char* balls = std::getenv("RAYMARCH_GRID_BALLS");
+  const bool noBalls = balls && std::string(balls) == "off";
   const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +
                               (grid && noHint ? "#define SDF_GRID_NO_HINT\n" : "") +
+                              (grid && noBalls ? "#define SDF_GRID_NO_BALLS\n" : "") +
                               (grid && noShadowBvh ? "#define SDF_GRID_NO_SHADOW_BVH\n" : "") +
                               (grid && noAlong ? "#define SDF_GRID_NO_ALONG\n" : "") +
                               (grid && gridPrefetch ? "#define SDF_GRID_PREFETCH\n" : "") +
@@ -383,6 +388,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
     uploadBuffer(gridBuffers_[1], prepared_.grid.entries);
     uploadBuffer(gridBuffers_[2], prepared_.grid.bvh);
     uploadBuffer(gridBuffers_[3], prepared_.grid.bvhMembers);
+    uploadBuffer(gridBuffers_[4], prepared_.grid.balls);
     if (glGetError() == GL_OUT_OF_MEMORY) throw std::runtime_error("not enough GPU memory for the scene's grid");
   }
   const std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
@@ -527,6 +533,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, gridBuffers_[1]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, gridBuffers_[2]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, gridBuffers_[3]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, gridBuffers_[4]);
   }
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2

@@ -288,7 +288,7 @@ class Renderer {
   bool passProgramsOn_ = false;  // RAYMARCH_PASS_PROGRAMS=on, usePassPrograms
   bool compiledWalk_ = false;
   PreparedScene prepared_;  // the last upload's records and grid, kept for their memory
-  unsigned gridBuffers_[4] = {0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members
+  unsigned gridBuffers_[5] = {0, 0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members, balls
   glm::ivec2 workGroup_{8, 4};
   int width_ = 0;
   int height_ = 0;

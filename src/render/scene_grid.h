@@ -149,8 +149,22 @@ struct SceneGrid {
   // reaches, so there the shader finds every member within t/k of the point through it.
   std::vector<GpuGridBvhNode> bvh;
   std::vector<glm::uvec2> bvhMembers;  // record ranges as in a cell's list, in leaf order
+  // Per record of the scene (GpuScene::nodes): a primitive's ball in world space (gridBall),
+  // which the shader tests before it reads the record.
+  std::vector<glm::vec4, UninitialisedAllocator<glm::vec4>> balls;
   bool usable() const { return cellSize > 0.0f; }  // cells may be dropped after upload
 };
+
+// Where a primitive record of the grid lies in world space, for the shader's test of whether
+// it can lower the nearest value so far before it reads the record: xyz the centre of its
+// operand ball (GpuNode::extra: z the radius in object space, x the distance scale), w that
+// ball's world radius z x plus the record's reach y. The record's distance at p is then at
+// least |p - xyz| - w + y, so that the shader leaves it out where |p - xyz| - w reaches its
+// ceiling (the nearest so far, or a chain's value: the object-space test in world terms). w
+// is kGridNoBall (never left out) for a record without a ball (a custom primitive, an
+// operator), or whose frame is not a rotation with the scale x (the test would not hold).
+inline constexpr float kGridNoBall = 3.0e38f;
+glm::vec4 gridBall(const GpuNode& record);
 
 // The grid of gpu's top-level members; not usable() where the scene has fewer than
 // options.minMembers bounded members (then the tree walk with guards serves better).
