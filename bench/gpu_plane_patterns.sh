@@ -25,8 +25,10 @@
 #
 #   bash bench/gpu_plane_patterns.sh "$OUT" [.gpu/raymarch]     # FRAMES=N (default 10)
 #   SHORT=1: no second round, the quality run with the filter on only (about half the time)
-#   MIN=1: the along_off pair, the grid kernel's binaries and three untried switches on the grid, then the
-#   reference scene's round 1 with this build, le_off and both_off (about three minutes)
+#   MIN=1: the generated scenes (this build, balls_off, hint_off, along_off), the reference scene's
+#   round 1, the grid kernel's binaries and three untried switches, then round 1 with le_off and
+#   both_off (about four minutes). NOTE: run it with the driver's shader cache on (the default):
+#   each bench process compiles a kernel for each scene, and the timer queries time the GPU alone.
 set -uo pipefail
 out="${1:-pp-out}"
 bin="${2:-.gpu/raymarch}"
@@ -57,22 +59,14 @@ thesis() {  # round variant
     --frames "$frames" --naive-frames 2 --parts --json "$res/thesis_4k_${v}_r$r.json"
   pack
 }
-along_pair() {  # the members' grid along the ray, off then on, the generated scenes
-  echo "== along_off, generated 100 / 1 000 / 10 000 / 100 000, 1920x1080, AA off"
-  env $(env_of along_off) timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
-    /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
-    --naive-frames 0 --json "$res/generated_along_off.json"
-  for v in hint_off balls_off; do
+along_pair() {  # the generated scenes: this build, then the grid's hint, balls and bound along the ray off
+  for v in new balls_off hint_off along_off; do
     echo "== $v, generated 100 / 1 000 / 10 000 / 100 000, 1920x1080, AA off"
     env $(env_of $v) timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
       /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
-      --naive-frames 0 --json "$res/generated_$v.json"
+      --naive-frames 0 --json "$res/generated_grid_$v.json"
+    pack
   done
-  echo "== new, generated 100 / 1 000 / 10 000 / 100 000, 1920x1080, AA off (beside along_off)"
-  timeout 150 "$bin" bench /tmp/pp_generated_100.json /tmp/pp_generated_1000.json \
-    /tmp/pp_generated_10000.json /tmp/pp_generated_100000.json --size 1920x1080 --aa off --frames "$frames" \
-    --naive-frames 0 --json "$res/generated_along_new.json"
-  pack
 }
 kernel_facts() {  # the members' grid's kernel: its driver binary, and the branch vote beside the default
   echo "== the generated 10 000-primitive kernel's binary (64x36 render)"
@@ -85,7 +79,7 @@ kernel_facts() {  # the members' grid's kernel: its driver binary, and the branc
   # Switches that never ran on a GPU (off by default), beside along_new: the branch vote, one
   # program a pass (its own register count), the grid's entry prefetch.
   for sw in RAYMARCH_BRANCH_VOTE=on RAYMARCH_PASS_PROGRAMS=on RAYMARCH_GRID_PREFETCH=on; do
-    echo "== $sw, generated 1 000 / 10 000, 1920x1080, AA off (beside along_new)"
+    echo "== $sw, generated 1 000 / 10 000, 1920x1080, AA off (beside the generated rows of new)"
     env "$sw" timeout 100 "$bin" bench /tmp/pp_generated_1000.json /tmp/pp_generated_10000.json \
       --size 1920x1080 --aa off --frames "$frames" --naive-frames 0 --json "$res/generated_${sw%%=*}.json"
     pack
@@ -104,8 +98,8 @@ kernel_facts() {  # the members' grid's kernel: its driver binary, and the branc
   for n in 100 1000 10000 100000; do "$bin" generate --primitives $n -o "/tmp/pp_generated_$n.json" >/dev/null; done
   if [ -n "${MIN:-}" ]; then
     along_pair
-    kernel_facts
     thesis 1 new
+    kernel_facts
     for v in le_off both_off; do thesis 1 "$v"; done
     exit 0
   fi
