@@ -377,6 +377,27 @@ render::Acceleration withGrid() {
   return a;
 }
 
+// A frame with the environment switch `variable` off, and one with it unset (its default).
+struct OffAndOn {
+  Rendered off, on;
+};
+OffAndOn renderOffAndOn(const scene::Scene& s, const render::Acceleration& acceleration, const char* variable,
+                        int w = 96, int h = 54) {
+  setenv(variable, "off", 1);
+  Rendered off = renderWith(s, acceleration, w, h);
+  unsetenv(variable);
+  return {std::move(off), renderWith(s, acceleration, w, h)};
+}
+
+// The members' scene (kMembers) for 0, else a generated scene of |primitives| primitives,
+// with hard shadows where primitives < 0.
+scene::Scene membersOrGenerated(int primitives) {
+  scene::Scene s = primitives == 0 ? scene::parseScene(kMembers, "members.json")
+                                   : scene::parseScene(scene::generateScene(std::abs(primitives), 3), "generated.json");
+  if (primitives < 0) s.settings.shadows = render::ShadowMode::Hard;
+  return s;
+}
+
 double differingShare(const std::vector<float>& a, const std::vector<float>& b) {
   int differ = 0;
   for (size_t i = 0; i < a.size(); ++i) differ += std::abs(a[i] - b[i]) > 3.0f / 255.0f;
@@ -474,12 +495,8 @@ TEST(Grid, SameImageAsNaive) {
 TEST(Grid, StepsAlongTheRayKeepTheImageWithFewerEvaluations) {
   for (const int primitives : {300, 1000, -1000}) {  // -: hard shadows
     SCOPED_TRACE(primitives);
-    scene::Scene s = scene::parseScene(scene::generateScene(std::abs(primitives), 3), "generated.json");
-    if (primitives < 0) s.settings.shadows = render::ShadowMode::Hard;
-    setenv("RAYMARCH_GRID_ALONG", "off", 1);
-    const Rendered isotropic = renderWith(s, render::Acceleration{}, 96, 54);
-    unsetenv("RAYMARCH_GRID_ALONG");
-    const Rendered along = renderWith(s, render::Acceleration{}, 96, 54);
+    const auto [isotropic, along] =
+        renderOffAndOn(membersOrGenerated(primitives), render::Acceleration{}, "RAYMARCH_GRID_ALONG");
     ASSERT_TRUE(along.grid);
     EXPECT_LE(differingShare(isotropic.color, along.color), 0.002);
     EXPECT_LE(differingShare(isotropic.surface, along.surface), 0.002);
@@ -499,13 +516,7 @@ TEST(Grid, StepsAlongTheRayKeepTheImageWithFewerEvaluations) {
 TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
   for (const int primitives : {0, 300, 1000, -1000}) {  // 0: the members' scene; -: hard shadows
     SCOPED_TRACE(primitives);
-    scene::Scene s = primitives == 0 ? scene::parseScene(kMembers, "members.json")
-                                     : scene::parseScene(scene::generateScene(std::abs(primitives), 3), "generated.json");
-    if (primitives < 0) s.settings.shadows = render::ShadowMode::Hard;
-    setenv("RAYMARCH_GRID_HINT", "off", 1);
-    const Rendered listOrder = renderWith(s, withGrid(), 96, 54);
-    unsetenv("RAYMARCH_GRID_HINT");
-    const Rendered hinted = renderWith(s, withGrid(), 96, 54);
+    const auto [listOrder, hinted] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_HINT");
     ASSERT_TRUE(hinted.grid);
     EXPECT_EQ(differingShare(listOrder.color, hinted.color), 0.0);
     EXPECT_EQ(differingShare(listOrder.surface, hinted.surface), 0.0);
@@ -574,12 +585,7 @@ TEST(Grid, TheWorldBallIsTheOperandBallInWorldTerms) {
 TEST(Grid, WorldBallsKeepTheImage) {
   for (const int primitives : {0, 1000}) {  // 0: the members' scene
     SCOPED_TRACE(primitives);
-    const scene::Scene s = primitives == 0 ? scene::parseScene(kMembers, "members.json")
-                                           : scene::parseScene(scene::generateScene(primitives, 3), "generated.json");
-    setenv("RAYMARCH_GRID_BALLS", "off", 1);
-    const Rendered records = renderWith(s, withGrid(), 96, 54);
-    unsetenv("RAYMARCH_GRID_BALLS");
-    const Rendered balls = renderWith(s, withGrid(), 96, 54);
+    const auto [records, balls] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_BALLS");
     ASSERT_TRUE(balls.grid);
     EXPECT_EQ(differingShare(records.color, balls.color), 0.0);
     EXPECT_EQ(differingShare(records.surface, balls.surface), 0.0);
