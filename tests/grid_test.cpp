@@ -554,9 +554,7 @@ TEST(Grid, TheWorldBallIsTheOperandBallInWorldTerms) {
     ++primitives;
     for (int k = 0; k < 2000; ++k) {
       const glm::vec3 p(coordinate(random), coordinate(random), coordinate(random));
-      const glm::vec3 q(glm::dot(record.objectFromWorld[0], glm::vec4(p, 1.0f)), glm::dot(record.objectFromWorld[1], glm::vec4(p, 1.0f)),
-                        glm::dot(record.objectFromWorld[2], glm::vec4(p, 1.0f)));
-      const float object = (glm::length(q) - record.extra.z) * record.extra.x;
+      const float object = (glm::length(sdf::objectPoint(record, p)) - record.extra.z) * record.extra.x;
       const float world = glm::length(p - glm::vec3(ball)) - ball.w + record.extra.y;
       EXPECT_LE(world, object + 1e-5f * (1.0f + std::abs(object)));
       EXPECT_GE(world, object - 1e-3f * (1.0f + std::abs(object)));
