@@ -956,7 +956,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
 #if defined(SDF_GRID_PREFETCH) || defined(SDF_GRID_NO_HINT)
   const int start = 0;
 #else
-  int start = gGridHintCell == cellIndex && gGridHint < listed ? gGridHint : 0;
+  int start = gGridHintCell == cellIndex ? gGridHint : 0;
 #endif
   int place = -1, memberPlace = -1, bestPlace = -1;
   bool bvh = false;

@@ -254,16 +254,16 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   auto keptBvhMembers = std::move(grid.bvhMembers);
   auto keptBalls = std::move(grid.balls);
   grid = SceneGrid{};
-  grid.balls = std::move(keptBalls);
-  grid.balls.clear();
   grid.cells = std::move(keptCells);
   grid.entries = std::move(keptEntries);
   grid.bvh = std::move(keptBvh);
   grid.bvhMembers = std::move(keptBvhMembers);
+  grid.balls = std::move(keptBalls);
   grid.cells.clear();
   grid.entries.clear();
   grid.bvh.clear();
   grid.bvhMembers.clear();
+  grid.balls.clear();
   // NOTE: references, so that the worker threads below use these lists, not their own.
   GridScratch& scratch = gridScratch;
   std::vector<RecordRange>& bounded = scratch.bounded;
@@ -420,7 +420,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
         for (int y = lo.y; y <= hi.y; ++y)
           for (int x = lo.x; x <= hi.x; ++x) ++counts[index(x, y, z)];
     }
-    const size_t r1 = z1 == dims.z ? records : records * static_cast<size_t>(z1) / static_cast<size_t>(dims.z);
+    const size_t r1 = records * static_cast<size_t>(z1) / static_cast<size_t>(dims.z);
     for (size_t r = records * static_cast<size_t>(z0) / static_cast<size_t>(dims.z); r < r1; ++r)
       grid.balls[r] = gridBall(gpu.nodes[r]);
   });
