@@ -404,6 +404,13 @@ double differingShare(const std::vector<float>& a, const std::vector<float>& b) 
   return static_cast<double>(differ) / static_cast<double>(a.size());
 }
 
+// The same image and surface buffer to the bit, and the same scene evaluations.
+void expectSameFrame(const Rendered& a, const Rendered& b) {
+  EXPECT_TRUE(a.color == b.color) << differingShare(a.color, b.color) << " of the colour components off by 3/255";
+  EXPECT_TRUE(a.surface == b.surface) << differingShare(a.surface, b.surface) << " of the surface components off";
+  EXPECT_EQ(a.stats.meanEvaluationsPerPixel, b.stats.meanEvaluationsPerPixel);
+}
+
 // The accelerated default takes the members' grid above the compiled walk's limit where the
 // grid needs no interpreter (every member a primitive or a chain: the generated scenes), and
 // from kGridMinPrimitives primitives on where it does; the tree walk below. gridLarge off keeps
@@ -518,9 +525,7 @@ TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
     SCOPED_TRACE(primitives);
     const auto [listOrder, hinted] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_HINT");
     ASSERT_TRUE(hinted.grid);
-    EXPECT_EQ(differingShare(listOrder.color, hinted.color), 0.0);
-    EXPECT_EQ(differingShare(listOrder.surface, hinted.surface), 0.0);
-    EXPECT_EQ(listOrder.stats.meanEvaluationsPerPixel, hinted.stats.meanEvaluationsPerPixel);
+    expectSameFrame(listOrder, hinted);
     if (primitives != 0) {
       EXPECT_LT(hinted.stats.meanPrimitivesPerPixel, 0.95 * listOrder.stats.meanPrimitivesPerPixel);
     }
@@ -585,9 +590,7 @@ TEST(Grid, WorldBallsKeepTheImage) {
     SCOPED_TRACE(primitives);
     const auto [records, balls] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_BALLS");
     ASSERT_TRUE(balls.grid);
-    EXPECT_EQ(differingShare(records.color, balls.color), 0.0);
-    EXPECT_EQ(differingShare(records.surface, balls.surface), 0.0);
-    EXPECT_EQ(records.stats.meanEvaluationsPerPixel, balls.stats.meanEvaluationsPerPixel);
+    expectSameFrame(records, balls);
     EXPECT_NEAR(balls.stats.meanPrimitivesPerPixel, records.stats.meanPrimitivesPerPixel,
                 0.002 * records.stats.meanPrimitivesPerPixel);
   }
