@@ -34,6 +34,12 @@ constexpr GLsizeiptr kRefineHeaderWords = 4;
 constexpr int kCounterWords = 8;
 constexpr int kPassMarks = 4;  // Renderer::passMarks_
 
+// Whether the environment variable `name` (a measurement switch, RAYMARCH_...) is `value`.
+bool envIs(const char* name, const char* value) {
+  const char* text = std::getenv(name);
+  return text && std::string(text) == value;
+}
+
 template <typename T, typename Allocator>
 void uploadBuffer(unsigned buffer, const std::vector<T, Allocator>& records) {
   // NOTE: a zero-sized storage buffer cannot be bound, so an empty list uploads one record.
@@ -74,41 +80,31 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // invocation. NOTE: measured on an H200 (2026-12-16, bench/gpu_ab.sh): NVIDIA puts the local
   // array in local memory, 174 vec4 an invocation for the four copies of the walk, and the
   // naive reference frame took 579 ms with it against 104 ms in shared memory.
-  const char* stack = std::getenv("RAYMARCH_SCENE_STACK");
-  const bool local = stack && std::string(stack) == "local";
+  const bool local = envIs("RAYMARCH_SCENE_STACK", "local");
   if (!local)
     defines += "#define SDF_SHARED_STACK " + std::to_string(workGroup_.x * workGroup_.y) + "\n";
   // RAYMARCH_STEP_VOTE=off: radiance's steps one a turn, without the vote (an A/B measurement).
-  const char* vote = std::getenv("RAYMARCH_STEP_VOTE");
-  if (vote && std::string(vote) == "off") defines += "#define SDF_NO_STEP_VOTE\n";
+  if (envIs("RAYMARCH_STEP_VOTE", "off")) defines += "#define SDF_NO_STEP_VOTE\n";
   // RAYMARCH_GUARD_VOTE=off: each invocation skips a guard's subtree on its own (an A/B
   // measurement; sdf.lib.glsl's GUARD_SKIPS).
-  const char* guardVote = std::getenv("RAYMARCH_GUARD_VOTE");
-  if (guardVote && std::string(guardVote) == "off") defines += "#define SDF_NO_GUARD_VOTE\n";
+  if (envIs("RAYMARCH_GUARD_VOTE", "off")) defines += "#define SDF_NO_GUARD_VOTE\n";
   // RAYMARCH_BRANCH_VOTE=on: the interpreter's branches behind a vote of the SIMD group
   // (sdf.lib.glsl's WALK_CASE). Opt-in until measured on a GPU: the same image, 1.2x to 1.6x
   // slower on llvmpipe (docs/performance.md).
-  const char* branchVote = std::getenv("RAYMARCH_BRANCH_VOTE");
-  if (branchVote && std::string(branchVote) == "on") defines += "#define SDF_BRANCH_VOTE\n";
+  if (envIs("RAYMARCH_BRANCH_VOTE", "on")) defines += "#define SDF_BRANCH_VOTE\n";
   // RAYMARCH_PATTERN_FILTER=off: surface patterns point-sampled, and edge-adaptive AA refines
   // their edges and minified pixels as before they were filtered (an A/B measurement).
-  const char* patternFilter = std::getenv("RAYMARCH_PATTERN_FILTER");
-  if (patternFilter && std::string(patternFilter) == "off") defines += "#define SDF_NO_PATTERN_FILTER\n";
+  if (envIs("RAYMARCH_PATTERN_FILTER", "off")) defines += "#define SDF_NO_PATTERN_FILTER\n";
   defines_ = defines;
   // RAYMARCH_UMBRA_EXIT=off, RAYMARCH_BOUNCE_QUEUE=off, RAYMARCH_PIXEL_QUEUE=off: the
   // accelerated frames without that part (A/B measurements of the grid's frames, which bench
   // --parts does not split; the same image).
-  auto off = [](const char* name) {
-    const char* text = std::getenv(name);
-    return text && std::string(text) == "off";
-  };
-  umbraExitOff_ = off("RAYMARCH_UMBRA_EXIT");
-  bounceQueueOff_ = off("RAYMARCH_BOUNCE_QUEUE");
-  pixelQueueOff_ = off("RAYMARCH_PIXEL_QUEUE");
-  planeMarchOff_ = off("RAYMARCH_PLANE_MARCH");
-  lightExitOff_ = off("RAYMARCH_LIGHT_EXIT");
-  const char* passPrograms = std::getenv("RAYMARCH_PASS_PROGRAMS");
-  passProgramsOn_ = passPrograms && std::string(passPrograms) == "on";
+  umbraExitOff_ = envIs("RAYMARCH_UMBRA_EXIT", "off");
+  bounceQueueOff_ = envIs("RAYMARCH_BOUNCE_QUEUE", "off");
+  pixelQueueOff_ = envIs("RAYMARCH_PIXEL_QUEUE", "off");
+  planeMarchOff_ = envIs("RAYMARCH_PLANE_MARCH", "off");
+  lightExitOff_ = envIs("RAYMARCH_LIGHT_EXIT", "off");
+  passProgramsOn_ = envIs("RAYMARCH_PASS_PROGRAMS", "on");
   llvmpipe_ = info.renderer.find("llvmpipe") != std::string::npos;
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
@@ -245,8 +241,7 @@ GridOptions gridOptions() {
   };
   read("RAYMARCH_GRID_CELLS", options.cellsPerMember);
   read("RAYMARCH_GRID_MARGIN", options.marginShare);
-  const char* chains = std::getenv("RAYMARCH_GRID_CHAINS");
-  options.chains = !(chains && std::string(chains) == "off");
+  options.chains = !envIs("RAYMARCH_GRID_CHAINS", "off");
   return options;
 }
 
@@ -272,8 +267,7 @@ void prepareScene(const scene::Scene& scene, double timeSeconds, const Accelerat
   options.guards = acceleration.guards;
   // RAYMARCH_OPERAND_BOUNDS=off: every primitive evaluated (an A/B of the operand bounds'
   // gain; the image is the same).
-  const char* operandBounds = std::getenv("RAYMARCH_OPERAND_BOUNDS");
-  options.operandBounds = !(operandBounds && std::string(operandBounds) == "off");
+  options.operandBounds = !envIs("RAYMARCH_OPERAND_BOUNDS", "off");
   const int primitives = primitiveCount(scene.root);
   out.compiledWalk = acceleration.compiledWalk && primitives <= compiledWalkLimit();
   // Acceleration::gridLarge: from kGridMinPrimitives on, or above the compiled walk's own
@@ -333,28 +327,22 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   const bool grid = prepared_.grid.usable();
   // RAYMARCH_WALK_OPS=all: the interpreter of every opcode, as before it was trimmed to the
   // scene's (for an A/B measurement; the image is the same).
-  const char* ops = std::getenv("RAYMARCH_WALK_OPS");
-  const bool allOps = ops && std::string(ops) == "all";
+  const bool allOps = envIs("RAYMARCH_WALK_OPS", "all");
   // RAYMARCH_GRID_SHADOW_BVH=off: soft shadows read the grid's cells alone (a harder outer
   // penumbra; for an A/B measurement of the BVH's cost).
-  const char* shadowBvh = std::getenv("RAYMARCH_GRID_SHADOW_BVH");
-  const bool noShadowBvh = shadowBvh && std::string(shadowBvh) == "off";
+  const bool noShadowBvh = envIs("RAYMARCH_GRID_SHADOW_BVH", "off");
   // RAYMARCH_GRID_ALONG=off: camera, reflection and hard shadow rays step by the grid's bound
   // in every direction, not along the ray (an A/B measurement; the image within rounding).
-  const char* along = std::getenv("RAYMARCH_GRID_ALONG");
-  const bool noAlong = along && std::string(along) == "off";
+  const bool noAlong = envIs("RAYMARCH_GRID_ALONG", "off");
   // RAYMARCH_GRID_PREFETCH=on: the cell list's next entry loaded one member ahead (an A/B
   // measurement on a GPU; the same image).
-  const char* prefetch = std::getenv("RAYMARCH_GRID_PREFETCH");
-  const bool gridPrefetch = prefetch && std::string(prefetch) == "on";
+  const bool gridPrefetch = envIs("RAYMARCH_GRID_PREFETCH", "on");
   // RAYMARCH_GRID_HINT=off: each evaluation takes the cell's list in its order, not the
   // member nearest at the last evaluation in that cell first (an A/B measurement; the same image).
-  const char* hint = std::getenv("RAYMARCH_GRID_HINT");
-  const bool noHint = hint && std::string(hint) == "off";
+  const bool noHint = envIs("RAYMARCH_GRID_HINT", "off");
   // RAYMARCH_GRID_BALLS=off: a primitive's operand ball tested in its own frame, from its
   // record, not from its world ball (SceneGrid::balls; an A/B measurement, the same image).
-  const char* balls = std::getenv("RAYMARCH_GRID_BALLS");
-  const bool noBalls = balls && std::string(balls) == "off";
+  const bool noBalls = envIs("RAYMARCH_GRID_BALLS", "off");
   const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +
                               (grid && noHint ? "#define SDF_GRID_NO_HINT\n" : "") +
                               (grid && noBalls ? "#define SDF_GRID_NO_BALLS\n" : "") +
