@@ -25,7 +25,8 @@
 #
 #   bash bench/gpu_plane_patterns.sh "$OUT" [.gpu/raymarch]     # FRAMES=N (default 10)
 #   SHORT=1: no second round, the quality run with the filter on only (about half the time)
-#   MIN=1: the generated scenes (this build, balls_off, hint_off, along_off), the reference scene's
+#   MIN=1: the CPU rebuild of 100 000 primitives with RAYMARCH_PARALLEL_FLATTEN on and off, the
+#   generated scenes (this build, balls_off, hint_off, along_off), the reference scene's
 #   round 1, the grid kernel's binaries and three untried switches, then round 1 with le_off and
 #   both_off (about four minutes). NOTE: run it with the driver's shader cache on (the default):
 #   each bench process compiles a kernel for each scene, and the timer queries time the GPU alone.
@@ -68,6 +69,16 @@ along_pair() {  # the generated scenes: this build, then the grid's hint, balls 
     pack
   done
 }
+rebuild_ab() {  # the CPU rebuild of 100 000 primitives, the flattening on the machine's threads and on one
+  for r in 1 2; do
+    for v in on off; do
+      echo "== rebuild, 100 000 primitives, RAYMARCH_PARALLEL_FLATTEN=$v, round $r"
+      RAYMARCH_PARALLEL_FLATTEN=$v timeout 60 "$bin" bench /tmp/pp_generated_100000.json --size 64x36 --aa off \
+        --frames 1 --naive-frames 0 --json "$res/rebuild_flatten_${v}_r$r.json" | grep -o "structure rebuild.*"
+    done
+  done
+  pack
+}
 kernel_facts() {  # the members' grid's kernel: its driver binary, and the branch vote beside the default
   echo "== the generated 10 000-primitive kernel's binary (64x36 render)"
   mkdir -p "$res/bin"
@@ -97,6 +108,7 @@ kernel_facts() {  # the members' grid's kernel: its driver binary, and the branc
   "$bin" info --gpu
   for n in 100 1000 10000 100000; do "$bin" generate --primitives $n -o "/tmp/pp_generated_$n.json" >/dev/null; done
   if [ -n "${MIN:-}" ]; then
+    rebuild_ab
     along_pair
     thesis 1 new
     kernel_facts

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "render/gpu_scene.h"
@@ -162,6 +163,107 @@ TEST(Scene, TooDeepATreeIsAnError) {
   text += "}";
   const scene::Scene scene = scene::parseScene(text, "deep.json");
   EXPECT_THROW(render::flattenScene(scene, 0.0), scene::SceneError);
+}
+
+// A wide chain of unions (nested, each with its own transform and some with a material)
+// over the parts the flattening meets: primitives, smooth unions (members with guards and
+// blend data), a subtraction, a repeat domain, a number that depends on t and a parameter, a
+// smooth union with a floor. `bad`: two zero-length plane normals, the first at member `bad`.
+std::string wideChainScene(int groups, int bad = -1) {
+  std::string text = R"({"parameters": {"r": {"default": 0.3, "min": 0.1, "max": 1}},
+    "materials": {"red": {"color": [1, 0, 0]}, "blue": {"color": [0, 0, 1]}},
+    "scene": {"type": "union", "children": [{"type": "plane", "normal": [0, 1, 0], "offset": 0})";
+  int member = 0;
+  for (int g = 0; g < groups; ++g) {
+    text += ", {\"type\": \"union\", \"translate\": [" + std::to_string(g * 3) + ", 0, 1], \"rotate\": [0, " +
+            std::to_string(g * 7) + ", 0], \"scale\": " + (g % 3 == 0 ? "1.5" : "1") +
+            (g % 2 ? ", \"material\": \"red\"" : "") + ", \"children\": [";
+    for (int k = 0; k < 6; ++k) {
+      if (k) text += ", ";
+      text += "{\"type\": \"union\", \"translate\": [0, " + std::to_string(k) + ", 0], \"children\": [";
+      for (int j = 0; j < 5; ++j, ++member) {
+        if (j) text += ", ";
+        const std::string at = "\"translate\": [" + std::to_string(j) + ", 1, 0]";
+        if (bad >= 0 && (member == bad || member == bad + 7))
+          text += "{\"type\": \"plane\", \"normal\": [0, 0, 0], \"offset\": 0}";
+        else if (j == 0)
+          text += "{\"type\": \"smoothUnion\", \"radius\": 0.2, " + at + ", \"children\": [{\"type\": \"sphere\", "
+                  "\"radius\": \"r + 0.1 * sin(t)\"}, {\"type\": \"box\", \"halfSize\": [0.3, 0.2, 0.4], \"translate\": "
+                  "[0.3, 0, 0]}, {\"type\": \"sphere\", \"radius\": 0.2}, {\"type\": \"torus\", \"majorRadius\": 0.4, \"minorRadius\": 0.1}]}";
+        else if (j == 1)
+          text += "{\"type\": \"subtraction\", " + at + ", \"material\": \"blue\", \"children\": [{\"type\": \"box\", "
+                  "\"halfSize\": [0.4, 0.4, 0.4]}, {\"type\": \"sphere\", \"radius\": 0.5}]}";
+        else if (j == 2)
+          text += "{\"type\": \"repeat\", \"period\": [2, 0, 0], \"limit\": [2, 0, 0], " + at +
+                  ", \"children\": [{\"type\": \"sphere\", \"radius\": 0.3}]}";
+        else
+          text += "{\"type\": \"capsule\", \"a\": [0, 0, 0], \"b\": [0, 1, 0], \"radius\": 0.2, " + at + "}";
+      }
+      text += "]}";
+    }
+    text += "]}";
+  }
+  // The floor that shapes melt into: a smooth union member with one plane.
+  text += R"(, {"type": "smoothUnion", "radius": 0.5, "children": [{"type": "plane", "normal": [0, 1, 0], "offset": -2},
+    {"type": "sphere", "radius": 1, "translate": [0, -1, 0]}]}]}})";
+  return text;
+}
+
+// The flattening on several threads (FlattenOptions::threads) gives one thread's records, to
+// the byte, and its members, for the members' grid's options and the naive walk's.
+TEST(Scene, FlatteningOnThreadsGivesOneThreadsRecords) {
+  const scene::Scene scene = scene::parseScene(wideChainScene(40), "wide.json");
+  for (const bool guards : {true, false}) {
+    SCOPED_TRACE(guards ? "guards" : "naive");
+    render::FlattenOptions options;
+    options.guards = guards;
+    options.hierarchy = false;
+    const render::GpuScene one = render::flattenScene(scene, 0.7, options);
+    EXPECT_GT(one.nodes.size(), 2000u);
+    for (const int threads : {2, 3, 8}) {
+      SCOPED_TRACE(threads);
+      options.threads = threads;
+      render::GpuScene many;
+      render::flattenScene(scene, 0.7, options, many);
+      render::flattenScene(scene, 0.7, options, many);  // into the last build's lists
+      ASSERT_EQ(many.nodes.size(), one.nodes.size());
+      EXPECT_EQ(std::memcmp(many.nodes.data(), one.nodes.data(), one.nodes.size() * sizeof(render::GpuNode)), 0);
+      EXPECT_EQ(many.maxStackDepth, one.maxStackDepth);
+      ASSERT_EQ(many.members.size(), one.members.size());
+      EXPECT_EQ(one.members.size(), guards ? 40u * 6u * 5u + 2u : 0u);
+      int blends = 0;
+      for (size_t i = 0; i < one.members.size(); ++i) {
+        const render::GpuMember &a = one.members[i], &b = many.members[i];
+        EXPECT_EQ(a.begin, b.begin);
+        EXPECT_EQ(a.end, b.end);
+        EXPECT_EQ(a.lo, b.lo);
+        EXPECT_EQ(a.hi, b.hi);
+        EXPECT_EQ(a.slack, b.slack);
+        EXPECT_EQ(a.stretch, b.stretch);
+        EXPECT_EQ(a.blend.found, b.blend.found);
+        EXPECT_EQ(a.blend.plane, b.blend.plane);
+        blends += a.blend.found;
+      }
+      EXPECT_EQ(blends, guards ? 1 : 0);
+    }
+  }
+  // Bad input: the first bad number's error, as one thread gives it.
+  const scene::Scene bad = scene::parseScene(wideChainScene(40, 601), "bad.json");
+  std::string expected;
+  try {
+    render::flattenScene(bad, 0.0, render::FlattenOptions{.guards = true, .hierarchy = false});
+  } catch (const scene::SceneError& error) {
+    expected = error.what();
+  }
+  EXPECT_NE(expected.find("plane normal has zero length"), std::string::npos) << expected;
+  for (const int threads : {2, 4}) {
+    try {
+      render::flattenScene(bad, 0.0, render::FlattenOptions{.guards = true, .hierarchy = false, .threads = threads});
+      ADD_FAILURE() << "no error on " << threads << " threads";
+    } catch (const scene::SceneError& error) {
+      EXPECT_EQ(error.what(), expected);
+    }
+  }
 }
 
 TEST(Scene, EveryExampleSceneLoadsAndFlattens) {

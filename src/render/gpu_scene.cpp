@@ -4,11 +4,14 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "gpu/embedded_shaders.h"
@@ -322,6 +325,9 @@ class Flattener {
   // the same distance, a few box tests instead of every child. Unbounded children (a floor)
   // stay outside it. Skipped where the hierarchy would overflow the shader's stack.
   static constexpr int kHierarchyMinChildren = 9;
+  // emitInChunks: at most this many threads, the chain cut into this many parts a thread.
+  static constexpr int kMaxFlattenThreads = 8;
+  static constexpr size_t kPartsPerThread = 16;
   static constexpr size_t kHierarchyLeaf = 4;
 
   void emitUnionHierarchy(const Node& node, const glm::mat4& worldFromNode, float scale, int material) {
@@ -359,6 +365,246 @@ class Flattener {
     }
     emitGroup(node, bounded, boxes, scratch, scale, material);
     for (size_t i : unbounded) spliceUnionChild(node, scratch, i, bounded.empty() && i == unbounded.front(), scale);
+  }
+
+ public:
+  // The root's union chain (the unions reached from the root through unions, outside any
+  // domain) flattened on a few threads, the same records as one thread's:
+  // - the chain is cut where it has at least kPartsPerThread parts a thread: the members and
+  //   the unions below the cut, each flattened whole (emit) by the thread that takes it next,
+  //   into that thread's own records;
+  // - this one then lays out the chain's guards and union records above the cut around them,
+  //   as emit would (each part's box pushed on the walker, for the guards' boxes), and gives
+  //   each part its place;
+  // - the threads copy their parts' records there, moving their guards' jumps.
+  // False where it stays on one thread (FlattenOptions::threads, the root is no union, a
+  // hierarchy regroups unions, a chain of fewer parts): nothing is emitted then.
+  bool emitInChunks(const Node& root) {
+    const int hardware = static_cast<int>(std::thread::hardware_concurrency());
+    const size_t threads = static_cast<size_t>(options_.threads > 0 ? options_.threads : std::clamp(hardware, 1, kMaxFlattenThreads));
+    if (threads < 2 || root.type != NodeType::Union || (options_.guards && options_.hierarchy)) return false;
+    ChainPlan& plan = chainPlan();
+    for (int levels = 0;; ++levels) {  // the cut: as shallow as gives the threads enough parts
+      plan.steps.clear();
+      plan.parts.clear();
+      plan.frames.clear();
+      plan.cut = false;
+      planChain(root, glm::mat4(1.0f), 1.0f, 0, true, levels, plan);
+      if (plan.parts.size() >= kPartsPerThread * threads || !plan.cut) break;
+    }
+    if (plan.parts.size() < 2 * threads) return false;
+    plan.records.clear();
+    plan.chunks.resize(threads);
+    plan.taken.resize(threads);
+    std::vector<std::exception_ptr> errors(threads);
+    std::atomic<size_t> next{0};
+    inParallel(threads, [&](size_t c) {
+      GpuScene& records = plan.chunks[c];
+      std::vector<size_t>& taken = plan.taken[c];
+      records.nodes.clear();
+      records.members.clear();
+      taken.clear();
+      try {
+        Flattener sub(scene_, t_, records, options_);
+        GpuNode unionRecord;
+        unionRecord.header.x = kOpUnion;
+        for (size_t i; (i = next.fetch_add(1)) < plan.parts.size();) {
+          ChainPart& part = plan.parts[i];
+          taken.push_back(i);
+          part.chunk = c;
+          part.begin = records.nodes.size();
+          part.memberBegin = records.members.size();
+          records.maxStackDepth = 0;
+          sub.depth_ = 0;
+          sub.unionChain_ = true;
+          sub.emit(*part.node, plan.frames[part.frame], part.scale, part.material, true);
+          if (part.operand) sub.markOperand(unionRecord);  // the union record that follows it
+          part.end = records.nodes.size();
+          part.memberEnd = records.members.size();
+          part.depth = records.maxStackDepth;
+          if (options_.guards) {
+            part.box = sub.walker_.top();
+            part.lipschitz = sub.walker_.topLipschitz();
+            part.slack = sub.walker_.topSlack();
+            sub.walker_.pop();
+          }
+        }
+      } catch (...) {
+        errors[c] = std::current_exception();
+      }
+    });
+    // The first part's error, as one thread's: a thread stops at its first, and takes its
+    // parts in order.
+    size_t failed = plan.parts.size();
+    std::exception_ptr error;
+    for (size_t c = 0; c < threads; ++c)
+      if (errors[c] && plan.taken[c].back() < failed) {
+        failed = plan.taken[c].back();
+        error = errors[c];
+      }
+    if (error) std::rethrow_exception(error);
+    size_t size = 0;  // NOTE: out_.nodes holds the last build's records, to overwrite
+    layOutChain(plan, size);
+    // NOTE: the records a rebuild of the same tree overwrites are not constructed again.
+    out_.nodes.resize(size);
+    inParallel(threads, [&](size_t c) {
+      const GpuScene& records = plan.chunks[c];
+      for (const size_t i : plan.taken[c]) {
+        const ChainPart& part = plan.parts[i];
+        const auto shift = static_cast<std::uint32_t>(part.at - part.begin);  // modulo 2^32
+        GpuNode* to = out_.nodes.data() + part.at;
+        for (size_t k = part.begin; k < part.end; ++k, ++to) {
+          *to = records.nodes[k];
+          if (to->header.x == kOpGuard) to->header.z += shift;
+        }
+      }
+    });
+    for (const auto& [at, record] : plan.records) out_.nodes[at] = record;
+    return true;
+  }
+
+ private:
+  // emitInChunks' work, kept from rebuild to rebuild (the calling thread's, so that a rebuild
+  // touches no fresh pages). A part of the chain: a member, or a union below the cut; what
+  // emit takes for it (its parent's frame, scale and material), then where its records are.
+  struct ChainPart {
+    const Node* node = nullptr;
+    size_t frame = 0;
+    float scale = 1.0f;
+    int material = 0;
+    bool operand = false;  // not its union's first child: the union record follows it
+    size_t chunk = 0, begin = 0, end = 0;  // its thread, and its records there
+    size_t memberBegin = 0, memberEnd = 0;  // its GpuMembers (with guards) there
+    size_t at = 0;  // its first record's place in the scene
+    int depth = 0;  // the stack it needs above the depth where it starts
+    sdf::Bounds box;
+    float lipschitz = 1.0f;
+    sdf::Slack slack;
+  };
+  // One step of the chain's emission above the cut (planChain): a union begins (its guard,
+  // where it has one), a part, a union record, a union ends (its guard closes).
+  struct ChainStep {
+    enum Kind : std::uint8_t { kOpen, kMember, kCombine, kClose };
+    Kind kind = kOpen;
+    bool guarded = false;         // kOpen, kClose
+    std::uint32_t material = 0;   // kOpen: the guard's
+    size_t part = 0;              // kMember: its index in ChainPlan::parts
+    const Node* node = nullptr;   // kCombine: the union
+    float scale = 1.0f;           // kCombine: its world scale
+  };
+  struct ChainPlan {
+    std::vector<ChainStep> steps;
+    std::vector<ChainPart> parts;
+    std::vector<glm::mat4> frames;                            // of the unions above the cut
+    bool cut = false;                                         // a union below the cut
+    std::vector<std::pair<size_t, GpuNode>> records;          // above the cut, and their places
+    std::vector<GpuScene> chunks;                             // a thread's records
+    std::vector<std::vector<size_t>> taken;                   // a thread's parts, in order
+  };
+  static ChainPlan& chainPlan() {
+    thread_local ChainPlan plan;
+    return plan;
+  }
+
+  // `work(c)` for c in [0, threads), on that many threads (this one c = 0).
+  template <typename Work>
+  static void inParallel(size_t threads, const Work& work) {
+    std::vector<std::thread> pool;
+    for (size_t c = 1; c < threads; ++c) pool.emplace_back(work, c);
+    work(0);
+    for (std::thread& thread : pool) thread.join();
+  }
+
+  // The chain below `node` in emit's order, down to `levels` unions below it: each union's
+  // guard (where emit gives it one), its parts and union records, and each part with what
+  // emit takes for it.
+  void planChain(const Node& node, const glm::mat4& worldFromParent, float parentScale, int inheritedMaterial,
+                 bool root, int levels, ChainPlan& plan) {
+    float localScale = 1.0f;
+    const size_t frame = plan.frames.size();
+    plan.frames.push_back(worldFromParent * nodeTransform(scene_, node.transform, t_, localScale));
+    const float scale = parentScale * localScale;
+    const int material = node.material != scene::kNoMaterial ? node.material : inheritedMaterial;
+    ChainStep open;
+    open.kind = ChainStep::kOpen;
+    open.guarded = options_.guards && !root && hasPrimitives(node, options_.minPrimitives);
+    open.material = static_cast<std::uint32_t>(material);  // the guard's, as emit's
+    plan.steps.push_back(open);
+    for (size_t i = 0; i < node.children.size(); ++i) {
+      const Node& child = node.children[i];
+      if (child.type == NodeType::Union && levels > 0) {
+        planChain(child, plan.frames[frame], scale, material, false, levels - 1, plan);
+      } else {
+        plan.cut = plan.cut || child.type == NodeType::Union;
+        ChainPart part;
+        part.node = &child;
+        part.frame = frame;
+        part.scale = scale;
+        part.material = material;
+        part.operand = i > 0;
+        ChainStep step;
+        step.kind = ChainStep::kMember;
+        step.part = plan.parts.size();
+        plan.steps.push_back(step);
+        plan.parts.push_back(part);
+      }
+      if (i == 0) continue;
+      ChainStep combine;
+      combine.kind = ChainStep::kCombine;
+      combine.node = &node;
+      combine.scale = scale;
+      plan.steps.push_back(combine);
+    }
+    ChainStep close;
+    close.kind = ChainStep::kClose;
+    close.guarded = open.guarded;
+    plan.steps.push_back(close);
+  }
+
+  // The chain's steps laid out in a scene of `size` records: its guard and union records into
+  // plan.records, each part's place and its GpuMembers (moved there) into out_, as emit would.
+  void layOutChain(ChainPlan& plan, size_t& size) {
+    std::vector<size_t> open;  // the guards not closed yet (their places in plan.records)
+    for (const ChainStep& step : plan.steps) {
+      switch (step.kind) {
+        case ChainStep::kOpen:
+          if (!step.guarded) break;
+          open.push_back(plan.records.size());
+          plan.records.emplace_back(size++, GpuNode{});
+          plan.records.back().second.header = glm::uvec4(kOpGuard, step.material, 0, 0);
+          break;
+        case ChainStep::kMember: {
+          ChainPart& part = plan.parts[step.part];
+          part.at = size;
+          size += part.end - part.begin;
+          out_.maxStackDepth = std::max(out_.maxStackDepth, depth_ + part.depth);
+          ++depth_;
+          const auto shift = static_cast<std::uint32_t>(part.at - part.begin);  // modulo 2^32
+          const GpuScene& records = plan.chunks[part.chunk];
+          for (size_t k = part.memberBegin; k < part.memberEnd; ++k) {
+            GpuMember member = records.members[k];
+            member.begin += shift;
+            member.end += shift;
+            if (member.blend.found) member.blend.plane += shift;
+            out_.members.push_back(member);
+          }
+          if (options_.guards) walker_.push(part.box, part.lipschitz, part.slack);
+          break;
+        }
+        case ChainStep::kCombine: {
+          const GpuNode op = operatorRecord(*step.node, step.scale);  // its operand marked by its thread
+          plan.records.emplace_back(size++, op);
+          if (options_.guards) walker_.add(op);
+          --depth_;
+          break;
+        }
+        case ChainStep::kClose:
+          if (!step.guarded) break;
+          fillGuard(plan.records[open.back()].second, static_cast<std::uint32_t>(size), true);
+          open.pop_back();
+          break;
+      }
+    }
   }
 
   // A child flattened on its own (its guards filled): its records' range in the scratch
@@ -433,12 +679,8 @@ class Flattener {
     closeGuard(guard, unionChain_);
   }
 
-  // FlattenOptions::operandBounds. In postfix order a primitive directly followed by a
-  // binary operator is that operator's right operand (the value below it on the stack is the
-  // left), so a union or smooth union record marks the primitive before it.
-  bool operandBounds() const { return options_.guards && options_.operandBounds; }
-
-  void append(const GpuNode& record) {
+  // The record before `record` (an operator's about to follow it) gets the operator's reach.
+  void markOperand(const GpuNode& record) {
     const std::uint32_t op = record.header.x;
     if (operandBounds() && (op == kOpUnion || op == kOpSmoothUnion) && !out_.nodes.empty()) {
       GpuNode& operand = out_.nodes.back();
@@ -447,6 +689,15 @@ class Flattener {
         operand.extra.w = 1.0f;
       }
     }
+  }
+
+  // FlattenOptions::operandBounds. In postfix order a primitive directly followed by a
+  // binary operator is that operator's right operand (the value below it on the stack is the
+  // left), so a union or smooth union record marks the primitive before it.
+  bool operandBounds() const { return options_.guards && options_.operandBounds; }
+
+  void append(const GpuNode& record) {
+    markOperand(record);
     out_.nodes.push_back(record);
     if (options_.guards) walker_.add(record);
   }
@@ -455,8 +706,11 @@ class Flattener {
   // (the walker's top) and the margin within which the walk evaluates the subtree anyway
   // (so that rays cross into the box in steps that do not shrink towards its face).
   void closeGuard(size_t index, bool cullable) {
-    GpuNode& guard = out_.nodes[index];
-    guard.header.z = static_cast<std::uint32_t>(out_.nodes.size());
+    fillGuard(out_.nodes[index], static_cast<std::uint32_t>(out_.nodes.size()), cullable);
+  }
+  // The guard that ends at record `end`, its subtree's box the walker's top.
+  void fillGuard(GpuNode& guard, std::uint32_t end, bool cullable) const {
+    guard.header.z = end;
     const sdf::Bounds& b = walker_.top();
     const bool usable = !b.infinite() && b.lo.x <= b.hi.x && b.lo.y <= b.hi.y && b.lo.z <= b.hi.z;
     guard.header.w = usable && cullable && domains_ == 0 ? kGuardCullable : 0u;
@@ -908,9 +1162,8 @@ GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const Flatt
 }
 
 void flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options, GpuScene& out) {
-  std::vector<GpuNode> nodes = std::move(out.nodes);
+  std::vector<GpuNode> nodes = std::move(out.nodes);  // cleared below, or overwritten (emitInChunks)
   std::vector<GpuMember> members = std::move(out.members);
-  nodes.clear();
   members.clear();
   out = GpuScene{};
   out.nodes = std::move(nodes);
@@ -923,7 +1176,10 @@ void flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOp
     out.customFunctions.push_back(scene.file + ":" + std::to_string(f.pos.line) + ":" +
                                   std::to_string(f.pos.column) + ": function '" + f.name + "'");
   Flattener flattener(scene, timeSeconds, out, options);
-  flattener.emit(scene.root, glm::mat4(1.0f), 1.0f, 0, true);
+  if (!flattener.emitInChunks(scene.root)) {
+    out.nodes.clear();
+    flattener.emit(scene.root, glm::mat4(1.0f), 1.0f, 0, true);
+  }
   if (out.maxStackDepth > kGpuMaxStack)
     throw scene::SceneError(scene.file, scene.root.pos,
                             "the scene tree nests too deeply: the shader's stack holds " +

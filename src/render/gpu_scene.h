@@ -226,6 +226,10 @@ struct FlattenOptions {
   // distance and material. NOTE: measured 1.32x to 1.51x faster on an NVIDIA H100 at 100 to
   // 100 000 generated primitives (2026-12-16, call 5 in docs/performance.md).
   bool operandBounds = true;
+  // Threads for the top-level union's chain of unions (without a hierarchy): each flattens
+  // parts of it, the same records as one thread's. 1: the caller's alone; 0: the machine's, at
+  // most 8 (render::prepareScene's for large scenes).
+  int threads = 1;
 };
 
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options = {});

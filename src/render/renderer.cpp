@@ -269,6 +269,9 @@ void prepareScene(const scene::Scene& scene, double timeSeconds, const Accelerat
   // gain; the image is the same).
   options.operandBounds = !envIs("RAYMARCH_OPERAND_BOUNDS", "off");
   const int primitives = primitiveCount(scene.root);
+  // The flattening on the machine's threads from kParallelFlattenPrimitives on
+  // (RAYMARCH_PARALLEL_FLATTEN=off: one thread, for an A/B measurement; the same records).
+  options.threads = primitives >= kParallelFlattenPrimitives && !envIs("RAYMARCH_PARALLEL_FLATTEN", "off") ? 0 : 1;
   out.compiledWalk = acceleration.compiledWalk && primitives <= compiledWalkLimit();
   // Acceleration::gridLarge: from kGridMinPrimitives on, or above the compiled walk's own
   // limit where the grid needs no interpreter (known once it is built).

@@ -144,6 +144,10 @@ struct Acceleration {
 // such members is the default above the compiled walk's limit (kCompiledWalkMaxPrimitives).
 inline constexpr int kGridMinPrimitives = 1000;
 
+// The scene size (primitives) from which prepareScene flattens the tree on several threads
+// (FlattenOptions::threads).
+inline constexpr int kParallelFlattenPrimitives = 10000;
+
 // What an upload with `acceleration` builds on the CPU: the records, and the members' grid
 // where it is used (compiled walks and small scenes have none). Its time is what a parameter
 // edit costs before the upload (`raymarch bench` reports it as the rebuild).

@@ -881,10 +881,12 @@ SceneError::SceneError(const std::string& file_, json::SourcePos pos_, const std
       message(message_) {}
 
 float Scene::evaluateExpression(const Number& number, double timeSeconds) const {
-  variables_.resize(1 + parameters.size());
-  variables_[0] = timeSeconds;
-  for (size_t i = 0; i < parameters.size(); ++i) variables_[i + 1] = parameters[i].value;
-  return static_cast<float>(expressions[static_cast<size_t>(number.expression)].eval(variables_));
+  // NOTE: one scratch list a thread (the flattening evaluates on several).
+  thread_local std::vector<double> variables;
+  variables.resize(1 + parameters.size());
+  variables[0] = timeSeconds;
+  for (size_t i = 0; i < parameters.size(); ++i) variables[i + 1] = parameters[i].value;
+  return static_cast<float>(expressions[static_cast<size_t>(number.expression)].eval(variables));
 }
 
 int Scene::findParameter(const std::string& name) const {

@@ -199,7 +199,7 @@ struct Scene {
   std::vector<Displacement> displacements;
   std::vector<CustomFunction> functions;
 
-  // NOTE: not thread-safe (fills a scratch list of variable values).
+  // Thread-safe (a scratch list of variable values a thread).
   float evaluate(const Number& number, double timeSeconds) const {
     return number.expression < 0 ? number.value : evaluateExpression(number, timeSeconds);  // constants inline
   }
@@ -208,9 +208,6 @@ struct Scene {
   int findParameter(const std::string& name) const;
   // True if some number depends on time: the viewer re-uploads every frame only then.
   bool isAnimated() const;
-
- private:
-  mutable std::vector<double> variables_;
 };
 
 // An error in a scene file: what() is "file:line:column: message".
