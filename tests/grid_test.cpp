@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -330,6 +331,39 @@ TEST(Grid, FlatteningsMembersGiveTheSameGrid) {
     ASSERT_EQ(recorded.cells[i].offset, found.cells[i].offset);
     ASSERT_EQ(recorded.cells[i].count, found.cells[i].count);
     ASSERT_EQ(recorded.cells[i].clearance, found.cells[i].clearance);
+  }
+}
+
+// The grid's build on several threads (GridOptions::threads: the members' passes from 4 096
+// members a thread, the cells' in slabs) gives one thread's grid, to the byte.
+TEST(Grid, TheBuildOnThreadsIsOneThreadsGrid) {
+  const scene::Scene s = scene::parseScene(scene::generateScene(20000, 5), "generated.json");
+  const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
+  ASSERT_GE(gpu.members.size(), 3u * 4096u);  // three threads' runs at least
+  render::GridOptions options;
+  options.threads = 1;
+  const render::SceneGrid one = render::buildSceneGrid(gpu, options);
+  ASSERT_TRUE(one.usable());
+  EXPECT_GT(one.chains, 0u);
+  auto same = [](const auto& a, const auto& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
+  };
+  for (const int threads : {2, 3, 8}) {
+    SCOPED_TRACE(threads);
+    options.threads = threads;
+    render::SceneGrid many;
+    render::buildSceneGrid(gpu, options, many);
+    render::buildSceneGrid(gpu, options, many);  // into the last build's lists
+    EXPECT_EQ(many.dims, one.dims);
+    EXPECT_EQ(many.cellSize, one.cellSize);
+    EXPECT_TRUE(same(many.cells, one.cells));
+    EXPECT_TRUE(same(many.entries, one.entries));
+    EXPECT_TRUE(same(many.bvh, one.bvh));
+    EXPECT_TRUE(same(many.bvhMembers, one.bvhMembers));
+    EXPECT_TRUE(same(many.balls, one.balls));
+    EXPECT_EQ(many.chains, one.chains);
+    EXPECT_EQ(many.chainOperators, one.chainOperators);
+    EXPECT_EQ(many.walked, one.walked);
   }
 }
 

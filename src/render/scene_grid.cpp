@@ -136,13 +136,15 @@ thread_local GridScratch gridScratch;
 
 // The members' BVH over order[begin, end) (indices into boxes, in Morton order of their
 // centres), depth first: each node halves its range, leaves of up to kBvhLeaf members.
-// Returns the node's box.
 constexpr size_t kBvhLeaf = 4;
 
+// The nodes of the BVH over n members.
+size_t bvhNodes(size_t n) { return n <= kBvhLeaf ? 1 : 1 + bvhNodes(n / 2) + bvhNodes(n - n / 2); }
+
+// The BVH over order[begin, end) into nodes[index...] (its bvhNodes(end - begin) places, depth
+// first), the top `split` levels' halves on threads of their own. Returns the node's box.
 Box buildBvh(const std::vector<Box>& boxes, const std::vector<std::uint32_t>& order, size_t begin, size_t end,
-             std::vector<GpuGridBvhNode>& nodes) {
-  const size_t index = nodes.size();
-  nodes.emplace_back();
+             std::vector<GpuGridBvhNode>& nodes, size_t index, int split) {
   Box box{glm::vec3(std::numeric_limits<float>::max()), glm::vec3(-std::numeric_limits<float>::max())};
   std::uint32_t first = 0, count = 0;
   if (end - begin <= kBvhLeaf) {
@@ -154,14 +156,30 @@ Box buildBvh(const std::vector<Box>& boxes, const std::vector<std::uint32_t>& or
     count = static_cast<std::uint32_t>(end - begin);
   } else {
     const size_t middle = begin + (end - begin) / 2;
-    const Box left = buildBvh(boxes, order, begin, middle, nodes);
-    first = static_cast<std::uint32_t>(nodes.size());  // the right child
-    const Box right = buildBvh(boxes, order, middle, end, nodes);
-    box = {glm::min(left.lo, right.lo), glm::max(left.hi, right.hi)};
+    const size_t right = index + 1 + bvhNodes(middle - begin);
+    first = static_cast<std::uint32_t>(right);
+    Box left;
+    std::thread thread;
+    if (split > 0)
+      thread = std::thread([&] { left = buildBvh(boxes, order, begin, middle, nodes, index + 1, split - 1); });
+    else
+      left = buildBvh(boxes, order, begin, middle, nodes, index + 1, 0);
+    const Box other = buildBvh(boxes, order, middle, end, nodes, right, std::max(split - 1, 0));
+    if (thread.joinable()) thread.join();
+    box = {glm::min(left.lo, other.lo), glm::max(left.hi, other.hi)};
   }
   nodes[index].lo = glm::vec4(box.lo, glm::uintBitsToFloat(first));
   nodes[index].hi = glm::vec4(box.hi, glm::uintBitsToFloat(count));
   return box;
+}
+
+// `work(c)` for c in [0, threads), on that many threads (this one c = 0).
+template <typename Work>
+void inParallel(int threads, const Work& work) {
+  std::vector<std::thread> pool;
+  for (int c = 1; c < threads; ++c) pool.emplace_back(work, c);
+  work(0);
+  for (std::thread& thread : pool) thread.join();
 }
 
 // The 10 low bits of v spread to every third bit (a Morton code's one axis).
@@ -309,16 +327,32 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
     all.hi = glm::max(all.hi, box.hi);
   }
   if (bounded.size() < options.minMembers) return;
+  // The build's passes over the members on up to 8 threads (GridOptions::threads), a run of
+  // them each, from 4 096 members a thread (the cells' passes below in slabs of z).
+  const int hardware = options.threads > 0 ? options.threads
+                                           : std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 8);
+  const int memberThreads = static_cast<int>(std::clamp<size_t>(bounded.size() / 4096, 1, static_cast<size_t>(hardware)));
+  auto run = [&](int c) {  // thread c's members
+    return std::pair<size_t, size_t>(bounded.size() * static_cast<size_t>(c) / static_cast<size_t>(memberThreads),
+                                     bounded.size() * static_cast<size_t>(c + 1) / static_cast<size_t>(memberThreads));
+  };
   std::vector<std::uint32_t>& heads = scratch.heads;
   heads.resize(bounded.size());
   for (const glm::uvec2& g : globals) grid.walked += g.y - g.x > 1 ? 1 : 0;
-  for (size_t m = 0; m < bounded.size(); ++m) {
-    bool others = false;
-    const bool chain = options.chains && chainLength(gpu, bounded[m], &others) > 0;
-    heads[m] = chain ? kGridEntryHead : 0u;
-    grid.chains += chain ? 1 : 0;
-    grid.chainOperators += chain && others ? 1 : 0;
-    grid.walked += !chain && bounded[m].end - bounded[m].begin > 1 ? 1 : 0;
+  std::vector<glm::uvec3> tallies(static_cast<size_t>(memberThreads), glm::uvec3(0));  // chains, with other operators, walked
+  inParallel(memberThreads, [&](int c) {
+    glm::uvec3& tally = tallies[static_cast<size_t>(c)];
+    for (size_t m = run(c).first; m < run(c).second; ++m) {
+      bool others = false;
+      const bool chain = options.chains && chainLength(gpu, bounded[m], &others) > 0;
+      heads[m] = chain ? kGridEntryHead : 0u;
+      tally += glm::uvec3(chain ? 1 : 0, chain && others ? 1 : 0, !chain && bounded[m].end - bounded[m].begin > 1 ? 1 : 0);
+    }
+  });
+  for (const glm::uvec3& tally : tallies) {
+    grid.chains += tally.x;
+    grid.chainOperators += tally.y;
+    grid.walked += tally.z;
   }
   if (grid.walked > 0 && !options.walkedMembers) return;
 
@@ -357,20 +391,29 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
 
   // The BVH: members sorted by the Morton code of their box centres (10 bits an axis over
   // the members' box; ties by index), then halved range by range.
+  // (Each thread sorts its run's keys, then the runs are merged: the keys are distinct, so
+  // the order is one thread's.)
   std::vector<std::uint64_t>& keys = scratch.keys;
   keys.resize(bounded.size());
   const glm::vec3 toCode = 1023.0f / extent;
-  for (size_t i = 0; i < boxes.size(); ++i) {
-    const glm::uvec3 q(glm::clamp((0.5f * (boxes[i].lo + boxes[i].hi) - all.lo) * toCode, 0.0f, 1023.0f));
-    const std::uint32_t code = spreadBits(q.x) | (spreadBits(q.y) << 1) | (spreadBits(q.z) << 2);
-    keys[i] = (static_cast<std::uint64_t>(code) << 32) | i;
-  }
-  std::sort(keys.begin(), keys.end());
+  inParallel(memberThreads, [&](int c) {
+    for (size_t i = run(c).first; i < run(c).second; ++i) {
+      const glm::uvec3 q(glm::clamp((0.5f * (boxes[i].lo + boxes[i].hi) - all.lo) * toCode, 0.0f, 1023.0f));
+      const std::uint32_t code = spreadBits(q.x) | (spreadBits(q.y) << 1) | (spreadBits(q.z) << 2);
+      keys[i] = (static_cast<std::uint64_t>(code) << 32) | i;
+    }
+    std::sort(keys.begin() + static_cast<long>(run(c).first), keys.begin() + static_cast<long>(run(c).second));
+  });
+  for (int c = 1; c < memberThreads; ++c)
+    std::inplace_merge(keys.begin(), keys.begin() + static_cast<long>(run(c).first),
+                       keys.begin() + static_cast<long>(run(c).second));
   std::vector<std::uint32_t>& order = scratch.order;
   order.resize(keys.size());
   for (size_t i = 0; i < keys.size(); ++i) order[i] = static_cast<std::uint32_t>(keys[i]);
-  grid.bvh.reserve(2 * (order.size() / kBvhLeaf + 1));
-  buildBvh(boxes, order, 0, order.size(), grid.bvh);
+  grid.bvh.resize(bvhNodes(order.size()));
+  int split = 0;  // levels of halves on threads of their own
+  while ((2 << split) <= memberThreads) ++split;
+  buildBvh(boxes, order, 0, order.size(), grid.bvh, 0, split);
   grid.bvhMembers.resize(order.size());
   for (size_t i = 0; i < order.size(); ++i)
     grid.bvhMembers[i] = {bounded[order[i]].begin, bounded[order[i]].end | heads[order[i]]};
@@ -388,27 +431,31 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   constexpr int kBlock = 4;
   const glm::ivec3 blockDims = (dims + kBlock - 1) / kBlock;
   std::vector<std::uint8_t> touched(static_cast<size_t>(blockDims.x) * blockDims.y * blockDims.z, 0);
-  for (const Box& box : boxes) {
-    glm::ivec3 lo, hi;
-    cellRange(box, 0.0f, lo, hi);
-    lo /= kBlock;
-    hi /= kBlock;
-    for (int z = lo.z; z <= hi.z; ++z)
-      for (int y = lo.y; y <= hi.y; ++y)
-        for (int x = lo.x; x <= hi.x; ++x) touched[(static_cast<size_t>(z) * blockDims.y + y) * blockDims.x + x] = 1;
-  }
+  // (In slabs of blocks' z, a slab each thread.)
+  const int blockThreads = std::min(memberThreads, blockDims.z);
+  inParallel(blockThreads, [&](int c) {
+    const int z0 = blockDims.z * c / blockThreads, z1 = blockDims.z * (c + 1) / blockThreads;
+    for (const Box& box : boxes) {
+      glm::ivec3 lo, hi;
+      cellRange(box, 0.0f, lo, hi);
+      lo /= kBlock;
+      hi /= kBlock;
+      for (int z = std::max(lo.z, z0); z <= std::min(hi.z, z1 - 1); ++z)
+        for (int y = lo.y; y <= hi.y; ++y)
+          for (int x = lo.x; x <= hi.x; ++x) touched[(static_cast<size_t>(z) * blockDims.y + y) * blockDims.x + x] = 1;
+    }
+  });
   const std::vector<std::uint16_t> kb = chessboardDistance(touched, blockDims);
 
-  const int threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, std::min(8, dims.z));
+  const int threads = std::min(hardware, dims.z);
   auto inSlabs = [&](const auto& work) {  // work(z0, z1) for slabs covering [0, dims.z)
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work, dims.z * t / threads, dims.z * (t + 1) / threads);
-    work(0, dims.z / threads);
-    for (std::thread& thread : pool) thread.join();
+    inParallel(threads, [&](int t) { work(dims.z * t / threads, dims.z * (t + 1) / threads); });
   };
   counts.assign(cellCount, 0);
   ranges.resize(boxes.size() * 2);
-  for (size_t m = 0; m < boxes.size(); ++m) cellRange(boxes[m], margin, ranges[2 * m], ranges[2 * m + 1]);
+  inParallel(memberThreads, [&](int c) {
+    for (size_t m = run(c).first; m < run(c).second; ++m) cellRange(boxes[m], margin, ranges[2 * m], ranges[2 * m + 1]);
+  });
   // The records' balls beside the counts, a share of the records each slab (3 ms of a 100 000-
   // primitive rebuild on one thread).
   const size_t records = gpu.nodes.size();

@@ -99,6 +99,9 @@ struct GridOptions {
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
   // found before the cells are built.
   bool walkedMembers = true;
+  // Threads for the build's passes (0: the machine's, at most 8; each pass takes fewer where
+  // it has little work): the same grid on any count.
+  int threads = 0;
 };
 
 // Where the member's records are a chain (see above): the number of its primitives (>= 2),
