@@ -11,11 +11,11 @@
 #include <regex>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <utility>
 
 #include "gpu/embedded_shaders.h"
 #include "sdf/bounds.h"
+#include "util/parallel.h"
 
 namespace raymarch::render {
 namespace {
@@ -152,20 +152,9 @@ class Flattener {
   }
 
  private:
-  // Whether the subtree holds at least `count` primitives (stops counting there: this runs
-  // at every node, so a full count would cost the tree's size times its depth).
-  static bool hasPrimitives(const Node& node, int count) {
-    int found = 0;
-    auto visit = [&](auto& self, const Node& n) -> void {
-      if (scene::isPrimitive(n.type)) { ++found; return; }
-      for (const Node& child : n.children) {
-        if (found >= count) return;
-        self(self, child);
-      }
-    };
-    visit(visit, node);
-    return found >= count;
-  }
+  // Whether the subtree holds at least `count` primitives (this runs at every node, so the
+  // count stops there).
+  static bool hasPrimitives(const Node& node, int count) { return scene::primitiveCount(node, count) >= count; }
 
   // Whether child `index` of `node` keeps the guard condition of its parent.
   static bool childGuardable(const Node& node, size_t index) {
@@ -325,8 +314,7 @@ class Flattener {
   // the same distance, a few box tests instead of every child. Unbounded children (a floor)
   // stay outside it. Skipped where the hierarchy would overflow the shader's stack.
   static constexpr int kHierarchyMinChildren = 9;
-  // emitInChunks: at most this many threads, the chain cut into this many parts a thread.
-  static constexpr int kMaxFlattenThreads = 8;
+  // emitInChunks: the chain cut into this many parts a thread.
   static constexpr size_t kPartsPerThread = 16;
   static constexpr size_t kHierarchyLeaf = 4;
 
@@ -380,8 +368,7 @@ class Flattener {
   // False where it stays on one thread (FlattenOptions::threads, the root is no union, a
   // hierarchy regroups unions, a chain of fewer parts): nothing is emitted then.
   bool emitInChunks(const Node& root) {
-    const int hardware = static_cast<int>(std::thread::hardware_concurrency());
-    const size_t threads = static_cast<size_t>(options_.threads > 0 ? options_.threads : std::clamp(hardware, 1, kMaxFlattenThreads));
+    const auto threads = static_cast<size_t>(util::threadsFor(options_.threads));
     if (threads < 2 || root.type != NodeType::Union || (options_.guards && options_.hierarchy)) return false;
     ChainPlan& plan = chainPlan();
     for (int levels = 0;; ++levels) {  // the cut: as shallow as gives the threads enough parts
@@ -398,7 +385,8 @@ class Flattener {
     plan.taken.resize(threads);
     std::vector<std::exception_ptr> errors(threads);
     std::atomic<size_t> next{0};
-    inParallel(threads, [&](size_t c) {
+    util::inParallel(static_cast<int>(threads), [&](int thread) {
+      const auto c = static_cast<size_t>(thread);
       GpuScene& records = plan.chunks[c];
       std::vector<size_t>& taken = plan.taken[c];
       records.nodes.clear();
@@ -447,7 +435,8 @@ class Flattener {
     layOutChain(plan, size);
     // NOTE: the records a rebuild of the same tree overwrites are not constructed again.
     out_.nodes.resize(size);
-    inParallel(threads, [&](size_t c) {
+    util::inParallel(static_cast<int>(threads), [&](int thread) {
+      const auto c = static_cast<size_t>(thread);
       const GpuScene& records = plan.chunks[c];
       for (const size_t i : plan.taken[c]) {
         const ChainPart& part = plan.parts[i];
@@ -504,15 +493,6 @@ class Flattener {
   static ChainPlan& chainPlan() {
     thread_local ChainPlan plan;
     return plan;
-  }
-
-  // `work(c)` for c in [0, threads), on that many threads (this one c = 0).
-  template <typename Work>
-  static void inParallel(size_t threads, const Work& work) {
-    std::vector<std::thread> pool;
-    for (size_t c = 1; c < threads; ++c) pool.emplace_back(work, c);
-    work(0);
-    for (std::thread& thread : pool) thread.join();
   }
 
   // The chain below `node` in emit's order, down to `levels` unions below it: each union's

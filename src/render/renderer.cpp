@@ -219,29 +219,6 @@ gpu::Program& Renderer::passProgram(int pass) {
 
 namespace {
 
-// The tree's primitives, counted up to `cap` (the count is min(primitives, cap)): a rebuild
-// compares it with thresholds below the cap only, and a full count of 100 000 primitives read
-// the whole tree again (2.8 ms of a 46 ms rebuild on the development machine).
-int primitiveCount(const scene::Node& node, int cap) {
-  int count = 0;
-  auto visit = [&](auto& self, const scene::Node& n) -> void {
-    if (scene::isPrimitive(n.type)) {
-      ++count;
-      return;
-    }
-    for (const scene::Node& child : n.children) {
-      if (count >= cap) return;
-      self(self, child);
-    }
-  };
-  visit(visit, node);
-  return std::min(count, cap);
-}
-
-}  // namespace
-
-namespace {
-
 // RAYMARCH_GRID_CELLS, RAYMARCH_GRID_MARGIN and RAYMARCH_GRID_CHAINS (GridOptions), for measurements.
 GridOptions gridOptions() {
   GridOptions options;
@@ -281,7 +258,9 @@ void prepareScene(const scene::Scene& scene, double timeSeconds, const Accelerat
   // RAYMARCH_OPERAND_BOUNDS=off: every primitive evaluated (an A/B of the operand bounds'
   // gain; the image is the same).
   options.operandBounds = !envIs("RAYMARCH_OPERAND_BOUNDS", "off");
-  const int primitives = primitiveCount(
+  // NOTE: counted up to the largest threshold compared below (a full count of 100 000
+  // primitives read the whole tree again: 2.8 ms of a 46 ms rebuild on the development machine).
+  const int primitives = scene::primitiveCount(
       scene.root, std::max({kParallelFlattenPrimitives, kGridMinPrimitives, kCompiledWalkMaxPrimitives, compiledWalkLimit()}) + 1);
   // The flattening on the machine's threads from kParallelFlattenPrimitives on
   // (RAYMARCH_PARALLEL_FLATTEN=off: one thread, for an A/B measurement; the same records).

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "sdf/bounds.h"
+#include "util/parallel.h"
 
 namespace raymarch::render {
 namespace {
@@ -173,15 +174,6 @@ Box buildBvh(const std::vector<Box>& boxes, const std::vector<std::uint32_t>& or
   return box;
 }
 
-// `work(c)` for c in [0, threads), on that many threads (this one c = 0).
-template <typename Work>
-void inParallel(int threads, const Work& work) {
-  std::vector<std::thread> pool;
-  for (int c = 1; c < threads; ++c) pool.emplace_back(work, c);
-  work(0);
-  for (std::thread& thread : pool) thread.join();
-}
-
 // The 10 low bits of v spread to every third bit (a Morton code's one axis).
 std::uint32_t spreadBits(std::uint32_t v) {
   v &= 0x3ffu;
@@ -329,8 +321,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   if (bounded.size() < options.minMembers) return;
   // The build's passes over the members on up to 8 threads (GridOptions::threads), a run of
   // them each, from 4 096 members a thread (the cells' passes below in slabs of z).
-  const int hardware = options.threads > 0 ? options.threads
-                                           : std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 8);
+  const int hardware = util::threadsFor(options.threads);
   const int memberThreads = static_cast<int>(std::clamp<size_t>(bounded.size() / 4096, 1, static_cast<size_t>(hardware)));
   auto run = [&](int c) {  // thread c's members
     return std::pair<size_t, size_t>(bounded.size() * static_cast<size_t>(c) / static_cast<size_t>(memberThreads),
@@ -340,7 +331,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   heads.resize(bounded.size());
   for (const glm::uvec2& g : globals) grid.walked += g.y - g.x > 1 ? 1 : 0;
   std::vector<glm::uvec3> tallies(static_cast<size_t>(memberThreads), glm::uvec3(0));  // chains, with other operators, walked
-  inParallel(memberThreads, [&](int c) {
+  util::inParallel(memberThreads, [&](int c) {
     glm::uvec3& tally = tallies[static_cast<size_t>(c)];
     for (size_t m = run(c).first; m < run(c).second; ++m) {
       bool others = false;
@@ -396,7 +387,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   std::vector<std::uint64_t>& keys = scratch.keys;
   keys.resize(bounded.size());
   const glm::vec3 toCode = 1023.0f / extent;
-  inParallel(memberThreads, [&](int c) {
+  util::inParallel(memberThreads, [&](int c) {
     for (size_t i = run(c).first; i < run(c).second; ++i) {
       const glm::uvec3 q(glm::clamp((0.5f * (boxes[i].lo + boxes[i].hi) - all.lo) * toCode, 0.0f, 1023.0f));
       const std::uint32_t code = spreadBits(q.x) | (spreadBits(q.y) << 1) | (spreadBits(q.z) << 2);
@@ -433,7 +424,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   std::vector<std::uint8_t> touched(static_cast<size_t>(blockDims.x) * blockDims.y * blockDims.z, 0);
   // (In slabs of blocks' z, a slab each thread.)
   const int blockThreads = std::min(memberThreads, blockDims.z);
-  inParallel(blockThreads, [&](int c) {
+  util::inParallel(blockThreads, [&](int c) {
     const int z0 = blockDims.z * c / blockThreads, z1 = blockDims.z * (c + 1) / blockThreads;
     for (const Box& box : boxes) {
       glm::ivec3 lo, hi;
@@ -449,11 +440,11 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
 
   const int threads = std::min(hardware, dims.z);
   auto inSlabs = [&](const auto& work) {  // work(z0, z1) for slabs covering [0, dims.z)
-    inParallel(threads, [&](int t) { work(dims.z * t / threads, dims.z * (t + 1) / threads); });
+    util::inParallel(threads, [&](int t) { work(dims.z * t / threads, dims.z * (t + 1) / threads); });
   };
   counts.assign(cellCount, 0);
   ranges.resize(boxes.size() * 2);
-  inParallel(memberThreads, [&](int c) {
+  util::inParallel(memberThreads, [&](int c) {
     for (size_t m = run(c).first; m < run(c).second; ++m) cellRange(boxes[m], margin, ranges[2 * m], ranges[2 * m + 1]);
   });
   // The records' balls beside the counts, a share of the records each slab (3 ms of a 100 000-

@@ -1,4 +1,5 @@
 // Scene file -> Scene. Every error names file:line:column and what was expected.
+#include <algorithm>
 #include <cerrno>
 #include <cctype>
 #include <cmath>
@@ -867,6 +868,22 @@ class SceneLoader {
 
 bool isPrimitive(NodeType type) {
   return static_cast<int>(type) < static_cast<int>(NodeType::Union);
+}
+
+int primitiveCount(const Node& node, int cap) {
+  int count = 0;
+  auto visit = [&](auto& self, const Node& n) -> void {
+    if (isPrimitive(n.type)) {
+      ++count;
+      return;
+    }
+    for (const Node& child : n.children) {
+      if (count >= cap) return;
+      self(self, child);
+    }
+  };
+  visit(visit, node);
+  return std::min(count, cap);
 }
 
 const char* nodeTypeName(NodeType type) {

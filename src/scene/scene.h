@@ -107,6 +107,10 @@ struct Node {
   json::SourcePos pos;
 };
 
+// The primitives in `node`'s subtree, counted up to `cap`: min(count, cap), so that a caller
+// comparing with a threshold reads no more of the tree than it needs.
+int primitiveCount(const Node& node, int cap);
+
 // A displacement: an expression of the node-space point x, y, z (and t and the parameters)
 // added to the child's distance. Its GLSL is generated from the same expression.
 struct Displacement {
