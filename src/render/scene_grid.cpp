@@ -142,10 +142,11 @@ constexpr size_t kBvhLeaf = 4;
 // The nodes of the BVH over n members.
 size_t bvhNodes(size_t n) { return n <= kBvhLeaf ? 1 : 1 + bvhNodes(n / 2) + bvhNodes(n - n / 2); }
 
-// The BVH over order[begin, end) into nodes[index...] (its bvhNodes(end - begin) places, depth
-// first), the top `split` levels' halves on threads of their own. Returns the node's box.
+// The BVH over order[begin, end) into nodes[index, past) (depth first), the top `split`
+// levels' left halves on threads of their own (their right halves' places from bvhNodes).
+// Returns the node's box.
 Box buildBvh(const std::vector<Box>& boxes, const std::vector<std::uint32_t>& order, size_t begin, size_t end,
-             std::vector<GpuGridBvhNode>& nodes, size_t index, int split) {
+             std::vector<GpuGridBvhNode>& nodes, size_t index, int split, size_t& past) {
   Box box{glm::vec3(std::numeric_limits<float>::max()), glm::vec3(-std::numeric_limits<float>::max())};
   std::uint32_t first = 0, count = 0;
   if (end - begin <= kBvhLeaf) {
@@ -155,17 +156,23 @@ Box buildBvh(const std::vector<Box>& boxes, const std::vector<std::uint32_t>& or
     }
     first = static_cast<std::uint32_t>(begin);
     count = static_cast<std::uint32_t>(end - begin);
+    past = index + 1;
   } else {
     const size_t middle = begin + (end - begin) / 2;
-    const size_t right = index + 1 + bvhNodes(middle - begin);
-    first = static_cast<std::uint32_t>(right);
     Box left;
+    size_t right = 0;
     std::thread thread;
-    if (split > 0)
-      thread = std::thread([&] { left = buildBvh(boxes, order, begin, middle, nodes, index + 1, split - 1); });
-    else
-      left = buildBvh(boxes, order, begin, middle, nodes, index + 1, 0);
-    const Box other = buildBvh(boxes, order, middle, end, nodes, right, std::max(split - 1, 0));
+    if (split > 0) {
+      right = index + 1 + bvhNodes(middle - begin);
+      thread = std::thread([&] {
+        size_t unused = 0;
+        left = buildBvh(boxes, order, begin, middle, nodes, index + 1, split - 1, unused);
+      });
+    } else {
+      left = buildBvh(boxes, order, begin, middle, nodes, index + 1, 0, right);
+    }
+    first = static_cast<std::uint32_t>(right);
+    const Box other = buildBvh(boxes, order, middle, end, nodes, right, std::max(split - 1, 0), past);
     if (thread.joinable()) thread.join();
     box = {glm::min(left.lo, other.lo), glm::max(left.hi, other.hi)};
   }
@@ -404,7 +411,8 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   grid.bvh.resize(bvhNodes(order.size()));
   int split = 0;  // levels of halves on threads of their own
   while ((2 << split) <= memberThreads) ++split;
-  buildBvh(boxes, order, 0, order.size(), grid.bvh, 0, split);
+  size_t past = 0;
+  buildBvh(boxes, order, 0, order.size(), grid.bvh, 0, split, past);
   grid.bvhMembers.resize(order.size());
   for (size_t i = 0; i < order.size(); ++i)
     grid.bvhMembers[i] = {bounded[order[i]].begin, bounded[order[i]].end | heads[order[i]]};
