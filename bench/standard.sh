@@ -25,13 +25,15 @@ mkdir -p "$out"
   timeout 300 "$bin" bench scenes/mandelbulb.json --size 1920x1080 --frames "$frames" --json "$out/mandelbulb.json"
   echo "== generated scenes, 1920x1080, soft shadows, AA off"
   # Naive frames of 1 000 primitives take seconds: 16 bands, one dispatch each, so that no
-  # dispatch runs long enough for a driver to stop it. Above that the naive walk is timed at
-  # 480x270 only.
+  # dispatch runs long enough for a driver to stop it (the accelerated frame in the same bands,
+  # so that the two compare; a band of 1920x68 pixels leaves a GPU's threads half idle, about 3x
+  # the frame of one dispatch on an H200). Above that the naive walk is timed at 480x270 only,
+  # and the accelerated frames are one dispatch.
   for n in 10 100 1000 10000 100000; do
     "$bin" generate --primitives $n -o "$out/generated_$n.json" >/dev/null
     naive=$frames; bands=1
     [ $n -ge 1000 ] && { naive=2; bands=16; }
-    [ $n -ge 10000 ] && naive=0
+    [ $n -ge 10000 ] && { naive=0; bands=1; }
     f=$frames; [ $n -ge 100000 ] && f=3
     timeout 400 "$bin" bench "$out/generated_$n.json" --size 1920x1080 --aa off --frames "$f" --parts \
       --naive-frames $naive --bands $bands --json "$out/generated_$n.bench.json"

@@ -632,9 +632,10 @@ Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
   a.pixelQueue = q.pixels;
   r.setAcceleration(a);
   r.resize(w, h);
+  const bool passPrograms = r.passPrograms();
   r.usePassPrograms(q.passPrograms);
   r.uploadScene(s, 1.0);
-  r.usePassPrograms(false);  // from the next upload on
+  r.usePassPrograms(passPrograms);  // the driver's default from the next upload on
   r.limitBounceQueue(q.bounceLimit);
   r.limitGroupsX(q.groupsX);
   if (q.queueRefine) r.queueTheRefinePass();
@@ -1244,6 +1245,49 @@ TEST(Acceleration, PassProgramsKeepTheImage) {
       EXPECT_EQ(passes.stats.refinedPixels, one.stats.refinedPixels);
     }
   }
+}
+
+// The parts whose default depends on the driver: on a GPU the pass programs on and both
+// queues off, on llvmpipe the other way round; RAYMARCH_PASS_PROGRAMS, RAYMARCH_BOUNCE_QUEUE and
+// RAYMARCH_PIXEL_QUEUE set each either way on either driver, and anything but "on" or "off"
+// leaves the default. A renderer takes them at its construction: with RAYMARCH_PASS_PROGRAMS=on
+// on llvmpipe its frames use the pass programs, and RAYMARCH_PIXEL_QUEUE=off takes the queue away.
+TEST(Acceleration, DriverDefaultsAndTheirSwitches) {
+  auto with = [](const char* name, const char* value, bool llvmpipe) {
+    if (name) setenv(name, value, 1);
+    const render::DriverDefaults d = render::driverDefaults(llvmpipe);
+    if (name) unsetenv(name);
+    return std::vector<bool>{d.passPrograms, d.bounceQueue, d.pixelQueue};
+  };
+  using V = std::vector<bool>;
+  EXPECT_EQ(with(nullptr, nullptr, false), (V{true, false, false})) << "a GPU";
+  EXPECT_EQ(with(nullptr, nullptr, true), (V{false, true, true})) << "llvmpipe";
+  EXPECT_EQ(with("RAYMARCH_PASS_PROGRAMS", "off", false), (V{false, false, false}));
+  EXPECT_EQ(with("RAYMARCH_PASS_PROGRAMS", "on", true), (V{true, true, true}));
+  EXPECT_EQ(with("RAYMARCH_BOUNCE_QUEUE", "on", false), (V{true, true, false}));
+  EXPECT_EQ(with("RAYMARCH_BOUNCE_QUEUE", "off", true), (V{false, false, true}));
+  EXPECT_EQ(with("RAYMARCH_PIXEL_QUEUE", "on", false), (V{true, false, true}));
+  EXPECT_EQ(with("RAYMARCH_PIXEL_QUEUE", "off", true), (V{false, true, false}));
+  EXPECT_EQ(with("RAYMARCH_PASS_PROGRAMS", "yes", false), (V{true, false, false}));
+  EXPECT_EQ(with("RAYMARCH_PIXEL_QUEUE", "1", true), (V{false, true, true}));
+
+  const gpu::ContextInfo& info = test::glContext().info();
+  if (info.renderer.find("llvmpipe") == std::string::npos) GTEST_SKIP() << "the renderer's part runs on llvmpipe";
+  scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
+  s.settings.supersample = false;
+  auto made = [&](const char* name, const char* value) {
+    if (name) setenv(name, value, 1);
+    render::Renderer r(info);
+    if (name) unsetenv(name);
+    r.resize(32, 18);
+    r.uploadScene(s, 1.0);
+    r.render({s.camera, s.sky, s.settings});
+    return std::vector<int>{r.passPrograms(), r.bounceQueueAvailable(), r.pixelQueueAvailable(), r.passProgramsUsed()};
+  };
+  EXPECT_EQ(made(nullptr, nullptr), (std::vector<int>{0, 1, 1, 0}));
+  // The compiled walk with AA off: the image pass's, the cone pre-pass's and the bounce queue's.
+  EXPECT_EQ(made("RAYMARCH_PASS_PROGRAMS", "on"), (std::vector<int>{1, 1, 1, 3}));
+  EXPECT_EQ(made("RAYMARCH_PIXEL_QUEUE", "off"), (std::vector<int>{0, 1, 0, 0}));
 }
 
 // Operand bounds (FlattenOptions::operandBounds) leave a union's or smooth union's right

@@ -71,6 +71,28 @@ glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits) {
   return {2, 2};
 }
 
+DriverDefaults driverDefaults(bool llvmpipe) {
+  // A default that holds on one driver and its switch either way (on or off).
+  auto part = [](const char* name, bool byDefault) {
+    return byDefault ? !envIs(name, "off") : envIs(name, "on");
+  };
+  DriverDefaults d;
+  // Pass programs where the driver allocates a program's registers for its largest pass: on a
+  // GPU the reference scene's frame took 5.4 ms with them and 8.5 ms without, the generated
+  // scenes' 2.2x to 2.5x less (H200, 2026-12-24). Off on llvmpipe, where each compile takes
+  // seconds: the README's still took 4.5 s with them and 1.2 s without, though the frames after
+  // the first are about a fifth faster with them (RAYMARCH_PASS_PROGRAMS=on, for the viewer on
+  // a CPU).
+  d.passPrograms = part("RAYMARCH_PASS_PROGRAMS", !llvmpipe);
+  // The queues on llvmpipe only, where they were measured to gain (the pixel queue 156 -> 119
+  // ms at 10 000 primitives). On a GPU each cost time (H200, 2026-12-24, with the pass
+  // programs): the reference scene's frame took 3.6 ms with the pixel queue off and 5.4 ms with
+  // it, the generated scenes' a fifth less; the bounce queue off alone 4% to 8% less.
+  d.bounceQueue = part("RAYMARCH_BOUNCE_QUEUE", llvmpipe);
+  d.pixelQueue = part("RAYMARCH_PIXEL_QUEUE", llvmpipe);
+  return d;
+}
+
 Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   workGroup_ = chooseWorkGroupSize(info.limits);
   std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
@@ -96,16 +118,17 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // their edges and minified pixels as before they were filtered (an A/B measurement).
   if (envIs("RAYMARCH_PATTERN_FILTER", "off")) defines += "#define SDF_NO_PATTERN_FILTER\n";
   defines_ = defines;
-  // RAYMARCH_UMBRA_EXIT=off, RAYMARCH_BOUNCE_QUEUE=off, RAYMARCH_PIXEL_QUEUE=off: the
+  // RAYMARCH_UMBRA_EXIT=off, RAYMARCH_PLANE_MARCH=off, RAYMARCH_LIGHT_EXIT=off: the
   // accelerated frames without that part (A/B measurements of the grid's frames, which bench
   // --parts does not split; the same image).
   umbraExitOff_ = envIs("RAYMARCH_UMBRA_EXIT", "off");
-  bounceQueueOff_ = envIs("RAYMARCH_BOUNCE_QUEUE", "off");
-  pixelQueueOff_ = envIs("RAYMARCH_PIXEL_QUEUE", "off");
   planeMarchOff_ = envIs("RAYMARCH_PLANE_MARCH", "off");
   lightExitOff_ = envIs("RAYMARCH_LIGHT_EXIT", "off");
-  passProgramsOn_ = envIs("RAYMARCH_PASS_PROGRAMS", "on");
   llvmpipe_ = info.renderer.find("llvmpipe") != std::string::npos;
+  const DriverDefaults driver = driverDefaults(llvmpipe_);
+  passProgramsOn_ = driver.passPrograms;
+  bounceQueueOff_ = !driver.bounceQueue;
+  pixelQueueOff_ = !driver.pixelQueue;
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
   glCreateBuffers(kBufferCount, buffers_);

@@ -106,12 +106,13 @@ struct Acceleration {
   // whose first hit reflects queue their reflection for a pass of its own, one reflection an
   // invocation: a SIMD group of camera rays no longer waits on its reflecting pixels' longer
   // chains. The same image (the same rays, in another dispatch). With the compiled walk and
-  // the members' grid (the interpreter's tree walk keeps its reflections in place).
+  // the members' grid (the interpreter's tree walk keeps its reflections in place). It takes
+  // effect where the driver's defaults allow (DriverDefaults: llvmpipe, not a GPU).
   bool bounceQueue = true;
   // Where camera rays are one a pixel in the shaded view, each invocation takes pixels from a
   // queue and starts the next pixel's chain as soon as one ends: a SIMD group no longer waits
   // at each pixel for its longest chain. The same image. With the compiled walk and the
-  // members' grid, as the bounce queue.
+  // members' grid, as the bounce queue. Where the driver's defaults allow, as the bounce queue.
   bool pixelQueue = true;
   // Where the scene's one unbounded member is a plane (a ground plane, render::GroundPlane;
   // with guards, any walk): a camera, reflection or shadow ray takes its sphere-tracing steps
@@ -164,6 +165,17 @@ void prepareScene(const scene::Scene& scene, double timeSeconds, const Accelerat
 // Largest image side the renderer accepts (further capped by GL_MAX_TEXTURE_SIZE).
 inline constexpr int kMaxImageSide = 8192;
 
+// The parts whose default depends on the driver, each measured on both (a GPU, llvmpipe):
+// the pass programs on a GPU, the bounce and pixel queues (Acceleration::bounceQueue and
+// pixelQueue take effect) on llvmpipe. RAYMARCH_PASS_PROGRAMS, RAYMARCH_BOUNCE_QUEUE and
+// RAYMARCH_PIXEL_QUEUE (on or off) override each default.
+struct DriverDefaults {
+  bool passPrograms = false;
+  bool bounceQueue = true;
+  bool pixelQueue = true;
+};
+DriverDefaults driverDefaults(bool llvmpipe);
+
 class Renderer {
  public:
   explicit Renderer(const gpu::ContextInfo& info);
@@ -214,9 +226,14 @@ class Renderer {
   // Each pass of the frame (the cone pre-pass, the image, the bounce queue's, the refine list's
   // and the refine pass) from a program of its own, the shader with the others' branches
   // folded away (PASS_ONLY), from the next uploadScene on, so that each pass's register count is
-  // its own and not the largest; up to six compiles a scene instead of one. Off unless
-  // RAYMARCH_PASS_PROGRAMS=on (for a measurement on a GPU; the same image).
+  // its own and not the largest; up to six compiles a scene instead of one. The same image.
+  // On by default on a GPU, off on llvmpipe (RAYMARCH_PASS_PROGRAMS=on or off overrides).
   void usePassPrograms(bool on) { passProgramsOn_ = on; }
+  bool passPrograms() const { return passProgramsOn_; }
+  // Whether Acceleration::bounceQueue and pixelQueue take effect on this driver: by default on
+  // llvmpipe only, where they gain (RAYMARCH_BOUNCE_QUEUE and RAYMARCH_PIXEL_QUEUE override).
+  bool bounceQueueAvailable() const { return !bounceQueueOff_; }
+  bool pixelQueueAvailable() const { return !pixelQueueOff_; }
   // The pass programs the last uploadScene's frames have used so far (0 without them).
   int passProgramsUsed() const {
     return static_cast<int>(std::count_if(std::begin(passPrograms_), std::end(passPrograms_), [](auto* p) { return p != nullptr; }));
@@ -289,7 +306,7 @@ class Renderer {
   std::string programDefines_, programScene_, programWalk_;
   gpu::Program* passPrograms_[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
   bool scenePassPrograms_ = false;
-  bool passProgramsOn_ = false;  // RAYMARCH_PASS_PROGRAMS=on, usePassPrograms
+  bool passProgramsOn_ = false;  // on a GPU, RAYMARCH_PASS_PROGRAMS, usePassPrograms
   bool compiledWalk_ = false;
   PreparedScene prepared_;  // the last upload's records and grid, kept for their memory
   unsigned gridBuffers_[5] = {0, 0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members, balls
@@ -309,8 +326,8 @@ class Renderer {
   bool queueRefine_ = false;     // queueTheRefinePass
   unsigned pixelQueueBuffer_ = 0;  // the pixel queue's count (PixelQueue in the shader)
   bool umbraExitOff_ = false;    // RAYMARCH_UMBRA_EXIT=off, read at construction
-  bool bounceQueueOff_ = false;  // RAYMARCH_BOUNCE_QUEUE=off
-  bool pixelQueueOff_ = false;   // RAYMARCH_PIXEL_QUEUE=off
+  bool bounceQueueOff_ = false;  // on a GPU, RAYMARCH_BOUNCE_QUEUE
+  bool pixelQueueOff_ = false;   // on a GPU, RAYMARCH_PIXEL_QUEUE
   bool planeMarchOff_ = false;   // RAYMARCH_PLANE_MARCH=off
   bool lightExitOff_ = false;    // RAYMARCH_LIGHT_EXIT=off
   bool llvmpipe_ = false;        // the pixel queue's cap (its loop limit)

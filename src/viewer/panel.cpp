@@ -187,8 +187,17 @@ void Viewer::State::drawPanel() {
       changed |= ImGui::Checkbox("tile culling (needs guards; opt-in)", &parts.tileCulling);
       changed |= ImGui::Checkbox("adaptive AA", &parts.adaptiveAA);
       changed |= ImGui::Checkbox("umbra exit (soft shadows)", &parts.umbraExit);
-      changed |= ImGui::Checkbox("bounce queue (reflections in a pass of their own)", &parts.bounceQueue);
-      changed |= ImGui::Checkbox("pixel queue (the next pixel as soon as a chain ends)", &parts.pixelQueue);
+      // The queues cost time on a GPU and are off there (RAYMARCH_BOUNCE_QUEUE=on, RAYMARCH_PIXEL_QUEUE=on).
+      ImGui::BeginDisabled(!renderer->bounceQueueAvailable());
+      changed |= ImGui::Checkbox(renderer->bounceQueueAvailable() ? "bounce queue (reflections in a pass of their own)"
+                                                                  : "bounce queue (off on a GPU: RAYMARCH_BOUNCE_QUEUE=on)",
+                                 &parts.bounceQueue);
+      ImGui::EndDisabled();
+      ImGui::BeginDisabled(!renderer->pixelQueueAvailable());
+      changed |= ImGui::Checkbox(renderer->pixelQueueAvailable() ? "pixel queue (the next pixel as soon as a chain ends)"
+                                                                 : "pixel queue (off on a GPU: RAYMARCH_PIXEL_QUEUE=on)",
+                                 &parts.pixelQueue);
+      ImGui::EndDisabled();
       changed |= ImGui::Checkbox("plane march (a ground plane's steps in closed form)", &parts.planeMarch);
       changed |= ImGui::Checkbox("light exit (a shadow ray ends once nothing is near its way)", &parts.lightExit);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
