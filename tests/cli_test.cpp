@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -172,6 +173,12 @@ TEST(Cli, BenchReportsBothModesAsJson) {
   const json::Value top = json::parse(readFile(jsonPath));
   ASSERT_EQ(top.find("scenes")->items.size(), 2u);
   EXPECT_EQ(top.find("width")->number, 24);
+  // The driver's defaults it ran with (render::driverDefaults): llvmpipe's here.
+  for (const char* key : {"pass_programs", "bounce_queue", "pixel_queue"}) ASSERT_TRUE(top.find(key) && top.find(key)->isBool()) << key;
+  EXPECT_FALSE(top.find("pass_programs")->boolean);
+  EXPECT_TRUE(top.find("bounce_queue")->boolean);
+  EXPECT_TRUE(top.find("pixel_queue")->boolean);
+  EXPECT_NE(r.out.find("programs: one for all passes; bounce queue on, pixel queue on"), std::string::npos) << r.out;
   for (const json::Value& s : top.find("scenes")->items) {
     for (const char* mode : {"naive", "accelerated"}) {
       const json::Value* m = s.find(mode);
@@ -180,6 +187,13 @@ TEST(Cli, BenchReportsBothModesAsJson) {
       EXPECT_GT(m->find("rays_per_second")->number, 0.0);
       EXPECT_GT(m->find("steps_per_pixel")->number, 0.0);
       EXPECT_GE(m->find("primitive_evaluations_per_pixel")->number, m->find("sdf_evaluations_per_pixel")->number);
+      // Each measured frame's time, in order; the median is the middle one of them.
+      const json::Value* frames = m->find("frame_ms");
+      ASSERT_NE(frames, nullptr) << mode;
+      ASSERT_EQ(frames->items.size(), 2u) << mode;
+      std::vector<double> sorted{frames->items[0].number, frames->items[1].number};
+      std::sort(sorted.begin(), sorted.end());
+      EXPECT_EQ(m->find("median_ms")->number, sorted[1]) << mode;
     }
     EXPECT_GT(s.find("speedup")->number, 0.0);
     EXPECT_GE(s.find("rebuild_ms")->number, 0.0);

@@ -26,6 +26,7 @@ struct ModeResult {
   double raysPerSecond = 0.0;
   render::FrameStats stats;
   render::PassTimes passes;  // medians by pass (timer queries only)
+  std::vector<double> frameMs;  // each measured frame's time, in order (what the median is of)
 };
 
 double median(std::vector<double> values) {
@@ -111,7 +112,8 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
     return out;
   }
   out.timerQuery = gpuMs.front() >= 0.0 && !(llvmpipe && median(gpuMs) < 0.001);
-  out.medianMs = out.timerQuery ? median(gpuMs) : median(wallMs);
+  out.frameMs = out.timerQuery ? gpuMs : wallMs;
+  out.medianMs = median(out.frameMs);
   if (out.timerQuery) out.passes = {median(coneMs), median(imageMs), median(refineMs)};
   const double cameraRays = static_cast<double>(options.width) * options.height * (settings.supersample ? 4.0 : 1.0);
   out.raysPerSecond = cameraRays / (out.medianMs / 1000.0);
@@ -243,7 +245,11 @@ std::string modeJson(const ModeResult& m) {
                              ", \"image\": " + jsonNumber(m.passes.image) +
                              ", \"refine\": " + jsonNumber(m.passes.refine) + "}"
                        : "") +
-         "}";
+         ", \"frame_ms\": [" + [&] {
+           std::string list;
+           for (double ms : m.frameMs) list += (list.empty() ? "" : ", ") + jsonNumber(ms);
+           return list;
+         }() + "]}";
 }
 
 // A full rebuild of the accelerated structure (records, bounds, guard boxes, the members' grid
@@ -298,11 +304,19 @@ int benchCommand(const BenchOptions& options) {
   std::printf("%dx%d, median of %d frames (naive: %d) after one warm-up frame each, naive then accelerated%s\n",
               options.width, options.height, options.frames, options.naiveFrames.value_or(options.frames),
               options.bands > 1 ? (", in " + std::to_string(options.bands) + " bands").c_str() : "");
-  std::printf("%-28s %-13s %11s %12s %8s %10s %12s\n", "scene", "mode", "ms", "rays/s", "steps", "SDF evals",
-              "primitives");
   render::Renderer renderer(info);
   renderer.resize(options.width, options.height);
-  std::string json = "{\"renderer\": " + jsonString(info.renderer) + ", \"width\": " + std::to_string(options.width) +
+  // The driver's defaults (render::driverDefaults), so that a log says what it measured.
+  std::printf("programs: %s; bounce queue %s, pixel queue %s (this driver's defaults)\n",
+              renderer.passPrograms() ? "one a pass" : "one for all passes", renderer.bounceQueueAvailable() ? "on" : "off",
+              renderer.pixelQueueAvailable() ? "on" : "off");
+  std::printf("%-28s %-13s %11s %12s %8s %10s %12s\n", "scene", "mode", "ms", "rays/s", "steps", "SDF evals",
+              "primitives");
+  std::string json = "{\"renderer\": " + jsonString(info.renderer) +
+                     ", \"pass_programs\": " + (renderer.passPrograms() ? "true" : "false") +
+                     ", \"bounce_queue\": " + (renderer.bounceQueueAvailable() ? "true" : "false") +
+                     ", \"pixel_queue\": " + (renderer.pixelQueueAvailable() ? "true" : "false") +
+                     ", \"width\": " + std::to_string(options.width) +
                      ", \"height\": " + std::to_string(options.height) + ", \"frames\": " + std::to_string(options.frames) +
                      ", \"naive_frames\": " + std::to_string(options.naiveFrames.value_or(options.frames)) +
                      ", \"bands\": " + std::to_string(options.bands) +
