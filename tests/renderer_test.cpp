@@ -179,10 +179,11 @@ TEST(Renderer, PassTimesAreReadForEveryPass) {
   fresh.render({s.camera, s.sky, s.settings});
   const render::PassTimes passes = fresh.lastPassTimes();
   if (!test::glContext().info().timerQueries) GTEST_SKIP() << "no timer queries";
-  for (double ms : {passes.conePrePass, passes.image, passes.refine}) {
+  for (double ms : {passes.conePrePass, passes.image, passes.refine, passes.refineList}) {
     EXPECT_TRUE(std::isfinite(ms));
     EXPECT_GE(ms, 0.0);
   }
+  EXPECT_LE(passes.refineList, passes.refine) << "the refine list is a part of the refine time";
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
   using Clock = std::chrono::steady_clock;
   const Clock::time_point start = Clock::now();
   Frame out;
-  out.passes = {0.0, 0.0, 0.0};
+  out.passes = {0.0, 0.0, 0.0, 0.0};
   const int w = renderer.width(), h = renderer.height();
   // Band borders on tile rows, so that the cone pre-pass runs once a tile.
   const int tileRows = (h + render::kConeTile - 1) / render::kConeTile;
@@ -69,6 +69,7 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
     out.passes.conePrePass += passes.conePrePass;
     out.passes.image += passes.image;
     out.passes.refine += passes.refine;
+    out.passes.refineList += passes.refineList;
     const render::FrameStats band = renderer.lastStats();
     const double share = static_cast<double>(y1 - y0) / h;
     out.stats.meanStepsPerPixel += band.meanStepsPerPixel * share;
@@ -96,7 +97,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   const render::FrameInput input{scene.camera, scene.sky, settings};
   ModeResult out;
   Frame frame = renderFrame(renderer, input, options.bands);  // warm-up: first-use costs (buffer residency, caches)
-  std::vector<double> gpuMs, wallMs, coneMs, imageMs, refineMs;
+  std::vector<double> gpuMs, wallMs, coneMs, imageMs, refineMs, refineListMs;
   for (int i = 0; i < frames && !frameFailed(frame); ++i) {
     frame = renderFrame(renderer, input, options.bands);
     gpuMs.push_back(frame.gpuMs);
@@ -104,6 +105,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
     coneMs.push_back(frame.passes.conePrePass);
     imageMs.push_back(frame.passes.image);
     refineMs.push_back(frame.passes.refine);
+    refineListMs.push_back(frame.passes.refineList);
   }
   renderer.setAccelerated(true);
   if (frameFailed(frame)) {
@@ -114,7 +116,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   out.timerQuery = gpuMs.front() >= 0.0 && !(llvmpipe && median(gpuMs) < 0.001);
   out.frameMs = out.timerQuery ? gpuMs : wallMs;
   out.medianMs = median(out.frameMs);
-  if (out.timerQuery) out.passes = {median(coneMs), median(imageMs), median(refineMs)};
+  if (out.timerQuery) out.passes = {median(coneMs), median(imageMs), median(refineMs), median(refineListMs)};
   const double cameraRays = static_cast<double>(options.width) * options.height * (settings.supersample ? 4.0 : 1.0);
   out.raysPerSecond = cameraRays / (out.medianMs / 1000.0);
   out.stats = frame.stats;
@@ -243,7 +245,8 @@ std::string modeJson(const ModeResult& m) {
          ", \"refined_pixels\": " + jsonNumber(m.stats.refinedPixels) +
          (m.timerQuery ? ", \"pass_ms\": {\"cone_pre_pass\": " + jsonNumber(m.passes.conePrePass) +
                              ", \"image\": " + jsonNumber(m.passes.image) +
-                             ", \"refine\": " + jsonNumber(m.passes.refine) + "}"
+                             ", \"refine\": " + jsonNumber(m.passes.refine) +
+                             ", \"refine_list\": " + jsonNumber(m.passes.refineList) + "}"
                        : "") +
          ", \"frame_ms\": [" + [&] {
            std::string list;
@@ -338,8 +341,8 @@ int benchCommand(const BenchOptions& options) {
                   m.raysPerSecond, m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel,
                   m.stats.meanPrimitivesPerPixel);
       if (m.timerQuery)
-        std::printf("%-28s %-13s passes: cone pre-pass %.3f ms, image %.3f ms, refine %.3f ms\n", "", "",
-                    m.passes.conePrePass, m.passes.image, m.passes.refine);
+        std::printf("%-28s %-13s passes: cone pre-pass %.3f ms, image %.3f ms, refine %.3f ms (its list %.3f ms)\n", "",
+                    "", m.passes.conePrePass, m.passes.image, m.passes.refine, m.passes.refineList);
       if (m.stats.refinedPixels > 0.0)
         std::printf("%-28s %-13s edge-adaptive AA refined %.0f pixels (%.1f%%)\n", "", "", m.stats.refinedPixels,
                     100.0 * m.stats.refinedPixels / (static_cast<double>(options.width) * options.height));

@@ -32,7 +32,7 @@ constexpr GLsizeiptr kRefineHeaderWords = 4;
 // Four 64-bit (low, high) pairs: camera-ray steps, scene evaluations, primitive evaluations,
 // pixels cut short.
 constexpr int kCounterWords = 8;
-constexpr int kPassMarks = 4;  // Renderer::passMarks_
+constexpr int kPassMarks = 5;  // Renderer::passMarks_
 
 // Whether the environment variable `name` (a measurement switch, RAYMARCH_...) is `value`.
 bool envIs(const char* name, const char* value) {
@@ -597,6 +597,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     usePass(4);
     dispatchPixels(testOrigin, testEnd);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    if (passMarks_) passMarks_->mark(3);
     // The pixel queue again, over the refine list's pixels, each with its four samples.
     if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     usePass(2);
@@ -604,7 +605,10 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glDispatchComputeIndirect(sizeof(GLuint));
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
   }
-  if (passMarks_) passMarks_->mark(3);
+  if (passMarks_) {
+    if (!adaptive) passMarks_->mark(3);
+    passMarks_->mark(4);
+  }
   if (timer_) timer_->end();
   timed_ = timer_ != nullptr;
   if (refineView) {
@@ -644,7 +648,7 @@ double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; 
 PassTimes Renderer::lastPassTimes() const {
   if (!timed_) return {};
   const std::vector<double> ms = passMarks_->intervalsMs();
-  return {ms[0], ms[1], ms[2]};
+  return {ms[0], ms[1], ms[2] + ms[3], ms[2]};
 }
 
 double Renderer::finishMs() const {

@@ -56,7 +56,8 @@ struct FrameStats {
 struct PassTimes {
   double conePrePass = -1.0;
   double image = -1.0;
-  double refine = -1.0;
+  double refine = -1.0;      // the refine list and the refine pass together
+  double refineList = -1.0;  // of which the refine list's pass (pass 4, over the whole image)
 };
 
 // The accelerated renderer's cone pre-pass works on tiles of this many pixels a side (keep in
