@@ -113,7 +113,7 @@ struct Acceleration {
   // Where camera rays are one a pixel in the shaded view, each invocation takes pixels from a
   // queue and starts the next pixel's chain as soon as one ends: a SIMD group no longer waits
   // at each pixel for its longest chain. The same image. With the compiled walk and the
-  // members' grid, as the bounce queue. Where the driver's defaults allow, as the bounce queue.
+  // members' grid, and where the driver's defaults allow, as the bounce queue.
   bool pixelQueue = true;
   // Where the scene's one unbounded member is a plane (a ground plane, render::GroundPlane;
   // with guards, any walk): a camera, reflection or shadow ray takes its sphere-tracing steps
