@@ -9,6 +9,8 @@
 # cache), then once more with the cache off (__GL_SHADER_DISK_CACHE=0). Prints each series'
 # medians over frames 1-10, 11-100 and 101-600 and the time from the first frame to the first
 # of 10 in a row within 10% of the last 100 frames' median; the JSON keeps every frame's time.
+# Last, the reference scene's passes at 1920x1080 and 3840x2160 from the cache: the refine
+# time's list and samples apart. About a minute on an H100.
 #
 #   bash bench/gpu_first_frames.sh "$OUT" [.gpu/raymarch]     # FRAMES=N (default 600), SIZE=WxH
 set -uo pipefail
@@ -47,5 +49,13 @@ PY
     summary "$res/$run.json"
     tar czf "$out/res.tgz" -C "$res" . 2>/dev/null
   done
+  # The refine time's two parts (the refine list's pass over the whole image, the samples) at
+  # both sizes, from the cache.
+  for size in 1920x1080 3840x2160; do
+    echo "== the reference scene's passes, $size"
+    env __GL_SHADER_DISK_CACHE_PATH="$cache" timeout 60 "$bin" bench scenes/thesis.json --time 1 --size "$size" --aa on \
+      --bounces 2 --frames 20 --naive-frames 0 --json "$res/passes_$size.json"
+  done
+  tar czf "$out/res.tgz" -C "$res" . 2>/dev/null
 } 2>&1 | tee "$res/log.txt"
 cp "$res/log.txt" "$out/log.txt"
