@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -133,6 +134,7 @@ std::vector<BadInput> badInputs() {
        "cannot write '/proc/raymarch_bench.json'"},
       {"bench_negative_naive_frames", "bench " + sphere + " --size 8x8 --naive-frames -1", "--naive-frames"},
       {"bench_zero_bands", "bench " + sphere + " --size 8x8 --bands 0", "--bands"},
+      {"bench_negative_warm_up", "bench " + sphere + " --size 8x8 --warm-up -1", "--warm-up: Value -1 not in range"},
       {"bench_quality_without_naive", "bench " + sphere + " --size 8x8 --naive-frames 0 --quality",
        "--quality needs the naive mode (--naive-frames 0 leaves it out)"},
   };
@@ -176,6 +178,8 @@ TEST(Cli, BenchReportsBothModesAsJson) {
   // The driver's defaults it ran with (render::driverDefaults): llvmpipe's here.
   for (const char* key : {"pass_programs", "bounce_queue", "pixel_queue"}) ASSERT_TRUE(top.find(key) && top.find(key)->isBool()) << key;
   EXPECT_FALSE(top.find("pass_programs")->boolean);
+  EXPECT_EQ(top.find("warm_up_seconds")->number, 0.0);
+  EXPECT_NE(r.out.find("after one warm-up frame each"), std::string::npos) << r.out;
   EXPECT_TRUE(top.find("bounce_queue")->boolean);
   EXPECT_TRUE(top.find("pixel_queue")->boolean);
   EXPECT_NE(r.out.find("programs: one for all passes; bounce queue on, pixel queue on"), std::string::npos) << r.out;
@@ -194,6 +198,8 @@ TEST(Cli, BenchReportsBothModesAsJson) {
       std::vector<double> sorted{frames->items[0].number, frames->items[1].number};
       std::sort(sorted.begin(), sorted.end());
       EXPECT_EQ(m->find("median_ms")->number, sorted[1]) << mode;
+      // llvmpipe's default warm-up: one frame.
+      EXPECT_EQ(m->find("warm_up_frames")->number, 1) << mode;
     }
     EXPECT_GT(s.find("speedup")->number, 0.0);
     EXPECT_GE(s.find("rebuild_ms")->number, 0.0);
@@ -245,6 +251,23 @@ TEST(Cli, BenchLeavesTheNaiveModeOutBandsAndMeasuresTheImage) {
   EXPECT_TRUE(alone.find("naive")->isNull());
   EXPECT_TRUE(alone.find("speedup")->isNull());
   EXPECT_GT(alone.find("accelerated")->find("median_ms")->number, 0.0);
+
+  // --warm-up: frames until its seconds have passed (a 16x16 sphere frame takes milliseconds),
+  // each frame at most the whole warm-up plus one frame: the process takes at least that long.
+  {
+    fs::remove(jsonPath);
+    const auto start = std::chrono::steady_clock::now();
+    const RunResult w = runRaymarch("bench " + sphere + " --size 16x16 --frames 1 --naive-frames 0 --warm-up 0.3 --json " +
+                                    jsonPath);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ASSERT_EQ(w.exitCode, 0) << w.err;
+    EXPECT_NE(w.out.find("after a warm-up of 0.3 s each"), std::string::npos) << w.out;
+    const json::Value warm = json::parse(readFile(jsonPath));
+    EXPECT_EQ(warm.find("warm_up_seconds")->number, 0.3);
+    const double frames = warm.find("scenes")->items.at(0).find("accelerated")->find("warm_up_frames")->number;
+    EXPECT_GE(frames, 2) << "0.3 s of 16x16 frames";
+    EXPECT_GE(seconds, 0.3);
+  }
 
   // --bands: the same rays in several dispatches, so the same work counts.
   auto counts = [&](int bands) {

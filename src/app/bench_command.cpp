@@ -27,6 +27,9 @@ struct ModeResult {
   render::FrameStats stats;
   render::PassTimes passes;  // medians by pass (timer queries only)
   std::vector<double> frameMs;  // each measured frame's time, in order (what the median is of)
+  int warmUpFrames = 0;
+  std::vector<double> warmUpMs;  // each warm-up frame's time, as frameMs
+  double startSeconds = 0.0;     // when its warm-up began, from the process's first mode
 };
 
 double median(std::vector<double> values) {
@@ -96,7 +99,24 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   renderer.uploadScene(scene, options.timeSeconds);
   const render::FrameInput input{scene.camera, scene.sky, settings};
   ModeResult out;
-  Frame frame = renderFrame(renderer, input, options.bands);  // warm-up: first-use costs (buffer residency, caches)
+  // Warm-up: first-use costs (the pass programs' compiles at the first frame, buffer
+  // residency, caches), and on NVIDIA's driver a freshly compiled program's first frames,
+  // several times slower for a while after its compile (docs/gpu.md). The first frame, then
+  // frames until the warm-up's seconds have passed since it ended.
+  const double warmUpMs = 1000.0 * options.warmUpSeconds.value_or(llvmpipe ? 0.0 : kGpuWarmUpSeconds);
+  using Clock = std::chrono::steady_clock;
+  static const Clock::time_point firstStart = Clock::now();
+  out.startSeconds = std::chrono::duration<double>(Clock::now() - firstStart).count();
+  Frame frame;
+  std::vector<double> warmUpGpu, warmUpWall;
+  Clock::time_point warmUpStart;
+  do {
+    frame = renderFrame(renderer, input, options.bands);
+    if (out.warmUpFrames++ == 0) warmUpStart = Clock::now();
+    warmUpGpu.push_back(frame.gpuMs);
+    warmUpWall.push_back(frame.wallMs);
+  } while (!frameFailed(frame) && out.warmUpFrames < kMaxWarmUpFrames &&
+           std::chrono::duration<double, std::milli>(Clock::now() - warmUpStart).count() < warmUpMs);
   std::vector<double> gpuMs, wallMs, coneMs, imageMs, refineMs, refineListMs;
   for (int i = 0; i < frames && !frameFailed(frame); ++i) {
     frame = renderFrame(renderer, input, options.bands);
@@ -115,6 +135,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   }
   out.timerQuery = gpuMs.front() >= 0.0 && !(llvmpipe && median(gpuMs) < 0.001);
   out.frameMs = out.timerQuery ? gpuMs : wallMs;
+  out.warmUpMs = out.timerQuery ? warmUpGpu : warmUpWall;
   out.medianMs = median(out.frameMs);
   if (out.timerQuery) out.passes = {median(coneMs), median(imageMs), median(refineMs), median(refineListMs)};
   const double cameraRays = static_cast<double>(options.width) * options.height * (settings.supersample ? 4.0 : 1.0);
@@ -243,6 +264,12 @@ std::string modeJson(const ModeResult& m) {
          ", \"primitive_evaluations_per_pixel\": " + jsonNumber(m.stats.meanPrimitivesPerPixel) +
          ", \"cut_pixels\": " + jsonNumber(m.stats.cutPixels) +
          ", \"refined_pixels\": " + jsonNumber(m.stats.refinedPixels) +
+         ", \"warm_up_frames\": " + std::to_string(m.warmUpFrames) + ", \"start_s\": " + jsonNumber(m.startSeconds) +
+         ", \"warm_up_ms\": [" + [&] {
+           std::string list;
+           for (double ms : m.warmUpMs) list += (list.empty() ? "" : ", ") + jsonNumber(ms);
+           return list;
+         }() + "]" +
          (m.timerQuery ? ", \"pass_ms\": {\"cone_pre_pass\": " + jsonNumber(m.passes.conePrePass) +
                              ", \"image\": " + jsonNumber(m.passes.image) +
                              ", \"refine\": " + jsonNumber(m.passes.refine) +
@@ -300,12 +327,18 @@ int benchCommand(const BenchOptions& options) {
   }
   std::vector<scene::Scene> scenes;
   for (const std::string& path : options.scenePaths) scenes.push_back(scene::loadScene(path));
-  auto context = gpu::createHeadlessContext(options.device);
+  auto context = gpu::createHeadlessContext(options.device, options.debugOutput);
   const gpu::ContextInfo& info = context->info();
   const bool llvmpipe = info.renderer.find("llvmpipe") != std::string::npos;
   std::printf("renderer: %s (%s)\n", info.renderer.c_str(), info.vendor.c_str());
-  std::printf("%dx%d, median of %d frames (naive: %d) after one warm-up frame each, naive then accelerated%s\n",
-              options.width, options.height, options.frames, options.naiveFrames.value_or(options.frames),
+  const double warmUpSeconds = options.warmUpSeconds.value_or(llvmpipe ? 0.0 : kGpuWarmUpSeconds);
+  char warmUp[64];
+  if (warmUpSeconds > 0.0)
+    std::snprintf(warmUp, sizeof warmUp, "a warm-up of %.3g s", warmUpSeconds);
+  else
+    std::snprintf(warmUp, sizeof warmUp, "one warm-up frame");
+  std::printf("%dx%d, median of %d frames (naive: %d) after %s each, naive then accelerated%s\n",
+              options.width, options.height, options.frames, options.naiveFrames.value_or(options.frames), warmUp,
               options.bands > 1 ? (", in " + std::to_string(options.bands) + " bands").c_str() : "");
   render::Renderer renderer(info);
   renderer.resize(options.width, options.height);
@@ -323,6 +356,7 @@ int benchCommand(const BenchOptions& options) {
                      ", \"height\": " + std::to_string(options.height) + ", \"frames\": " + std::to_string(options.frames) +
                      ", \"naive_frames\": " + std::to_string(options.naiveFrames.value_or(options.frames)) +
                      ", \"bands\": " + std::to_string(options.bands) +
+                     ", \"warm_up_seconds\": " + jsonNumber(warmUpSeconds) +
                      ", \"scenes\": [";
   bool anyFailed = false;
   for (size_t i = 0; i < scenes.size(); ++i) {

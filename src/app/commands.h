@@ -52,10 +52,18 @@ struct BenchOptions {
   // (twice the size with the 2x2 grid, averaged down: 16 camera rays a pixel).
   bool quality = false;
   int bands = 1;  // each frame in this many horizontal bands, one dispatch set each
+  // Warm-up frames before each mode's measured ones, for this many seconds of wall time (at
+  // least one frame, at most kMaxWarmUpFrames). Unset: kGpuWarmUpSeconds on a GPU, one frame
+  // on llvmpipe. NVIDIA's driver runs a program's first frames after its compile several times
+  // slower for about 0.2 s (docs/gpu.md).
+  std::optional<double> warmUpSeconds;
+  bool debugOutput = false;  // print GL debug output (with the time it came)
 };
+inline constexpr double kGpuWarmUpSeconds = 1.0;
+inline constexpr int kMaxWarmUpFrames = 1000;
 
 // Renders each scene naive, then accelerated (with `parts`, also guards alone, then adding the
-// cone start, tile culling), after a warm-up frame each, and prints (and writes as JSON) the
+// cone start, tile culling), after a warm-up each (BenchOptions::warmUpSeconds), and prints (and writes as JSON) the
 // median time, camera rays per second, steps, SDF and primitive evaluations per pixel, and
 // the ratio naive / accelerated.
 int benchCommand(const BenchOptions& options);

@@ -136,6 +136,11 @@ int main(int argc, char** argv) {
   benchCmd->add_option("--time", bench.timeSeconds, "Scene time t in seconds");
   benchCmd->add_option("--aa", benchAa, "2x2 supersampling: on or off (default: each scene's)");
   auto* benchBouncesOption = benchCmd->add_option("--bounces", benchBounces, "Reflection bounces, 0 to 5 (default: each scene's)");
+  benchCmd->add_option("--warm-up", bench.warmUpSeconds,
+                       "Seconds of warm-up frames before each mode's measured ones, at least one frame (default: 1 on "
+                       "a GPU, one frame on llvmpipe)")
+      ->check(CLI::Range(0.0, 600.0));
+  benchCmd->add_flag("--gl-debug", bench.debugOutput, "Print GL debug output, with the time it came");
   benchCmd->add_option("--json", bench.jsonPath, "Also write the results to this JSON file");
   benchCmd->add_flag("--parts", bench.parts,
                      "Also measure the acceleration built up one part at a time (guards, cone start, adaptive AA, "

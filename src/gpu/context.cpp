@@ -1,6 +1,7 @@
 #include <epoxy/gl.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 
 #include "gpu/context.h"
@@ -9,6 +10,9 @@ namespace raymarch::gpu {
 namespace {
 
 std::atomic<int> gDebugErrors{0};
+// The process's start, near enough: messages say when they came (a driver's recompile, say,
+// beside the frame times around it).
+const std::chrono::steady_clock::time_point gStart = std::chrono::steady_clock::now();
 
 std::string glString(GLenum name) {
   const auto* text = reinterpret_cast<const char*>(glGetString(name));
@@ -21,7 +25,8 @@ void GLAPIENTRY debugCallback(GLenum source, GLenum type, GLuint id, GLenum seve
   if (severity == GL_DEBUG_SEVERITY_NOTIFICATION) return;
   if (type == GL_DEBUG_TYPE_ERROR) ++gDebugErrors;
   const char* kind = type == GL_DEBUG_TYPE_ERROR ? "error" : "message";
-  std::fprintf(stderr, "raymarch: GL %s %u: %s\n", kind, id, message);
+  const double at = std::chrono::duration<double>(std::chrono::steady_clock::now() - gStart).count();
+  std::fprintf(stderr, "raymarch: GL %s %u (at %.3f s): %s\n", kind, id, at, message);
 }
 
 }  // namespace
