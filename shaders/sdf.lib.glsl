@@ -861,13 +861,6 @@ layout(std430, binding = 11) readonly buffer GridBvhMembers { uvec2 gridBvhMembe
 // Per record: a primitive's ball in world space, xyz its centre, w its radius plus its reach
 // (render::gridBall; w 3e38 where none).
 layout(std430, binding = 15) readonly buffer GridBalls { vec4 gridBalls[]; };
-// Per list entry (render::SceneGrid::entryBalls): its member's ball where the member is one
-// record, loaded with the entry. RAYMARCH_GRID_ENTRY_BALLS=off (no SDF_GRID_ENTRY_BALLS): the
-// record's ball in gridBalls, loaded once the entry has come. Not with the prefetch.
-#if defined(SDF_GRID_ENTRY_BALLS) && !defined(SDF_GRID_PREFETCH) && !defined(SDF_GRID_NO_BALLS)
-#define GRID_LIST_BALLS
-layout(std430, binding = 16) readonly buffer GridEntryBalls { vec4 gridEntryBalls[]; };
-#endif
 uniform vec3 uGridOrigin;
 uniform float uGridCell;
 uniform ivec3 uGridDims;
@@ -979,10 +972,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   float value = CULLED_DISTANCE;
   uint valueWord = NO_MATERIAL;
   int chainStart = 0, chainNext = 0, chainEnd = 0;
-#ifdef GRID_LIST_BALLS
-  vec4 entryBall = vec4(0.0);
-  bool listedBall = false;  // entryBall is the member's (from the list, not the BVH)
-#endif
 #ifdef SDF_GRID_PREFETCH
   // RAYMARCH_GRID_PREFETCH=on: the list's next entry loaded as the one before it is taken, so
   // that its load overlaps that member's evaluation instead of coming before its record's.
@@ -1002,12 +991,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       if (k < listed) nextEntry = gridEntries[k < uGridGlobals ? uint(k) : offset + uint(k - uGridGlobals)];
 #else
       place = k + start < listed ? k + start : k + start - listed;
-      uint at = place < uGridGlobals ? uint(place) : offset + uint(place - uGridGlobals);
-      range = gridEntries[at];
-#ifdef GRID_LIST_BALLS
-      entryBall = gridEntryBalls[at];
-      listedBall = true;
-#endif
+      range = gridEntries[place < uGridGlobals ? uint(place) : offset + uint(place - uGridGlobals)];
       ++k;
 #endif
     } else {
@@ -1052,9 +1036,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       if (leaf == leafEnd) break;
       range = gridBvhMembers[leaf++];
       place = -1;
-#ifdef GRID_LIST_BALLS
-      listedBall = false;
-#endif
     }
     if (!link) {  // a member begins: the last one's value is final
       if (value < best) {
@@ -1102,11 +1083,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       vec3 q = nodePoint(i, pWorld);
       ceiling = link ? value + extra.y + 1e-5 * abs(value) : best;
 #else
-#ifdef GRID_LIST_BALLS
-      vec4 ball = link || !listedBall ? gridBalls[i] : entryBall;
-#else
       vec4 ball = gridBalls[i];
-#endif
       ceiling = link ? value + 1e-5 * abs(value) : best;
 #endif
 #ifdef SDF_GRID_CHAIN_OPERATORS

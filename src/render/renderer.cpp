@@ -134,7 +134,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   glCreateBuffers(kBufferCount, buffers_);
   glCreateBuffers(1, &pixelQueueBuffer_);
   glNamedBufferData(pixelQueueBuffer_, sizeof(GLuint), nullptr, GL_DYNAMIC_COPY);
-  glCreateBuffers(6, gridBuffers_);
+  glCreateBuffers(5, gridBuffers_);
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_READ);
   if (info.timerQueries) {
@@ -145,7 +145,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
 
 Renderer::~Renderer() {
   glDeleteBuffers(kBufferCount, buffers_);
-  glDeleteBuffers(6, gridBuffers_);
+  glDeleteBuffers(5, gridBuffers_);
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
   if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
@@ -242,8 +242,7 @@ gpu::Program& Renderer::passProgram(int pass) {
 
 namespace {
 
-// RAYMARCH_GRID_CELLS, RAYMARCH_GRID_MARGIN, RAYMARCH_GRID_CHAINS and RAYMARCH_GRID_ENTRY_BALLS
-// (GridOptions), for measurements.
+// RAYMARCH_GRID_CELLS, RAYMARCH_GRID_MARGIN and RAYMARCH_GRID_CHAINS (GridOptions), for measurements.
 GridOptions gridOptions() {
   GridOptions options;
   auto read = [](const char* name, float& value) {
@@ -256,7 +255,6 @@ GridOptions gridOptions() {
   read("RAYMARCH_GRID_CELLS", options.cellsPerMember);
   read("RAYMARCH_GRID_MARGIN", options.marginShare);
   options.chains = !envIs("RAYMARCH_GRID_CHAINS", "off");
-  options.entryBalls = !envIs("RAYMARCH_GRID_ENTRY_BALLS", "off");
   return options;
 }
 
@@ -367,7 +365,6 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +
                               (grid && noHint ? "#define SDF_GRID_NO_HINT\n" : "") +
                               (grid && noBalls ? "#define SDF_GRID_NO_BALLS\n" : "") +
-                              (grid && !noBalls && !prepared_.grid.entryBalls.empty() ? "#define SDF_GRID_ENTRY_BALLS\n" : "") +
                               (grid && noShadowBvh ? "#define SDF_GRID_NO_SHADOW_BVH\n" : "") +
                               (grid && noAlong ? "#define SDF_GRID_NO_ALONG\n" : "") +
                               (grid && gridPrefetch ? "#define SDF_GRID_PREFETCH\n" : "") +
@@ -399,7 +396,6 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
     uploadBuffer(gridBuffers_[2], prepared_.grid.bvh);
     uploadBuffer(gridBuffers_[3], prepared_.grid.bvhMembers);
     uploadBuffer(gridBuffers_[4], prepared_.grid.balls);
-    uploadBuffer(gridBuffers_[5], prepared_.grid.entryBalls);
     if (glGetError() == GL_OUT_OF_MEMORY) throw std::runtime_error("not enough GPU memory for the scene's grid");
   }
   const std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
@@ -545,7 +541,6 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, gridBuffers_[2]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, gridBuffers_[3]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, gridBuffers_[4]);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, gridBuffers_[5]);
   }
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2

@@ -310,7 +310,7 @@ class Renderer {
   bool passProgramsOn_ = false;  // on a GPU, RAYMARCH_PASS_PROGRAMS, usePassPrograms
   bool compiledWalk_ = false;
   PreparedScene prepared_;  // the last upload's records and grid, kept for their memory
-  unsigned gridBuffers_[6] = {0, 0, 0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members, balls, entry balls
+  unsigned gridBuffers_[5] = {0, 0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members, balls
   glm::ivec2 workGroup_{8, 4};
   int width_ = 0;
   int height_ = 0;

@@ -270,20 +270,17 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   auto keptBvh = std::move(grid.bvh);
   auto keptBvhMembers = std::move(grid.bvhMembers);
   auto keptBalls = std::move(grid.balls);
-  auto keptEntryBalls = std::move(grid.entryBalls);
   grid = SceneGrid{};
   grid.cells = std::move(keptCells);
   grid.entries = std::move(keptEntries);
   grid.bvh = std::move(keptBvh);
   grid.bvhMembers = std::move(keptBvhMembers);
   grid.balls = std::move(keptBalls);
-  grid.entryBalls = std::move(keptEntryBalls);
   grid.cells.clear();
   grid.entries.clear();
   grid.bvh.clear();
   grid.bvhMembers.clear();
   grid.balls.clear();
-  grid.entryBalls.clear();
   // NOTE: references, so that the worker threads below use these lists, not their own.
   GridScratch& scratch = gridScratch;
   std::vector<RecordRange>& bounded = scratch.bounded;
@@ -481,27 +478,14 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   }
   grid.entries.resize(offset);
   std::copy(globals.begin(), globals.end(), grid.entries.begin());
-  const bool entryBalls = options.entryBalls;
-  // A member's entry ball: its record's where it is one record (the balls are all written by
-  // the pass above).
-  const auto memberBall = [&](RecordRange m) {
-    return m.end == m.begin + 1 ? grid.balls[m.begin] : glm::vec4(0.0f, 0.0f, 0.0f, kGridNoBall);
-  };
-  if (entryBalls) {
-    grid.entryBalls.resize(offset);
-    for (size_t g = 0; g < globals.size(); ++g) grid.entryBalls[g] = memberBall({globals[g].x, globals[g].y});
-  }
   inSlabs([&](int z0, int z1) {
     for (size_t m = 0; m < boxes.size(); ++m) {
       const glm::ivec3 lo = ranges[2 * m], hi = ranges[2 * m + 1];
-      if (lo.z >= z1 || hi.z < z0) continue;
       const glm::uvec2 entry(bounded[m].begin, bounded[m].end | heads[m]);
-      const glm::vec4 ball = entryBalls ? memberBall(bounded[m]) : glm::vec4(0.0f);
       for (int z = std::max(lo.z, z0); z <= std::min(hi.z, z1 - 1); ++z)
         for (int y = lo.y; y <= hi.y; ++y)
           for (int x = lo.x; x <= hi.x; ++x) {
             GpuGridCell& c = grid.cells[index(x, y, z)];
-            if (entryBalls) grid.entryBalls[c.offset + c.count] = ball;
             grid.entries[c.offset + c.count++] = entry;
           }
     }

@@ -99,10 +99,6 @@ struct GridOptions {
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
   // found before the cells are built.
   bool walkedMembers = true;
-  // Each list entry's ball beside it (SceneGrid::entryBalls), loaded with the entry instead of
-  // after it; false (RAYMARCH_GRID_ENTRY_BALLS=off): the shader reads the record's ball
-  // (SceneGrid::balls) once it has the entry (an A/B measurement; the same image).
-  bool entryBalls = true;
   // Threads for the build's passes (0: the machine's, at most 8; each pass takes fewer where
   // it has little work): the same grid on any count.
   int threads = 0;
@@ -159,11 +155,6 @@ struct SceneGrid {
   // Per record of the scene (GpuScene::nodes): a primitive's ball in world space (gridBall),
   // which the shader tests before it reads the record.
   std::vector<glm::vec4, UninitialisedAllocator<glm::vec4>> balls;
-  // Per entry (GridOptions::entryBalls; else empty): the ball of its member's record where the
-  // member is one record, else a ball of radius kGridNoBall (the shader tests none there). The
-  // shader loads it with the entry, so that the ball test waits on one load, not on two in a
-  // row (the entry, then its record's ball).
-  std::vector<glm::vec4, UninitialisedAllocator<glm::vec4>> entryBalls;
   bool usable() const { return cellSize > 0.0f; }  // cells may be dropped after upload
 };
 
