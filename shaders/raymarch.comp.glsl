@@ -740,7 +740,6 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       // Each march from no hint, so that a ray's work does not hang on what the invocation
       // traced before (the queues hand rays to other invocations).
       gGridHintCell = -1;
-      gNearRecord = -1;
 #endif
       phase = t > maxDistance || maxSteps <= 0 ? PHASE_MISS : PHASE_MARCH;
     }

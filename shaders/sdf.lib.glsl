@@ -110,16 +110,6 @@ vec3 gMarchDirection = vec3(0.0, 0.0, 1.0);
 // the nearest so far, against which the others are left out, is near from the start.
 int gGridHint = 0;
 int gGridHintCell = -1;
-// The nearest member's reach (SDF_GRID; GRID_NEAR below): at gNearAt the one-record member
-// gNearRecord gave the scene's distance, and every other member lay at least gNearOthers away.
-// Each member's distance is 1-Lipschitz, so at p every other one lies at least gNearOthers -
-// |p - gNearAt| away, and where the member alone comes nearer than that it is the scene's
-// distance, exactly: the evaluation reads that one record, not the cell's list. The steps of a
-// ray along a surface (a silhouette's grazing rays, the last steps before a hit) and the
-// normal's samples mostly take it. -1: none (each march begins with none, as the hint).
-int gNearRecord = -1;
-vec3 gNearAt = vec3(0.0);
-float gNearOthers = 0.0;
 // Primitive distance evaluations so far (the renderer's work counter; the caller resets it).
 uint gPrimitiveEvaluations = 0u;
 // header.z of domain records (render::DomainKind).
@@ -915,35 +905,10 @@ shared uint gridBvhStack[GRID_BVH_STACK * SDF_SHARED_STACK];
 // NOTE: one loop and one call of memberDistance for both (the BVH only finds the next leaf
 // member): with the BVH's members evaluated in a loop of their own, a second copy of the
 // member's walk, the kernel took 1.5x as long on an NVIDIA H100 (2026-12-16).
-// RAYMARCH_GRID_NEAR=off (SDF_GRID_NO_NEAR): no such reach (an A/B measurement). Only with the
-// world balls and no interpreter (the lower bounds of members left out come from them).
-#if !defined(SDF_GRID_NO_NEAR) && !defined(SDF_GRID_NO_BALLS) && defined(SDF_GRID_NO_WALK)
-#define GRID_NEAR
-#endif
 float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
-#ifdef GRID_NEAR
-  if (gNearRecord >= 0) {
-    float reach = gNearOthers - length(pWorld - gNearAt);
-    if (reach > 0.0) {
-      int i = gNearRecord;
-      uvec4 header = nodes[i].header;
-      vec3 q = nodePoint(i, pWorld);
-      ++gPrimitiveEvaluations;
-      float d = primitiveShape(header.x, q, nodes[i].p0, nodes[i].p1, header.z) * nodes[i].extra.x;
-      if (d <= reach) {
-        gGridBound = false;
-        uint word = header.y | (uint(i) << OBJECT_SHIFT);
-        material = word & MATERIAL_MASK;
-        object = word >> OBJECT_SHIFT;
-        return d;
-      }
-    }
-  }
-#endif
   vec3 g = (pWorld - uGridOrigin) / uGridCell;
   vec3 dims = vec3(uGridDims);
   float bound;
-  float omni;  // the bound in every direction (a lower bound of every unlisted member's distance)
   uint offset = 0u;
   int count = 0;
   int cellIndex = -2;
@@ -953,7 +918,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     // Outside the grid: every bounded member lies margin inside its box. Along the ray: no
     // member before it enters the box, and none within margin of where it does.
     bound = length(max(max(-g, g - dims), 0.0)) * uGridCell + uGridMargin;
-    omni = bound;
     if (gMarchAlong) {
       vec3 inv = 1.0 / mix(gMarchDirection, vec3(1e-20), equal(gMarchDirection, vec3(0.0)));
       vec3 a = -g * inv, b = (dims - g) * inv;
@@ -968,7 +932,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     vec3 f = g - vec3(c);
     vec3 toFace = min(f, 1.0 - f);
     bound = max(min(toFace.x, min(toFace.y, toFace.z)), 0.0) * uGridCell + cell.clearance;
-    omni = bound;
     // Along the ray: the cell's face it leaves by, at whose every point each unlisted member
     // is at least clearance away.
     if (gMarchAlong) {
@@ -1009,12 +972,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   float value = CULLED_DISTANCE;
   uint valueWord = NO_MATERIAL;
   int chainStart = 0, chainNext = 0, chainEnd = 0;
-#ifdef GRID_NEAR
-  // The record of the value's member where it is one record (else -1), the best's, and a lower
-  // bound of every member's distance but the best's.
-  int valueRecord = -1, bestRecord = -1;
-  float second = CULLED_DISTANCE;
-#endif
 #ifdef SDF_GRID_PREFETCH
   // RAYMARCH_GRID_PREFETCH=on: the list's next entry loaded as the one before it is taken, so
   // that its load overlaps that member's evaluation instead of coming before its record's.
@@ -1041,11 +998,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       if (!bvh) {
         // NOTE: the list's last value folded here, before the BVH's test reads `best` (a
         // value is otherwise taken when the next member begins).
-#ifdef GRID_NEAR
-        second = min(second, value < best ? best : value);
-        bestRecord = value < best ? valueRecord : bestRecord;
-        valueRecord = -1;
-#endif
         if (value < best) {
           best = value;
           bestWord = valueWord;
@@ -1086,11 +1038,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       place = -1;
     }
     if (!link) {  // a member begins: the last one's value is final
-#ifdef GRID_NEAR
-      second = min(second, value < best ? best : value);
-      bestRecord = value < best ? valueRecord : bestRecord;
-      valueRecord = -1;
-#endif
       if (value < best) {
         best = value;
         bestWord = valueWord;
@@ -1112,9 +1059,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
         if (lo.w >= 0.0) {
           float box = guardBoxDistance(lo, hi, pWorld);
           walk = box < best && box <= max(hi.w, gGuardMinimum);
-#ifdef GRID_NEAR
-          if (box >= best) second = min(second, box);
-#endif
           if (!walk && box < best) {
             value = box;
             valueWord = nodes[i].header.y | (uint(i) << OBJECT_SHIFT);
@@ -1150,14 +1094,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
 #ifdef SDF_GRID_NO_BALLS
       near = !primitiveBeyond(header.x, extra, q, ceiling);
 #else
-      float ballDistance = length(pWorld - ball.xyz) - ball.w;
-      near = ballDistance < ceiling;
-#ifdef GRID_NEAR
-      if (!link) {
-        if (near) valueRecord = i;
-        else second = min(second, ballDistance);
-      }
-#endif
+      near = length(pWorld - ball.xyz) - ball.w < ceiling;
 #endif
       if (near) {
 #ifndef SDF_GRID_NO_BALLS
@@ -1186,10 +1123,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     }
 #endif
   }
-#ifdef GRID_NEAR
-  second = min(second, value < best ? best : value);
-  bestRecord = value < best ? valueRecord : bestRecord;
-#endif
   if (value < best) {
     best = value;
     bestWord = valueWord;
@@ -1203,15 +1136,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     best = min(best, lower);
   } else {
     gGridBound = bound < best;
-#ifdef GRID_NEAR
-    // (The BVH's members may repeat the list's, and the boxes it passed over give no bound
-    // here: no reach from such an evaluation; the last one's stays true.)
-    if (!gGridBound && bestRecord >= 0) {
-      gNearRecord = bestRecord;
-      gNearAt = pWorld;
-      gNearOthers = min(second, omni);
-    }
-#endif
     best = gGridBound ? bound : best;
   }
   if (gGridBound) bestWord = NO_MATERIAL;

@@ -555,8 +555,6 @@ TEST(Grid, StepsAlongTheRayKeepTheImageWithFewerEvaluations) {
 // to the bit (RAYMARCH_GRID_HINT=off against on), with fewer primitive evaluations. The
 // members' scene holds a chain with a subtraction and a member for the interpreter.
 TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
-  // Without the nearest member's reach, which takes many evaluations the hint would have helped.
-  setenv("RAYMARCH_GRID_NEAR", "off", 1);
   for (const int primitives : {0, 300, 1000, -1000}) {  // 0: the members' scene; -: hard shadows
     SCOPED_TRACE(primitives);
     const auto [listOrder, hinted] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_HINT");
@@ -567,30 +565,6 @@ TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
     }
     std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel\n", primitives,
                 listOrder.stats.meanPrimitivesPerPixel, hinted.stats.meanPrimitivesPerPixel);
-  }
-  unsetenv("RAYMARCH_GRID_NEAR");
-}
-
-// The nearest member's reach (gNearRecord in shaders/sdf.lib.glsl): where the member that gave
-// the last evaluation's distance alone comes nearer than every other member can be (their
-// bound there, less the way since), it is the distance, and the evaluation reads that one
-// record instead of the cell's list. The distance is exact either way, so the image is the same
-// within the march's rounding (where the list would have given the cell's bound, a shorter safe
-// step, it gives the distance), with fewer primitive evaluations (RAYMARCH_GRID_NEAR=off against
-// on). The work counters: each such evaluation is one primitive's.
-TEST(Grid, TheNearestMembersReachKeepsTheImageWithFewerPrimitiveEvaluations) {
-  for (const int primitives : {300, 1000, -1000}) {  // -: hard shadows
-    SCOPED_TRACE(primitives);
-    const auto [listed, reached] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_NEAR");
-    ASSERT_TRUE(reached.grid);
-    EXPECT_LE(differingShare(listed.color, reached.color), 0.002);
-    EXPECT_LE(differingShare(listed.surface, reached.surface), 0.002);
-    EXPECT_NEAR(reached.stats.meanEvaluationsPerPixel, listed.stats.meanEvaluationsPerPixel,
-                0.01 * listed.stats.meanEvaluationsPerPixel);
-    EXPECT_LT(reached.stats.meanPrimitivesPerPixel, 0.97 * listed.stats.meanPrimitivesPerPixel);
-    std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel, %.3f%% of components off\n", primitives,
-                listed.stats.meanPrimitivesPerPixel, reached.stats.meanPrimitivesPerPixel,
-                100.0 * differingShare(listed.color, reached.color));
   }
 }
 
@@ -646,8 +620,6 @@ TEST(Grid, TheWorldBallIsTheOperandBallInWorldTerms) {
 // rounding the same primitive evaluations. The members' scene holds a chain with a
 // subtraction (SDF_GRID_CHAIN_OPERATORS) and a member for the interpreter.
 TEST(Grid, WorldBallsKeepTheImage) {
-  // (Without the nearest member's reach, which needs the balls: the same evaluations then.)
-  setenv("RAYMARCH_GRID_NEAR", "off", 1);
   for (const int primitives : {0, 1000}) {  // 0: the members' scene
     SCOPED_TRACE(primitives);
     const auto [records, balls] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_BALLS");
@@ -656,7 +628,6 @@ TEST(Grid, WorldBallsKeepTheImage) {
     EXPECT_NEAR(balls.stats.meanPrimitivesPerPixel, records.stats.meanPrimitivesPerPixel,
                 0.002 * records.stats.meanPrimitivesPerPixel);
   }
-  unsetenv("RAYMARCH_GRID_NEAR");
 }
 
 // Chains (GridOptions::chains): a member that is a chain of primitives and binary operators

@@ -362,13 +362,9 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // RAYMARCH_GRID_BALLS=off: a primitive's operand ball tested in its own frame, from its
   // record, not from its world ball (SceneGrid::balls; an A/B measurement, the same image).
   const bool noBalls = envIs("RAYMARCH_GRID_BALLS", "off");
-  // RAYMARCH_GRID_NEAR=off: every evaluation walks the cell's list, none takes the nearest
-  // member's reach alone (sdf.lib.glsl's gNearRecord; an A/B measurement, the image within rounding).
-  const bool noNear = envIs("RAYMARCH_GRID_NEAR", "off");
   const std::string defines = defines_ + (grid ? "#define SDF_GRID\n" : "") +
                               (grid && noHint ? "#define SDF_GRID_NO_HINT\n" : "") +
                               (grid && noBalls ? "#define SDF_GRID_NO_BALLS\n" : "") +
-                              (grid && noNear ? "#define SDF_GRID_NO_NEAR\n" : "") +
                               (grid && noShadowBvh ? "#define SDF_GRID_NO_SHADOW_BVH\n" : "") +
                               (grid && noAlong ? "#define SDF_GRID_NO_ALONG\n" : "") +
                               (grid && gridPrefetch ? "#define SDF_GRID_PREFETCH\n" : "") +
