@@ -136,7 +136,15 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   glNamedBufferData(pixelQueueBuffer_, sizeof(GLuint), nullptr, GL_DYNAMIC_COPY);
   glCreateBuffers(5, gridBuffers_);
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
-                    GL_DYNAMIC_READ);
+                    GL_DYNAMIC_COPY);
+  // The frame's counters and refine count are copied here for lastStats(), which reads this
+  // buffer alone. NOTE: read from the counters and the refine list themselves, NVIDIA's driver
+  // moved both from video to host memory at every frame ("Buffer performance warning", bench
+  // --gl-debug, H100, 2026-12-24): the refine list is a word a pixel.
+  // RAYMARCH_STATS_COPY=off: read from them directly (an A/B measurement).
+  statsDirect_ = envIs("RAYMARCH_STATS_COPY", "off");
+  glCreateBuffers(1, &statsBuffer_);
+  glNamedBufferData(statsBuffer_, (kCounterWords + 1) * sizeof(GLuint), nullptr, GL_DYNAMIC_READ);
   if (info.timerQueries) {
     timer_ = std::make_unique<gpu::GpuTimer>();
     passMarks_ = std::make_unique<gpu::GpuTimestamps>(kPassMarks);
@@ -154,6 +162,7 @@ Renderer::~Renderer() {
   if (refineBuffer_) glDeleteBuffers(1, &refineBuffer_);
   if (bounceBuffer_) glDeleteBuffers(1, &bounceBuffer_);
   if (pixelQueueBuffer_) glDeleteBuffers(1, &pixelQueueBuffer_);
+  if (statsBuffer_) glDeleteBuffers(1, &statsBuffer_);
 }
 
 void Renderer::resize(int width, int height) {
@@ -626,20 +635,27 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
                         static_cast<GLuint>((testEnd.y - testOrigin.y + 7) / 8), 1);
   }
   // Make the image visible to readback and to the present pass's sampler, the counters to
-  // lastStats().
+  // the copy for lastStats().
   glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |
                   GL_BUFFER_UPDATE_BARRIER_BIT);
+  if (!statsDirect_) glCopyNamedBufferSubData(buffers_[kCountersBuffer], statsBuffer_, 0, 0, kCounterWords * sizeof(GLuint));
+  if (adaptive && !statsDirect_)
+    glCopyNamedBufferSubData(refineBuffer_, statsBuffer_, 0, kCounterWords * sizeof(GLuint), sizeof(GLuint));
   gpu::checkGlError("raymarch dispatch", __FILE__, __LINE__);
 }
 
 FrameStats Renderer::lastStats() const {
   if (statsPixels_ == 0) return {};
-  GLuint words[kCounterWords] = {0, 0, 0, 0, 0, 0, 0, 0};
-  glGetNamedBufferSubData(buffers_[kCountersBuffer], 0, sizeof(words), words);
+  GLuint words[kCounterWords + 1] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  if (statsDirect_) {  // RAYMARCH_STATS_COPY=off: as before the copy
+    glGetNamedBufferSubData(buffers_[kCountersBuffer], 0, kCounterWords * sizeof(GLuint), words);
+    if (statsAdaptive_) glGetNamedBufferSubData(refineBuffer_, 0, sizeof(GLuint), &words[kCounterWords]);
+  } else {
+    glGetNamedBufferSubData(statsBuffer_, 0, sizeof(words), words);
+  }
   gpu::checkGlError("glGetNamedBufferSubData", __FILE__, __LINE__);
   auto wide = [&](int low) { return words[low] + words[low + 1] * 4294967296.0; };
-  GLuint refined = 0;
-  if (statsAdaptive_) glGetNamedBufferSubData(refineBuffer_, 0, sizeof refined, &refined);
+  const GLuint refined = statsAdaptive_ ? words[kCounterWords] : 0;
   return {wide(0) / statsPixels_, wide(2) / statsPixels_, wide(4) / statsPixels_, wide(6), static_cast<double>(refined)};
 }
 

@@ -326,6 +326,8 @@ class Renderer {
   unsigned groupsXLimit_ = 1;    // the indirect passes' work groups in a row (limitGroupsX)
   bool queueRefine_ = false;     // queueTheRefinePass
   unsigned pixelQueueBuffer_ = 0;  // the pixel queue's count (PixelQueue in the shader)
+  unsigned statsBuffer_ = 0;       // the last frame's counters and refine count, for lastStats()
+  bool statsDirect_ = false;       // RAYMARCH_STATS_COPY=off: lastStats() reads the buffers themselves
   bool umbraExitOff_ = false;    // RAYMARCH_UMBRA_EXIT=off, read at construction
   bool bounceQueueOff_ = false;  // on a GPU, RAYMARCH_BOUNCE_QUEUE
   bool pixelQueueOff_ = false;   // on a GPU, RAYMARCH_PIXEL_QUEUE
