@@ -9,14 +9,17 @@
 # $1 (default: ./bench-out).
 #
 #   bash bench/standard.sh "$OUT" [path/to/raymarch]    # on the GPU machine: .gpu/raymarch
+#   PARTS=0: without the --parts rows (about a third of the time)
 set -uo pipefail
 out="${1:-bench-out}"
 bin="${2:-build/release/raymarch}"
 frames="${FRAMES:-10}"
+parts=(--parts)
+[ "${PARTS:-1}" = 0 ] && parts=()
 mkdir -p "$out"
 {
   echo "== reference scene, 1920x1080, AA, 2 bounces"
-  timeout 300 "$bin" bench scenes/thesis.json --time 1 --size 1920x1080 --aa on --bounces 2 --frames "$frames" --parts \
+  timeout 300 "$bin" bench scenes/thesis.json --time 1 --size 1920x1080 --aa on --bounces 2 --frames "$frames" "${parts[@]}" \
     --quality --json "$out/thesis_1080p.json"
   echo "== reference scene, 3840x2160, AA, 2 bounces"
   timeout 300 "$bin" bench scenes/thesis.json --time 1 --size 3840x2160 --aa on --bounces 2 --frames "$frames" \
@@ -35,7 +38,7 @@ mkdir -p "$out"
     [ $n -ge 1000 ] && { naive=2; bands=16; }
     [ $n -ge 10000 ] && { naive=0; bands=1; }
     f=$frames; [ $n -ge 100000 ] && f=3
-    timeout 400 "$bin" bench "$out/generated_$n.json" --size 1920x1080 --aa off --frames "$f" --parts \
+    timeout 400 "$bin" bench "$out/generated_$n.json" --size 1920x1080 --aa off --frames "$f" "${parts[@]}" \
       --naive-frames $naive --bands $bands --json "$out/generated_$n.bench.json"
   done
   echo "== generated, 10 000 primitives, 480x270: the naive walk at a size it can finish"
