@@ -1411,6 +1411,90 @@ TEST(Acceleration, ConeStartNeverPassesTheFirstHit) {
   }
 }
 
+// Edge-adaptive AA's refine list tested from the work group's shared copy of its pixels and
+// their border (the default) or from the images (RAYMARCH_REFINE_LIST_SHARED=off): the same
+// list, so the same refined pixels and the same image, at a size of partial work groups, whole
+// and in two bands (whose test stops at the band's border).
+TEST(Acceleration, TheRefineListFromSharedMemoryIsTheSameList) {
+  auto file = [](const char* path) {
+    std::ifstream in(test::sourcePath(path));
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  for (const char* path : {"scenes/thesis.json", "scenes/gallery.json"}) {
+    SCOPED_TRACE(path);
+    const scene::Scene s = scene::parseScene(file(path), path);
+    const int w = 61, h = 45;
+    auto render = [&](const char* shared, bool bands) {
+      setenv("RAYMARCH_REFINE_LIST_SHARED", shared, 1);
+      render::Renderer& r = test::renderer();
+      r.setAcceleration(render::Acceleration{});
+      r.resize(w, h);
+      r.uploadScene(s, 1.0);
+      render::RenderSettings settings = s.settings;
+      settings.supersample = true;
+      double refined = 0.0;
+      if (bands) {
+        for (const glm::ivec2 band : {glm::ivec2(0, 24), glm::ivec2(24, h)}) {
+          r.render({s.camera, s.sky, settings}, {0, band.x, w, band.y - band.x});
+          refined += r.lastStats().refinedPixels;
+        }
+      } else {
+        r.render({s.camera, s.sky, settings});
+        refined = r.lastStats().refinedPixels;
+      }
+      unsetenv("RAYMARCH_REFINE_LIST_SHARED");
+      return std::pair{r.readColor(), refined};
+    };
+    for (const bool bands : {false, true}) {
+      SCOPED_TRACE(bands);
+      const auto [loaded, loadedRefined] = render("off", bands);
+      const auto [shared, sharedRefined] = render("on", bands);
+      EXPECT_GT(loadedRefined, 0.0);
+      EXPECT_EQ(sharedRefined, loadedRefined);
+      EXPECT_TRUE(shared == loaded) << differingShare(shared, loaded) << " of the colour components off";
+    }
+  }
+}
+
+// The cone march's cap (render::kConeMaxSteps, RAYMARCH_CONE_STEPS): a march stopped early
+// gives a start no farther than the whole march's, tile by tile, so the rays start earlier
+// there and take a few more steps to the same image. A cap of 4 bites on most tiles; the default
+// on some (the far floor). 0 lifts it.
+TEST(Acceleration, TheConeMarchsCapGivesEarlierStartsAndTheSameImage) {
+  for (const std::string& text : {scene::generateScene(60, 5), std::string(R"({
+      "camera": {"position": [0, 1.5, 6], "lookAt": [0, 0.5, 0]},
+      "scene": {"type": "union", "children": [
+        {"type": "plane", "normal": [0, 1, 0], "offset": 0},
+        {"type": "sphere", "radius": 0.8, "translate": [0, 0.8, 0]}]}})")}) {
+    SCOPED_TRACE(text.substr(0, 60));
+    const scene::Scene s = scene::parseScene(text, "scene.json");
+    const int w = 61, h = 45;
+    auto render = [&](const char* cap) {
+      setenv("RAYMARCH_CONE_STEPS", cap, 1);
+      const Rendered r = renderWith(s, true, w, h, 1.0);
+      unsetenv("RAYMARCH_CONE_STEPS");
+      return std::pair{r, test::renderer().readConeStart()};
+    };
+    const auto [whole, wholeStart] = render("0");
+    for (const char* cap : {"32", "4"}) {
+      SCOPED_TRACE(cap);
+      const auto [capped, cappedStart] = render(cap);
+      ASSERT_EQ(cappedStart.size(), wholeStart.size());
+      int earlier = 0;
+      for (size_t i = 0; i < wholeStart.size(); ++i) {
+        if (wholeStart[i] == render::kConeAllMiss) continue;
+        EXPECT_LE(cappedStart[i], wholeStart[i] * (1.0f + 1e-5f)) << "tile " << i;
+        earlier += cappedStart[i] < 0.999f * wholeStart[i] ? 1 : 0;
+      }
+      if (std::string(cap) == "4") {
+        EXPECT_GT(earlier, static_cast<int>(wholeStart.size()) / 4);
+        EXPECT_GT(capped.stats.meanStepsPerPixel, whole.stats.meanStepsPerPixel);
+      }
+      EXPECT_LE(differingShare(whole.color, capped.color), 0.002);
+    }
+  }
+}
+
 // Every shipped scene (scenes/ and bench/scenes/, found by listing the folders, so that a new
 // scene is in it) renders in the accelerated mode as in the naive one, each at its own
 // settings (one sample a pixel): at most 0.3% of colour components off by more than 3/255

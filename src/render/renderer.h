@@ -63,6 +63,12 @@ struct PassTimes {
 // The accelerated renderer's cone pre-pass works on tiles of this many pixels a side (keep in
 // sync with CONE_TILE in shaders/raymarch.comp.glsl).
 inline constexpr int kConeTile = 8;
+// The cone pre-pass marches a tile at most this many steps: the t it reached is a safe start at
+// any step, and tiles whose cone grazes a surface (the far floor, a silhouette) otherwise took up
+// to the scene's maxSteps, the pass's slowest invocations. On an NVIDIA H100 (2026-12-24,
+// bench/gpu_cone_steps.sh) 32 took the pass from 0.66 / 1.61 / 1.04 ms to 0.52 / 0.82 / 0.61 ms
+// for the generated 100 / 1 000 / 10 000 and the frames 1% to 2% less; 16 gave the rays more steps.
+inline constexpr int kConeMaxSteps = 32;
 // A tile's start distance where its cone reaches the far limit untouched: its rays all miss.
 inline constexpr float kConeAllMiss = 3.0e38f;
 // Per tile, the most guarded subtrees the cone pre-pass culls for the tile's camera rays (keep
