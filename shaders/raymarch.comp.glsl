@@ -1257,16 +1257,21 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
 // columns, below its end: the bands so far)
 // in object, normal or colour (by more than 0.1, 26/255), or is the depth not linear across
 // it (a step, not the steady growth of a tilted plane), or is its pattern minified (object id
-// stored negative)? Then it gets the 2x2 grid. `mine`, `surface`: the pixel's primary sample
-// and surface; others, surfaces: its neighbours' at +x, -x, +y, -y, where inside.
-bool edgeAmong(vec4 mine, vec4 surface, vec4 others[4], vec4 surfaces[4], bool inside[4]) {
+// stored negative)? Then it gets the 2x2 grid.
+bool isEdge(ivec2 pixel) {
+  vec4 mine = imageLoad(uPrimary, pixel);
   if (mine.a < 0.0) return true;
+  vec4 surface = imageLoad(uSurface, pixel);
+  const ivec2 around[4] = ivec2[4](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1));
   float t[4];
+  bool inside[4];
   for (int k = 0; k < 4; ++k) {
+    ivec2 q = pixel + around[k];
+    inside[k] = q.x >= uRegionOrigin.x && q.y >= 0 && all(lessThan(q, uRegionEnd));
     t[k] = surface.w;
     if (!inside[k]) continue;
-    vec4 other = others[k];
-    vec4 s = surfaces[k];
+    vec4 other = imageLoad(uPrimary, q);
+    vec4 s = imageLoad(uSurface, q);
     t[k] = s.w;
     if (other.a != mine.a) return true;
     if (any(greaterThan(abs(other.rgb - mine.rgb), vec3(0.1)))) return true;
@@ -1280,56 +1285,6 @@ bool edgeAmong(vec4 mine, vec4 surface, vec4 others[4], vec4 surfaces[4], bool i
          (inside[2] && inside[3] && abs(t[2] + t[3] - 2.0 * surface.w) > 0.01 * surface.w);
 }
 
-const ivec2 EDGE_AROUND[4] = ivec2[4](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1));
-
-bool edgeNeighbourInside(ivec2 q) { return q.x >= uRegionOrigin.x && q.y >= 0 && all(lessThan(q, uRegionEnd)); }
-
-// The refine list's test of one pixel from the images (RAYMARCH_REFINE_LIST_SHARED=off).
-bool isEdge(ivec2 pixel) {
-  vec4 others[4], surfaces[4];
-  bool inside[4];
-  for (int k = 0; k < 4; ++k) {
-    ivec2 q = pixel + EDGE_AROUND[k];
-    inside[k] = edgeNeighbourInside(q);
-    others[k] = inside[k] ? imageLoad(uPrimary, q) : vec4(0.0);
-    surfaces[k] = inside[k] ? imageLoad(uSurface, q) : vec4(0.0);
-  }
-  return edgeAmong(imageLoad(uPrimary, pixel), imageLoad(uSurface, pixel), others, surfaces, inside);
-}
-
-#ifndef SDF_REFINE_LIST_LOADS
-// The refine list's pass from shared memory: the work group's pixels and a border of one pixel
-// around them loaded once (each image texel about twice, against five times a pixel), then each
-// pixel's test reads its neighbours there. The same test, the same list.
-#define EDGE_W (LOCAL_SIZE_X + 2)
-#define EDGE_H (LOCAL_SIZE_Y + 2)
-shared vec4 sEdgePrimary[EDGE_W * EDGE_H];
-shared vec4 sEdgeSurface[EDGE_W * EDGE_H];
-
-bool isEdgeShared(ivec2 pixel, ivec2 groupOrigin) {
-  // NOTE: every invocation loads its share and reaches the barrier, in or out of the image.
-  for (int k = int(gl_LocalInvocationIndex); k < EDGE_W * EDGE_H; k += LOCAL_SIZE_X * LOCAL_SIZE_Y) {
-    ivec2 q = groupOrigin - 1 + ivec2(k % EDGE_W, k / EDGE_W);
-    bool there = q.x >= 0 && q.y >= 0 && all(lessThan(q, uResolution));
-    sEdgePrimary[k] = there ? imageLoad(uPrimary, q) : vec4(0.0);
-    sEdgeSurface[k] = there ? imageLoad(uSurface, q) : vec4(0.0);
-  }
-  memoryBarrierShared();
-  barrier();
-  ivec2 local = pixel - groupOrigin + 1;
-  vec4 others[4], surfaces[4];
-  bool inside[4];
-  for (int k = 0; k < 4; ++k) {
-    ivec2 l = local + EDGE_AROUND[k];
-    inside[k] = edgeNeighbourInside(pixel + EDGE_AROUND[k]);
-    others[k] = sEdgePrimary[l.y * EDGE_W + l.x];
-    surfaces[k] = sEdgeSurface[l.y * EDGE_W + l.x];
-  }
-  return edgeAmong(sEdgePrimary[local.y * EDGE_W + local.x], sEdgeSurface[local.y * EDGE_W + local.x], others,
-                   surfaces, inside);
-}
-#endif
-
 void main() {
   if (gl_LocalInvocationIndex == 0u)
     for (int i = 0; i < 8; ++i) sGroupCounters[i] = 0u;
@@ -1341,13 +1296,7 @@ void main() {
   if (PASS == 4) {
     // The refine list: the pixels whose primary sample differs from a neighbour's.
     pixel = ivec2(gl_GlobalInvocationID.xy) + uTestOrigin;
-#ifdef SDF_REFINE_LIST_LOADS
-    bool edge = pixel.x < uTestEnd.x && pixel.y < uTestEnd.y && isEdge(pixel);
-#else
-    bool edge = isEdgeShared(pixel, ivec2(gl_WorkGroupID.xy) * ivec2(LOCAL_SIZE_X, LOCAL_SIZE_Y) + uTestOrigin);
-    edge = edge && pixel.x < uTestEnd.x && pixel.y < uTestEnd.y;
-#endif
-    if (edge) {
+    if (pixel.x < uTestEnd.x && pixel.y < uTestEnd.y && isEdge(pixel)) {
       uint entry = atomicAdd(refineCount, 1u);
       refinePixels[entry] = uint(pixel.x) | (uint(pixel.y) << 16);
       uint groups = (entry * 4u) / GROUP_INVOCATIONS + 1u;

@@ -1411,51 +1411,6 @@ TEST(Acceleration, ConeStartNeverPassesTheFirstHit) {
   }
 }
 
-// Edge-adaptive AA's refine list tested from the work group's shared copy of its pixels and
-// their border (the default) or from the images (RAYMARCH_REFINE_LIST_SHARED=off): the same
-// list, so the same refined pixels and the same image, at a size of partial work groups, whole
-// and in two bands (whose test stops at the band's border).
-TEST(Acceleration, TheRefineListFromSharedMemoryIsTheSameList) {
-  auto file = [](const char* path) {
-    std::ifstream in(test::sourcePath(path));
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
-  for (const char* path : {"scenes/thesis.json", "scenes/gallery.json"}) {
-    SCOPED_TRACE(path);
-    const scene::Scene s = scene::parseScene(file(path), path);
-    const int w = 61, h = 45;
-    auto render = [&](const char* shared, bool bands) {
-      setenv("RAYMARCH_REFINE_LIST_SHARED", shared, 1);
-      render::Renderer& r = test::renderer();
-      r.setAcceleration(render::Acceleration{});
-      r.resize(w, h);
-      r.uploadScene(s, 1.0);
-      render::RenderSettings settings = s.settings;
-      settings.supersample = true;
-      double refined = 0.0;
-      if (bands) {
-        for (const glm::ivec2 band : {glm::ivec2(0, 24), glm::ivec2(24, h)}) {
-          r.render({s.camera, s.sky, settings}, {0, band.x, w, band.y - band.x});
-          refined += r.lastStats().refinedPixels;
-        }
-      } else {
-        r.render({s.camera, s.sky, settings});
-        refined = r.lastStats().refinedPixels;
-      }
-      unsetenv("RAYMARCH_REFINE_LIST_SHARED");
-      return std::pair{r.readColor(), refined};
-    };
-    for (const bool bands : {false, true}) {
-      SCOPED_TRACE(bands);
-      const auto [loaded, loadedRefined] = render("off", bands);
-      const auto [shared, sharedRefined] = render("on", bands);
-      EXPECT_GT(loadedRefined, 0.0);
-      EXPECT_EQ(sharedRefined, loadedRefined);
-      EXPECT_TRUE(shared == loaded) << differingShare(shared, loaded) << " of the colour components off";
-    }
-  }
-}
-
 // The cone march's cap (render::kConeMaxSteps, RAYMARCH_CONE_STEPS): a march stopped early
 // gives a start no farther than the whole march's, tile by tile, so the rays start earlier
 // there and take a few more steps to the same image. A cap of 4 bites on most tiles; the default

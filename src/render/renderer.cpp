@@ -375,11 +375,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // (0: up to the scene's maxSteps; the starts it gives are safe at any N).
   int coneSteps = kConeMaxSteps;
   if (const char* text = std::getenv("RAYMARCH_CONE_STEPS")) coneSteps = std::max(0, std::atoi(text));
-  // RAYMARCH_REFINE_LIST_SHARED=off: the refine list's test loads each pixel's neighbours from
-  // the images, not from the work group's shared copy (an A/B measurement; the same list).
-  const bool listLoads = envIs("RAYMARCH_REFINE_LIST_SHARED", "off");
   const std::string defines = defines_ + (coneSteps > 0 ? "#define CONE_MAX_STEPS " + std::to_string(coneSteps) + "\n" : "") +
-                              (listLoads ? "#define SDF_REFINE_LIST_LOADS\n" : "") +
                               (grid ? "#define SDF_GRID\n" : "") +
                               (grid && noHint ? "#define SDF_GRID_NO_HINT\n" : "") +
                               (grid && noBalls ? "#define SDF_GRID_NO_BALLS\n" : "") +
