@@ -1046,10 +1046,18 @@ void addToGroup(int low, uint value) {
   if (before > 0xffffffffu - value) atomicAdd(sGroupCounters[low + 1], 1u);
 }
 
+// NOTE: nothing added where the group counted nothing (the refine list's pass counts nothing,
+// and most groups cut no chain): every group's adds go to the same eight words, and at
+// 3840x2160 the refine list's 260 000 groups took its pass 0.88 ms with them (NVIDIA H100,
+// 2026-12-24). SDF_ADD_ZEROS (RAYMARCH_ADD_ZEROS=on): added all the same, for an A/B run.
 void addGroupToFrame(int low) {
   uint value = sGroupCounters[low];
+  uint high = sGroupCounters[low + 1];
+#ifndef SDF_ADD_ZEROS
+  if (value == 0u && high == 0u) return;
+#endif
   uint before = atomicAdd(frameCounters[low], value);
-  uint carry = sGroupCounters[low + 1] + (before > 0xffffffffu - value ? 1u : 0u);
+  uint carry = high + (before > 0xffffffffu - value ? 1u : 0u);
   if (carry != 0u) atomicAdd(frameCounters[low + 1], carry);
 }
 

@@ -86,6 +86,12 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
   return out;
 }
 
+// The warm-up's seconds: --warm-up, else kGpuWarmUpSeconds on a GPU and none (one frame) on
+// llvmpipe, which has no slow first frames.
+double warmUpSecondsFor(const BenchOptions& options, bool llvmpipe) {
+  return options.warmUpSeconds.value_or(llvmpipe ? 0.0 : kGpuWarmUpSeconds);
+}
+
 // A frame the driver did not finish: no work counted (every frame evaluates the scene at
 // least once a pixel), or a timer reading far past the wall time it took.
 bool frameFailed(const Frame& f) {
@@ -103,7 +109,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   // residency, caches), and on NVIDIA's driver a freshly compiled program's first frames,
   // several times slower for a while after its compile (docs/gpu.md). The first frame, then
   // frames until the warm-up's seconds have passed since it ended.
-  const double warmUpMs = 1000.0 * options.warmUpSeconds.value_or(llvmpipe ? 0.0 : kGpuWarmUpSeconds);
+  const double warmUpMs = 1000.0 * warmUpSecondsFor(options, llvmpipe);
   using Clock = std::chrono::steady_clock;
   static const Clock::time_point firstStart = Clock::now();
   out.startSeconds = std::chrono::duration<double>(Clock::now() - firstStart).count();
@@ -331,7 +337,7 @@ int benchCommand(const BenchOptions& options) {
   const gpu::ContextInfo& info = context->info();
   const bool llvmpipe = info.renderer.find("llvmpipe") != std::string::npos;
   std::printf("renderer: %s (%s)\n", info.renderer.c_str(), info.vendor.c_str());
-  const double warmUpSeconds = options.warmUpSeconds.value_or(llvmpipe ? 0.0 : kGpuWarmUpSeconds);
+  const double warmUpSeconds = warmUpSecondsFor(options, llvmpipe);
   char warmUp[64];
   if (warmUpSeconds > 0.0)
     std::snprintf(warmUp, sizeof warmUp, "a warm-up of %.3g s", warmUpSeconds);

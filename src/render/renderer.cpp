@@ -105,6 +105,9 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   const bool local = envIs("RAYMARCH_SCENE_STACK", "local");
   if (!local)
     defines += "#define SDF_SHARED_STACK " + std::to_string(workGroup_.x * workGroup_.y) + "\n";
+  // RAYMARCH_ADD_ZEROS=on: each work group adds its counters to the frame's even where they are
+  // zero (an A/B measurement of addGroupToFrame's skip; the same counts).
+  if (envIs("RAYMARCH_ADD_ZEROS", "on")) defines += "#define SDF_ADD_ZEROS\n";
   // RAYMARCH_STEP_VOTE=off: radiance's steps one a turn, without the vote (an A/B measurement).
   if (envIs("RAYMARCH_STEP_VOTE", "off")) defines += "#define SDF_NO_STEP_VOTE\n";
   // RAYMARCH_GUARD_VOTE=off: each invocation skips a guard's subtree on its own (an A/B
@@ -643,9 +646,10 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   // the copy for lastStats().
   glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |
                   GL_BUFFER_UPDATE_BARRIER_BIT);
-  if (!statsDirect_) glCopyNamedBufferSubData(buffers_[kCountersBuffer], statsBuffer_, 0, 0, kCounterWords * sizeof(GLuint));
-  if (adaptive && !statsDirect_)
-    glCopyNamedBufferSubData(refineBuffer_, statsBuffer_, 0, kCounterWords * sizeof(GLuint), sizeof(GLuint));
+  if (!statsDirect_) {
+    glCopyNamedBufferSubData(buffers_[kCountersBuffer], statsBuffer_, 0, 0, kCounterWords * sizeof(GLuint));
+    if (adaptive) glCopyNamedBufferSubData(refineBuffer_, statsBuffer_, 0, kCounterWords * sizeof(GLuint), sizeof(GLuint));
+  }
   gpu::checkGlError("raymarch dispatch", __FILE__, __LINE__);
 }
 
