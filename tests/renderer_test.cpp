@@ -186,5 +186,58 @@ TEST(Renderer, PassTimesAreReadForEveryPass) {
   EXPECT_LE(passes.refineList, passes.refine) << "the refine list is a part of the refine time";
 }
 
+// Frames of the thesis scene, the sphere and the thesis again, each with AA and without, from a
+// renderer made with the environment variable `name` set to `value`; each frame's stats.
+std::vector<render::FrameStats> statsOfFrames(const char* name, const char* value) {
+  const scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  const scene::Scene sphere = scene::loadScene(test::sourcePath("scenes/sphere.json"));
+  setenv(name, value, 1);
+  render::Renderer r(test::glContext().info());
+  unsetenv(name);
+  r.resize(40, 30);
+  std::vector<render::FrameStats> out;
+  for (const scene::Scene* s : {&thesis, &sphere, &thesis}) {
+    for (const bool aa : {true, false}) {
+      r.uploadScene(*s, 1.0);
+      render::RenderSettings settings = s->settings;
+      settings.supersample = aa;
+      r.render({s->camera, s->sky, settings});
+      out.push_back(r.lastStats());
+    }
+  }
+  return out;
+}
+
+void expectSameStats(const std::vector<render::FrameStats>& a, const std::vector<render::FrameStats>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(a[i].meanStepsPerPixel, b[i].meanStepsPerPixel);
+    EXPECT_EQ(a[i].meanEvaluationsPerPixel, b[i].meanEvaluationsPerPixel);
+    EXPECT_EQ(a[i].meanPrimitivesPerPixel, b[i].meanPrimitivesPerPixel);
+    EXPECT_EQ(a[i].cutPixels, b[i].cutPixels);
+    EXPECT_EQ(a[i].refinedPixels, b[i].refinedPixels);
+    EXPECT_GT(a[i].meanEvaluationsPerPixel, 0.0);
+  }
+}
+
+// lastStats() reads a copy of the frame's counters and refine count made at the frame's end
+// (RAYMARCH_STATS_COPY=off reads the buffers themselves, as before): the same figures, with
+// edge-adaptive AA (the refine count) and without, and the next frame's, not the last one's.
+TEST(Renderer, StatsReadThroughTheCopyAreTheBuffersOwn) {
+  const std::vector<render::FrameStats> copied = statsOfFrames("RAYMARCH_STATS_COPY", "on"),
+                                        direct = statsOfFrames("RAYMARCH_STATS_COPY", "off");
+  expectSameStats(copied, direct);
+  EXPECT_GT(copied[0].refinedPixels, 0.0) << "the thesis scene with AA refines its edges";
+  EXPECT_EQ(copied[1].refinedPixels, 0.0) << "no AA, no refine list";
+  EXPECT_NE(copied[0].meanEvaluationsPerPixel, copied[2].meanEvaluationsPerPixel) << "each frame its own";
+}
+
+// Work groups add their counters to the frame's only where nonzero (addGroupToFrame;
+// RAYMARCH_ADD_ZEROS=on adds every group's): the same counts.
+TEST(Renderer, GroupsThatCountedNothingAddNothingToTheSameCounts) {
+  expectSameStats(statsOfFrames("RAYMARCH_ADD_ZEROS", "off"), statsOfFrames("RAYMARCH_ADD_ZEROS", "on"));
+}
+
 }  // namespace
 }  // namespace raymarch
