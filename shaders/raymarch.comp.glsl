@@ -166,6 +166,12 @@ uniform vec3 uSkyColor;
 uniform vec3 uSkyGradient;     // sky = uSkyColor + uSkyGradient * dir.y
 uniform int uMaxSteps;
 uniform float uHitEpsilon;     // relative: a hit when d < uHitEpsilon * t
+// The footprint hit test (render::Acceleration::footprintHit): share * 2 / (min(width, height)
+// f^3), f the focal length; 0 where off (the naive mode). See marchEpsilon.
+uniform float uFootprintHit;
+// Reflections' footprint hit test: a share of the smallest angle between neighbouring samples
+// in the image (at its corners); 0 where off. See marchEpsilon.
+uniform float uFootprintBounce;
 uniform float uMaxDistance;
 uniform int uReflectionMaxSteps;
 uniform float uReflectionMaxDistance;
@@ -212,6 +218,21 @@ float sceneDistance(vec3 p, out uint material, out uint object) {
 float sceneDistance(vec3 p) {
   uint unusedMaterial, unusedObject;
   return sceneDistance(p, unusedMaterial, unusedObject);
+}
+
+// A march's hit tolerance, relative (a hit where d < it * t): the scene's uHitEpsilon, or for
+// a camera ray (bounce 0) with the footprint hit test a share of the angle between its
+// neighbouring samples (the 2x2 grid's in pass 2 and where pass 0 traces it, else a pixel's)
+// where that is larger. That angle is the image plane's sample spacing times
+// f / |uv R + uv U + F|^2 = dot(dir, F)^2 / f^3 (across the radial direction, the smaller
+// one), F = uCameraForward, |F| = f: within it the pixel cannot tell the ray from a hit.
+// A reflection's cone is at least the camera ray's angle wide where it leaves a flat or convex
+// mirror (its apex behind the mirror), so a share of the image's smallest angle holds there.
+float marchEpsilon(int bounce, vec3 dir) {
+  if (bounce != 0) return max(uHitEpsilon, uFootprintBounce);
+  float share = PASS == 2 || (PASS == 0 && uSupersample == 1) ? 0.5 : 1.0;
+  float c = dot(dir, uCameraForward);
+  return max(uHitEpsilon, uFootprintHit * share * c * c);
 }
 
 // Cone marching (after Fuller's cone tracing of SDF scenes): the axis of a cone from the
@@ -653,11 +674,12 @@ const int PHASE_SHADE_END = 9;
 const int PHASE_CHAIN_END = 10;  // `chainColor` is the pixel's (or the queued chain's) colour
 
 // One camera ray with its reflection chain; `first` gets what its first hit tells.
-// The chain of a bounce: sphere tracing from origin along dir (a hit where d < uHitEpsilon t,
-// a miss past the distance or step limit); at the hit the normal by central differences, taken
-// a little back along the incoming ray (at the hit point itself the differences of an unsigned
-// distance, a triangle's, cancel out); per light a shadow ray with the penumbra estimate
-// res = min(res, k h / t) (soft) or a hit test (hard); Phong shading; then the reflection.
+// The chain of a bounce: sphere tracing from origin along dir (a hit where d < e t, e the
+// march's tolerance marchEpsilon, a miss past the distance or step limit); at the hit the
+// normal by central differences, taken a little back along the incoming ray (at the hit point
+// itself the differences of an unsigned distance, a triangle's, cancel out); per light a
+// shadow ray with the penumbra estimate res = min(res, k h / t) (soft) or a hit test (hard);
+// Phong shading; then the reflection.
 // NOTE: one loop and one call of sceneDistance for all of it, a state machine over the
 // phases: every call of sceneDistance is a copy of the whole scene walk in the compiled
 // program (compilers inline them all; the program's size and its compile time grow with the
@@ -788,6 +810,11 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     }
     if (phase == PHASE_SHADE_BEGIN) {
       n = normalize(gradient);
+      // A footprint hit (marchEpsilon) lies up to its share of the pixel off the surface: the
+      // surface is shaded at the point the gap d away along the normal, the nearest one where
+      // the distance is the Euclidean one (exactly on a plane or a sphere), so that patterns,
+      // shadows and reflections start on it as after a hit within uHitEpsilon.
+      p -= n * shadowT;
       // A camera ray's pattern filtered over its footprint, a reflected ray's point-sampled.
       {
         bool filtered = bounce == 0 && gSampleSpacing > 0.0;
@@ -907,6 +934,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
           matIndex = uPlaneWord & MATERIAL_MASK;
           object = uPlaneWord >> OBJECT_SHIFT;
           phase = hit ? PHASE_HIT : PHASE_MISS;
+          shadowT = 0.0;  // the hit's gap (below): none to close
         } else {
           lightShadow = shadow;
           phase = PHASE_LIGHT_END;
@@ -933,7 +961,12 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       // penumbra estimate.
       gCullCount = phase == PHASE_MARCH && bounce == 0 ? gTileCullCount : 0;
       gCullBase = gTileCullBase;
-      gGuardMinimum = phase == PHASE_SHADOW && uSoftShadows == 1 ? res * shadowT / uShadowK : 0.0;
+      // A march's footprint hit may not come from a bound: guards give their box's distance
+      // only beyond e t, e the march's tolerance (marchEpsilon) where that is the footprint's.
+      float tolerance = marchEpsilon(bounce, dir);
+      gGuardMinimum = phase == PHASE_SHADOW && uSoftShadows == 1            ? res * shadowT / uShadowK
+                      : phase == PHASE_MARCH && tolerance > uHitEpsilon ? tolerance * t
+                                                                        : 0.0;
       uint sampleMaterial, sampleObject;
       // A camera, reflection or hard shadow ray's step may be the members' grid's bound along
       // it (a soft shadow ray's samples read the distance in every direction: its penumbra).
@@ -950,7 +983,10 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         matIndex = sampleMaterial;
         object = sampleObject;
         ++steps;
-        if (d < uHitEpsilon * t && !gGridBound) {
+        if (d < tolerance * t && !gGridBound) {
+          // The gap to the surface, which shading closes (PHASE_SHADE_BEGIN); shadowT holds it
+          // until the first light's shadow ray, which sets it anew.
+          shadowT = tolerance > uHitEpsilon ? d : 0.0;
           phase = PHASE_HIT;
         } else {
           t += d;

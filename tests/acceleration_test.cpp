@@ -54,8 +54,10 @@ Rendered renderWith(const scene::Scene& s, const render::Acceleration& accelerat
   return out;
 }
 
+// Accelerated: every fast path, but not the footprint hit test (test::exact), whose images
+// differ from the naive mode's within its share of a pixel (its own tests below).
 Rendered renderWith(const scene::Scene& s, bool accelerated, int w, int h, double t = 0.0) {
-  return renderWith(s, accelerated ? render::Acceleration{} : render::Acceleration::none(), w, h, t);
+  return renderWith(s, accelerated ? test::exact() : render::Acceleration::none(), w, h, t);
 }
 
 // Share of colour components that differ by more than 3/255.
@@ -180,7 +182,7 @@ TEST(Acceleration, SameImageAsNaiveWithLessWork) {
     const Rendered naive = renderWith(s, false, 48, 27);
     // The accelerated mode, and its interpreter (the gallery and csg scenes are small enough
     // for the compiled walk, which leaves the union hierarchy out).
-    render::Acceleration interpreter;
+    render::Acceleration interpreter = test::exact();
     interpreter.compiledWalk = false;
     interpreter.gridLarge = false;  // the tree walk (the default takes the grid for the generated scene)
     const Rendered interpreted = renderWith(s, interpreter, 48, 27);
@@ -222,7 +224,7 @@ TEST(Acceleration, FilteredPatternsNeedNoRefineWhereMinified) {
   };
   const scene::Scene checker = floor(R"("pattern": {"type": "checker", "size": 0.02, "colors": [[0.5, 0.5, 0.5], [0.56, 0.56, 0.56]]})");
   auto frame = [&](render::Renderer& r, const scene::Scene& s, bool accelerated) {
-    r.setAccelerated(accelerated);
+    r.setAcceleration(accelerated ? test::exact() : render::Acceleration::none());
     r.resize(40, 40);
     r.uploadScene(s, 0.0);
     r.render({s.camera, s.sky, s.settings});
@@ -311,7 +313,7 @@ TEST(Acceleration, StepsTakenTogetherOrOneATurnGiveTheSameImage) {
   settings.bounces = 2;
   settings.supersample = true;
   // The plane march off: its floor's steps evaluate nothing, and this frame is to be heavy.
-  render::Acceleration acceleration;
+  render::Acceleration acceleration = test::exact();
   acceleration.planeMarch = false;
   auto frame = [&](render::Renderer& r, std::vector<float>& color) {
     r.setAcceleration(acceleration);
@@ -351,7 +353,7 @@ TEST(Acceleration, GuardAndBranchVotesKeepTheImage) {
     if (name) setenv(name, value, 1);
     render::Renderer r(test::glContext().info());
     if (name) unsetenv(name);
-    render::Acceleration treeWalk;
+    render::Acceleration treeWalk = test::exact();
     treeWalk.gridLarge = false;
     r.setAcceleration(treeWalk);
     r.resize(64, 40);
@@ -389,7 +391,7 @@ TEST(Acceleration, AdaptiveAntiAliasingKeepsTheImage) {
   settings.bounces = 2;
   auto frame = [&](bool accelerated, int size) {
     render::Renderer& r = test::renderer();
-    r.setAccelerated(accelerated);
+    r.setAcceleration(accelerated ? test::exact() : render::Acceleration::none());
     r.resize(size, size);
     r.uploadScene(s, 1.0);
     r.render({s.camera, s.sky, settings});
@@ -431,7 +433,7 @@ TEST(Acceleration, ParameterEditThatMovesPrimitivesRefitsTheBoxes) {
                                          "move.json");
   // The same renderer (its buffers re-uploaded, never rebuilt) before and after the edit.
   render::Renderer& r = test::renderer();
-  r.setAccelerated(true);
+  r.setAcceleration(test::exact());
   r.resize(40, 30);
   render::RenderSettings settings = moved.settings;
   settings.supersample = false;
@@ -463,10 +465,18 @@ TEST(Acceleration, GrazingRaysDoNotTunnelThroughAThinGuardedSlab) {
   const int w = 64, h = 48;
   // Naive, accelerated (the slab in a guarded group), and with the members' grid (eight
   // members, the slab one of them, in cells far larger than its thickness).
-  render::Acceleration grid = render::Acceleration::withGrid();
+  // Each also with the footprint hit test (the default), which may end a ray short of the slab
+  // by its share of the pixel's footprint: at most e t above the slab, e that share of the
+  // angle between neighbouring pixels (analytic_test.cpp), which seen at 3 degrees is up to
+  // e t / sin(3 degrees) along the ray.
+  render::Acceleration grid = test::exact(render::Acceleration::withGrid());
   grid.compiledWalk = false;
+  render::Acceleration gridFootprint = grid;
+  gridFootprint.footprintHit = true;
   const std::pair<const char*, render::Acceleration> modes[] = {
-      {"naive", render::Acceleration::none()}, {"accelerated", render::Acceleration{}}, {"members' grid", grid}};
+      {"naive", render::Acceleration::none()}, {"accelerated", test::exact()}, {"members' grid", grid},
+      {"accelerated, footprint", render::Acceleration{}}, {"members' grid, footprint", gridFootprint}};
+  const glm::vec3 forward = glm::normalize(s.camera.forward);
   for (const auto& [name, acceleration] : modes) {
     const Rendered f = renderWith(s, acceleration, w, h);
     EXPECT_EQ(test::renderer().grid().usable(), acceleration.grid) << name;
@@ -480,7 +490,10 @@ TEST(Acceleration, GrazingRaysDoNotTunnelThroughAThinGuardedSlab) {
         if (std::abs(p.x) > 1.9f || p.z < -7.9f || p.z > 7.9f) continue;  // clear of its edges
         ++expectedHits;
         const float got = f.surface[(static_cast<size_t>(y) * w + x) * 4 + 3];
-        if (std::abs(got - t) > 1e-2f * t) ++missed;
+        const float c = glm::dot(d, forward);
+        const float e = acceleration.footprintHit ? render::kFootprintHitShare * (2.0f / h) * c * c / s.camera.focalLength : 0.0f;
+        const float above = s.camera.position.y + d.y * got - 0.01f;  // over the slab's top, at the hit
+        if (!(got <= t * (1.0f + 1e-2f) && above <= e * got + 1e-2f * t * -d.y)) ++missed;
       }
     EXPECT_GT(expectedHits, 200);
     EXPECT_EQ(missed, 0) << name;
@@ -494,7 +507,7 @@ TEST(Acceleration, TileCullingDropsOnlySubtreesTheTileCannotSee) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 61, h = 45;
   const Rendered naive = renderWith(s, false, w, h, 1.0);
-  render::Acceleration culling;  // the opt-in part on top of the default's tree walk
+  render::Acceleration culling = test::exact();  // the opt-in part on top of the default's tree walk
   culling.tileCulling = true;
   culling.gridLarge = false;
   const Rendered fast = renderWith(s, culling, w, h, 1.0);
@@ -547,11 +560,11 @@ TEST(Acceleration, EachPartAloneKeepsTheImage) {
   const scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   const int w = 48, h = 27;
   const Rendered naive = renderWith(s, render::Acceleration::none(), w, h);
-  const Rendered guards = renderWith(s, {true, false, false, false, false, false, false, false, false, false}, w, h);
-  const Rendered cone = renderWith(s, {true, true, false, false, false, false, false, false, false, false}, w, h);
-  const Rendered culled = renderWith(s, {true, false, true, false, false, false, false, false, false, false}, w, h);
-  const Rendered grid = renderWith(s, {false, false, false, false, false, true, false, false, false, false}, w, h);
-  const Rendered all = renderWith(s, render::Acceleration{}, w, h);
+  const Rendered guards = renderWith(s, test::exact({true, false, false, false, false, false, false, false, false, false}), w, h);
+  const Rendered cone = renderWith(s, test::exact({true, true, false, false, false, false, false, false, false, false}), w, h);
+  const Rendered culled = renderWith(s, test::exact({true, false, true, false, false, false, false, false, false, false}), w, h);
+  const Rendered grid = renderWith(s, test::exact({false, false, false, false, false, true, false, false, false, false}), w, h);
+  const Rendered all = renderWith(s, test::exact(), w, h);
   for (const Rendered* r : {&guards, &cone, &culled, &grid, &all}) {
     EXPECT_LE(differingShare(naive.color, r->color), 0.015);
     EXPECT_LE(differingShare(naive.surface, r->surface), 0.01);
@@ -830,7 +843,7 @@ TEST(Acceleration, ThePlaneMarchKeepsTheImageWithFewerEvaluations) {
     s.settings.heatmapMaxSteps = c.heatmapMaxSteps;
     if (c.maxSteps > 0) s.settings.maxSteps = c.maxSteps;
     if (c.maxDistance > 0.0f) s.settings.maxDistance = c.maxDistance;
-    render::Acceleration on;
+    render::Acceleration on = test::exact();
     if (c.treeWalk) on.compiledWalk = on.grid = on.gridLarge = false;
     render::Acceleration off = on;
     off.planeMarch = false;
@@ -1497,6 +1510,44 @@ TEST(Acceleration, EveryShippedSceneLooksAsInTheNaiveMode) {
       EXPECT_LE(differingShare(naive.surface, fast.surface), unlimited ? 0.001 : 0.002);
     }
   }
+}
+
+// The default acceleration with its footprint hit test against the naive mode, every shipped
+// scene at 80x45, one ray a pixel: there a quarter of a pixel is large (the test's share), and
+// the images differ where that moves what a pixel shows: silhouettes grown by up to a quarter
+// of a pixel, and detail below the pixel (the Mandelbulb's, the custom blob's) seen at the
+// pixel's scale. As built, 20.4 dB (the Mandelbulb) to 33.5 dB, a mean difference of at most
+// 8.8/255. The closed form of what it does is analytic_test.cpp's
+// TheFootprintHitEndsRaysWithinItsShareOfThePixel; here the bound is the scenes' own, and the
+// work is no more than the exact parts' (test::exact), the same scenes at the same size.
+TEST(Acceleration, TheFootprintHitKeepsEveryShippedSceneCloseToTheNaiveOne) {
+  std::vector<std::string> files;
+  for (const char* dir : {"scenes", "bench/scenes"})
+    for (const auto& entry : std::filesystem::directory_iterator(test::sourcePath(dir)))
+      if (entry.path().extension() == ".json") files.push_back(entry.path().string());
+  std::sort(files.begin(), files.end());
+  double fewer = 0.0;
+  for (const std::string& file : files) {
+    SCOPED_TRACE(file);
+    const scene::Scene s = scene::loadScene(file);
+    const Rendered naive = renderWith(s, false, 80, 45, 1.0);
+    const Rendered exactParts = renderWith(s, true, 80, 45, 1.0);
+    const Rendered fast = renderWith(s, render::Acceleration{}, 80, 45, 1.0);
+    double squares = 0.0, sum = 0.0;
+    for (size_t i = 0; i < naive.color.size(); i += 4)
+      for (size_t c = i; c < i + 3; ++c) {
+        const double e = 255.0 * (naive.color[c] - fast.color[c]);
+        squares += e * e;
+        sum += std::abs(e);
+      }
+    const double components = 3.0 * static_cast<double>(naive.color.size() / 4);
+    const double psnr = 10.0 * std::log10(255.0 * 255.0 / std::max(squares / components, 1e-12));
+    EXPECT_GT(psnr, 19.0);
+    EXPECT_LT(sum / components, 10.0);
+    EXPECT_LE(fast.stats.meanEvaluationsPerPixel, 1.01 * exactParts.stats.meanEvaluationsPerPixel);
+    fewer += exactParts.stats.meanEvaluationsPerPixel - fast.stats.meanEvaluationsPerPixel;
+  }
+  EXPECT_GT(fewer, 0.0) << "the footprint hit ends some rays sooner";
 }
 
 }  // namespace

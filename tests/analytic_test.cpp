@@ -35,10 +35,15 @@ double intersectUnitSphere(glm::dvec3 o, glm::dvec3 d, double radius) {
   return t > 0.0 ? t : -1.0;
 }
 
+// The scene's hit tolerance alone (the footprint hit test off: its own test is below).
 TEST(Analytic, SphereHitMaskDepthAndNormalsMatchClosedForm) {
   scene::Scene scene = scene::loadScene(test::sourcePath("scenes/sphere.json"));
   constexpr int kSize = 64;
+  render::Acceleration exact;
+  exact.footprintHit = false;
+  test::renderer().setAcceleration(exact);
   const test::Frame frame = test::renderScene(scene, kSize, kSize, 0.0);
+  test::renderer().setAcceleration(render::Acceleration{});
   const double radius = scene.root.params[0].value;
   const glm::dvec3 origin(scene.camera.position);
 
@@ -76,6 +81,68 @@ TEST(Analytic, SphereHitMaskDepthAndNormalsMatchClosedForm) {
   EXPECT_GT(hits, kSize * kSize / 8);
   EXPECT_LT(silhouette, kSize * 4);
   EXPECT_EQ(compared + silhouette, kSize * kSize);
+}
+
+// The footprint hit test (render::Acceleration::footprintHit, the default) against the closed
+// form: a ray through a pixel's centre hits where the surface comes within e t of it, e the
+// share render::kFootprintHitShare of the angle between neighbouring pixels along its
+// direction, (2 / size) cos^2(theta) / f. So every ray that meets the sphere hits, at a point
+// no farther than e t from it and no deeper than the surface; every ray that keeps more than
+// e t (and a little) away from it at every t misses; between them is a ring a pixel wide at most.
+// And the silhouette's grazing rays end sooner: fewer steps than with the test off.
+TEST(Analytic, TheFootprintHitEndsRaysWithinItsShareOfThePixel) {
+  scene::Scene scene = scene::loadScene(test::sourcePath("scenes/sphere.json"));
+  constexpr int kSize = 64;
+  render::Acceleration exact;
+  exact.footprintHit = false;
+  render::Renderer& r = test::renderer();
+  r.setAcceleration(exact);
+  test::renderScene(scene, kSize, kSize, 0.0);
+  const double exactSteps = r.lastStats().meanStepsPerPixel;
+  r.setAcceleration(render::Acceleration{});
+  const test::Frame frame = test::renderScene(scene, kSize, kSize, 0.0);
+  EXPECT_LT(r.lastStats().meanStepsPerPixel, 0.9 * exactSteps);
+
+  const double radius = scene.root.params[0].value;
+  const glm::dvec3 origin(scene.camera.position);
+  const glm::dvec3 forward = glm::normalize(glm::dvec3(scene.camera.forward));
+  const double focal = scene.camera.focalLength;
+  int hits = 0, misses = 0, ring = 0;
+  for (int y = 0; y < kSize; ++y) {
+    for (int x = 0; x < kSize; ++x) {
+      SCOPED_TRACE(testing::Message() << "pixel " << x << "," << y);
+      const glm::dvec3 dir = rayDirection(scene.camera, kSize, kSize, x + 0.5, y + 0.5);
+      const double c = glm::dot(dir, forward);
+      const double e = render::kFootprintHitShare * (2.0 / kSize) * c * c / focal;
+      const float* s = &frame.surface[(static_cast<size_t>(y) * kSize + x) * 4];
+      const double expected = intersectUnitSphere(origin, dir, radius);
+      if (expected > 0.0) {
+        ++hits;
+        ASSERT_GT(s[3], 0.0f) << "a ray that meets the sphere hits";
+        const double t = s[3];
+        const double away = glm::length(origin + dir * t) - radius;
+        EXPECT_LE(t, expected * (1.0 + 1e-5));
+        EXPECT_LE(away, e * t + 1e-5);
+        EXPECT_GE(away, -1e-4);
+        continue;
+      }
+      // The least of |o + dir t| - r - e t over t (a fine sweep past the sphere's far side).
+      double least = 1e30;
+      for (int i = 0; i <= 20000; ++i) {
+        const double t = 10.0 * i / 20000.0;
+        least = std::min(least, glm::length(origin + dir * t) - radius - e * t);
+      }
+      if (least > 1e-4) {
+        ++misses;
+        EXPECT_LT(s[3], 0.0f) << "a ray that keeps clear of e t misses";
+      } else {
+        ++ring;
+      }
+    }
+  }
+  EXPECT_GT(hits, kSize * kSize / 8);
+  EXPECT_GT(misses, kSize * kSize / 2);
+  EXPECT_LT(ring, kSize * 2);  // the sphere's outline is about 2 pi 20 pixels long
 }
 
 }  // namespace

@@ -54,6 +54,7 @@ TEST(CustomFunction, ShaderEvaluatesItAtEveryPoint) {
 
 // Rendered, the custom sphere's surface is the closed-form ray-sphere intersection.
 TEST(CustomFunction, RendersTheClosedFormSurface) {
+  test::ExactHits exact;  // the closed form at the scene's hitEpsilon (test::exact)
   const scene::Scene s = scene::parseScene("{" + kBlob + R"("camera": {"position": [0, 1, 4], "lookAt": [0, 0, 0], "fovDegrees": 25},
       "render": {"aa": false, "bounces": 0}, "scene": {"type": "blob", "radius": 0.8}})",
                                            "c.json");
@@ -95,6 +96,7 @@ TEST(CustomFunction, ReadsItsCodeFromAFileNextToTheScene) {
 }
 
 TEST(CustomFunction, ParameterChangeDoesNotRecompile) {
+  test::ExactHits exact;  // the closed form at the scene's hitEpsilon (test::exact)
   test::glContext();
   scene::Scene s = scene::parseScene("{" + kBlob + R"("parameters": {"r": {"default": 0.5, "min": 0.1, "max": 1}},
       "camera": {"position": [0, 0, 4], "lookAt": [0, 0, 0]}, "render": {"aa": false},

@@ -406,7 +406,7 @@ Rendered renderWith(const scene::Scene& s, const render::Acceleration& accelerat
 // The accelerated mode with the grid (opt-in) and its interpreter (small scenes would get a
 // compiled walk).
 render::Acceleration withGrid() {
-  render::Acceleration a = render::Acceleration::withGrid();
+  render::Acceleration a = test::exact(render::Acceleration::withGrid());
   a.compiledWalk = false;
   return a;
 }
@@ -497,7 +497,7 @@ TEST(Grid, TheDefaultAboveTheCompiledWalk) {
 // 1.8% without it (the test failed), 0.9% with it.
 TEST(Grid, SoftShadowsMatchTheTreeWalk) {
   const scene::Scene s = scene::parseScene(scene::generateScene(1000, 1), "generated.json");
-  render::Acceleration treeWalk;
+  render::Acceleration treeWalk = test::exact();
   treeWalk.grid = false;
   treeWalk.gridLarge = false;
   const Rendered walk = renderWith(s, treeWalk, 160, 90);
@@ -537,7 +537,7 @@ TEST(Grid, StepsAlongTheRayKeepTheImageWithFewerEvaluations) {
   for (const int primitives : {300, 1000, -1000}) {  // -: hard shadows
     SCOPED_TRACE(primitives);
     const auto [isotropic, along] =
-        renderOffAndOn(membersOrGenerated(primitives), render::Acceleration{}, "RAYMARCH_GRID_ALONG");
+        renderOffAndOn(membersOrGenerated(primitives), test::exact(), "RAYMARCH_GRID_ALONG");
     ASSERT_TRUE(along.grid);
     EXPECT_LE(differingShare(isotropic.color, along.color), 0.002);
     EXPECT_LE(differingShare(isotropic.surface, along.surface), 0.002);

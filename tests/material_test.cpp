@@ -39,7 +39,10 @@ struct Hit {
   glm::vec3 color;
 };
 
+// The hit points are the rays' (origin + t dir): at the scene's hitEpsilon (test::exact), where
+// the shaded point is the ray's own.
 std::vector<Hit> hits(const scene::Scene& s) {
+  test::ExactHits exact;
   const test::Frame f = test::renderScene(s, kSize, kSize, 0.0);
   std::vector<Hit> out;
   for (int y = 0; y < kSize; ++y)
@@ -99,6 +102,7 @@ float parity(float x, float size) { return std::fmod(std::fmod(std::floor(x / si
 // along the axes); rings by their radius alone, over each quarter's spread along it (a 1D
 // box, not the square's own spread of radii; at the centre the box is mirrored at r = 0).
 TEST(Material, PatternsAreTheirClosedFormsFilteredOverEachPixel) {
+  test::ExactHits exact;  // the closed form at the scene's hitEpsilon (test::exact)
   int mixed = 0;
   EXPECT_LT(patternFilterError(R"("type": "checker", "size": 1.5)",
                                [](glm::vec3 p) { return parity(std::floor(p.x / 1.5f) - 1.0f + std::floor(p.z / 1.5f), 1.0f) == 0.0f; },

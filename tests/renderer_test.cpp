@@ -56,6 +56,7 @@ TEST(Renderer, BandsRenderTheSamePixelsAsOneDispatch) {
 }
 
 TEST(Renderer, NormalsOfAZeroThicknessSurfaceFaceTheCamera) {
+  test::ExactHits exact;  // the closed form at the scene's hitEpsilon (test::exact)
   // A triangle's distance is unsigned: central differences at the hit itself cancel out,
   // which gave noise normals (and speckled self-shadowing) before.
   const scene::Scene scene = scene::parseScene(R"({

@@ -65,7 +65,7 @@ struct Rendered {
 
 Rendered render(const scene::Scene& s, bool compiledWalk, int w, int h) {
   render::Renderer& r = test::renderer();
-  render::Acceleration acceleration;
+  render::Acceleration acceleration = test::exact();
   acceleration.compiledWalk = compiledWalk;
   acceleration.grid = false;  // the interpreter on the whole tree, as the compiled walk has it
   acceleration.gridLarge = false;
@@ -126,7 +126,7 @@ TEST(Walk, CompiledWalkKeepsTheNaiveImageOfTheShippedScenes) {
     settings.supersample = false;
     r.render({s.camera, s.sky, settings});
     const std::vector<float> naive = r.readColor();
-    r.setAccelerated(true);
+    r.setAcceleration(test::exact());
     r.uploadScene(s, 1.0);
     EXPECT_TRUE(r.walkCompiled()) << path;
     r.render({s.camera, s.sky, settings});
@@ -135,6 +135,7 @@ TEST(Walk, CompiledWalkKeepsTheNaiveImageOfTheShippedScenes) {
     for (size_t i = 0; i < naive.size(); ++i) differ += std::abs(naive[i] - fast[i]) > 3.0f / 255.0f;
     EXPECT_LE(differ, static_cast<int>(naive.size() / 66)) << path;  // 1.5%, as the acceleration tests
   }
+  test::renderer().setAccelerated(true);
 }
 
 // Above kCompiledWalkMaxPrimitives the renderer interprets (with the union hierarchy).

@@ -127,6 +127,14 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   umbraExitOff_ = envIs("RAYMARCH_UMBRA_EXIT", "off");
   planeMarchOff_ = envIs("RAYMARCH_PLANE_MARCH", "off");
   lightExitOff_ = envIs("RAYMARCH_LIGHT_EXIT", "off");
+  // RAYMARCH_FOOTPRINT=SHARE: the footprint hit test's share of a sample (0: the scene's
+  // hitEpsilon alone, as the naive mode), for measurements.
+  if (const char* text = std::getenv("RAYMARCH_FOOTPRINT")) {
+    char* end = nullptr;
+    const float parsed = std::strtof(text, &end);
+    if (end != text && parsed >= 0.0f && parsed <= 4.0f) footprintShare_ = parsed;
+  }
+  footprintBounces_ = !envIs("RAYMARCH_FOOTPRINT_BOUNCES", "off");
   llvmpipe_ = info.renderer.find("llvmpipe") != std::string::npos;
   const DriverDefaults driver = driverDefaults(llvmpipe_);
   passProgramsOn_ = driver.passPrograms;
@@ -500,6 +508,18 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUniform3fv(u("uSkyGradient"), 1, &frame.sky.gradient.x);
     glUniform1i(u("uMaxSteps"), s.maxSteps);
     glUniform1f(u("uHitEpsilon"), s.hitEpsilon);
+    // A camera ray's sample spacing along direction dir is 2 / min(width, height) (a pixel, in
+    // the image plane's units) times f / |uv R + uv U + F|^2 = dot(dir, F)^2 / f^3 (radians,
+    // across the radial direction: the smaller one); the shader scales it by the sample's share.
+    const float focal = camera.focalLength;
+    const float footprint = acceleration_.footprintHit ? footprintShare_ : 0.0f;
+    const float shorter = static_cast<float>(std::min(width_, height_));
+    glUniform1f(u("uFootprintHit"), footprint * 2.0f / (shorter * focal * focal * focal));
+    // Reflections (but with RAYMARCH_FOOTPRINT_BOUNCES=off, for measurements): the 2x2 grid's
+    // spacing at the image's corner, uv^2 = (width^2 + height^2) / shorter^2 away from the centre.
+    const float corner = (static_cast<float>(width_) * width_ + static_cast<float>(height_) * height_) / (shorter * shorter);
+    glUniform1f(u("uFootprintBounce"),
+                footprintBounces_ ? footprint * 0.5f * 2.0f / shorter * focal / (focal * focal + corner) : 0.0f);
     glUniform1f(u("uMaxDistance"), s.maxDistance);
     glUniform1i(u("uReflectionMaxSteps"), s.reflectionMaxSteps);
     glUniform1f(u("uReflectionMaxDistance"), s.reflectionMaxDistance);

@@ -17,6 +17,11 @@ render::Renderer& renderer() {
   return instance;
 }
 
+render::Acceleration exact(render::Acceleration a) {
+  a.footprintHit = false;
+  return a;
+}
+
 Frame renderScene(const scene::Scene& scene, int width, int height, double timeSeconds,
                   const render::RenderSettings* settings, float poison, bool usePoison) {
   render::Renderer& r = renderer();

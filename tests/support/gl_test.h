@@ -30,6 +30,20 @@ Frame renderScene(const scene::Scene& scene, int width, int height, double timeS
                   const render::RenderSettings* settings = nullptr, float poison = 0.0f,
                   bool usePoison = false);
 
+// The acceleration `a` (the default) without its one approximation, the footprint hit test
+// (render::Acceleration::footprintHit): then every fast path keeps the naive mode's hit points
+// (the scene's hitEpsilon), and their images compare within rounding. The footprint test's
+// own tests take the default.
+render::Acceleration exact(render::Acceleration a = {});
+
+// For a test's scope: the shared renderer with exact() (then the default again).
+struct ExactHits {
+  ExactHits() { renderer().setAcceleration(exact()); }
+  ~ExactHits() { renderer().setAccelerated(true); }
+  ExactHits(const ExactHits&) = delete;
+  ExactHits& operator=(const ExactHits&) = delete;
+};
+
 std::string sourcePath(const std::string& relative);  // inside the source tree
 std::string outputPath(const std::string& name);      // inside build/.../tests/output
 
