@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The footprint hit test (render::Acceleration::footprintHit: a camera ray hits where the
 # surface is within a share of its sample's footprint) at RAYMARCH_FOOTPRINT=0 (the scene's
-# hitEpsilon alone, as before), 0.25 (the default), 0.5, and 0.25 with reflections'
-# (RAYMARCH_FOOTPRINT_BOUNCES=on); each case its own process, 0 first and again last. The
+# hitEpsilon alone, as before), 0.25 and 0.5 with reflections at hitEpsilon
+# (RAYMARCH_FOOTPRINT_BOUNCES=off), and 0.25 with reflections' footprint too (the default);
+# each case its own process, 0 first and again last. The
 # reference scene at 1920x1080 (with --quality: PSNR against the 16-sample and the converged
 # naive renders) and 3840x2160, AA, 2 bounces; gallery, showcase, csg, Mandelbulb (1920x1080,
 # AA, 2 bounces); the generated 100, 1 000, 10 000 (1920x1080, AA off). Packs what it has into
