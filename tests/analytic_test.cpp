@@ -85,7 +85,7 @@ TEST(Analytic, SphereHitMaskDepthAndNormalsMatchClosedForm) {
 
 // The footprint hit test (render::Acceleration::footprintHit, the default) against the closed
 // form: a ray through a pixel's centre hits where the surface comes within e t of it, e the
-// share render::kFootprintHitShare of the angle between neighbouring pixels along its
+// share RenderSettings::hitFootprint (render::kFootprintHitShare by default) of the angle between neighbouring pixels along its
 // direction, (2 / size) cos^2(theta) / f. So every ray that meets the sphere hits, at a point
 // no farther than e t from it and no deeper than the surface; every ray that keeps more than
 // e t (and a little) away from it at every t misses; between them is a ring a pixel wide at most.
@@ -101,7 +101,8 @@ TEST(Analytic, TheFootprintHitEndsRaysWithinItsShareOfThePixel) {
   const double exactSteps = r.lastStats().meanStepsPerPixel;
   r.setAcceleration(render::Acceleration{});
   const test::Frame frame = test::renderScene(scene, kSize, kSize, 0.0);
-  EXPECT_LT(r.lastStats().meanStepsPerPixel, 0.9 * exactSteps);
+  const double footprintSteps = r.lastStats().meanStepsPerPixel;
+  EXPECT_LT(footprintSteps, 0.9 * exactSteps);
 
   const double radius = scene.root.params[0].value;
   const glm::dvec3 origin(scene.camera.position);
@@ -143,6 +144,20 @@ TEST(Analytic, TheFootprintHitEndsRaysWithinItsShareOfThePixel) {
   EXPECT_GT(hits, kSize * kSize / 8);
   EXPECT_GT(misses, kSize * kSize / 2);
   EXPECT_LT(ring, kSize * 2);  // the sphere's outline is about 2 pi 20 pixels long
+
+  // The scene's hitFootprint sets the share: 0 is the test off (the exact image), and a larger
+  // share ends the silhouette's rays sooner still.
+  render::RenderSettings settings = scene.settings;
+  settings.hitFootprint = 0.0f;
+  const test::Frame none = test::renderScene(scene, kSize, kSize, 0.0, &settings);
+  r.setAcceleration(exact);
+  const test::Frame exactFrame = test::renderScene(scene, kSize, kSize, 0.0);
+  r.setAcceleration(render::Acceleration{});
+  EXPECT_EQ(none.surface, exactFrame.surface);
+  EXPECT_EQ(none.color, exactFrame.color);
+  settings.hitFootprint = 2.0f * render::kFootprintHitShare;
+  test::renderScene(scene, kSize, kSize, 0.0, &settings);
+  EXPECT_LT(r.lastStats().meanStepsPerPixel, footprintSteps);
 }
 
 }  // namespace

@@ -30,6 +30,7 @@ TEST(Scene, ThesisSceneHasTheReferenceObjects) {
   EXPECT_EQ(scene.lights.size(), 1u);
   EXPECT_FLOAT_EQ(scene.lights[0].attenuation.y, 0.009f);
   EXPECT_FLOAT_EQ(scene.settings.shadowK, 24.0f);
+  EXPECT_FLOAT_EQ(scene.settings.hitFootprint, render::kFootprintHitShare);  // not in the file: the default
   EXPECT_EQ(scene.materials[scene.root.children[5].material].pattern, scene::PatternType::Checker);
 }
 
@@ -114,6 +115,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "mean 'sin'?)"},
         BadScene{"bad_bounces", "{\"render\": {\"bounces\": 9}, \"scene\": {\"type\": \"sphere\", \"radius\": 1}}",
                  "bad.json:1:24: bounces must be in [0, 5], got 9"},
+        BadScene{"bad_hit_footprint", "{\"render\": {\"hitFootprint\": -0.5}, \"scene\": {\"type\": \"sphere\", \"radius\": 1}}",
+                 "bad.json:1:29: hitFootprint must be in [0, 2], got -0.5"},
         BadScene{"bad_shadow_mode", "{\"render\": {\"shadows\": \"fuzzy\"}, \"scene\": {\"type\": \"sphere\", \"radius\": 1}}",
                  "bad.json:1:24: shadows must be \"soft\" or \"hard\", got \"fuzzy\""},
         BadScene{"bad_color", "{\"materials\": {\"m\": {\"color\": [1, 0]}}, \"scene\": {\"type\": \"sphere\", \"radius\": 1}}",

@@ -127,8 +127,8 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   umbraExitOff_ = envIs("RAYMARCH_UMBRA_EXIT", "off");
   planeMarchOff_ = envIs("RAYMARCH_PLANE_MARCH", "off");
   lightExitOff_ = envIs("RAYMARCH_LIGHT_EXIT", "off");
-  // RAYMARCH_FOOTPRINT=SHARE: the footprint hit test's share of a sample (0: the scene's
-  // hitEpsilon alone, as the naive mode), for measurements.
+  // RAYMARCH_FOOTPRINT=SHARE: the footprint hit test's share of a sample in place of the
+  // scene's hitFootprint (0: the scene's hitEpsilon alone, as the naive mode), for measurements.
   if (const char* text = std::getenv("RAYMARCH_FOOTPRINT")) {
     char* end = nullptr;
     const float parsed = std::strtof(text, &end);
@@ -512,7 +512,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     // the image plane's units) times f / |uv R + uv U + F|^2 = dot(dir, F)^2 / f^3 (radians,
     // across the radial direction: the smaller one); the shader scales it by the sample's share.
     const float focal = camera.focalLength;
-    const float footprint = acceleration_.footprintHit ? footprintShare_ : 0.0f;
+    const float footprint = !acceleration_.footprintHit ? 0.0f : footprintShare_ >= 0.0f ? footprintShare_ : s.hitFootprint;
     const float shorter = static_cast<float>(std::min(width_, height_));
     glUniform1f(u("uFootprintHit"), footprint * 2.0f / (shorter * focal * focal * focal));
     // Reflections (but with RAYMARCH_FOOTPRINT_BOUNCES=off, for measurements): the 2x2 grid's

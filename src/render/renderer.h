@@ -69,10 +69,6 @@ inline constexpr int kConeTile = 8;
 // bench/gpu_cone_steps.sh) 32 took the pass from 0.66 / 1.61 / 1.04 ms to 0.52 / 0.82 / 0.61 ms
 // for the generated 100 / 1 000 / 10 000 and the frames 1% to 2% less; 16 gave the rays more steps.
 inline constexpr int kConeMaxSteps = 32;
-// Acceleration::footprintHit: a camera ray hits where d < share * angle * t, `angle` the angle
-// between neighbouring samples along its direction (the 2x2 grid's where it traces one,
-// the pixel's where one ray a pixel). RAYMARCH_FOOTPRINT=SHARE for measurements (0: off).
-inline constexpr float kFootprintHitShare = 0.25f;
 // A tile's start distance where its cone reaches the far limit untouched: its rays all miss.
 inline constexpr float kConeAllMiss = 3.0e38f;
 // Per tile, the most guarded subtrees the cone pre-pass culls for the tile's camera rays (keep
@@ -143,7 +139,9 @@ struct Acceleration {
   // the march reads them.
   bool lightExit = true;
   // A camera ray's hit where the surface is within a share of its sample's footprint
-  // (kFootprintHitShare of the angle between neighbouring samples, times t) rather than only
+  // (RenderSettings::hitFootprint, a quarter by default, of the angle between neighbouring
+  // samples along its direction, times t: the 2x2 grid's samples where it traces one, the
+  // pixels' where one ray a pixel; RAYMARCH_FOOTPRINT=SHARE overrides it) rather than only
   // within the scene's hitEpsilon t: a ray grazing a silhouette, or the floor far off, ends
   // where the pixel could no longer tell it from a hit, instead of stepping on for hundreds of
   // steps at sub-pixel distances. Not the same image: silhouettes grow by up to that share of
@@ -353,7 +351,7 @@ class Renderer {
   bool pixelQueueOff_ = false;   // on a GPU, RAYMARCH_PIXEL_QUEUE
   bool planeMarchOff_ = false;   // RAYMARCH_PLANE_MARCH=off
   bool lightExitOff_ = false;    // RAYMARCH_LIGHT_EXIT=off
-  float footprintShare_ = kFootprintHitShare;  // RAYMARCH_FOOTPRINT (Acceleration::footprintHit)
+  float footprintShare_ = -1.0f;   // RAYMARCH_FOOTPRINT=SHARE (-1: the settings' hitFootprint)
   bool footprintBounces_ = true;   // reflections' too; RAYMARCH_FOOTPRINT_BOUNCES=off: not
   bool llvmpipe_ = false;        // the pixel queue's cap (its loop limit)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables

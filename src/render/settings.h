@@ -49,9 +49,15 @@ glm::vec3 refineViewGrey(glm::vec3 shaded);
 // The Cost heat map's full scale is this many scene evaluations per step of the Steps one.
 inline constexpr int kCostEvaluationsPerStep = 8;
 
+// The default of RenderSettings::hitFootprint.
+inline constexpr float kFootprintHitShare = 0.25f;
+
 struct RenderSettings {
   int maxSteps = 512;
   float hitEpsilon = 1e-6f;  // relative: a hit when d < hitEpsilon * t
+  // The accelerated mode's camera rays (Acceleration::footprintHit) also hit where d is below
+  // this share of the angle between neighbouring samples times t; 0: hitEpsilon alone.
+  float hitFootprint = kFootprintHitShare;
   float maxDistance = 400.0f;
   int reflectionMaxSteps = 256;
   float reflectionMaxDistance = 200.0f;

@@ -618,13 +618,14 @@ class SceneLoader {
   void readRender(const Value& value) {
     read_.expectObject(value, "'render'");
     read_.checkKeys(value,
-                    {"maxSteps", "hitEpsilon", "maxDistance", "reflectionMaxSteps",
+                    {"maxSteps", "hitEpsilon", "hitFootprint", "maxDistance", "reflectionMaxSteps",
                      "reflectionMaxDistance", "shadows", "shadowK", "shadowMaxSteps",
                      "shadowOffset", "umbra", "normalEpsilon", "aa", "bounces", "gamma"},
                     "'render'");
     render::RenderSettings& s = scene_.settings;
     if (const Value* v = value.find("maxSteps")) s.maxSteps = read_.integer(*v, "maxSteps", 1, 100000);
     if (const Value* v = value.find("hitEpsilon")) s.hitEpsilon = read_.numberInRange(*v, "hitEpsilon", 0, 1);
+    if (const Value* v = value.find("hitFootprint")) s.hitFootprint = read_.numberInRange(*v, "hitFootprint", 0, 2);
     if (const Value* v = value.find("maxDistance")) s.maxDistance = read_.numberInRange(*v, "maxDistance", 1e-3, 1e9);
     if (const Value* v = value.find("reflectionMaxSteps"))
       s.reflectionMaxSteps = read_.integer(*v, "reflectionMaxSteps", 1, 100000);

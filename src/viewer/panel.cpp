@@ -225,6 +225,7 @@ void Viewer::State::drawPanel() {
     ImGui::SliderFloat("reflection distance", &r.reflectionMaxDistance, 1.0f, 5000.0f, "%.0f", ImGuiSliderFlags_Logarithmic);
     ImGui::SliderInt("shadow steps", &r.shadowMaxSteps, 1, 1024, "%d", ImGuiSliderFlags_Logarithmic);
     ImGui::SliderFloat("hit epsilon", &r.hitEpsilon, 1e-7f, 1e-2f, "%.1e", ImGuiSliderFlags_Logarithmic);
+    ImGui::SliderFloat("hit footprint (share of a sample)", &r.hitFootprint, 0.0f, 2.0f, "%.2f");
     ImGui::SliderFloat("normal epsilon", &r.normalEpsilon, 1e-5f, 1e-1f, "%.1e", ImGuiSliderFlags_Logarithmic);
       ImGui::TreePop();
     }

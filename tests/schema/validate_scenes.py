@@ -257,7 +257,7 @@ def places(c):
         ("sky", c.defs["sky"], {"color": [0.3, 0.4, 0.6], "gradient": [-0.2, -0.2, -0.2]},
          lambda x: {"sky": x, "scene": SPHERE}),
         ("render", c.defs["render"],
-         {"maxSteps": 512, "hitEpsilon": 1e-6, "maxDistance": 400, "reflectionMaxSteps": 256,
+         {"maxSteps": 512, "hitEpsilon": 1e-6, "hitFootprint": 0.25, "maxDistance": 400, "reflectionMaxSteps": 256,
           "reflectionMaxDistance": 200, "shadows": "hard", "shadowK": 24, "shadowMaxSteps": 64,
           "shadowOffset": 0.02, "umbra": 0.05, "normalEpsilon": 0.001, "aa": False, "bounces": 2, "gamma": 2.2},
          lambda x: {"render": x, "scene": SPHERE}),
