@@ -220,16 +220,19 @@ struct Part {
   const char* name;
   render::Acceleration acceleration;
 };
+// Each lists every part (render::Acceleration's members in order; the light exit comes with
+// the plane march, which it needs), so that none is on by its default.
 const Part kParts[] = {
-    {"+guards", {true, false, false, false, false, false, false, false, false, false, false}},
-    {"+cone start", {true, true, false, false, false, false, false, false, false, false, false}},
-    {"+adaptive AA", {true, true, false, true, false, false, false, false, false, false, false}},
-    {"+compiled walk", {true, true, false, true, true, false, false, false, false, false, false}},
-    {"+umbra exit", {true, true, false, true, true, false, false, true, false, false, false}},
-    {"+bounce queue", {true, true, false, true, true, false, false, true, true, false, false}},
-    {"+pixel queue", {true, true, false, true, true, false, false, true, true, true, false}},
-    {"+grid, large", {true, true, false, true, true, false, true, true, true, true, false}},
-    {"+plane march", {true, true, false, true, true, false, true, true, true, true, true}},
+    {"+guards", {true, false, false, false, false, false, false, false, false, false, false, false, false}},
+    {"+cone start", {true, true, false, false, false, false, false, false, false, false, false, false, false}},
+    {"+adaptive AA", {true, true, false, true, false, false, false, false, false, false, false, false, false}},
+    {"+compiled walk", {true, true, false, true, true, false, false, false, false, false, false, false, false}},
+    {"+umbra exit", {true, true, false, true, true, false, false, true, false, false, false, false, false}},
+    {"+bounce queue", {true, true, false, true, true, false, false, true, true, false, false, false, false}},
+    {"+pixel queue", {true, true, false, true, true, false, false, true, true, true, false, false, false}},
+    {"+grid, large", {true, true, false, true, true, false, true, true, true, true, false, false, false}},
+    {"+plane march", {true, true, false, true, true, false, true, true, true, true, true, true, false}},
+    {"+footprint hit", render::Acceleration{}},  // the rest: the accelerated mode itself
 };
 // Measured beside the parts: the accelerated mode with the members' grid at any size
 // (render::Acceleration::grid), and with the opt-in tile culling.
