@@ -1512,6 +1512,41 @@ TEST(Acceleration, EveryShippedSceneLooksAsInTheNaiveMode) {
   }
 }
 
+// A footprint hit never comes from a bound: a guard's box distance, or the members' grid's,
+// may stand below e t (e the footprint's tolerance, analytic_test.cpp) and would then end a ray
+// at a box that holds no surface near it. At 64x36 with the largest share (2, a tolerance
+// about 0.14 t here), far larger than the guards' margins, every camera ray's hit lies within
+// e t of the scene's surface (its naive distance there, on the CPU), in the tree walk and in
+// the members' grid. And the share ends rays sooner than the scene's tolerance alone.
+TEST(Acceleration, AFootprintHitIsNeverABoxsBound) {
+  scene::Scene s = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  s.settings.hitFootprint = 2.0f;
+  const render::GpuScene naive = render::flattenScene(s, 0.0);
+  const int w = 64, h = 36;
+  const glm::vec3 forward = glm::normalize(s.camera.forward);
+  render::Acceleration treeWalk;
+  treeWalk.gridLarge = false;
+  for (const auto& [name, acceleration] : {std::pair{"tree walk", treeWalk}, std::pair{"members' grid", render::Acceleration{}}}) {
+    SCOPED_TRACE(name);
+    const Rendered exactFrame = renderWith(s, test::exact(acceleration), w, h);
+    const Rendered f = renderWith(s, acceleration, w, h);
+    EXPECT_LT(f.stats.meanStepsPerPixel, exactFrame.stats.meanStepsPerPixel);
+    int hits = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const float t = f.surface[(static_cast<size_t>(y) * w + x) * 4 + 3];
+        if (t <= 0.0f) continue;
+        ++hits;
+        const glm::vec3 d = render::cameraRayDirection(s.camera, w, h, x + 0.5f, y + 0.5f);
+        const float c = glm::dot(d, forward);
+        const float e = s.settings.hitFootprint * (2.0f / h) * c * c / s.camera.focalLength;
+        const float away = sdf::distance(naive, s.camera.position + d * t);
+        EXPECT_LE(away, 1.01f * e * t + 1e-4f * t) << "pixel " << x << "," << y;
+      }
+    EXPECT_GT(hits, w * h / 2);
+  }
+}
+
 // The default acceleration with its footprint hit test against the naive mode, every shipped
 // scene at 80x45, one ray a pixel: there a quarter of a pixel is large (the test's share), and
 // the images differ where that moves what a pixel shows: silhouettes grown by up to a quarter
