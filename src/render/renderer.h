@@ -145,8 +145,8 @@ struct Acceleration {
   // within the scene's hitEpsilon t: a ray grazing a silhouette, or the floor far off, ends
   // where the pixel could no longer tell it from a hit, instead of stepping on for hundreds of
   // steps at sub-pixel distances. Not the same image: silhouettes grow by up to that share of
-  // a sample, and a grazing hit's point lies that much short along its ray (within its own
-  // pixel). Reflections take a share of the image's smallest such angle (at its corners: a
+  // a sample, and a hit is shaded at the surface point nearest to it, up to that much off its
+  // ray (within its own pixel). Guards give no bound below it. Reflections take a share of the image's smallest such angle (at its corners: a
   // reflection's cone leaves a flat or convex mirror at least as wide as the camera ray's);
   // shadow rays keep hitEpsilon.
   bool footprintHit = true;

@@ -200,7 +200,7 @@ void Viewer::State::drawPanel() {
       ImGui::EndDisabled();
       changed |= ImGui::Checkbox("plane march (a ground plane's steps in closed form)", &parts.planeMarch);
       changed |= ImGui::Checkbox("light exit (a shadow ray ends once nothing is near its way)", &parts.lightExit);
-      changed |= ImGui::Checkbox("footprint hit (a hit within a quarter of the pixel)", &parts.footprintHit);
+      changed |= ImGui::Checkbox("footprint hit (a hit within its share of the pixel)", &parts.footprintHit);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
       bool gridChanged = ImGui::Checkbox("members' grid (the default's sizes)", &parts.gridLarge);
