@@ -169,10 +169,8 @@ uniform float uHitEpsilon;     // relative: a hit when d < uHitEpsilon * t
 // The footprint hit test (render::Acceleration::footprintHit): share * 2 / (min(width, height)
 // f^3), f the focal length; 0 where off (the naive mode). See marchEpsilon.
 uniform float uFootprintHit;
-// Reflections' footprint hit test: 1, that of the pixel's camera ray; 2, a share of the
-// smallest angle between neighbouring samples in the image (at its corners), uFootprintBounce;
-// 0 where off. See marchEpsilon.
-uniform int uFootprintBounces;
+// Reflections' footprint hit test: a share of the smallest angle between neighbouring samples
+// in the image (at its corners); 0 where off. See marchEpsilon.
 uniform float uFootprintBounce;
 uniform float uMaxDistance;
 uniform int uReflectionMaxSteps;
@@ -229,23 +227,12 @@ float sceneDistance(vec3 p) {
 // f / |uv R + uv U + F|^2 = dot(dir, F)^2 / f^3 (across the radial direction, the smaller
 // one), F = uCameraForward, |F| = f: within it the pixel cannot tell the ray from a hit.
 // A reflection's cone is at least the camera ray's angle wide where it leaves a flat or convex
-// mirror (its apex behind the mirror), so its pixel's camera ray's tolerance holds there: with
-// uv the pixel centre's image-plane point, dot(dir, F)^2 = f^4 / (|uv|^2 + f^2).
+// mirror (its apex behind the mirror), so a share of the image's smallest angle holds there.
 float marchEpsilon(int bounce, vec3 dir) {
+  if (bounce != 0) return max(uHitEpsilon, uFootprintBounce);
   float share = PASS == 2 || (PASS == 0 && uSupersample == 1) ? 0.5 : 1.0;
-  float c2;
-  if (bounce == 0) {
-    float c = dot(dir, uCameraForward);
-    c2 = c * c;
-  } else if (uFootprintBounces == 1) {
-    vec2 pixel = vec2(float(gPixelWord & 0xffffu), float(gPixelWord >> 16)) + 0.5;
-    vec2 uv = (2.0 * pixel - vec2(uResolution)) / float(min(uResolution.x, uResolution.y));
-    float f2 = dot(uCameraForward, uCameraForward);
-    c2 = f2 * f2 / (dot(uv, uv) + f2);
-  } else {
-    return uFootprintBounces == 2 ? max(uHitEpsilon, uFootprintBounce) : uHitEpsilon;
-  }
-  return max(uHitEpsilon, uFootprintHit * share * c2);
+  float c = dot(dir, uCameraForward);
+  return max(uHitEpsilon, uFootprintHit * share * c * c);
 }
 
 // Cone marching (after Fuller's cone tracing of SDF scenes): the axis of a cone from the

@@ -134,7 +134,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
     const float parsed = std::strtof(text, &end);
     if (end != text && parsed >= 0.0f && parsed <= 4.0f) footprintShare_ = parsed;
   }
-  footprintBounces_ = envIs("RAYMARCH_FOOTPRINT_BOUNCES", "off") ? 0 : envIs("RAYMARCH_FOOTPRINT_BOUNCES", "corner") ? 2 : 1;
+  footprintBounces_ = !envIs("RAYMARCH_FOOTPRINT_BOUNCES", "off");
   llvmpipe_ = info.renderer.find("llvmpipe") != std::string::npos;
   const DriverDefaults driver = driverDefaults(llvmpipe_);
   passProgramsOn_ = driver.passPrograms;
@@ -515,12 +515,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     const float footprint = !acceleration_.footprintHit ? 0.0f : footprintShare_ >= 0.0f ? footprintShare_ : s.hitFootprint;
     const float shorter = static_cast<float>(std::min(width_, height_));
     glUniform1f(u("uFootprintHit"), footprint * 2.0f / (shorter * focal * focal * focal));
-    // Reflections: their pixel's camera ray's (uFootprintBounces 1), or with
-    // RAYMARCH_FOOTPRINT_BOUNCES=corner the 2x2 grid's spacing at the image's corner, uv^2 =
-    // (width^2 + height^2) / shorter^2 away from the centre (2), or =off none (0); for measurements.
+    // Reflections (but with RAYMARCH_FOOTPRINT_BOUNCES=off, for measurements): the 2x2 grid's
+    // spacing at the image's corner, uv^2 = (width^2 + height^2) / shorter^2 away from the centre.
     const float corner = (static_cast<float>(width_) * width_ + static_cast<float>(height_) * height_) / (shorter * shorter);
-    glUniform1f(u("uFootprintBounce"), footprint * 0.5f * 2.0f / shorter * focal / (focal * focal + corner));
-    glUniform1i(u("uFootprintBounces"), footprint > 0.0f ? footprintBounces_ : 0);
+    glUniform1f(u("uFootprintBounce"),
+                footprintBounces_ ? footprint * 0.5f * 2.0f / shorter * focal / (focal * focal + corner) : 0.0f);
     glUniform1f(u("uMaxDistance"), s.maxDistance);
     glUniform1i(u("uReflectionMaxSteps"), s.reflectionMaxSteps);
     glUniform1f(u("uReflectionMaxDistance"), s.reflectionMaxDistance);

@@ -352,7 +352,7 @@ class Renderer {
   bool planeMarchOff_ = false;   // RAYMARCH_PLANE_MARCH=off
   bool lightExitOff_ = false;    // RAYMARCH_LIGHT_EXIT=off
   float footprintShare_ = -1.0f;   // RAYMARCH_FOOTPRINT=SHARE (-1: the settings' hitFootprint)
-  int footprintBounces_ = 1;       // reflections' (uFootprintBounces); RAYMARCH_FOOTPRINT_BOUNCES=off, corner
+  bool footprintBounces_ = true;   // reflections' too; RAYMARCH_FOOTPRINT_BOUNCES=off: not
   bool llvmpipe_ = false;        // the pixel queue's cap (its loop limit)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
