@@ -1234,7 +1234,11 @@ TEST(Acceleration, ThePlaneMarchsBoxOfAnInfiniteCylinderHoldsIt) {
 // the frame of the one program for all: the compiled walk with AA off, the members' grid with
 // adaptive AA (the cone pre-pass, the image, the refine list and the refine pass), the
 // reference scene with AA and two bounces (the bounce queue's pass too), whole and in bands.
+// On llvmpipe to the bit; on a GPU, whose compiler rounds each program its own way, within
+// 3/255 but at 0.1% of colour components and 0.1% of the work (and no bounce queue's pass: off
+// there by default).
 TEST(Acceleration, PassProgramsKeepTheImage) {
+  const bool llvmpipe = test::glContext().info().renderer.find("llvmpipe") != std::string::npos;
   scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   small.settings.supersample = false;
   scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
@@ -1248,14 +1252,22 @@ TEST(Acceleration, PassProgramsKeepTheImage) {
       const Rendered passes = renderQueued(*s, {.bands = bands, .passPrograms = true});
       // Pass 0's at the upload; then the cone pre-pass, the image (pass 1 with AA) and the
       // bounce queue's pass, with AA the refine list's and the refine pass.
-      EXPECT_EQ(passes.programs, s == &small ? 3 : 6) << bands;
+      const int bouncePass = test::renderer().bounceQueueAvailable() ? 1 : 0;
+      EXPECT_EQ(passes.programs, (s == &small ? 2 : 5) + bouncePass) << bands;
       EXPECT_EQ(one.programs, 0);
-      EXPECT_EQ(passes.color, one.color) << bands;
-      EXPECT_EQ(passes.surface, one.surface) << bands;
+      if (llvmpipe) {
+        EXPECT_EQ(passes.color, one.color) << bands;
+        EXPECT_EQ(passes.surface, one.surface) << bands;
+      } else {
+        EXPECT_LE(differingShare(passes.color, one.color), 0.001) << bands;
+        EXPECT_LE(differingShare(passes.surface, one.surface), 0.001) << bands;
+      }
       if (bands > 1) continue;  // the counters are the last band's
-      EXPECT_EQ(passes.stats.meanStepsPerPixel, one.stats.meanStepsPerPixel);
-      EXPECT_EQ(passes.stats.meanEvaluationsPerPixel, one.stats.meanEvaluationsPerPixel);
-      EXPECT_EQ(passes.stats.refinedPixels, one.stats.refinedPixels);
+      const double work = llvmpipe ? 0.0 : 1e-3;
+      EXPECT_NEAR(passes.stats.meanStepsPerPixel, one.stats.meanStepsPerPixel, work * one.stats.meanStepsPerPixel);
+      EXPECT_NEAR(passes.stats.meanEvaluationsPerPixel, one.stats.meanEvaluationsPerPixel,
+                  work * one.stats.meanEvaluationsPerPixel);
+      EXPECT_NEAR(passes.stats.refinedPixels, one.stats.refinedPixels, work * one.stats.refinedPixels);
     }
   }
 }

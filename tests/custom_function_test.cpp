@@ -105,8 +105,10 @@ TEST(CustomFunction, ParameterChangeDoesNotRecompile) {
   render::Renderer& renderer = test::renderer();
   renderer.resize(24, 24);
   renderer.uploadScene(s, 0.0);
-  const std::uint64_t compiles = gpu::Program::compileCount();
   renderer.render({s.camera, s.sky, s.settings});
+  // Counted after the first frame: with pass programs (a GPU's default) each pass's program
+  // compiles at its first frame.
+  const std::uint64_t compiles = gpu::Program::compileCount();
   const float before = renderer.surfaceAt(12, 12).w;
   s.parameters[0].value = 1.0f;
   renderer.uploadScene(s, 0.0);
@@ -136,6 +138,7 @@ TEST(CustomFunction, GlslErrorNamesTheSceneFileLine) {
       scene::parseScene("{" + kBlob + R"("scene": {"type": "blob", "translate": [0, 0, -4]}})", "good.json");
   renderer.resize(8, 8);
   renderer.uploadScene(good, 0.0);
+  renderer.render({good.camera, good.sky, good.settings});  // every pass's program (pass programs: at its first frame)
   try {
     renderer.uploadScene(s, 0.0);
     FAIL() << "expected a compile error";
