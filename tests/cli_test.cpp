@@ -135,6 +135,8 @@ std::vector<BadInput> badInputs() {
       {"bench_negative_naive_frames", "bench " + sphere + " --size 8x8 --naive-frames -1", "--naive-frames"},
       {"bench_zero_bands", "bench " + sphere + " --size 8x8 --bands 0", "--bands"},
       {"bench_negative_warm_up", "bench " + sphere + " --size 8x8 --warm-up -1", "--warm-up: Value -1 not in range"},
+      {"bench_negative_hit_footprint", "bench " + sphere + " --size 8x8 --hit-footprint -1", "--hit-footprint: Value -1 not in range"},
+      {"render_large_hit_footprint", "render " + sphere + " -o x.png --size 8x8 --hit-footprint 3", "--hit-footprint: Value 3 not in range"},
       {"bench_quality_without_naive", "bench " + sphere + " --size 8x8 --naive-frames 0 --quality",
        "--quality needs the naive mode (--naive-frames 0 leaves it out)"},
   };
@@ -270,6 +272,18 @@ TEST(Cli, BenchLeavesTheNaiveModeOutBandsAndMeasuresTheImage) {
     EXPECT_GE(frames, 2) << "0.3 s of 16x16 frames";
     EXPECT_GE(seconds, 0.3);
   }
+
+  // --hit-footprint: the scene's share replaced; 0 is the scene's hitEpsilon alone, whose
+  // silhouette rays (the sphere's) take more steps than the default's quarter of a pixel.
+  auto accelerated = [&](const std::string& option) {
+    fs::remove(jsonPath);
+    const RunResult b = runRaymarch("bench " + sphere + " --size 32x32 --frames 1 --aa off --naive-frames 0 " + option +
+                                    " --json " + jsonPath);
+    EXPECT_EQ(b.exitCode, 0) << b.err;
+    return json::parse(readFile(jsonPath)).find("scenes")->items.at(0).find("accelerated")->find("steps_per_pixel")->number;
+  };
+  EXPECT_GT(accelerated("--hit-footprint 0"), accelerated(""));
+  EXPECT_GT(accelerated(""), accelerated("--hit-footprint 2"));
 
   // --bands: the same rays in several dispatches, so the same work counts.
   auto counts = [&](int bands) {

@@ -372,6 +372,7 @@ int benchCommand(const BenchOptions& options) {
     render::RenderSettings settings = scenes[i].settings;
     if (options.aa) settings.supersample = *options.aa;
     if (options.bounces) settings.bounces = *options.bounces;
+    if (options.hitFootprint) settings.hitFootprint = *options.hitFootprint;
     auto row = [&](const char* name, const ModeResult& m) {
       if (m.failed) {
         anyFailed = true;

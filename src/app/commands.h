@@ -23,6 +23,7 @@ struct RenderOptions {
   double timeSeconds = 0.0;
   std::optional<bool> aa;        // overrides the scene's setting when set
   std::optional<int> bounces;
+  std::optional<float> hitFootprint;  // RenderSettings::hitFootprint
   gpu::DevicePreference device = gpu::DevicePreference::Any;
   int repeat = 1;                // frames rendered; the median GPU time is reported
   std::string cameraJson;        // replaces the scene's camera when set
@@ -42,6 +43,7 @@ struct BenchOptions {
   double timeSeconds = 0.0;
   std::optional<bool> aa;
   std::optional<int> bounces;
+  std::optional<float> hitFootprint;  // RenderSettings::hitFootprint
   gpu::DevicePreference device = gpu::DevicePreference::Any;
   std::string jsonPath;  // also write the results as JSON when set
   bool parts = false;    // also each part of the acceleration, added one at a time

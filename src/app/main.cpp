@@ -50,6 +50,12 @@ int main(int argc, char** argv) {
   renderCmd->add_option("--aa", aa, "2x2 supersampling: on or off (default: the scene's)");
   renderCmd->add_option("--bounces", bounces, "Reflection bounces, 0 to 5 (default: the scene's)")
       ->each([&](const std::string&) { bouncesSet = true; });
+  float renderFootprint = 0.0f;
+  auto* renderFootprintOption =
+      renderCmd->add_option("--hit-footprint", renderFootprint,
+                            "Accelerated: a camera ray's hit within this share of its sample's footprint, 0 to 2 "
+                            "(0: the scene's hitEpsilon alone, the naive mode's test; default: the scene's hitFootprint, 0.25)")
+          ->check(CLI::Range(0.0f, 2.0f));
   renderCmd->add_option("--repeat", render.repeat, "Render N frames, report the median GPU time")
       ->check(CLI::Range(1, 10000));
   renderCmd->add_option("--camera", render.cameraJson, "Camera as JSON, e.g. '{\"position\": [0, 2, 8], \"lookAt\": [0, 0, 0]}'");
@@ -136,6 +142,12 @@ int main(int argc, char** argv) {
   benchCmd->add_option("--time", bench.timeSeconds, "Scene time t in seconds");
   benchCmd->add_option("--aa", benchAa, "2x2 supersampling: on or off (default: each scene's)");
   auto* benchBouncesOption = benchCmd->add_option("--bounces", benchBounces, "Reflection bounces, 0 to 5 (default: each scene's)");
+  float benchFootprint = 0.0f;
+  auto* benchFootprintOption =
+      benchCmd->add_option("--hit-footprint", benchFootprint,
+                           "Accelerated: a camera ray's hit within this share of its sample's footprint, 0 to 2 (0: "
+                           "the scene's hitEpsilon alone; default: each scene's hitFootprint)")
+          ->check(CLI::Range(0.0f, 2.0f));
   benchCmd->add_option("--warm-up", bench.warmUpSeconds,
                        "Seconds of warm-up frames before each mode's measured ones, at least one frame (default: 1 on "
                        "a GPU, one frame on llvmpipe)")
@@ -176,6 +188,7 @@ int main(int argc, char** argv) {
           return fail("--bounces must be 0 to 5, got " + std::to_string(bounces));
         render.bounces = bounces;
       }
+      if (*renderFootprintOption) render.hitFootprint = renderFootprint;
       render.view = parseView(renderView);
       render.device = gpu ? DevicePreference::Gpu : cpu ? DevicePreference::Cpu : DevicePreference::Any;
       return raymarch::app::renderCommand(render);
@@ -209,6 +222,7 @@ int main(int argc, char** argv) {
           return fail("--bounces must be 0 to 5, got " + std::to_string(benchBounces));
         bench.bounces = benchBounces;
       }
+      if (*benchFootprintOption) bench.hitFootprint = benchFootprint;
       if (*benchNaiveFramesOption) bench.naiveFrames = benchNaiveFrames;
       if (bench.quality && bench.naiveFrames == 0) return fail("--quality needs the naive mode (--naive-frames 0 leaves it out)");
       bench.device = benchGpu ? DevicePreference::Gpu : benchCpu ? DevicePreference::Cpu : DevicePreference::Any;

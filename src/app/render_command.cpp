@@ -63,6 +63,7 @@ int renderCommand(const RenderOptions& options) {
   render::RenderSettings settings = scene.settings;
   if (options.aa) settings.supersample = *options.aa;
   if (options.bounces) settings.bounces = *options.bounces;
+  if (options.hitFootprint) settings.hitFootprint = *options.hitFootprint;
   settings.view = options.view;
   settings.heatmapMaxSteps = options.heatmapMaxSteps;
 
