@@ -22,6 +22,16 @@ int fail(const std::string& message) {
   return 1;
 }
 
+// render's and bench's --hit-footprint (RenderSettings::hitFootprint for the run); `whose`
+// names the default's scene ("the scene's", "each scene's").
+CLI::Option* addHitFootprintOption(CLI::App* command, float& share, const std::string& whose) {
+  return command
+      ->add_option("--hit-footprint", share,
+                   "Accelerated: a camera ray's hit within this share of its sample's footprint, 0 to 2 (0: the "
+                   "scene's hitEpsilon alone, the naive mode's test; default: " + whose + " hitFootprint, 0.25)")
+      ->check(CLI::Range(0.0f, 2.0f));
+}
+
 raymarch::render::DebugView parseView(const std::string& name) {
   if (auto view = raymarch::render::parseDebugView(name)) return *view;
   throw std::invalid_argument("--view must be shaded, normals, depth, steps, object-id, shadow, cost or refine, got '" +
@@ -51,11 +61,7 @@ int main(int argc, char** argv) {
   renderCmd->add_option("--bounces", bounces, "Reflection bounces, 0 to 5 (default: the scene's)")
       ->each([&](const std::string&) { bouncesSet = true; });
   float renderFootprint = 0.0f;
-  auto* renderFootprintOption =
-      renderCmd->add_option("--hit-footprint", renderFootprint,
-                            "Accelerated: a camera ray's hit within this share of its sample's footprint, 0 to 2 "
-                            "(0: the scene's hitEpsilon alone, the naive mode's test; default: the scene's hitFootprint, 0.25)")
-          ->check(CLI::Range(0.0f, 2.0f));
+  CLI::Option* renderFootprintOption = addHitFootprintOption(renderCmd, renderFootprint, "the scene's");
   renderCmd->add_option("--repeat", render.repeat, "Render N frames, report the median GPU time")
       ->check(CLI::Range(1, 10000));
   renderCmd->add_option("--camera", render.cameraJson, "Camera as JSON, e.g. '{\"position\": [0, 2, 8], \"lookAt\": [0, 0, 0]}'");
@@ -143,11 +149,7 @@ int main(int argc, char** argv) {
   benchCmd->add_option("--aa", benchAa, "2x2 supersampling: on or off (default: each scene's)");
   auto* benchBouncesOption = benchCmd->add_option("--bounces", benchBounces, "Reflection bounces, 0 to 5 (default: each scene's)");
   float benchFootprint = 0.0f;
-  auto* benchFootprintOption =
-      benchCmd->add_option("--hit-footprint", benchFootprint,
-                           "Accelerated: a camera ray's hit within this share of its sample's footprint, 0 to 2 (0: "
-                           "the scene's hitEpsilon alone; default: each scene's hitFootprint)")
-          ->check(CLI::Range(0.0f, 2.0f));
+  CLI::Option* benchFootprintOption = addHitFootprintOption(benchCmd, benchFootprint, "each scene's");
   benchCmd->add_option("--warm-up", bench.warmUpSeconds,
                        "Seconds of warm-up frames before each mode's measured ones, at least one frame (default: 1 on "
                        "a GPU, one frame on llvmpipe)")
