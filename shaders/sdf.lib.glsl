@@ -6,7 +6,9 @@
 // record index) on a small stack; operators pop their children and push the result.
 // The C++ twin of everything here is src/sdf/ (evaluate.cpp, primitives.h): keep in step.
 
+#ifndef MAX_STACK
 #define MAX_STACK 16
+#endif
 #define MAX_DOMAINS 8
 
 // The distance stack lives in shared memory where the including shader defines
@@ -104,12 +106,18 @@ bool gGridBound = false;
 // SDF_GRID).
 bool gMarchAlong = false;
 vec3 gMarchDirection = vec3(0.0, 0.0, 1.0);
-// The members' grid's hint (SDF_GRID): where in the list of the cell gGridHintCell (-2:
-// outside the grid, -1: none) the member nearest at this invocation's last evaluation there
-// stands. The next evaluation in that cell takes the list from there (and round), so that
-// the nearest so far, against which the others are left out, is near from the start.
+// The members' grid's hint (SDF_GRID_HINT, RAYMARCH_GRID_HINT=on; off by default since
+// 2026-12-25): where in the list of the cell gGridHintCell (-2: outside the grid, -1: none)
+// the member nearest at this invocation's last evaluation there stands. The next evaluation
+// in that cell takes the list from there (and round), so that the nearest so far, against
+// which the others are left out, is near from the start. NOTE: fewer primitive evaluations
+// (about 10%), yet on an NVIDIA H100 the generated frames took 2% to 10% longer with it: each
+// invocation then walks its cell's list from a place of its own, so that those of a SIMD group
+// in one cell no longer load the same entries and evaluate the same members together.
+#ifdef SDF_GRID_HINT
 int gGridHint = 0;
 int gGridHintCell = -1;
+#endif
 // Primitive distance evaluations so far (the renderer's work counter; the caller resets it).
 uint gPrimitiveEvaluations = 0u;
 // header.z of domain records (render::DomainKind).
@@ -885,7 +893,9 @@ float memberDistance(uvec2 range, vec3 pWorld, float ceiling, out uint word) {
 }
 #endif
 
+#ifndef GRID_BVH_STACK
 #define GRID_BVH_STACK 32
+#endif
 // The BVH's node stack: in shared memory beside the scene walk's (SDF_SHARED_STACK, the same
 // layout), else a per-invocation array.
 #ifdef SDF_SHARED_STACK
@@ -953,10 +963,10 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   // box alone, which would then be the result (a shorter step). And no extra turn of the loop
   // for it: on llvmpipe, the hint evaluated first and passed over in the list took longer than
   // the list alone.
-#if defined(SDF_GRID_PREFETCH) || defined(SDF_GRID_NO_HINT)
-  const int start = 0;
-#else
+#if defined(SDF_GRID_HINT) && !defined(SDF_GRID_PREFETCH)
   int start = gGridHintCell == cellIndex ? gGridHint : 0;
+#else
+  const int start = 0;
 #endif
   int place = -1, memberPlace = -1, bestPlace = -1;
   bool bvh = false;
@@ -1128,9 +1138,11 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     bestWord = valueWord;
     bestPlace = memberPlace;
   }
+#ifdef SDF_GRID_HINT
   // A member the BVH found (place -1) need not be in this cell's list: no hint from it.
   gGridHint = bestPlace;
   gGridHintCell = bestPlace >= 0 ? cellIndex : -1;
+#endif
   if (bvh) {
     gGridBound = lower < best;
     best = min(best, lower);

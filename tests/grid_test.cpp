@@ -548,16 +548,21 @@ TEST(Grid, StepsAlongTheRayKeepTheImageWithFewerEvaluations) {
   }
 }
 
-// The hint (gGridHint in shaders/sdf.lib.glsl): each evaluation takes its cell's list from
+// The hint (gGridHint in shaders/sdf.lib.glsl, RAYMARCH_GRID_HINT=on; off by default since
+// 2026-12-25, when the GPU took longer with it): each evaluation takes its cell's list from
 // the place of the member that was nearest at the invocation's last evaluation in that cell,
 // so that the others are left out against a near value from the start. The same members
 // are evaluated or passed over by their bound, so the distance, and the image, are the same
-// to the bit (RAYMARCH_GRID_HINT=off against on), with fewer primitive evaluations. The
-// members' scene holds a chain with a subtraction and a member for the interpreter.
+// to the bit (the default against RAYMARCH_GRID_HINT=on), with fewer primitive evaluations.
+// The members' scene holds a chain with a subtraction and a member for the interpreter.
 TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
   for (const int primitives : {0, 300, 1000, -1000}) {  // 0: the members' scene; -: hard shadows
     SCOPED_TRACE(primitives);
-    const auto [listOrder, hinted] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_HINT");
+    const scene::Scene s = membersOrGenerated(primitives);
+    const Rendered listOrder = renderWith(s, withGrid(), 96, 54);
+    setenv("RAYMARCH_GRID_HINT", "on", 1);
+    const Rendered hinted = renderWith(s, withGrid(), 96, 54);
+    unsetenv("RAYMARCH_GRID_HINT");
     ASSERT_TRUE(hinted.grid);
     expectSameFrame(listOrder, hinted);
     if (primitives != 0) {

@@ -120,6 +120,13 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // RAYMARCH_PATTERN_FILTER=off: surface patterns point-sampled, and edge-adaptive AA refines
   // their edges and minified pixels as before they were filtered (an A/B measurement).
   if (envIs("RAYMARCH_PATTERN_FILTER", "off")) defines += "#define SDF_NO_PATTERN_FILTER\n";
+  // RAYMARCH_CHAIN_STATE=shared: radiance's colours and first hit in shared memory rather than
+  // in its locals (an A/B measurement of the loop's live registers; the same image).
+  if (envIs("RAYMARCH_CHAIN_STATE", "shared")) defines += "#define SDF_CHAIN_SHARED\n";
+  // RAYMARCH_SHARED_PAD=BYTES: an occupancy probe, that much more shared memory a work group
+  // (fewer groups an SM); the frame's time against the pad tells how many fit without it.
+  if (const char* text = std::getenv("RAYMARCH_SHARED_PAD"); text && std::atoi(text) >= 4)
+    defines += "#define SDF_SHARED_PAD " + std::to_string(std::atoi(text) / 4) + "\n";
   defines_ = defines;
   // RAYMARCH_UMBRA_EXIT=off, RAYMARCH_PLANE_MARCH=off, RAYMARCH_LIGHT_EXIT=off: the
   // accelerated frames without that part (A/B measurements of the grid's frames, which bench
@@ -275,6 +282,7 @@ GridOptions gridOptions() {
   read("RAYMARCH_GRID_CELLS", options.cellsPerMember);
   read("RAYMARCH_GRID_MARGIN", options.marginShare);
   options.chains = !envIs("RAYMARCH_GRID_CHAINS", "off");
+  options.orderByKind = envIs("RAYMARCH_GRID_ORDER", "type");
   return options;
 }
 
@@ -376,9 +384,11 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // RAYMARCH_GRID_PREFETCH=on: the cell list's next entry loaded one member ahead (an A/B
   // measurement on a GPU; the same image).
   const bool gridPrefetch = envIs("RAYMARCH_GRID_PREFETCH", "on");
-  // RAYMARCH_GRID_HINT=off: each evaluation takes the cell's list in its order, not the
-  // member nearest at the last evaluation in that cell first (an A/B measurement; the same image).
-  const bool noHint = envIs("RAYMARCH_GRID_HINT", "off");
+  // RAYMARCH_GRID_HINT=on: each evaluation takes the cell's list from the member nearest at
+  // the invocation's last evaluation in that cell, not in its order (an A/B measurement; the
+  // same image). Off by default since 2026-12-25: on an NVIDIA H100 it made the generated
+  // frames 2% to 10% slower (docs/performance.md).
+  const bool hint = envIs("RAYMARCH_GRID_HINT", "on");
   // RAYMARCH_GRID_BALLS=off: a primitive's operand ball tested in its own frame, from its
   // record, not from its world ball (SceneGrid::balls; an A/B measurement, the same image).
   const bool noBalls = envIs("RAYMARCH_GRID_BALLS", "off");
@@ -386,9 +396,18 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // (0: up to the scene's maxSteps; the starts it gives are safe at any N).
   int coneSteps = kConeMaxSteps;
   if (const char* text = std::getenv("RAYMARCH_CONE_STEPS")) coneSteps = std::max(0, std::atoi(text));
-  const std::string defines = defines_ + (coneSteps > 0 ? "#define CONE_MAX_STEPS " + std::to_string(coneSteps) + "\n" : "") +
+  // RAYMARCH_GRID_BVH_STACK=N: the soft-shadow BVH's node stack N entries deep, not 32 (past
+  // its depth a box gives its bound: safe); RAYMARCH_SCENE_STACK_DEPTH=scene: the
+  // interpreter's stack as deep as the scene's records need, not 16. Both shared memory a
+  // work group (A/B measurements of the shared memory's share of the SM).
+  std::string sizes;
+  if (const char* text = std::getenv("RAYMARCH_GRID_BVH_STACK"); grid && text && std::atoi(text) >= 2)
+    sizes += "#define GRID_BVH_STACK " + std::to_string(std::atoi(text)) + "\n";
+  if (envIs("RAYMARCH_SCENE_STACK_DEPTH", "scene"))
+    sizes += "#define MAX_STACK " + std::to_string(std::max(gpu.maxStackDepth, 1)) + "\n";
+  const std::string defines = defines_ + sizes + (coneSteps > 0 ? "#define CONE_MAX_STEPS " + std::to_string(coneSteps) + "\n" : "") +
                               (grid ? "#define SDF_GRID\n" : "") +
-                              (grid && noHint ? "#define SDF_GRID_NO_HINT\n" : "") +
+                              (grid && hint ? "#define SDF_GRID_HINT\n" : "") +
                               (grid && noBalls ? "#define SDF_GRID_NO_BALLS\n" : "") +
                               (grid && noShadowBvh ? "#define SDF_GRID_NO_SHADOW_BVH\n" : "") +
                               (grid && noAlong ? "#define SDF_GRID_NO_ALONG\n" : "") +
