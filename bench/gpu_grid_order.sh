@@ -5,6 +5,8 @@
 # group in one cell take its members together). bench/gpu_occupancy.sh found the generated
 # 10 000 a third faster with every primitive a sphere. Generated 10 000 and 100 000, 1920x1080,
 # AA off; each case its own process, the default first and last. Packs into $1/res.tgz.
+# RAYMARCH_GRID_ORDER is in commit 354d507 only (no gain, taken out); the hint is off by
+# default since then (RAYMARCH_GRID_HINT=on brings it back), so run that build for its cases.
 #
 #   bash bench/gpu_grid_order.sh "$OUT" [.gpu/raymarch] [DIR with g10k.json g100k.json]
 set -uo pipefail

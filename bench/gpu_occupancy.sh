@@ -6,7 +6,8 @@
 #     slower than none, no more groups than that ran without it: the registers a thread (not
 #     readable from GL) held the SM to that many.
 #  2. The chain's state: RAYMARCH_CHAIN_STATE=shared puts radiance's colours and first hit in
-#     shared memory (fewer live registers in the loop), against the default, twice.
+#     shared memory (fewer live registers in the loop), against the default, twice. That
+#     switch is in commit 354d507 only (measured slower, taken out).
 #  3. The primitives' variety: the generated 10 000 with every primitive a sphere of about
 #     its size in its place (bench/scenes/spheres.py), against the scene itself.
 # The reference scene at 1920x1080 and 3840x2160 (AA, 2 bounces), generated 100 and 10 000

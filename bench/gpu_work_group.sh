@@ -6,6 +6,7 @@
 #   RAYMARCH_WORK_GROUP=8x8 (two warps a group);
 #   RAYMARCH_GRID_BVH_STACK=16 (the soft-shadow BVH's stack, 4 KiB a group of 8x4 at 32);
 #   RAYMARCH_SCENE_STACK_DEPTH=scene (the interpreter's stack, 4 KiB at 16 entries).
+# The last two switches are in commit 354d507 only (slower or the same, taken out).
 # The reference scene at 1920x1080 and 3840x2160 (AA, 2 bounces), generated 100, 10 000 and
 # 100 000 (1920x1080, AA off). Packs its results into $1/res.tgz.
 #

@@ -700,42 +700,19 @@ bool planeTestDue(int phase, float t, float shadowT, float planeRetry, float sha
 #endif
 }
 
-// radiance's state that only its phases' ends read and write (the colours, the first hit):
-// in shared memory with SDF_CHAIN_SHARED (RAYMARCH_CHAIN_STATE=shared, an A/B measurement of
-// the loop's live registers), else in local variables.
-#ifdef SDF_CHAIN_SHARED
-shared vec3 sChainVectors[6 * GROUP_INVOCATIONS];
-shared vec2 sChainScalars[GROUP_INVOCATIONS];
-shared FirstHit sChainFirst[GROUP_INVOCATIONS];
-#define CHAIN_SLOT int(gl_LocalInvocationIndex)
-#define cColor sChainVectors[CHAIN_SLOT]
-#define cPrevious sChainVectors[GROUP_INVOCATIONS + CHAIN_SLOT]
-#define cLit sChainVectors[2 * GROUP_INVOCATIONS + CHAIN_SLOT]
-#define cLitOnAlbedo sChainVectors[3 * GROUP_INVOCATIONS + CHAIN_SLOT]
-#define cBase sChainVectors[4 * GROUP_INVOCATIONS + CHAIN_SLOT]
-#define cChainColor sChainVectors[5 * GROUP_INVOCATIONS + CHAIN_SLOT]
-#define cWeight sChainScalars[CHAIN_SLOT].x
-#define cLightShadow sChainScalars[CHAIN_SLOT].y
-#define cFirst sChainFirst[CHAIN_SLOT]
-#endif
 vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, float weight0, out FirstHit first) {
-#ifndef SDF_CHAIN_SHARED
-  vec3 cColor, cPrevious, cLit, cLitOnAlbedo, cBase, cChainColor;
-  float cWeight, cLightShadow;
-  FirstHit cFirst;
-#endif
-  cFirst.shadow = 1.0;
-  cFirst.cell = 0.0;
-  cFirst.demod = 0u;
-  cFirst.surface = vec4(0.0, 0.0, 0.0, -1.0);
-  cFirst.object = 0u;
-  cFirst.steps = 0;
+  first.shadow = 1.0;
+  first.cell = 0.0;
+  first.demod = 0u;
+  first.surface = vec4(0.0, 0.0, 0.0, -1.0);
+  first.object = 0u;
+  first.steps = 0;
   bool resumed = startBounce > 0;
-  cColor = resumed ? lit0 : vec3(0.0);
-  cPrevious = resumed ? lit0 : vec3(1.0);
+  vec3 color = resumed ? lit0 : vec3(0.0);
+  vec3 previous = resumed ? lit0 : vec3(1.0);
   // The reference design's chain (each bounce adds its colour times the previous one over
   // the bounce index), weighted by the product of the reflectivities so far (1 there).
-  cWeight = resumed ? weight0 : 1.0;
+  float weight = resumed ? weight0 : 1.0;
   int bounce = startBounce;
   int phase = PHASE_MARCH_BEGIN;
   // Sphere tracing: the ray distance, steps taken, their limits, what the last step found.
@@ -746,38 +723,36 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   float planeRetry = -1.0;  // the plane march's next test at t >= planeRetry (planeSteps)
   uint matIndex = NO_MATERIAL, object = 0u;
   // The hit: its point, the normal's gradient so far (k samples taken), normal, albedo.
-  vec3 p = vec3(0.0), gradient = vec3(0.0), n = vec3(0.0);
-  cBase = vec3(0.0);
+  vec3 p = vec3(0.0), gradient = vec3(0.0), n = vec3(0.0), base = vec3(0.0);
   int k = 0;
   // The shadow ray of light `light` (from p + n * uShadowOffset): direction, light distance,
   // penumbra, ray distance, steps; its factor once ended (lightShadow).
   int light = 0;
-  cLit = vec3(0.0);
-  cLitOnAlbedo = vec3(0.0);  // the part of lit that the albedo scales (lightShare)
+  vec3 lit = vec3(0.0);
+  vec3 litOnAlbedo = vec3(0.0);  // the part of lit that the albedo scales (lightShare)
   vec3 shadowDir = vec3(0.0);
-  float lightDistance = 0.0, res = 1.0, shadowT = 0.0;
-  cLightShadow = 1.0;
+  float lightDistance = 0.0, res = 1.0, shadowT = 0.0, lightShadow = 1.0;
   float shadowRetry = -1.0;  // the plane march's next test at shadowT >= shadowRetry (planeSteps)
   float exitRetry = 3.0e38;  // the light exit's next test at shadowT >= exitRetry (lightInTheClear)
   int shadowSteps = 0;
-  cChainColor = vec3(0.0);
+  vec3 chainColor = vec3(0.0);
   // NOTE: a bound no chain reaches (each turn takes a step), so that the code after the loop
   // stays in the program: a loop without an exit would let the compiler drop it.
   for (int turn = 0; turn < 0x40000000; ++turn) {
     if (phase == PHASE_CHAIN_END) {
-      if (!gPixelQueue || !nextQueuedChain(cChainColor, cFirst, dir, tStart)) { first = cFirst; return cChainColor; }
+      if (!gPixelQueue || !nextQueuedChain(chainColor, first, dir, tStart)) return chainColor;
       // The next camera ray, from the start (pass 5: the next queued reflection, at bounce 1).
-      cFirst.shadow = 1.0;
-      cFirst.cell = 0.0;
-      cFirst.demod = 0u;
-      cFirst.surface = vec4(0.0, 0.0, 0.0, -1.0);
-      cFirst.object = 0u;
-      cFirst.steps = 0;
+      first.shadow = 1.0;
+      first.cell = 0.0;
+      first.demod = 0u;
+      first.surface = vec4(0.0, 0.0, 0.0, -1.0);
+      first.object = 0u;
+      first.steps = 0;
       bool next = PASS == 5;
       origin = next ? gResume.origin : uCameraPosition;
-      cColor = next ? gResume.lit : vec3(0.0);
-      cPrevious = next ? gResume.lit : vec3(1.0);
-      cWeight = next ? gResume.dir.w : 1.0;
+      color = next ? gResume.lit : vec3(0.0);
+      previous = next ? gResume.lit : vec3(1.0);
+      weight = next ? gResume.dir.w : 1.0;
       bounce = next ? 1 : 0;
       phase = PHASE_MARCH_BEGIN;
     }
@@ -800,20 +775,20 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     }
     if (phase == PHASE_MISS) {
       if (bounce == 0) {
-        cFirst.object = object;
-        cFirst.steps = steps;
-        cChainColor = sky(dir);
+        first.object = object;
+        first.steps = steps;
+        chainColor = sky(dir);
       } else {
         // NOTE: a miss ends the chain with the sky; the origin never moves backwards.
-        cChainColor = cColor + cWeight * sky(dir) * cPrevious / float(bounce);
+        chainColor = color + weight * sky(dir) * previous / float(bounce);
       }
       phase = PHASE_CHAIN_END;
       continue;
     }
     if (phase == PHASE_HIT) {
       if (bounce == 0) {
-        cFirst.object = object;
-        cFirst.steps = steps;
+        first.object = object;
+        first.steps = steps;
       }
       p = origin + dir * t;
       gradient = vec3(0.0);
@@ -845,18 +820,18 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         bool filtered = bounce == 0 && gSampleSpacing > 0.0;
         vec3 dx = vec3(0.0), dy = vec3(0.0);
         bool bounded = filtered && cameraFootprint(dir, p, n, dx, dy);
-        cBase = surfaceAlbedo(materials[matIndex], p, n, filtered, bounded, dx, dy);
+        base = surfaceAlbedo(materials[matIndex], p, n, filtered, bounded, dx, dy);
       }
-      cLit = vec3(0.0);
-      cLitOnAlbedo = vec3(0.0);
+      lit = vec3(0.0);
+      litOnAlbedo = vec3(0.0);
       light = 0;
       phase = PHASE_LIGHT_BEGIN;
     }
     // Light by light: its shadow ray (PHASE_SHADOW), then its share of the colour.
     while (phase == PHASE_LIGHT_BEGIN || phase == PHASE_LIGHT_END) {
       if (phase == PHASE_LIGHT_END) {
-        if (light == 0 && bounce == 0) cFirst.shadow = cLightShadow;
-        cLit += lightShare(lights[light], p, n, dir, materials[matIndex], cBase, cLightShadow, cLitOnAlbedo);
+        if (light == 0 && bounce == 0) first.shadow = lightShadow;
+        lit += lightShare(lights[light], p, n, dir, materials[matIndex], base, lightShadow, litOnAlbedo);
         ++light;
       }
       if (light >= uLightCount) {
@@ -873,14 +848,14 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         shadowRetry = -1.0;
         exitRetry = uLightExit == 1 ? -1.0 : 3.0e38;
       } else {  // a shadow ray of no steps
-        cLightShadow = max(res, uUmbra);
+        lightShadow = max(res, uUmbra);
         phase = PHASE_LIGHT_END;
       }
     }
     if (phase == PHASE_SHADE_END) {
       Material m = materials[matIndex];
       if (bounce == 0) {
-        cFirst.surface = vec4(n, t);
+        first.surface = vec4(n, t);
         // Noise has octaves down to a quarter of its size; the other patterns are filtered
         // (point-sampled with SDF_NO_PATTERN_FILTER).
 #ifdef SDF_NO_PATTERN_FILTER
@@ -888,17 +863,17 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
 #else
         if (m.pattern.x == PATTERN_NOISE)
 #endif
-          cFirst.cell = (m.pattern.x == PATTERN_NOISE ? 0.25 : 1.0) * m.pattern.y * abs(dot(n, dir));
-        cFirst.demod = demodulation(m, cBase, cLitOnAlbedo);
-        cColor = cLit;
-        cWeight = m.color.a;
+          first.cell = (m.pattern.x == PATTERN_NOISE ? 0.25 : 1.0) * m.pattern.y * abs(dot(n, dir));
+        first.demod = demodulation(m, base, litOnAlbedo);
+        color = lit;
+        weight = m.color.a;
       } else {
-        cColor += cWeight * cLit * cPrevious / float(bounce);
-        cWeight *= m.color.a;
+        color += weight * lit * previous / float(bounce);
+        weight *= m.color.a;
       }
-      cPrevious = cLit;
-      if (!(cWeight > 0.0) || bounce >= uBounces) {
-        cChainColor = cColor;
+      previous = lit;
+      if (!(weight > 0.0) || bounce >= uBounces) {
+        chainColor = color;
         phase = PHASE_CHAIN_END;
         continue;
       }
@@ -908,11 +883,11 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       if (bounce == 1 && gDeferBounce) {
         uint entry = atomicAdd(bounceCount, 1u);
         if (entry < uBounceCapacity) {
-          bounceRays[entry] = BounceRay(origin, cFirst.demod, vec4(dir, cWeight), cColor, gPixelWord);
+          bounceRays[entry] = BounceRay(origin, first.demod, vec4(dir, weight), color, gPixelWord);
           uint groups = entry / GROUP_INVOCATIONS + 1u;
           atomicMax(bounceGroups[0], min(groups, uMaxGroupsX));
           if (groups > uMaxGroupsX) atomicMax(bounceGroups[1], (groups + uMaxGroupsX - 1u) / uMaxGroupsX);
-          cChainColor = cColor;  // pass 5 adds the reflection and writes the pixel
+          chainColor = color;  // pass 5 adds the reflection and writes the pixel
           phase = PHASE_CHAIN_END;
           continue;
         }
@@ -929,7 +904,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     if (phase == PHASE_SHADOW && shadowT >= exitRetry) {
       float retry;
       if (lightInTheClear(p + n * uShadowOffset, shadowDir, shadowT, lightDistance, res, retry)) {
-        cLightShadow = max(res, uUmbra);
+        lightShadow = max(res, uUmbra);
         phase = PHASE_LIGHT_END;
         continue;  // to the next turn: no evaluation
       }
@@ -961,7 +936,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
           phase = hit ? PHASE_HIT : PHASE_MISS;
           shadowT = 0.0;  // the hit's gap (below): none to close
         } else {
-          cLightShadow = shadow;
+          lightShadow = shadow;
           phase = PHASE_LIGHT_END;
         }
         continue;  // to the next turn: no evaluation
@@ -1048,15 +1023,14 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
           }
         }
         if (ended) {
-          cLightShadow = shadow;
+          lightShadow = shadow;
           phase = PHASE_LIGHT_END;
         }
       }
     } while (STEP_AGAIN((phase == PHASE_MARCH || phase == PHASE_NORMAL || phase == PHASE_SHADOW) && !planeTestDue(phase, t, shadowT, planeRetry, shadowRetry, exitRetry)));
   }
   gChainCut = true;  // the loop above ends by a return, unless the driver cut it short
-  first = cFirst;
-  return cColor;
+  return color;
 }
 
 vec3 cameraRay(vec2 pixel) {
@@ -1356,9 +1330,9 @@ bool isEdge(ivec2 pixel) {
 }
 
 #ifdef SDF_SHARED_PAD
-// RAYMARCH_SHARED_PAD=BYTES (an occupancy probe): that much more shared memory a work group,
-// so that fewer groups fit an SM; read only where no frame goes (uResolution.x < 0), so that
-// the compiler keeps it.
+// RAYMARCH_SHARED_PAD=BYTES (an occupancy probe, bench/gpu_occupancy.sh): that much more shared
+// memory a work group, so that fewer groups fit an SM; read only where no frame goes
+// (uResolution.x < 0), so that the compiler keeps it.
 shared uint sPad[SDF_SHARED_PAD];
 #endif
 

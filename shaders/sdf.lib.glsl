@@ -6,9 +6,7 @@
 // record index) on a small stack; operators pop their children and push the result.
 // The C++ twin of everything here is src/sdf/ (evaluate.cpp, primitives.h): keep in step.
 
-#ifndef MAX_STACK
 #define MAX_STACK 16
-#endif
 #define MAX_DOMAINS 8
 
 // The distance stack lives in shared memory where the including shader defines
@@ -893,9 +891,7 @@ float memberDistance(uvec2 range, vec3 pWorld, float ceiling, out uint word) {
 }
 #endif
 
-#ifndef GRID_BVH_STACK
 #define GRID_BVH_STACK 32
-#endif
 // The BVH's node stack: in shared memory beside the scene walk's (SDF_SHARED_STACK, the same
 // layout), else a per-invocation array.
 #ifdef SDF_SHARED_STACK

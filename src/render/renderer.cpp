@@ -120,9 +120,6 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // RAYMARCH_PATTERN_FILTER=off: surface patterns point-sampled, and edge-adaptive AA refines
   // their edges and minified pixels as before they were filtered (an A/B measurement).
   if (envIs("RAYMARCH_PATTERN_FILTER", "off")) defines += "#define SDF_NO_PATTERN_FILTER\n";
-  // RAYMARCH_CHAIN_STATE=shared: radiance's colours and first hit in shared memory rather than
-  // in its locals (an A/B measurement of the loop's live registers; the same image).
-  if (envIs("RAYMARCH_CHAIN_STATE", "shared")) defines += "#define SDF_CHAIN_SHARED\n";
   // RAYMARCH_SHARED_PAD=BYTES: an occupancy probe, that much more shared memory a work group
   // (fewer groups an SM); the frame's time against the pad tells how many fit without it.
   if (const char* text = std::getenv("RAYMARCH_SHARED_PAD"); text && std::atoi(text) >= 4)
@@ -282,7 +279,6 @@ GridOptions gridOptions() {
   read("RAYMARCH_GRID_CELLS", options.cellsPerMember);
   read("RAYMARCH_GRID_MARGIN", options.marginShare);
   options.chains = !envIs("RAYMARCH_GRID_CHAINS", "off");
-  options.orderByKind = envIs("RAYMARCH_GRID_ORDER", "type");
   return options;
 }
 
@@ -396,16 +392,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // (0: up to the scene's maxSteps; the starts it gives are safe at any N).
   int coneSteps = kConeMaxSteps;
   if (const char* text = std::getenv("RAYMARCH_CONE_STEPS")) coneSteps = std::max(0, std::atoi(text));
-  // RAYMARCH_GRID_BVH_STACK=N: the soft-shadow BVH's node stack N entries deep, not 32 (past
-  // its depth a box gives its bound: safe); RAYMARCH_SCENE_STACK_DEPTH=scene: the
-  // interpreter's stack as deep as the scene's records need, not 16. Both shared memory a
-  // work group (A/B measurements of the shared memory's share of the SM).
-  std::string sizes;
-  if (const char* text = std::getenv("RAYMARCH_GRID_BVH_STACK"); grid && text && std::atoi(text) >= 2)
-    sizes += "#define GRID_BVH_STACK " + std::to_string(std::atoi(text)) + "\n";
-  if (envIs("RAYMARCH_SCENE_STACK_DEPTH", "scene"))
-    sizes += "#define MAX_STACK " + std::to_string(std::max(gpu.maxStackDepth, 1)) + "\n";
-  const std::string defines = defines_ + sizes + (coneSteps > 0 ? "#define CONE_MAX_STEPS " + std::to_string(coneSteps) + "\n" : "") +
+  const std::string defines = defines_ + (coneSteps > 0 ? "#define CONE_MAX_STEPS " + std::to_string(coneSteps) + "\n" : "") +
                               (grid ? "#define SDF_GRID\n" : "") +
                               (grid && hint ? "#define SDF_GRID_HINT\n" : "") +
                               (grid && noBalls ? "#define SDF_GRID_NO_BALLS\n" : "") +

@@ -326,27 +326,6 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
     all.hi = glm::max(all.hi, box.hi);
   }
   if (bounded.size() < options.minMembers) return;
-  if (options.orderByKind) {
-    // A counting sort of the members by kind: kKinds - 1 for members of several records,
-    // else the record's opcode (primitives are below kOpUnion).
-    constexpr std::uint32_t kKinds = 34;
-    auto kind = [&](const RecordRange& m) {
-      const std::uint32_t op = gpu.nodes[m.begin].header.x;
-      return m.end == m.begin + 1 && op < kKinds - 2 ? op : kKinds - 1;
-    };
-    std::vector<std::uint32_t> starts(kKinds + 1, 0);
-    for (const RecordRange& m : bounded) ++starts[kind(m) + 1];
-    for (std::uint32_t k = 0; k < kKinds; ++k) starts[k + 1] += starts[k];
-    std::vector<RecordRange> sortedMembers(bounded.size());
-    std::vector<Box> sortedBoxes(boxes.size());
-    for (size_t m = 0; m < bounded.size(); ++m) {
-      const std::uint32_t at = starts[kind(bounded[m])]++;
-      sortedMembers[at] = bounded[m];
-      sortedBoxes[at] = boxes[m];
-    }
-    bounded.swap(sortedMembers);
-    boxes.swap(sortedBoxes);
-  }
   // The build's passes over the members on up to 8 threads (GridOptions::threads), a run of
   // them each, from 4 096 members a thread (the cells' passes below in slabs of z).
   const int hardware = util::threadsFor(options.threads);

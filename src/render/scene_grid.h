@@ -99,11 +99,6 @@ struct GridOptions {
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
   // found before the cells are built.
   bool walkedMembers = true;
-  // Each cell's list in the order of its members' kinds (a one-record member's opcode, then
-  // chains and other members of several records) rather than the scene's, so that invocations
-  // of a SIMD group in one cell come to the same kind of primitive together
-  // (RAYMARCH_GRID_ORDER=type; an A/B measurement: the same distances, the order of ties aside).
-  bool orderByKind = false;
   // Threads for the build's passes (0: the machine's, at most 8; each pass takes fewer where
   // it has little work): the same grid on any count.
   int threads = 0;
