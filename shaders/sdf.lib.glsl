@@ -891,7 +891,13 @@ float memberDistance(uvec2 range, vec3 pWorld, float ceiling, out uint word) {
 }
 #endif
 
-#define GRID_BVH_STACK 32
+// NOTE: 28 entries (the BVH of 100 000 members is about 15 deep, and past the stack a box gives
+// its bound: safe). Measured on an NVIDIA H100 (2026-12-25, bench/gpu_shared_sweep.sh): 32, 28,
+// 24 and 20 entries took the generated 10 000 35.0, 34.3, 49.3, 49.2 ms and 100 000 57.5,
+// 56.2, 83.7, 83.7 ms, the same work. Each entry is 128 bytes of a work group's shared memory,
+// and the frame depends on that size by steps of the driver's (it chooses how much of the
+// SM's 256 KiB is shared memory, the rest L1): a pad of 2 KiB made the 10 000 58% slower.
+#define GRID_BVH_STACK 28
 // The BVH's node stack: in shared memory beside the scene walk's (SDF_SHARED_STACK, the same
 // layout), else a per-invocation array.
 #ifdef SDF_SHARED_STACK
