@@ -1,5 +1,8 @@
 #version 450 core
 #extension GL_ARB_shader_group_vote : enable
+#ifdef SDF_RESIDENCY
+#extension GL_NV_shader_thread_group : enable
+#endif
 // raymarch: sphere tracing of a flattened SDF scene tree, classic Phong shading.
 //
 // The scene arrives in storage buffers (see src/render/gpu_scene.h for the C++ side):
@@ -1329,6 +1332,13 @@ bool isEdge(ivec2 pixel) {
          (inside[2] && inside[3] && abs(t[2] + t[3] - 2.0 * surface.w) > 0.01 * surface.w);
 }
 
+#ifdef SDF_RESIDENCY
+// RAYMARCH_RESIDENCY=on (a probe, where the driver has GL_NV_shader_thread_group): per pass
+// and SM (gl_SMIDNV) the work groups running on it now (residency[pass * 2048 + sm]) and the
+// most at once (residency[pass * 2048 + 1024 + sm]), which render::Renderer::residency reads.
+layout(std430, binding = 16) buffer Residency { uint residency[]; };
+#endif
+
 #ifdef SDF_SHARED_PAD
 // RAYMARCH_SHARED_PAD=BYTES (an occupancy probe, bench/gpu_occupancy.sh): that much more shared
 // memory a work group, so that fewer groups fit an SM; read only where no frame goes
@@ -1344,6 +1354,10 @@ void main() {
 #endif
   memoryBarrierShared();
   barrier();
+#if defined(SDF_RESIDENCY) && defined(GL_NV_shader_thread_group)
+  uint residencySlot = uint(PASS) * 2048u + min(gl_SMIDNV, 1023u);
+  if (gl_LocalInvocationIndex == 0u) atomicMax(residency[residencySlot + 1024u], atomicAdd(residency[residencySlot], 1u) + 1u);
+#endif
 
   ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + uRegionOrigin;
   // NOTE: no early return: every invocation of the group must reach the barriers.
@@ -1454,5 +1468,8 @@ void main() {
     addGroupToFrame(2);
     addGroupToFrame(4);
     addGroupToFrame(6);
+#if defined(SDF_RESIDENCY) && defined(GL_NV_shader_thread_group)
+    atomicAdd(residency[residencySlot], 0xffffffffu);  // this group ends (the barrier above)
+#endif
   }
 }

@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <vector>
 
 #include "render/camera.h"
 #include "support/gl_test.h"
@@ -238,6 +240,41 @@ TEST(Renderer, StatsReadThroughTheCopyAreTheBuffersOwn) {
 // RAYMARCH_ADD_ZEROS=on adds every group's): the same counts.
 TEST(Renderer, GroupsThatCountedNothingAddNothingToTheSameCounts) {
   expectSameStats(statsOfFrames("RAYMARCH_ADD_ZEROS", "off"), statsOfFrames("RAYMARCH_ADD_ZEROS", "on"));
+}
+
+// The occupancy probes (RAYMARCH_SHARED_PAD: more shared memory a work group;
+// RAYMARCH_RESIDENCY: each group counted on its SM while it runs) measure the frame without
+// changing it: the same counts with either. The residency is counted only where the driver has
+// GL_NV_shader_thread_group (llvmpipe has not: no counts); where it has, every pass of the
+// frame reports, for each SM that ran some of its groups, between 1 and 32 at once.
+TEST(Renderer, TheOccupancyProbesKeepTheFrame) {
+  const std::vector<render::FrameStats> plain = statsOfFrames("RAYMARCH_ADD_ZEROS", "off");
+  expectSameStats(plain, statsOfFrames("RAYMARCH_SHARED_PAD", "4096"));
+  expectSameStats(plain, statsOfFrames("RAYMARCH_RESIDENCY", "on"));
+
+  const scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  setenv("RAYMARCH_RESIDENCY", "on", 1);
+  render::Renderer r(test::glContext().info());
+  unsetenv("RAYMARCH_RESIDENCY");
+  r.resize(40, 30);
+  r.uploadScene(thesis, 1.0);
+  r.render({thesis.camera, thesis.sky, thesis.settings});
+  const std::vector<std::vector<int>> passes = r.residency();
+  ASSERT_EQ(passes.size(), 6u);
+  size_t counted = 0;
+  for (const std::vector<int>& most : passes) {
+    counted += most.size();
+    for (const int groups : most) {
+      EXPECT_GE(groups, 1);
+      EXPECT_LE(groups, 32);
+    }
+  }
+  if (counted > 0) {
+    EXPECT_FALSE(passes[1].empty()) << "the thesis scene with AA runs the primary pass";
+    EXPECT_FALSE(passes[2].empty()) << "and the refine pass";
+    for (const std::vector<int>& most : r.residency()) EXPECT_TRUE(most.empty()) << "each call starts the count again";
+  }
+  std::printf("residency counted on %zu SMs and passes (0: the driver has no GL_NV_shader_thread_group)\n", counted);
 }
 
 }  // namespace

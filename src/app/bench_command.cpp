@@ -1,5 +1,6 @@
 // `raymarch bench`: each scene rendered naive and accelerated in one process, side by side.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -30,6 +31,9 @@ struct ModeResult {
   int warmUpFrames = 0;
   std::vector<double> warmUpMs;  // each warm-up frame's time, as frameMs
   double startSeconds = 0.0;     // when its warm-up began, from the process's first mode
+  // RAYMARCH_RESIDENCY=on: per pass that ran, the most work groups an SM ran at once
+  // (render::Renderer::residency), over the SMs: least, median, most, and the SMs.
+  std::vector<std::array<int, 5>> residency;  // pass, least, median, most, SMs
 };
 
 double median(std::vector<double> values) {
@@ -124,6 +128,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   } while (!frameFailed(frame) && out.warmUpFrames < kMaxWarmUpFrames &&
            std::chrono::duration<double, std::milli>(Clock::now() - warmUpStart).count() < warmUpMs);
   std::vector<double> gpuMs, wallMs, coneMs, imageMs, refineMs, refineListMs;
+  renderer.residency();  // counted from the measured frames on
   for (int i = 0; i < frames && !frameFailed(frame); ++i) {
     frame = renderFrame(renderer, input, options.bands);
     gpuMs.push_back(frame.gpuMs);
@@ -147,6 +152,13 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   const double cameraRays = static_cast<double>(options.width) * options.height * (settings.supersample ? 4.0 : 1.0);
   out.raysPerSecond = cameraRays / (out.medianMs / 1000.0);
   out.stats = frame.stats;
+  std::vector<std::vector<int>> passes = renderer.residency();
+  for (int pass = 0; pass < static_cast<int>(passes.size()); ++pass) {
+    std::vector<int>& most = passes[static_cast<size_t>(pass)];
+    if (most.empty()) continue;
+    std::sort(most.begin(), most.end());
+    out.residency.push_back({pass, most.front(), most[most.size() / 2], most.back(), static_cast<int>(most.size())});
+  }
   return out;
 }
 
@@ -284,6 +296,15 @@ std::string modeJson(const ModeResult& m) {
                              ", \"refine\": " + jsonNumber(m.passes.refine) +
                              ", \"refine_list\": " + jsonNumber(m.passes.refineList) + "}"
                        : "") +
+         (m.residency.empty() ? "" : ", \"residency\": [" + [&] {
+           std::string list;
+           for (const auto& [pass, least, middle, most, sms] : m.residency)
+             list += std::string(list.empty() ? "" : ", ") + "{\"pass\": " + std::to_string(pass) +
+                     ", \"groups_least\": " + std::to_string(least) + ", \"groups_median\": " +
+                     std::to_string(middle) + ", \"groups_most\": " + std::to_string(most) +
+                     ", \"sms\": " + std::to_string(sms) + "}";
+           return list;
+         }() + "]") +
          ", \"frame_ms\": [" + [&] {
            std::string list;
            for (double ms : m.frameMs) list += (list.empty() ? "" : ", ") + jsonNumber(ms);
@@ -387,6 +408,9 @@ int benchCommand(const BenchOptions& options) {
       if (m.timerQuery)
         std::printf("%-28s %-13s passes: cone pre-pass %.3f ms, image %.3f ms, refine %.3f ms (its list %.3f ms)\n", "",
                     "", m.passes.conePrePass, m.passes.image, m.passes.refine, m.passes.refineList);
+      for (const auto& [pass, least, middle, most, sms] : m.residency)
+        std::printf("%-28s %-13s pass %d: at most %d to %d work groups at once an SM (median %d, %d SMs)\n", "", "",
+                    pass, least, most, middle, sms);
       if (m.stats.refinedPixels > 0.0)
         std::printf("%-28s %-13s edge-adaptive AA refined %.0f pixels (%.1f%%)\n", "", "", m.stats.refinedPixels,
                     100.0 * m.stats.refinedPixels / (static_cast<double>(options.width) * options.height));

@@ -120,6 +120,10 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // RAYMARCH_PATTERN_FILTER=off: surface patterns point-sampled, and edge-adaptive AA refines
   // their edges and minified pixels as before they were filtered (an A/B measurement).
   if (envIs("RAYMARCH_PATTERN_FILTER", "off")) defines += "#define SDF_NO_PATTERN_FILTER\n";
+  // RAYMARCH_RESIDENCY=on: each work group counts itself on its SM while it runs (where the
+  // driver has GL_NV_shader_thread_group), so that residency() reads how many ran at once.
+  residencyOn_ = envIs("RAYMARCH_RESIDENCY", "on");
+  if (residencyOn_) defines += "#define SDF_RESIDENCY\n";
   // RAYMARCH_SHARED_PAD=BYTES: an occupancy probe, that much more shared memory a work group
   // (fewer groups an SM); the frame's time against the pad tells how many fit without it.
   if (const char* text = std::getenv("RAYMARCH_SHARED_PAD"); text && std::atoi(text) >= 4)
@@ -178,6 +182,7 @@ Renderer::~Renderer() {
   if (bounceBuffer_) glDeleteBuffers(1, &bounceBuffer_);
   if (pixelQueueBuffer_) glDeleteBuffers(1, &pixelQueueBuffer_);
   if (statsBuffer_) glDeleteBuffers(1, &statsBuffer_);
+  if (residencyBuffer_) glDeleteBuffers(1, &residencyBuffer_);
 }
 
 void Renderer::resize(int width, int height) {
@@ -578,6 +583,14 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, refineBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, bounceBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, pixelQueueBuffer_);
+  if (residencyOn_) {
+    if (!residencyBuffer_) {
+      glCreateBuffers(1, &residencyBuffer_);
+      glNamedBufferData(residencyBuffer_, kResidencyWords * sizeof(GLuint), nullptr, GL_DYNAMIC_COPY);
+      glClearNamedBufferData(residencyBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    }
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, residencyBuffer_);
+  }
   if (grid) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, gridBuffers_[0]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, gridBuffers_[1]);
@@ -692,6 +705,20 @@ FrameStats Renderer::lastStats() const {
   auto wide = [&](int low) { return words[low] + words[low + 1] * 4294967296.0; };
   const GLuint refined = statsAdaptive_ ? words[kCounterWords] : 0;
   return {wide(0) / statsPixels_, wide(2) / statsPixels_, wide(4) / statsPixels_, wide(6), static_cast<double>(refined)};
+}
+
+std::vector<std::vector<int>> Renderer::residency() {
+  std::vector<std::vector<int>> most(kResidencyPasses);
+  if (!residencyBuffer_) return most;
+  std::vector<GLuint> words(kResidencyWords);
+  glGetNamedBufferSubData(residencyBuffer_, 0, static_cast<GLsizeiptr>(words.size() * sizeof(GLuint)), words.data());
+  for (int pass = 0; pass < kResidencyPasses; ++pass)
+    for (int sm = 0; sm < kResidencySms; ++sm)
+      if (const GLuint w = words[static_cast<size_t>((pass * 2 + 1) * kResidencySms + sm)]; w > 0)
+        most[static_cast<size_t>(pass)].push_back(static_cast<int>(w));
+  const GLuint zero = 0;
+  glClearNamedBufferData(residencyBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  return most;
 }
 
 double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; }

@@ -283,6 +283,11 @@ class Renderer {
   // Waits for the GPU (glFinish) and returns wall milliseconds since the last render()
   // began: the frame time as the CPU sees it, valid on every driver.
   double finishMs() const;
+  // With RAYMARCH_RESIDENCY=on (a probe; NVIDIA's GL_NV_shader_thread_group): per pass (0
+  // image, 1 primary, 2 refine, 3 cone pre-pass, 4 refine list, 5 bounce queue), per SM that
+  // ran some of its work groups, the most that ran on it at once, since the last call, which
+  // starts the count again. Empty lists without the probe or the extension.
+  std::vector<std::vector<int>> residency();
 
   unsigned colorTexture() const { return colorTexture_; }
   // RGBA32F, gamma-encoded, rows bottom to top.
@@ -350,6 +355,10 @@ class Renderer {
   bool bounceQueueOff_ = false;  // on a GPU, RAYMARCH_BOUNCE_QUEUE
   bool pixelQueueOff_ = false;   // on a GPU, RAYMARCH_PIXEL_QUEUE
   bool planeMarchOff_ = false;   // RAYMARCH_PLANE_MARCH=off
+  bool residencyOn_ = false;     // RAYMARCH_RESIDENCY=on
+  unsigned residencyBuffer_ = 0;  // the probe's counts (Residency in the shader)
+  static constexpr int kResidencyPasses = 6, kResidencySms = 1024;
+  static constexpr int kResidencyWords = kResidencyPasses * 2 * kResidencySms;
   bool lightExitOff_ = false;    // RAYMARCH_LIGHT_EXIT=off
   float footprintShare_ = -1.0f;   // RAYMARCH_FOOTPRINT=SHARE (-1: the settings' hitFootprint)
   bool footprintBounces_ = true;   // reflections' too; RAYMARCH_FOOTPRINT_BOUNCES=off: not
