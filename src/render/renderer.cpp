@@ -183,6 +183,7 @@ Renderer::~Renderer() {
   if (pixelQueueBuffer_) glDeleteBuffers(1, &pixelQueueBuffer_);
   if (statsBuffer_) glDeleteBuffers(1, &statsBuffer_);
   if (residencyBuffer_) glDeleteBuffers(1, &residencyBuffer_);
+  if (residencyReadBuffer_) glDeleteBuffers(1, &residencyReadBuffer_);
 }
 
 void Renderer::resize(int width, int height) {
@@ -710,8 +711,17 @@ FrameStats Renderer::lastStats() const {
 std::vector<std::vector<int>> Renderer::residency() {
   std::vector<std::vector<int>> most(kResidencyPasses);
   if (!residencyBuffer_) return most;
+  // Through a copy, as the frame counters (lastStats): a buffer that the CPU reads is one the
+  // driver moves to host memory, where the next frames' atomics would then go.
   std::vector<GLuint> words(kResidencyWords);
-  glGetNamedBufferSubData(residencyBuffer_, 0, static_cast<GLsizeiptr>(words.size() * sizeof(GLuint)), words.data());
+  const GLsizeiptr bytes = static_cast<GLsizeiptr>(words.size() * sizeof(GLuint));
+  if (!residencyReadBuffer_) {
+    glCreateBuffers(1, &residencyReadBuffer_);
+    glNamedBufferData(residencyReadBuffer_, bytes, nullptr, GL_STREAM_READ);
+  }
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  glCopyNamedBufferSubData(residencyBuffer_, residencyReadBuffer_, 0, 0, bytes);
+  glGetNamedBufferSubData(residencyReadBuffer_, 0, bytes, words.data());
   for (int pass = 0; pass < kResidencyPasses; ++pass)
     for (int sm = 0; sm < kResidencySms; ++sm)
       if (const GLuint w = words[static_cast<size_t>((pass * 2 + 1) * kResidencySms + sm)]; w > 0)

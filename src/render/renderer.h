@@ -357,6 +357,7 @@ class Renderer {
   bool planeMarchOff_ = false;   // RAYMARCH_PLANE_MARCH=off
   bool residencyOn_ = false;     // RAYMARCH_RESIDENCY=on
   unsigned residencyBuffer_ = 0;  // the probe's counts (Residency in the shader)
+  unsigned residencyReadBuffer_ = 0;  // their copy, which residency() reads
   static constexpr int kResidencyPasses = 6, kResidencySms = 1024;
   static constexpr int kResidencyWords = kResidencyPasses * 2 * kResidencySms;
   bool lightExitOff_ = false;    // RAYMARCH_LIGHT_EXIT=off
