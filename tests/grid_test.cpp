@@ -411,13 +411,14 @@ render::Acceleration withGrid() {
   return a;
 }
 
-// A frame with the environment switch `variable` off, and one with it unset (its default).
+// A frame with the environment switch `variable` set to `value` ("off" by default), and one
+// with it unset (its default).
 struct OffAndOn {
   Rendered off, on;
 };
 OffAndOn renderOffAndOn(const scene::Scene& s, const render::Acceleration& acceleration, const char* variable,
-                        int w = 96, int h = 54) {
-  setenv(variable, "off", 1);
+                        const char* value = "off", int w = 96, int h = 54) {
+  setenv(variable, value, 1);
   Rendered off = renderWith(s, acceleration, w, h);
   unsetenv(variable);
   return {std::move(off), renderWith(s, acceleration, w, h)};
@@ -558,11 +559,7 @@ TEST(Grid, StepsAlongTheRayKeepTheImageWithFewerEvaluations) {
 TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
   for (const int primitives : {0, 300, 1000, -1000}) {  // 0: the members' scene; -: hard shadows
     SCOPED_TRACE(primitives);
-    const scene::Scene s = membersOrGenerated(primitives);
-    const Rendered listOrder = renderWith(s, withGrid(), 96, 54);
-    setenv("RAYMARCH_GRID_HINT", "on", 1);
-    const Rendered hinted = renderWith(s, withGrid(), 96, 54);
-    unsetenv("RAYMARCH_GRID_HINT");
+    const auto [hinted, listOrder] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_HINT", "on");
     ASSERT_TRUE(hinted.grid);
     expectSameFrame(listOrder, hinted);
     if (primitives != 0) {

@@ -248,7 +248,7 @@ TEST(Renderer, GroupsThatCountedNothingAddNothingToTheSameCounts) {
 // GL_NV_shader_thread_group (llvmpipe has not: no counts); where it has, every pass of the
 // frame reports, for each SM that ran some of its groups, between 1 and 32 at once.
 TEST(Renderer, TheOccupancyProbesKeepTheFrame) {
-  const std::vector<render::FrameStats> plain = statsOfFrames("RAYMARCH_ADD_ZEROS", "off");
+  const std::vector<render::FrameStats> plain = statsOfFrames("RAYMARCH_RESIDENCY", "off");
   expectSameStats(plain, statsOfFrames("RAYMARCH_SHARED_PAD", "4096"));
   expectSameStats(plain, statsOfFrames("RAYMARCH_RESIDENCY", "on"));
 

@@ -355,14 +355,14 @@ class Renderer {
   bool bounceQueueOff_ = false;  // on a GPU, RAYMARCH_BOUNCE_QUEUE
   bool pixelQueueOff_ = false;   // on a GPU, RAYMARCH_PIXEL_QUEUE
   bool planeMarchOff_ = false;   // RAYMARCH_PLANE_MARCH=off
+  bool lightExitOff_ = false;    // RAYMARCH_LIGHT_EXIT=off
+  float footprintShare_ = -1.0f;   // RAYMARCH_FOOTPRINT=SHARE (-1: the settings' hitFootprint)
+  bool footprintBounces_ = true;   // reflections' too; RAYMARCH_FOOTPRINT_BOUNCES=off: not
   bool residencyOn_ = false;     // RAYMARCH_RESIDENCY=on
   unsigned residencyBuffer_ = 0;  // the probe's counts (Residency in the shader)
   unsigned residencyReadBuffer_ = 0;  // their copy, which residency() reads
   static constexpr int kResidencyPasses = 6, kResidencySms = 1024;
   static constexpr int kResidencyWords = kResidencyPasses * 2 * kResidencySms;
-  bool lightExitOff_ = false;    // RAYMARCH_LIGHT_EXIT=off
-  float footprintShare_ = -1.0f;   // RAYMARCH_FOOTPRINT=SHARE (-1: the settings' hitFootprint)
-  bool footprintBounces_ = true;   // reflections' too; RAYMARCH_FOOTPRINT_BOUNCES=off: not
   bool llvmpipe_ = false;        // the pixel queue's cap (its loop limit)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;
