@@ -3,36 +3,24 @@
 # camera rays alone (bench/gpu_grid_floor.sh); these are whole frames with shadows and the
 # bounce. Default, RAYMARCH_GRID_BALLS=off, RAYMARCH_GRID_CELLS=16 and 32 (cells a member,
 # 8 by default), RAYMARCH_GRID_HINT=on, the default again; generated 100, 1 000, 10 000 and
-# 100 000 at 1920x1080, AA off; each case its own process. Packs into $1/res.tgz. CASES="tag:VAR=value ..."
-# runs those cases instead.
+# 100 000 at 1920x1080, AA off; each case its own process (bench/device_cases.sh). Packs into
+# $1/res.tgz. CASES="tag:VAR=value ..." runs those cases instead (tag:X=1 for the default).
 #
-#   bash bench/gpu_grid_switches.sh "$OUT" [.gpu/raymarch] [DIR with g100.json g10k.json g100k.json]
+#   bash bench/gpu_grid_switches.sh "$OUT" [.gpu/raymarch]
+#   SIZE=32x18 FRAMES=1 CASES="default:X=1" bash bench/gpu_grid_switches.sh /tmp/gs build/release/raymarch
 set -uo pipefail
 out="${1:-grid-switches-out}"
 bin="${2:-.gpu/raymarch}"
-scenes="${3:-.gpu/probe}"
+size="${SIZE:-1920x1080}"
 frames="${FRAMES:-10}"
-res="${RES_DIR:-/tmp/grid_switches_res}"
-mkdir -p "$res"
-pack() { tar czf "$out/res.tgz" -C "$res" . 2>/dev/null; }
-"$bin" generate --primitives 1000 -o /tmp/g1000.json >/dev/null
-{
-  nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv
-  cases=("default:-" "balls_off:RAYMARCH_GRID_BALLS=off" "cells16:RAYMARCH_GRID_CELLS=16" \
-         "cells32:RAYMARCH_GRID_CELLS=32" "hint_on:RAYMARCH_GRID_HINT=on" "default_again:-")
-  [ -n "${CASES:-}" ] && read -ra cases <<< "$CASES"
-  for c in "${cases[@]}"; do
-    tag=${c%%:*} vars=${c#*:}
-    envs=()
-    [ "$vars" != - ] && IFS=, read -ra envs <<< "$vars"
-    for n in "$scenes/g100.json" /tmp/g1000.json "$scenes/g10k.json" "$scenes/g100k.json"; do
-      name=$(basename "$n" .json)
-      echo "== $name $tag ($vars)"
-      env "${envs[@]}" timeout 150 "$bin" bench "$n" --size 1920x1080 --aa off --frames "$frames" \
-        --naive-frames 0 --json "$res/${name}_$tag.json" 2>&1 | grep -E "accelerated|passes|rebuild" | tail -3
-    done
-    pack
+work=/tmp/grid_switches_res
+source "$(dirname "$0")/device_cases.sh"
+cases=(default:X=1 balls_off:RAYMARCH_GRID_BALLS=off cells16:RAYMARCH_GRID_CELLS=16 cells32:RAYMARCH_GRID_CELLS=32
+       hint_on:RAYMARCH_GRID_HINT=on default_again:X=1)
+[ -n "${CASES:-}" ] && read -ra cases <<< "$CASES"
+for c in "${cases[@]}"; do
+  for n in 100 1000 10000 100000; do
+    bench "generated_${n}_${c%%:*}" "${c#*:}" "$scenes/generated_$n.json" --size "$size" --aa off --frames "$frames" \
+      --naive-frames 0
   done
-} 2>&1 | tee "$res/log.txt"
-cp "$res/log.txt" "$out/log.txt"
-pack
+done
