@@ -123,7 +123,13 @@ uniform uint uBounceCapacity;   // bounceRays' length; a ray past it reflects in
 // count in x (65 535 on llvmpipe): more fill further rows (refineGroups[1], bounceGroups[1]).
 uniform uint uMaxGroupsX;
 // Whether this invocation's chain queues its reflection (one camera ray a pixel, shaded).
+// NOTE: constant where the renderer never queues (SDF_NO_BOUNCE_QUEUE, SDF_NO_PIXEL_QUEUE), so
+// that the compiler drops the queues' code.
+#ifdef SDF_NO_BOUNCE_QUEUE
+const bool gDeferBounce = false;
+#else
 bool gDeferBounce = false;
+#endif
 uint gPixelWord = 0u;
 // The pixel queue (render::Acceleration::pixelQueue, zeroed before pass 0 or 1 and before
 // pass 2): where camera rays are one a pixel in the shaded view, an invocation takes pixels
@@ -143,7 +149,11 @@ uniform int uPixelQueueCap;
 // 100 000-primitive generated scene at 192x108 short, a different few from frame to frame,
 // against none with four invocations a pixel.
 uniform int uQueueRefine;
+#ifdef SDF_NO_PIXEL_QUEUE
+const bool gPixelQueue = false;
+#else
 bool gPixelQueue = false;
+#endif
 ivec2 gPixel = ivec2(0);     // the queue's pixel that the chain traces now
 uint gQueuedSteps = 0u;      // the camera-ray steps of this invocation's queued pixels
 int gQueuedPixels = 0;
@@ -308,30 +318,34 @@ float filteredSquare(float u, float w, bool radial) {
 // mixes of the two colours by the filtered square waves (the checker's, of three axes, a
 // product: the box is the product of its axes); noise is point-sampled (its minified pixels
 // get the 2x2 grid, patternMinified).
-vec3 albedo(Material m, vec3 p, vec3 width) {
+// The two-colour patterns' wave at p (checker, stripes, rings; 1 in the first colour's cells,
+// -1 in the second's, between where filtered): the colour is mix(second, first, 0.5 + 0.5 s),
+// linear in s, so that a mean of colours is the colour of the mean wave (surfaceAlbedo).
+float patternWave(Material m, vec3 p, vec3 width) {
   float type = m.pattern.x;
-  float size = m.pattern.y;
-  vec3 u = p / size, w = width / size;
-  if (type == PATTERN_CHECKER) {
-    float s = filteredSquare(u.x, w.x, false) * filteredSquare(u.y, w.y, false) * filteredSquare(u.z, w.z, false);
-    return mix(m.colorB.rgb, m.color.rgb, 0.5 + 0.5 * s);
-  }
+  vec3 u = p / m.pattern.y, w = width / m.pattern.y;
+  if (type == PATTERN_CHECKER) return filteredSquare(u.x, w.x, false) * filteredSquare(u.y, w.y, false) * filteredSquare(u.z, w.z, false);
   if (type == PATTERN_STRIPES) {
     int axis = int(m.colorB.w);
-    return mix(m.colorB.rgb, m.color.rgb, 0.5 + 0.5 * filteredSquare(u[axis], w[axis], false));
+    return filteredSquare(u[axis], w[axis], false);
   }
-  if (type == PATTERN_RINGS) {
-    // The radius's width: the box's spread along the radial direction in the xz plane.
-    float r = length(u.xz);
-    float wr = r > 0.0 ? length(u.xz * w.xz) / r : max(w.x, w.z);
-    return mix(m.colorB.rgb, m.color.rgb, 0.5 + 0.5 * filteredSquare(r, wr, true));
-  }
+  // Rings: the radius's width, the box's spread along the radial direction in the xz plane.
+  float r = length(u.xz);
+  float wr = r > 0.0 ? length(u.xz * w.xz) / r : max(w.x, w.z);
+  return filteredSquare(r, wr, true);
+}
+
+vec3 waveColor(Material m, float s) { return mix(m.colorB.rgb, m.color.rgb, 0.5 + 0.5 * s); }
+
+vec3 albedo(Material m, vec3 p, vec3 width) {
+  float type = m.pattern.x;
   if (type == PATTERN_NOISE) {
     // Three octaves, weights 1/2, 1/4, 1/8 renormalised.
-    vec3 q = p / size;
+    vec3 q = p / m.pattern.y;
     float n = (4.0 * valueNoise(q) + 2.0 * valueNoise(2.03 * q + 17.1) + valueNoise(4.01 * q + 31.7)) / 7.0;
     return mix(m.color.rgb, m.colorB.rgb, smoothstep(0.25, 0.75, n));
   }
+  if (type == PATTERN_CHECKER || type == PATTERN_STRIPES || type == PATTERN_RINGS) return waveColor(m, patternWave(m, p, width));
   return m.color.rgb;
 }
 
@@ -382,17 +396,30 @@ bool lightUnseen(PointLight light, vec3 n, vec3 l, vec3 viewDir, Material m) {
 // footprint's quarters (centres p +- dx/4 +- dy/4, each of half dx and dy) as the 2x2 grid's
 // rays see them: one box along the axes would blur a footprint sheared across them (the floor
 // to either side of the image) more than the grid does. Noise is point-sampled.
+// SDF_PATTERN_TAPS_COLOUR (RAYMARCH_PATTERN_TAPS=colour): each tap a colour, as before
+// patternWave (an A/B measurement).
 vec3 surfaceAlbedo(Material m, vec3 p, vec3 n, bool filtered, bool bounded, vec3 dx, vec3 dy) {
   vec3 q = p - n * (1e-3 * m.pattern.y);
   if (!filtered || m.pattern.x == 0.0 || m.pattern.x == PATTERN_NOISE) return albedo(m, q, vec3(0.0));
   if (!bounded) return albedo(m, q, vec3(1e30));
   vec3 width = 0.5 * sqrt(dx * dx + dy * dy);
+#ifdef SDF_PATTERN_TAPS_COLOUR
   vec3 sum = vec3(0.0);
   for (int i = 0; i < 4; ++i) {
     vec2 o = vec2(i & 1, i >> 1) * 0.5 - 0.25;
     sum += albedo(m, q + o.x * dx + o.y * dy, width);
   }
   return 0.25 * sum;
+#else
+  // The mean of the four boxes' waves, then one colour (the taps hold a number each, not a
+  // colour and the material's).
+  float sum = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    vec2 o = vec2(i & 1, i >> 1) * 0.5 - 0.25;
+    sum += patternWave(m, q + o.x * dx + o.y * dy, width);
+  }
+  return waveColor(m, 0.25 * sum);
+#endif
 }
 
 // The pattern filter's width of this invocation's camera rays, in pixels: each ray's share of
@@ -1409,8 +1436,12 @@ void main() {
     gSampleSpacing = samples == 4 || PASS == 2 ? 0.5 : 1.0;
 #endif
     bool single = samples == 1 && (PASS == 0 || PASS == 1) && uDebugView == VIEW_SHADED;
+#ifndef SDF_NO_BOUNCE_QUEUE
     gDeferBounce = uDeferBounces == 1 && single;
+#endif
+#ifndef SDF_NO_PIXEL_QUEUE
     gPixelQueue = uPixelQueue == 1 && (single || (PASS == 2 && uQueueRefine == 1) || PASS == 5);
+#endif
     gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
     if (gPixelQueue) {
       gQueueSamples = PASS == 2 ? 4 : 1;

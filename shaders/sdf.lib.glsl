@@ -897,7 +897,9 @@ float memberDistance(uvec2 range, vec3 pWorld, float ceiling, out uint word) {
 // 56.2, 83.7, 83.7 ms, the same work. Each entry is 128 bytes of a work group's shared memory,
 // and the frame depends on that size by steps of the driver's (it chooses how much of the
 // SM's 256 KiB is shared memory, the rest L1): a pad of 2 KiB made the 10 000 58% slower.
+#ifndef GRID_BVH_STACK  // RAYMARCH_GRID_BVH_STACK=N sets it (a probe)
 #define GRID_BVH_STACK 28
+#endif
 // The BVH's node stack: in shared memory beside the scene walk's (SDF_SHARED_STACK, the same
 // layout), else a per-invocation array.
 #ifdef SDF_SHARED_STACK

@@ -691,6 +691,20 @@ TEST(Acceleration, TheQueuesKeepTheImage) {
     }
     EXPECT_EQ(renderQueued(*s, {.bounceLimit = 40}).color, inPlace.color);
     EXPECT_EQ(renderQueued(*s, {.queueRefine = false}).color, inPlace.color) << "llvmpipe's queue";
+    // Both queues off by their switches, as a GPU's defaults: their code is not in the
+    // renderer's programs (SDF_NO_BOUNCE_QUEUE, SDF_NO_PIXEL_QUEUE), and the frame is the same.
+    setenv("RAYMARCH_BOUNCE_QUEUE", "off", 1);
+    setenv("RAYMARCH_PIXEL_QUEUE", "off", 1);
+    render::Renderer without(test::glContext().info());
+    unsetenv("RAYMARCH_BOUNCE_QUEUE");
+    unsetenv("RAYMARCH_PIXEL_QUEUE");
+    without.resize(64, 36);
+    without.uploadScene(*s, 1.0);
+    without.render({s->camera, s->sky, s->settings});
+    EXPECT_FALSE(without.bounceQueueAvailable());
+    EXPECT_FALSE(without.pixelQueueAvailable());
+    EXPECT_EQ(without.readColor(), inPlace.color) << "the queues' code left out";
+    EXPECT_EQ(without.lastStats().meanEvaluationsPerPixel, inPlace.stats.meanEvaluationsPerPixel);
   }
 }
 

@@ -120,6 +120,17 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // RAYMARCH_PATTERN_FILTER=off: surface patterns point-sampled, and edge-adaptive AA refines
   // their edges and minified pixels as before they were filtered (an A/B measurement).
   if (envIs("RAYMARCH_PATTERN_FILTER", "off")) defines += "#define SDF_NO_PATTERN_FILTER\n";
+  // RAYMARCH_PATTERN_TAPS=colour: each of the pattern filter's four taps the pattern's colour,
+  // not its wave (an A/B measurement; the same image within rounding).
+  if (envIs("RAYMARCH_PATTERN_TAPS", "colour")) defines += "#define SDF_PATTERN_TAPS_COLOUR\n";
+  // RAYMARCH_NV_OPTION=TEXT: "#pragma optionNV(TEXT)" in the program (NVIDIA's compiler
+  // options, such as "unroll none" or "inline none"; other drivers ignore the pragma). A probe.
+  if (const char* text = std::getenv("RAYMARCH_NV_OPTION"); text && *text)
+    defines += std::string("#pragma optionNV(") + text + ")\n";
+  // RAYMARCH_GRID_BVH_STACK=N: the soft-shadow BVH's stack N entries deep (a probe of the
+  // shared memory a group; a ray that would go deeper takes the box's bound, safe).
+  if (const char* text = std::getenv("RAYMARCH_GRID_BVH_STACK"); text && std::atoi(text) >= 4 && std::atoi(text) <= 64)
+    defines += "#define GRID_BVH_STACK " + std::to_string(std::atoi(text)) + "\n";
   // RAYMARCH_RESIDENCY=on: each work group counts itself on its SM while it runs (where the
   // driver has GL_NV_shader_thread_group), so that residency() reads how many ran at once.
   residencyOn_ = envIs("RAYMARCH_RESIDENCY", "on");
@@ -128,7 +139,6 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // (fewer groups an SM); the frame's time against the pad tells how many fit without it.
   if (const char* text = std::getenv("RAYMARCH_SHARED_PAD"); text && std::atoi(text) >= 4)
     defines += "#define SDF_SHARED_PAD " + std::to_string(std::atoi(text) / 4) + "\n";
-  defines_ = defines;
   // RAYMARCH_UMBRA_EXIT=off, RAYMARCH_PLANE_MARCH=off, RAYMARCH_LIGHT_EXIT=off: the
   // accelerated frames without that part (A/B measurements of the grid's frames, which bench
   // --parts does not split; the same image).
@@ -148,6 +158,14 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   passProgramsOn_ = driver.passPrograms;
   bounceQueueOff_ = !driver.bounceQueue;
   pixelQueueOff_ = !driver.pixelQueue;
+  // A queue that this renderer never takes is not in its programs either: its code in the
+  // loop, though never run, held registers of every pass (RAYMARCH_QUEUE_CODE=keep keeps it,
+  // an A/B measurement).
+  if (!envIs("RAYMARCH_QUEUE_CODE", "keep")) {
+    if (bounceQueueOff_) defines += "#define SDF_NO_BOUNCE_QUEUE\n";
+    if (pixelQueueOff_) defines += "#define SDF_NO_PIXEL_QUEUE\n";
+  }
+  defines_ = defines;
   // NOTE: the program is compiled by the first uploadScene (or render), with the scene's
   // code: a compile of this size takes seconds on llvmpipe, so never compile one twice.
   glCreateBuffers(kBufferCount, buffers_);

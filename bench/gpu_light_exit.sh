@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The light exit's cost (2026-12-25, twenty-third session): the frame's time with the default
+# (the test at each shadow ray's start and again past each box its way crosses),
+# RAYMARCH_LIGHT_EXIT=once (at the start only) and =off. The reference scene at 1920x1080 and
+# 3840x2160 (AA, 2 bounces), the gallery, showcase and csg (AA), the generated 10 000 (AA
+# off). Two rounds, each case its own process (bench/device_cases.sh). Packs into $1/res.tgz.
+# NOTE: =once was a switch of the build that ran (2026-12-25), taken out after it (slower than
+# the default on five of the six scenes); with this build it runs the default.
+#
+#   bash bench/gpu_light_exit.sh "$OUT" [.gpu/raymarch]
+set -uo pipefail
+out="${1:-light-exit-out}"
+bin="${2:-.gpu/raymarch}"
+frames="${FRAMES:-9}"
+warm="${WARM_UP:-1}"
+rounds="${ROUNDS:-2}"
+work=/tmp/light_exit_res
+source "$(dirname "$0")/device_cases.sh"
+for round in $(seq "$rounds"); do
+  for v in X=1 RAYMARCH_LIGHT_EXIT=once RAYMARCH_LIGHT_EXIT=off; do
+    tag=${v//=/_}_$round
+    bench "thesis_1080_$tag" "$v" scenes/thesis.json --time 1 --aa on --bounces 2 --size 1920x1080 \
+      --frames "$frames" --naive-frames 0 --warm-up "$warm"
+    bench "thesis_4k_$tag" "$v" scenes/thesis.json --time 1 --aa on --bounces 2 --size 3840x2160 \
+      --frames "$frames" --naive-frames 0 --warm-up "$warm"
+    for s in gallery showcase csg; do
+      bench "${s}_$tag" "$v" "scenes/$s.json" --size 1920x1080 --aa on --frames "$frames" --naive-frames 0 \
+        --warm-up "$warm"
+    done
+    bench "generated_10000_$tag" "$v" "$scenes/generated_10000.json" --size 1920x1080 --aa off \
+      --frames "$frames" --naive-frames 0 --warm-up "$warm"
+  done
+done

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The filtered patterns' registers and the light exit's cost (2026-12-25, twenty-third
+# session): with RAYMARCH_RESIDENCY=on, the frame's time and the work groups an SM runs at
+# once for each way of the pattern filter's four taps (the default: each tap the pattern's
+# wave, one colour from their mean; RAYMARCH_PATTERN_TAPS=colour: each tap a colour, as
+# before; =loop: the taps a loop of a uniform count), the filter off (the bound), NVIDIA's
+# compiler options "unroll none" and "inline none", and the light exit off. The reference
+# scene at 1920x1080 and 3840x2160 (AA, 2 bounces), the gallery, showcase and csg scenes at
+# 1920x1080 (AA), the generated 10 000 (AA off). Two rounds, each case its own process
+# (bench/device_cases.sh). Packs into $1/res.tgz. CASES="A=1 B=2": those switches instead (no
+# spaces in a value); GALLERY=0 leaves out the gallery, showcase and csg.
+# NOTE: =loop was a switch of the build that ran (2026-12-25), taken out after it: no change.
+# With this build it runs the default.
+#
+#   bash bench/gpu_pattern_taps.sh "$OUT" [.gpu/raymarch]
+set -uo pipefail
+out="${1:-pattern-taps-out}"
+bin="${2:-.gpu/raymarch}"
+frames="${FRAMES:-9}"
+warm="${WARM_UP:-1}"
+rounds="${ROUNDS:-2}"
+work=/tmp/pattern_taps_res
+export RAYMARCH_RESIDENCY=on
+source "$(dirname "$0")/device_cases.sh"
+cases=(X=1 RAYMARCH_PATTERN_TAPS=colour RAYMARCH_PATTERN_TAPS=loop RAYMARCH_PATTERN_FILTER=off
+       "RAYMARCH_NV_OPTION=unroll none" "RAYMARCH_NV_OPTION=inline none" RAYMARCH_LIGHT_EXIT=off)
+[ -n "${CASES:-}" ] && read -ra cases <<<"$CASES"
+for round in $(seq "$rounds"); do
+  for v in "${cases[@]}"; do
+    tag=${v//=/_}
+    tag=${tag// /_}_$round
+    bench "thesis_1080_$tag" "$v" scenes/thesis.json --time 1 --aa on --bounces 2 --size 1920x1080 \
+      --frames "$frames" --naive-frames 0 --warm-up "$warm"
+    bench "thesis_4k_$tag" "$v" scenes/thesis.json --time 1 --aa on --bounces 2 --size 3840x2160 \
+      --frames "$frames" --naive-frames 0 --warm-up "$warm"
+    bench "generated_10000_$tag" "$v" "$scenes/generated_10000.json" --size 1920x1080 --aa off \
+      --frames "$frames" --naive-frames 0 --warm-up "$warm"
+  done
+  [ "${GALLERY:-1}" = 0 ] && continue
+  for v in X=1 RAYMARCH_LIGHT_EXIT=off; do
+    for s in gallery showcase csg; do
+      bench "${s}_${v//=/_}_$round" "$v" "scenes/$s.json" --size 1920x1080 --aa on --frames "$frames" \
+        --naive-frames 0 --warm-up "$warm"
+    done
+  done
+done
