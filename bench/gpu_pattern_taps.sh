@@ -9,8 +9,8 @@
 # 1920x1080 (AA), the generated 10 000 (AA off). Two rounds, each case its own process
 # (bench/device_cases.sh). Packs into $1/res.tgz. CASES="A=1 B=2": those switches instead (no
 # spaces in a value); GALLERY=0 leaves out the gallery, showcase and csg.
-# NOTE: =loop was a switch of the build that ran (2026-12-25), taken out after it: no change.
-# With this build it runs the default.
+# NOTE: =loop and =colour were switches of the build that ran (2026-12-25, in d9e1ae7), taken
+# out after it (=loop: no change; =colour: slower). With a later build they run the default.
 #
 #   bash bench/gpu_pattern_taps.sh "$OUT" [.gpu/raymarch]
 set -uo pipefail

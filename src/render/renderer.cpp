@@ -120,9 +120,6 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // RAYMARCH_PATTERN_FILTER=off: surface patterns point-sampled, and edge-adaptive AA refines
   // their edges and minified pixels as before they were filtered (an A/B measurement).
   if (envIs("RAYMARCH_PATTERN_FILTER", "off")) defines += "#define SDF_NO_PATTERN_FILTER\n";
-  // RAYMARCH_PATTERN_TAPS=colour: each of the pattern filter's four taps the pattern's colour,
-  // not its wave (an A/B measurement; the same image within rounding).
-  if (envIs("RAYMARCH_PATTERN_TAPS", "colour")) defines += "#define SDF_PATTERN_TAPS_COLOUR\n";
   // RAYMARCH_NV_OPTION=TEXT: "#pragma optionNV(TEXT)" in the program (NVIDIA's compiler
   // options, such as "unroll none" or "inline none"; other drivers ignore the pragma). A probe.
   if (const char* text = std::getenv("RAYMARCH_NV_OPTION"); text && *text)
@@ -145,6 +142,9 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   umbraExitOff_ = envIs("RAYMARCH_UMBRA_EXIT", "off");
   planeMarchOff_ = envIs("RAYMARCH_PLANE_MARCH", "off");
   lightExitOff_ = envIs("RAYMARCH_LIGHT_EXIT", "off");
+  // RAYMARCH_LIGHT_EXIT=in-step: the light exit's retries inside the steps' loop, not at the
+  // next turn (an A/B measurement; the same test points, image and counts).
+  if (envIs("RAYMARCH_LIGHT_EXIT", "in-step")) defines += "#define SDF_EXIT_IN_STEP\n";
   // RAYMARCH_FOOTPRINT=SHARE: the footprint hit test's share of a sample in place of the
   // scene's hitFootprint (0: the scene's hitEpsilon alone, as the naive mode), for measurements.
   if (const char* text = std::getenv("RAYMARCH_FOOTPRINT")) {
@@ -159,8 +159,10 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   bounceQueueOff_ = !driver.bounceQueue;
   pixelQueueOff_ = !driver.pixelQueue;
   // A queue that this renderer never takes is not in its programs either: its code in the
-  // loop, though never run, held registers of every pass (RAYMARCH_QUEUE_CODE=keep keeps it,
-  // an A/B measurement).
+  // loop, though never run, held registers. Measured on an H100 (2026-12-25,
+  // bench/gpu_queue_code.sh): the primary pass ran 16 work groups an SM instead of 10, the
+  // reference frame took 1.37 ms against 1.74 (3840x2160: 3.65 against 4.91), the generated
+  // 10 000 33.4 against 34.4 ms. RAYMARCH_QUEUE_CODE=keep keeps the code (an A/B measurement).
   if (!envIs("RAYMARCH_QUEUE_CODE", "keep")) {
     if (bounceQueueOff_) defines += "#define SDF_NO_BOUNCE_QUEUE\n";
     if (pixelQueueOff_) defines += "#define SDF_NO_PIXEL_QUEUE\n";
