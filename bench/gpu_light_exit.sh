@@ -6,6 +6,8 @@
 # off). Two rounds, each case its own process (bench/device_cases.sh). Packs into $1/res.tgz.
 # NOTE: =once was a switch of the build that ran (2026-12-25), taken out after it (slower than
 # the default on five of the six scenes); with this build it runs the default.
+# CASES="X=1 RAYMARCH_LIGHT_EXIT=in-step RAYMARCH_LIGHT_EXIT=off": other switches (the second
+# run of 2026-12-25: the retries inside the steps' loop).
 #
 #   bash bench/gpu_light_exit.sh "$OUT" [.gpu/raymarch]
 set -uo pipefail
@@ -17,7 +19,7 @@ rounds="${ROUNDS:-2}"
 work=/tmp/light_exit_res
 source "$(dirname "$0")/device_cases.sh"
 for round in $(seq "$rounds"); do
-  for v in X=1 RAYMARCH_LIGHT_EXIT=once RAYMARCH_LIGHT_EXIT=off; do
+  for v in ${CASES:-X=1 RAYMARCH_LIGHT_EXIT=once RAYMARCH_LIGHT_EXIT=off}; do
     tag=${v//=/_}_$round
     bench "thesis_1080_$tag" "$v" scenes/thesis.json --time 1 --aa on --bounces 2 --size 1920x1080 \
       --frames "$frames" --naive-frames 0 --warm-up "$warm"

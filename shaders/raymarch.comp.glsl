@@ -396,30 +396,20 @@ bool lightUnseen(PointLight light, vec3 n, vec3 l, vec3 viewDir, Material m) {
 // footprint's quarters (centres p +- dx/4 +- dy/4, each of half dx and dy) as the 2x2 grid's
 // rays see them: one box along the axes would blur a footprint sheared across them (the floor
 // to either side of the image) more than the grid does. Noise is point-sampled.
-// SDF_PATTERN_TAPS_COLOUR (RAYMARCH_PATTERN_TAPS=colour): each tap a colour, as before
-// patternWave (an A/B measurement).
 vec3 surfaceAlbedo(Material m, vec3 p, vec3 n, bool filtered, bool bounded, vec3 dx, vec3 dy) {
   vec3 q = p - n * (1e-3 * m.pattern.y);
   if (!filtered || m.pattern.x == 0.0 || m.pattern.x == PATTERN_NOISE) return albedo(m, q, vec3(0.0));
   if (!bounded) return albedo(m, q, vec3(1e30));
   vec3 width = 0.5 * sqrt(dx * dx + dy * dy);
-#ifdef SDF_PATTERN_TAPS_COLOUR
-  vec3 sum = vec3(0.0);
-  for (int i = 0; i < 4; ++i) {
-    vec2 o = vec2(i & 1, i >> 1) * 0.5 - 0.25;
-    sum += albedo(m, q + o.x * dx + o.y * dy, width);
-  }
-  return 0.25 * sum;
-#else
-  // The mean of the four boxes' waves, then one colour (the taps hold a number each, not a
-  // colour and the material's).
+  // The mean of the four boxes' waves, then one colour: each tap holds a number, not a colour
+  // (measured on an H100, 2026-12-25: the reference frame 1.9% faster at 3840x2160 than with
+  // a colour a tap, bench/results/h100-2026-12-25-pattern-taps-2).
   float sum = 0.0;
   for (int i = 0; i < 4; ++i) {
     vec2 o = vec2(i & 1, i >> 1) * 0.5 - 0.25;
     sum += patternWave(m, q + o.x * dx + o.y * dy, width);
   }
   return waveColor(m, 0.25 * sum);
-#endif
 }
 
 // The pattern filter's width of this invocation's camera rays, in pixels: each ray's share of
@@ -1052,12 +1042,29 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
             shadow = max(res, uUmbra);
           }
         }
+#if defined(SDF_PLANE_MARCH) && defined(SDF_EXIT_IN_STEP)
+        // The light exit's retry here, right after the step that reached it (where the turn
+        // after it would test), so that the SIMD group's steps go on (STEP_AGAIN).
+        if (!ended && shadowT >= exitRetry) {
+          float retry;
+          if (lightInTheClear(p + n * uShadowOffset, shadowDir, shadowT, lightDistance, res, retry)) {
+            ended = true;
+            shadow = max(res, uUmbra);
+          } else {
+            exitRetry = retry;
+          }
+        }
+#endif
         if (ended) {
           lightShadow = shadow;
           phase = PHASE_LIGHT_END;
         }
       }
+#ifdef SDF_EXIT_IN_STEP
+    } while (STEP_AGAIN((phase == PHASE_MARCH || phase == PHASE_NORMAL || phase == PHASE_SHADOW) && !planeTestDue(phase, t, shadowT, planeRetry, shadowRetry, 3.0e38)));
+#else
     } while (STEP_AGAIN((phase == PHASE_MARCH || phase == PHASE_NORMAL || phase == PHASE_SHADOW) && !planeTestDue(phase, t, shadowT, planeRetry, shadowRetry, exitRetry)));
+#endif
   }
   gChainCut = true;  // the loop above ends by a return, unless the driver cut it short
   return color;
