@@ -969,6 +969,43 @@ TEST(Acceleration, TheLightExitKeepsTheShadowsWithFewerEvaluations) {
   }
 }
 
+// RAYMARCH_LIGHT_EXIT=in-step (SDF_EXIT_IN_STEP) tests the light exit's retries inside the
+// steps' loop, right after the step that reaches them, instead of at the next turn of
+// radiance's loop: the same test points, so the same image, surface and work to the last
+// count, with the scene's own AA (the primary and refine passes) and bounces: the compiled
+// walk, the gallery's, the members' grid, hard shadows.
+TEST(Acceleration, TheLightExitsRetriesInTheStepsLoopKeepTheFrame) {
+  scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  thesis.settings.bounces = 2;
+  scene::Scene gallery = scene::loadScene(test::sourcePath("scenes/gallery.json"));
+  scene::Scene showcase = scene::loadScene(test::sourcePath("scenes/showcase.json"));
+  showcase.settings.shadows = render::ShadowMode::Hard;
+  const scene::Scene generated = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  setenv("RAYMARCH_LIGHT_EXIT", "in-step", 1);
+  render::Renderer inStep(test::glContext().info());
+  unsetenv("RAYMARCH_LIGHT_EXIT");
+  render::Renderer& plain = test::renderer();
+  plain.setAcceleration(render::Acceleration{});
+  for (const scene::Scene* s : std::initializer_list<const scene::Scene*>{&thesis, &gallery, &showcase, &generated}) {
+    Rendered frames[2];
+    for (int k = 0; k < 2; ++k) {
+      render::Renderer& r = k == 0 ? plain : inStep;
+      r.resize(96, 54);
+      r.uploadScene(*s, 1.0);
+      r.render({s->camera, s->sky, s->settings});
+      frames[k] = {r.readColor(), r.readSurface(), r.lastStats()};
+    }
+    EXPECT_EQ(frames[1].color, frames[0].color);
+    EXPECT_EQ(frames[1].surface, frames[0].surface);
+    EXPECT_EQ(frames[1].stats.meanStepsPerPixel, frames[0].stats.meanStepsPerPixel);
+    EXPECT_EQ(frames[1].stats.meanEvaluationsPerPixel, frames[0].stats.meanEvaluationsPerPixel);
+    EXPECT_EQ(frames[1].stats.meanPrimitivesPerPixel, frames[0].stats.meanPrimitivesPerPixel);
+    EXPECT_EQ(frames[1].stats.refinedPixels, frames[0].stats.refinedPixels);
+    EXPECT_TRUE(inStep.groundPlane().found);
+  }
+  plain.resize(97, 54);  // the next test's size anew
+}
+
 // GpuMember::slack and stretch in closed form: exact distances 0 and 1, a blend its radius
 // (world units), an ellipsoid r_max / r_min and r_max - r_min (padded) or, flat, 1 and r_max
 // (its ball's bound, which then grows a box less), a bound that may be far
