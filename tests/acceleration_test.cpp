@@ -245,10 +245,8 @@ TEST(Acceleration, FilteredPatternsNeedNoRefineWhereMinified) {
   EXPECT_EQ(fast.stats.refinedPixels, 0.0);
   EXPECT_EQ(mean.stats.refinedPixels, 0.0);
 
-  setenv("RAYMARCH_PATTERN_FILTER", "off", 1);
-  render::Renderer pointSampled(test::glContext().info());
-  unsetenv("RAYMARCH_PATTERN_FILTER");
-  const Rendered naivePoints = frame(pointSampled, checker, false), fastPoints = frame(pointSampled, checker, true);
+  const auto pointSampled = test::rendererWith({{"RAYMARCH_PATTERN_FILTER", "off"}});
+  const Rendered naivePoints = frame(*pointSampled, checker, false), fastPoints = frame(*pointSampled, checker, true);
   std::set<int> levels;
   for (size_t i = 0; i < naivePoints.color.size(); i += 4) levels.insert(static_cast<int>(naivePoints.color[i] * 255.0f));
   EXPECT_GE(levels.size(), 3u) << "the grid mixes the two colours in different shares";
@@ -264,7 +262,7 @@ TEST(Acceleration, FilteredPatternsNeedNoRefineWhereMinified) {
   // point-sampled, every edge pixel refines.
   const scene::Scene large = floor(R"("pattern": {"type": "checker", "size": 1.5, "colors": [[1, 0, 0], [0, 0, 1]]})");
   EXPECT_EQ(frame(test::renderer(), large, true).stats.refinedPixels, 0.0);
-  EXPECT_GT(frame(pointSampled, large, true).stats.refinedPixels, 40.0 * 40.0 / 4.0);
+  EXPECT_GT(frame(*pointSampled, large, true).stats.refinedPixels, 40.0 * 40.0 / 4.0);
   // Black and white under the light's highlight: the demodulated light is the white cell's
   // light on the mean albedo plus the highlight, which the albedo does not scale; on a black
   // cell too (no light on it to divide by).
@@ -274,7 +272,7 @@ TEST(Acceleration, FilteredPatternsNeedNoRefineWhereMinified) {
       "render": {"aa": true, "bounces": 0, "shadows": "hard"},
       "scene": {"type": "plane", "material": "m"}})", "highlit.json");
   EXPECT_EQ(frame(test::renderer(), highlit, true).stats.refinedPixels, 0.0);
-  EXPECT_GT(frame(pointSampled, highlit, true).stats.refinedPixels, 40.0 * 40.0 / 4.0);
+  EXPECT_GT(frame(*pointSampled, highlit, true).stats.refinedPixels, 40.0 * 40.0 / 4.0);
 }
 
 // The interpreter's two stack layouts (shared memory, the default; a local array with
@@ -285,23 +283,21 @@ TEST(Acceleration, LocalAndSharedStacksGiveTheSameImage) {
   interpreter.compiledWalk = false;  // the compiled walk keeps no stack
   interpreter.gridLarge = false;
   const Rendered shared = renderWith(s, interpreter, 48, 32);
-  setenv("RAYMARCH_SCENE_STACK", "local", 1);
-  render::Renderer local(test::glContext().info());
-  unsetenv("RAYMARCH_SCENE_STACK");
-  local.setAcceleration(interpreter);
-  local.resize(48, 32);
-  local.uploadScene(s, 0.0);
-  EXPECT_FALSE(local.walkCompiled());
+  const auto local = test::rendererWith({{"RAYMARCH_SCENE_STACK", "local"}});
+  local->setAcceleration(interpreter);
+  local->resize(48, 32);
+  local->uploadScene(s, 0.0);
+  EXPECT_FALSE(local->walkCompiled());
   render::RenderSettings settings = s.settings;
   settings.supersample = false;
-  local.render({s.camera, s.sky, settings});
-  const std::vector<float> color = local.readColor();
+  local->render({s.camera, s.sky, settings});
+  const std::vector<float> color = local->readColor();
   ASSERT_EQ(color.size(), shared.color.size());
   float largest = 0.0f;
   for (size_t i = 0; i < color.size(); ++i) largest = std::max(largest, std::abs(color[i] - shared.color[i]));
   EXPECT_LT(largest, 1e-5f);
   EXPECT_GT(shared.stats.meanPrimitivesPerPixel, 0.0);
-  EXPECT_EQ(local.lastStats().meanPrimitivesPerPixel, shared.stats.meanPrimitivesPerPixel);
+  EXPECT_EQ(local->lastStats().meanPrimitivesPerPixel, shared.stats.meanPrimitivesPerPixel);
 }
 
 // radiance's loop takes a SIMD group's steps together (the vote, the default) or one a turn
@@ -325,10 +321,8 @@ TEST(Acceleration, StepsTakenTogetherOrOneATurnGiveTheSameImage) {
   };
   std::vector<float> together, oneATurn;
   const render::FrameStats a = frame(test::renderer(), together);
-  setenv("RAYMARCH_STEP_VOTE", "off", 1);
-  render::Renderer unvoted(test::glContext().info());
-  unsetenv("RAYMARCH_STEP_VOTE");
-  const render::FrameStats b = frame(unvoted, oneATurn);
+  const auto unvoted = test::rendererWith({{"RAYMARCH_STEP_VOTE", "off"}});
+  const render::FrameStats b = frame(*unvoted, oneATurn);
   test::renderer().setAccelerated(true);
   ASSERT_EQ(together.size(), oneATurn.size());
   float largest = 0.0f;
@@ -350,9 +344,8 @@ TEST(Acceleration, GuardAndBranchVotesKeepTheImage) {
   render::RenderSettings settings = s.settings;
   settings.supersample = false;
   auto frame = [&](const char* name, const char* value, std::vector<float>& color) {
-    if (name) setenv(name, value, 1);
-    render::Renderer r(test::glContext().info());
-    if (name) unsetenv(name);
+    const auto made = name ? test::rendererWith({{name, value}}) : test::rendererWith({});
+    render::Renderer& r = *made;
     render::Acceleration treeWalk = test::exact();
     treeWalk.gridLarge = false;
     r.setAcceleration(treeWalk);
@@ -676,6 +669,9 @@ TEST(Acceleration, TheQueuesKeepTheImage) {
   scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   thesis.settings.bounces = 2;
   thesis.settings.supersample = true;
+  // Both queues off by their switches, as a GPU's defaults: their code is not in this
+  // renderer's programs (SDF_NO_BOUNCE_QUEUE, SDF_NO_PIXEL_QUEUE).
+  const auto without = test::rendererWith({{"RAYMARCH_BOUNCE_QUEUE", "off"}, {"RAYMARCH_PIXEL_QUEUE", "off"}});
   for (const scene::Scene* s : {&small, &large, &thesis}) {
     const Rendered inPlace = renderQueued(*s, {.bounces = false, .pixels = false});
     EXPECT_EQ(inPlace.stats.cutPixels, 0.0);
@@ -691,20 +687,14 @@ TEST(Acceleration, TheQueuesKeepTheImage) {
     }
     EXPECT_EQ(renderQueued(*s, {.bounceLimit = 40}).color, inPlace.color);
     EXPECT_EQ(renderQueued(*s, {.queueRefine = false}).color, inPlace.color) << "llvmpipe's queue";
-    // Both queues off by their switches, as a GPU's defaults: their code is not in the
-    // renderer's programs (SDF_NO_BOUNCE_QUEUE, SDF_NO_PIXEL_QUEUE), and the frame is the same.
-    setenv("RAYMARCH_BOUNCE_QUEUE", "off", 1);
-    setenv("RAYMARCH_PIXEL_QUEUE", "off", 1);
-    render::Renderer without(test::glContext().info());
-    unsetenv("RAYMARCH_BOUNCE_QUEUE");
-    unsetenv("RAYMARCH_PIXEL_QUEUE");
-    without.resize(64, 36);
-    without.uploadScene(*s, 1.0);
-    without.render({s->camera, s->sky, s->settings});
-    EXPECT_FALSE(without.bounceQueueAvailable());
-    EXPECT_FALSE(without.pixelQueueAvailable());
-    EXPECT_EQ(without.readColor(), inPlace.color) << "the queues' code left out";
-    EXPECT_EQ(without.lastStats().meanEvaluationsPerPixel, inPlace.stats.meanEvaluationsPerPixel);
+    // The frame without the queues' code is the same.
+    without->resize(64, 36);
+    without->uploadScene(*s, 1.0);
+    without->render({s->camera, s->sky, s->settings});
+    EXPECT_FALSE(without->bounceQueueAvailable());
+    EXPECT_FALSE(without->pixelQueueAvailable());
+    EXPECT_EQ(without->readColor(), inPlace.color) << "the queues' code left out";
+    EXPECT_EQ(without->lastStats().meanEvaluationsPerPixel, inPlace.stats.meanEvaluationsPerPixel);
   }
 }
 
@@ -981,15 +971,13 @@ TEST(Acceleration, TheLightExitsRetriesInTheStepsLoopKeepTheFrame) {
   scene::Scene showcase = scene::loadScene(test::sourcePath("scenes/showcase.json"));
   showcase.settings.shadows = render::ShadowMode::Hard;
   const scene::Scene generated = scene::parseScene(scene::generateScene(300, 4), "generated.json");
-  setenv("RAYMARCH_LIGHT_EXIT", "in-step", 1);
-  render::Renderer inStep(test::glContext().info());
-  unsetenv("RAYMARCH_LIGHT_EXIT");
+  const auto inStep = test::rendererWith({{"RAYMARCH_LIGHT_EXIT", "in-step"}});
   render::Renderer& plain = test::renderer();
   plain.setAcceleration(render::Acceleration{});
   for (const scene::Scene* s : std::initializer_list<const scene::Scene*>{&thesis, &gallery, &showcase, &generated}) {
     Rendered frames[2];
     for (int k = 0; k < 2; ++k) {
-      render::Renderer& r = k == 0 ? plain : inStep;
+      render::Renderer& r = k == 0 ? plain : *inStep;
       r.resize(96, 54);
       r.uploadScene(*s, 1.0);
       r.render({s->camera, s->sky, s->settings});
@@ -1001,7 +989,7 @@ TEST(Acceleration, TheLightExitsRetriesInTheStepsLoopKeepTheFrame) {
     EXPECT_EQ(frames[1].stats.meanEvaluationsPerPixel, frames[0].stats.meanEvaluationsPerPixel);
     EXPECT_EQ(frames[1].stats.meanPrimitivesPerPixel, frames[0].stats.meanPrimitivesPerPixel);
     EXPECT_EQ(frames[1].stats.refinedPixels, frames[0].stats.refinedPixels);
-    EXPECT_TRUE(inStep.groundPlane().found);
+    EXPECT_TRUE(inStep->groundPlane().found);
   }
   plain.resize(97, 54);  // the next test's size anew
 }
@@ -1352,9 +1340,8 @@ TEST(Acceleration, DriverDefaultsAndTheirSwitches) {
   scene::Scene s = scene::parseScene(scene::generateScene(48, 3), "generated.json");
   s.settings.supersample = false;
   auto made = [&](const char* name, const char* value) {
-    if (name) setenv(name, value, 1);
-    render::Renderer r(info);
-    if (name) unsetenv(name);
+    const auto renderer = name ? test::rendererWith({{name, value}}) : test::rendererWith({});
+    render::Renderer& r = *renderer;
     r.resize(32, 18);
     r.uploadScene(s, 1.0);
     r.render({s.camera, s.sky, s.settings});

@@ -194,9 +194,8 @@ TEST(Renderer, PassTimesAreReadForEveryPass) {
 std::vector<render::FrameStats> statsOfFrames(const char* name, const char* value) {
   const scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
   const scene::Scene sphere = scene::loadScene(test::sourcePath("scenes/sphere.json"));
-  setenv(name, value, 1);
-  render::Renderer r(test::glContext().info());
-  unsetenv(name);
+  const auto made = test::rendererWith({{name, value}});
+  render::Renderer& r = *made;
   r.resize(40, 30);
   std::vector<render::FrameStats> out;
   for (const scene::Scene* s : {&thesis, &sphere, &thesis}) {
@@ -253,9 +252,8 @@ TEST(Renderer, TheOccupancyProbesKeepTheFrame) {
   expectSameStats(plain, statsOfFrames("RAYMARCH_RESIDENCY", "on"));
 
   const scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
-  setenv("RAYMARCH_RESIDENCY", "on", 1);
-  render::Renderer r(test::glContext().info());
-  unsetenv("RAYMARCH_RESIDENCY");
+  const auto probed = test::rendererWith({{"RAYMARCH_RESIDENCY", "on"}});
+  render::Renderer& r = *probed;
   r.resize(40, 30);
   r.uploadScene(thesis, 1.0);
   r.render({thesis.camera, thesis.sky, thesis.settings});

@@ -17,6 +17,14 @@ render::Renderer& renderer() {
   return instance;
 }
 
+std::unique_ptr<render::Renderer> rendererWith(
+    std::initializer_list<std::pair<const char*, const char*>> environment) {
+  for (const auto& [name, value] : environment) setenv(name, value, 1);
+  auto made = std::make_unique<render::Renderer>(glContext().info());
+  for (const auto& [name, value] : environment) unsetenv(name);
+  return made;
+}
+
 render::Acceleration exact(render::Acceleration a) {
   a.footprintHit = false;
   return a;

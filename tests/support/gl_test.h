@@ -5,7 +5,9 @@
 //   EXPECT_GT(frame.surface[3], 0.0f);  // first pixel's ray distance
 #pragma once
 
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gpu/context.h"
@@ -43,6 +45,11 @@ struct ExactHits {
   ExactHits(const ExactHits&) = delete;
   ExactHits& operator=(const ExactHits&) = delete;
 };
+
+// A renderer of its own, made with these environment variables set (the switches that a
+// renderer reads at its construction, such as {"RAYMARCH_STEP_VOTE", "off"}), unset again after.
+std::unique_ptr<render::Renderer> rendererWith(
+    std::initializer_list<std::pair<const char*, const char*>> environment);
 
 std::string sourcePath(const std::string& relative);  // inside the source tree
 std::string outputPath(const std::string& name);      // inside build/.../tests/output
