@@ -29,10 +29,10 @@ layout(rgba32f, binding = 0) uniform writeonly image2D uColor;
 // the refine pass.
 layout(rgba32f, binding = 1) uniform image2D uSurface;
 // Edge-adaptive anti-aliasing (render::Renderer, accelerated mode): the primary pass writes
-// one centre ray's colour (gamma-encoded) and object id + 1 (0: a miss; negative where
-// its surface pattern is minified) here, the refine pass
-// reads it and traces the 2x2 grid only where a pixel differs from a neighbour.
-layout(rgba32f, binding = 2) uniform image2D uPrimary;
+// one centre ray's sample here, all that the refine list compares in one texel (packPrimary),
+// the refine list reads it and the refine pass traces the 2x2 grid only where a pixel differs
+// from a neighbour.
+layout(rgba32ui, binding = 2) uniform uimage2D uPrimary;
 // Accelerated: the cone pre-pass's safe starting distance of each tile's camera rays (pass 3
 // writes it, one invocation a tile). Tiles are CONE_TILE x CONE_TILE pixels of the image (not
 // of the region), so a still rendered in bands gets the same tiles as one dispatch.
@@ -480,6 +480,53 @@ vec3 demodulated(vec3 shaded, uint demod) {
   if (demod == 0u) return shaded;
   float light = dot(pow(max(shaded, vec3(0.0)), vec3(1.0 / uInvGamma)), LUMINANCE);
   return vec3(pow(max(light + uintBitsToFloat(demod), 0.0), uInvGamma));
+}
+
+// The primary sample in one texel of uPrimary, so that the refine list reads 16 bytes a tap
+// (two RGBA32F images before: 0.23 ms of the 3840x2160 reference frame on an H100):
+// x the ray distance t's float bits (-1: a miss), y the object id + 1's float bits (0: a
+// miss; negative where the surface pattern is minified), z the normal in octahedral
+// coordinates (two snorm16: within 1e-4 of the surface image's, against the list's 0.95), w the
+// compared colour as RGB9E5 (the shared-exponent format of EXT_texture_shared_exponent: 9 bits
+// of each channel below the largest one's exponent, 1/512 of 1.0 against the list's 0.1).
+vec2 octahedral(vec3 n) {
+  float l1 = abs(n.x) + abs(n.y) + abs(n.z);
+  if (l1 == 0.0) return vec2(0.0);  // a miss's normal
+  n /= l1;
+  vec2 sides = vec2(n.x >= 0.0 ? 1.0 : -1.0, n.y >= 0.0 ? 1.0 : -1.0);
+  return n.z >= 0.0 ? n.xy : (1.0 - abs(n.yx)) * sides;
+}
+
+vec3 fromOctahedral(vec2 e) {
+  vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+  if (n.z < 0.0) n.xy = (1.0 - abs(n.yx)) * vec2(e.x >= 0.0 ? 1.0 : -1.0, e.y >= 0.0 ? 1.0 : -1.0);
+  return normalize(n);
+}
+
+const float RGB9E5_MAX = 65408.0;  // 511 / 512 * 2^16
+
+uint packRgb9e5(vec3 c) {
+  c = clamp(c, vec3(0.0), vec3(RGB9E5_MAX));
+  float largest = max(c.r, max(c.g, c.b));
+  int exponent;
+  frexp(largest, exponent);                     // largest in [2^(exponent-1), 2^exponent)
+  int biased = max(-16, exponent - 1) + 16;     // the shared exponent, biased by 15
+  float unit = exp2(float(biased - 24));        // 2^(biased - 15 - 9)
+  if (floor(largest / unit + 0.5) >= 512.0) {  // rounds up past 9 bits
+    ++biased;
+    unit *= 2.0;
+  }
+  uvec3 q = uvec3(floor(c / unit + 0.5));
+  return q.r | (q.g << 9) | (q.b << 18) | (uint(biased) << 27);
+}
+
+vec3 unpackRgb9e5(uint v) {
+  return vec3(uvec3(v, v >> 9, v >> 18) & 511u) * exp2(float(int(v >> 27) - 24));
+}
+
+uvec4 packPrimary(vec3 compared, float id, vec4 surface) {
+  return uvec4(floatBitsToUint(surface.w), floatBitsToUint(id), packSnorm2x16(octahedral(surface.xyz)),
+               packRgb9e5(compared));
 }
 
 // The camera ray's tile list (sdf.lib.glsl's per-tile culling; 0: none), set per pixel.
@@ -1243,7 +1290,7 @@ void storePixel(ivec2 pixel, vec3 color, FirstHit first) {
   if (PASS == 1) {
     float id = first.surface.w < 0.0 ? 0.0 : float(first.object + 1u);
     vec3 compared = uDebugView == VIEW_SHADED ? demodulated(color, first.demod) : color;
-    imageStore(uPrimary, pixel, vec4(compared, patternMinified(pixel, first) ? -id : id));
+    imageStore(uPrimary, pixel, packPrimary(compared, patternMinified(pixel, first) ? -id : id, first.surface));
   }
 }
 
@@ -1307,7 +1354,9 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
     imageStore(uColor, gPixel, vec4(shaded, uRefinedAlpha));
   } else if (PASS == 5) {  // as pass 5 without the queue
     imageStore(uColor, gPixel, vec4(shaded, 1.0));
-    imageStore(uPrimary, gPixel, vec4(demodulated(shaded, resumeDemod), imageLoad(uPrimary, gPixel).a));
+    uvec4 primary = imageLoad(uPrimary, gPixel);
+    primary.w = packRgb9e5(demodulated(shaded, resumeDemod));
+    imageStore(uPrimary, gPixel, primary);
   } else {
     storePixel(gPixel, shaded, first);
   }
@@ -1323,30 +1372,30 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
 // it (a step, not the steady growth of a tilted plane), or is its pattern minified (object id
 // stored negative)? Then it gets the 2x2 grid.
 bool isEdge(ivec2 pixel) {
-  vec4 mine = imageLoad(uPrimary, pixel);
-  if (mine.a < 0.0) return true;
-  vec4 surface = imageLoad(uSurface, pixel);
+  uvec4 mine = imageLoad(uPrimary, pixel);
+  float id = uintBitsToFloat(mine.y), t = uintBitsToFloat(mine.x);
+  if (id < 0.0) return true;
+  vec3 color = unpackRgb9e5(mine.w), normal = fromOctahedral(unpackSnorm2x16(mine.z));
   const ivec2 around[4] = ivec2[4](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1));
-  float t[4];
+  float ts[4];
   bool inside[4];
   for (int k = 0; k < 4; ++k) {
     ivec2 q = pixel + around[k];
     inside[k] = q.x >= uRegionOrigin.x && q.y >= 0 && all(lessThan(q, uRegionEnd));
-    t[k] = surface.w;
+    ts[k] = t;
     if (!inside[k]) continue;
-    vec4 other = imageLoad(uPrimary, q);
-    vec4 s = imageLoad(uSurface, q);
-    t[k] = s.w;
-    if (other.a != mine.a) return true;
-    if (any(greaterThan(abs(other.rgb - mine.rgb), vec3(0.1)))) return true;
-    if (surface.w >= 0.0 && dot(s.xyz, surface.xyz) < 0.95) return true;
+    uvec4 other = imageLoad(uPrimary, q);
+    ts[k] = uintBitsToFloat(other.x);
+    if (uintBitsToFloat(other.y) != id) return true;
+    if (other.w != mine.w && any(greaterThan(abs(unpackRgb9e5(other.w) - color), vec3(0.1)))) return true;
+    if (t >= 0.0 && other.z != mine.z && dot(fromOctahedral(unpackSnorm2x16(other.z)), normal) < 0.95) return true;
   }
-  if (surface.w < 0.0) return false;
+  if (t < 0.0) return false;
   // Second differences of depth across the pixel, horizontal and vertical (where both
   // neighbours are there: at the image's border one side would make it a first difference,
   // which a tilted plane's steady growth passes).
-  return (inside[0] && inside[1] && abs(t[0] + t[1] - 2.0 * surface.w) > 0.01 * surface.w) ||
-         (inside[2] && inside[3] && abs(t[2] + t[3] - 2.0 * surface.w) > 0.01 * surface.w);
+  return (inside[0] && inside[1] && abs(ts[0] + ts[1] - 2.0 * t) > 0.01 * t) ||
+         (inside[2] && inside[3] && abs(ts[2] + ts[3] - 2.0 * t) > 0.01 * t);
 }
 
 #ifdef SDF_RESIDENCY
@@ -1467,7 +1516,9 @@ void main() {
       if (traced) {
         vec3 shaded = pow(max(color, vec3(0.0)), vec3(uInvGamma));
         imageStore(uColor, pixel, vec4(shaded, 1.0));
-        imageStore(uPrimary, pixel, vec4(demodulated(shaded, resume.demod), imageLoad(uPrimary, pixel).a));
+        uvec4 primary = imageLoad(uPrimary, pixel);
+        primary.w = packRgb9e5(demodulated(shaded, resume.demod));
+        imageStore(uPrimary, pixel, primary);
       }
     } else if (traced) {
       if (uDebugView == VIEW_SHADED)

@@ -10,7 +10,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -412,6 +414,91 @@ TEST(Acceleration, AdaptiveAntiAliasingKeepsTheImage) {
               psnr(naive.color), psnr(fast.color), naive.stats.meanStepsPerPixel, fast.stats.meanStepsPerPixel);
   EXPECT_GT(psnr(fast.color), psnr(naive.color) - 0.5);
   EXPECT_LT(fast.stats.meanStepsPerPixel, naive.stats.meanStepsPerPixel);
+}
+
+// The primary sample's one texel (packPrimary) holds what the refine list compares: the ray
+// distance's bits as the surface image's, the normal within 0.26 degrees of it, the object id,
+// and the colour within RGB9E5's half step (1/512 of the largest channel) of the image's
+// where the pixel took no 2x2 grid. The list that this CPU mirror of the shader's isEdge
+// makes from the decoded samples is the refine pass's (its count and its pixels: the others
+// keep the primary colour), and the surface image's exact normals change few decisions.
+TEST(Acceleration, ThePrimarySampleTexelHoldsWhatTheRefineListCompares) {
+  const scene::Scene s = scene::parseScene(kNested, "nested.json");
+  render::RenderSettings settings = s.settings;
+  settings.supersample = true;
+  settings.bounces = 2;
+  render::Renderer& r = test::renderer();
+  r.setAcceleration(test::exact());
+  const int w = 72, h = 48;
+  r.resize(w, h);
+  r.uploadScene(s, 0.0);
+  r.render({s.camera, s.sky, settings});
+  const std::vector<render::Renderer::PrimarySample> primary = r.readPrimary();
+  const std::vector<float> surface = r.readSurface(), color = r.readColor();
+  const double refined = r.lastStats().refinedPixels;
+  ASSERT_EQ(primary.size(), static_cast<size_t>(w) * h);
+  int hits = 0;
+  for (size_t i = 0; i < primary.size(); ++i) {
+    const render::Renderer::PrimarySample& p = primary[i];
+    const glm::vec3 n(surface[i * 4], surface[i * 4 + 1], surface[i * 4 + 2]);
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(p.t), std::bit_cast<std::uint32_t>(surface[i * 4 + 3])) << "pixel " << i;
+    if (p.t < 0.0f) {
+      EXPECT_EQ(p.id, 0.0f) << "pixel " << i;
+      continue;
+    }
+    ++hits;
+    EXPECT_GE(p.id, 1.0f) << "pixel " << i;
+    EXPECT_EQ(p.id, std::floor(p.id)) << "pixel " << i;
+    EXPECT_GT(glm::dot(p.normal, n), 0.99999f) << "pixel " << i;
+  }
+  EXPECT_GT(hits, w * h / 2);
+  // The shader's isEdge over the decoded samples (or, with exact = false, the surface image's
+  // normals): a neighbour of another object, colour (0.1) or normal (0.95), or depth not linear.
+  auto edge = [&](int x, int y, bool exact) {
+    const size_t i = static_cast<size_t>(y) * w + x;
+    const render::Renderer::PrimarySample& mine = primary[i];
+    if (mine.id < 0.0f) return true;
+    auto normal = [&](size_t j) {
+      return exact ? primary[j].normal : glm::vec3(surface[j * 4], surface[j * 4 + 1], surface[j * 4 + 2]);
+    };
+    const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
+    float t[4];
+    bool inside[4];
+    for (int k = 0; k < 4; ++k) {
+      const int qx = x + dx[k], qy = y + dy[k];
+      inside[k] = qx >= 0 && qy >= 0 && qx < w && qy < h;
+      t[k] = mine.t;
+      if (!inside[k]) continue;
+      const size_t j = static_cast<size_t>(qy) * w + qx;
+      const render::Renderer::PrimarySample& other = primary[j];
+      t[k] = other.t;
+      if (other.id != mine.id) return true;
+      if (glm::any(glm::greaterThan(glm::abs(other.color - mine.color), glm::vec3(0.1f)))) return true;
+      if (mine.t >= 0.0f && glm::dot(normal(j), normal(i)) < 0.95f) return true;
+    }
+    if (mine.t < 0.0f) return false;
+    return (inside[0] && inside[1] && std::abs(t[0] + t[1] - 2.0f * mine.t) > 0.01f * mine.t) ||
+           (inside[2] && inside[3] && std::abs(t[2] + t[3] - 2.0f * mine.t) > 0.01f * mine.t);
+  };
+  int edges = 0, changed = 0, kept = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const bool e = edge(x, y, true);
+      edges += e;
+      changed += e != edge(x, y, false);
+      if (e) continue;
+      ++kept;
+      const size_t i = static_cast<size_t>(y) * w + x;
+      const glm::vec3 c(color[i * 4], color[i * 4 + 1], color[i * 4 + 2]);
+      const float halfStep = std::max(c.r, std::max(c.g, c.b)) / 512.0f + 1e-6f;
+      EXPECT_LE(glm::length(primary[i].color - c), 1.8f * halfStep) << "pixel " << x << ", " << y;
+    }
+  std::printf("%d edges of %d pixels (the refine pass: %.0f), %d decisions changed by the exact normals\n", edges,
+              w * h, refined, changed);
+  EXPECT_EQ(edges, refined);
+  EXPECT_GT(edges, 50);
+  EXPECT_GT(kept, w * h / 2);
+  EXPECT_LE(changed, 2);
 }
 
 // A parameter slides a guarded group sideways: the next upload refits its box, and the

@@ -3,6 +3,9 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <chrono>
@@ -234,9 +237,10 @@ void Renderer::resize(int width, int height) {
   if (coneTexture_) glDeleteTextures(1, &coneTexture_);
   colorTexture_ = surfaceTexture_ = primaryTexture_ = coneTexture_ = 0;
   width_ = height_ = 0;
+  // The primary sample: shaders/raymarch.comp.glsl's packPrimary, 16 bytes a pixel.
   for (unsigned* texture : {&colorTexture_, &surfaceTexture_, &primaryTexture_}) {
     glCreateTextures(GL_TEXTURE_2D, 1, texture);
-    glTextureStorage2D(*texture, 1, GL_RGBA32F, width, height);
+    glTextureStorage2D(*texture, 1, texture == &primaryTexture_ ? GL_RGBA32UI : GL_RGBA32F, width, height);
     glTextureParameteri(*texture, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(*texture, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   }
@@ -619,7 +623,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   if (walkRecordBytes_ > 0) glBindBufferRange(GL_UNIFORM_BUFFER, 0, buffers_[0], 0, walkRecordBytes_);
   glBindImageTexture(0, colorTexture_, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   glBindImageTexture(1, surfaceTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
-  glBindImageTexture(2, primaryTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+  glBindImageTexture(2, primaryTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32UI);
   glBindImageTexture(3, coneTexture_, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, cullBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, refineBuffer_);
@@ -824,6 +828,29 @@ glm::vec4 Renderer::surfaceAt(int x, int y) const {
   if (x < 0 || y < 0 || x >= width_ || y >= height_) return value;
   glGetTextureSubImage(surfaceTexture_, 0, x, y, 0, 1, 1, 1, GL_RGBA, GL_FLOAT, sizeof value, &value.x);
   return value;
+}
+
+std::vector<Renderer::PrimarySample> Renderer::readPrimary() const {
+  std::vector<std::uint32_t> texels(static_cast<size_t>(width_) * height_ * 4);
+  glGetTextureImage(primaryTexture_, 0, GL_RGBA_INTEGER, GL_UNSIGNED_INT,
+                    static_cast<GLsizei>(texels.size() * sizeof(std::uint32_t)), texels.data());
+  gpu::checkGlError("glGetTextureImage", __FILE__, __LINE__);
+  auto snorm = [](std::uint32_t bits) { return std::clamp(static_cast<std::int16_t>(bits) / 32767.0f, -1.0f, 1.0f); };
+  auto sides = [](float x, float y) { return glm::vec2(x >= 0.0f ? 1.0f : -1.0f, y >= 0.0f ? 1.0f : -1.0f); };
+  std::vector<PrimarySample> samples(texels.size() / 4);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const std::uint32_t* texel = &texels[i * 4];
+    PrimarySample& s = samples[i];
+    s.t = std::bit_cast<float>(texel[0]);
+    s.id = std::bit_cast<float>(texel[1]);
+    const glm::vec2 e(snorm(texel[2] & 0xffffu), snorm(texel[2] >> 16));
+    glm::vec3 n(e, 1.0f - std::abs(e.x) - std::abs(e.y));
+    if (n.z < 0.0f) n = glm::vec3((1.0f - glm::abs(glm::vec2(n.y, n.x))) * sides(e.x, e.y), n.z);
+    s.normal = glm::normalize(n);
+    const float unit = std::ldexp(1.0f, static_cast<int>(texel[3] >> 27) - 24);
+    s.color = glm::vec3(texel[3] & 511u, (texel[3] >> 9) & 511u, (texel[3] >> 18) & 511u) * unit;
+  }
+  return samples;
 }
 
 void Renderer::fillOutputs(float value) {

@@ -306,6 +306,16 @@ class Renderer {
   std::vector<float> readSurface() const;
   // One pixel of the surface image (x from the left, y from the bottom): picking.
   glm::vec4 surfaceAt(int x, int y) const;
+  // Edge-adaptive AA's primary sample of each pixel, as the refine list compares it, decoded
+  // from its texel (shaders/raymarch.comp.glsl's packPrimary): the last accelerated render
+  // with AA's; rows bottom to top.
+  struct PrimarySample {
+    float t = -1.0f;     // the ray distance (-1: a miss), as the surface image's
+    float id = 0.0f;     // the object id + 1 (0: a miss), negative where the pattern is minified
+    glm::vec3 normal{};  // octahedral, two snorm16
+    glm::vec3 color{};   // the colour compared (gamma-encoded or demodulated), RGB9E5
+  };
+  std::vector<PrimarySample> readPrimary() const;
   // The last accelerated render's cone start distances: one per kConeTile-pixel tile of the
   // image, rows bottom to top, ceil(width / kConeTile) a row (kConeAllMiss: every ray
   // misses); tiles outside the last render's region keep older values.
@@ -353,7 +363,7 @@ class Renderer {
   int height_ = 0;
   unsigned colorTexture_ = 0;
   unsigned surfaceTexture_ = 0;
-  unsigned primaryTexture_ = 0;  // adaptive AA: the primary pass's colour and object id
+  unsigned primaryTexture_ = 0;  // adaptive AA: the primary sample (RGBA32UI, readPrimary)
   unsigned coneTexture_ = 0;     // the cone pre-pass's start distance per tile (R32F)
   unsigned cullBuffer_ = 0;      // per tile: culled guards, pre-pass evaluations (kTileSlotWords)
   unsigned refineBuffer_ = 0;    // edge-adaptive AA's refine list (RefineList in the shader)
