@@ -1366,13 +1366,31 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
   return nextQueuedPixel(dir, tStart);
 }
 
-// Refine pass: does this pixel's primary sample differ from a neighbour's (in the region's
+// The refine list's work group's primary samples and the ring of their neighbours, loaded
+// once into shared memory: (LOCAL_SIZE_X + 2) x (LOCAL_SIZE_Y + 2) texels (1.9 loads a pixel
+// with 8x4 groups, against 5 each pixel of its own).
+const int LIST_TILE_X = LOCAL_SIZE_X + 2, LIST_TILE_Y = LOCAL_SIZE_Y + 2;
+shared uvec4 sListTile[LIST_TILE_X * LIST_TILE_Y];
+ivec2 gListTileOrigin;  // the tile's first texel: the group's first pixel - (1, 1)
+
+void loadListTile() {
+  gListTileOrigin = uTestOrigin + ivec2(gl_WorkGroupID.xy) * ivec2(LOCAL_SIZE_X, LOCAL_SIZE_Y) - 1;
+  for (uint k = gl_LocalInvocationIndex; k < uint(LIST_TILE_X * LIST_TILE_Y); k += GROUP_INVOCATIONS)
+    sListTile[k] = imageLoad(uPrimary, gListTileOrigin + ivec2(int(k) % LIST_TILE_X, int(k) / LIST_TILE_X));
+}
+
+uvec4 listSample(ivec2 pixel) {
+  ivec2 q = pixel - gListTileOrigin;
+  return sListTile[q.y * LIST_TILE_X + q.x];
+}
+
+// Refine list: does this pixel's primary sample differ from a neighbour's (in the region's
 // columns, below its end: the bands so far)
 // in object, normal or colour (by more than 0.1, 26/255), or is the depth not linear across
 // it (a step, not the steady growth of a tilted plane), or is its pattern minified (object id
-// stored negative)? Then it gets the 2x2 grid.
+// stored negative)? Then it gets the 2x2 grid. From the group's tile (loadListTile).
 bool isEdge(ivec2 pixel) {
-  uvec4 mine = imageLoad(uPrimary, pixel);
+  uvec4 mine = listSample(pixel);
   float id = uintBitsToFloat(mine.y), t = uintBitsToFloat(mine.x);
   if (id < 0.0) return true;
   vec3 color = unpackRgb9e5(mine.w), normal = fromOctahedral(unpackSnorm2x16(mine.z));
@@ -1384,7 +1402,7 @@ bool isEdge(ivec2 pixel) {
     inside[k] = q.x >= uRegionOrigin.x && q.y >= 0 && all(lessThan(q, uRegionEnd));
     ts[k] = t;
     if (!inside[k]) continue;
-    uvec4 other = imageLoad(uPrimary, q);
+    uvec4 other = listSample(q);
     ts[k] = uintBitsToFloat(other.x);
     if (uintBitsToFloat(other.y) != id) return true;
     if (other.w != mine.w && any(greaterThan(abs(unpackRgb9e5(other.w) - color), vec3(0.1)))) return true;
@@ -1429,6 +1447,9 @@ void main() {
   // NOTE: no early return: every invocation of the group must reach the barriers.
   if (PASS == 4) {
     // The refine list: the pixels whose primary sample differs from a neighbour's.
+    loadListTile();
+    memoryBarrierShared();
+    barrier();
     pixel = ivec2(gl_GlobalInvocationID.xy) + uTestOrigin;
     if (pixel.x < uTestEnd.x && pixel.y < uTestEnd.y && isEdge(pixel)) {
       uint entry = atomicAdd(refineCount, 1u);
