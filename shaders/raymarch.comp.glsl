@@ -511,12 +511,12 @@ uint packRgb9e5(vec3 c) {
   int exponent;
   frexp(largest, exponent);                     // largest in [2^(exponent-1), 2^exponent)
   int biased = max(-16, exponent - 1) + 16;     // the shared exponent, biased by 15
-  float unit = exp2(float(biased - 24));        // 2^(biased - 15 - 9)
-  if (floor(largest / unit + 0.5) >= 512.0) {  // rounds up past 9 bits
+  float scale = exp2(float(24 - biased));       // 1 / 2^(biased - 15 - 9), a power of two
+  if (floor(largest * scale + 0.5) >= 512.0) {  // rounds up past 9 bits
     ++biased;
-    unit *= 2.0;
+    scale *= 0.5;
   }
-  uvec3 q = uvec3(floor(c / unit + 0.5));
+  uvec3 q = uvec3(floor(c * scale + 0.5));
   return q.r | (q.g << 9) | (q.b << 18) | (uint(biased) << 27);
 }
 
@@ -1367,21 +1367,27 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
 }
 
 // The refine list's work group's primary samples and the ring of their neighbours, loaded
-// once into shared memory: (LOCAL_SIZE_X + 2) x (LOCAL_SIZE_Y + 2) texels (1.9 loads a pixel
-// with 8x4 groups, against 5 each pixel of its own).
+// and decoded once into shared memory: (LOCAL_SIZE_X + 2) x (LOCAL_SIZE_Y + 2) texels (1.9 a
+// pixel with 8x4 groups, against 5 each pixel of its own; the pass's time is its instructions).
+// NOTE: only in the programs that run pass 4 (not the other passes' own, PASS_ONLY).
+#if !defined(PASS_ONLY) || PASS_ONLY == 4
 const int LIST_TILE_X = LOCAL_SIZE_X + 2, LIST_TILE_Y = LOCAL_SIZE_Y + 2;
-shared uvec4 sListTile[LIST_TILE_X * LIST_TILE_Y];
+shared vec4 sListColor[LIST_TILE_X * LIST_TILE_Y];    // rgb: the colour compared, a: the id
+shared vec4 sListSurface[LIST_TILE_X * LIST_TILE_Y];  // xyz: the normal, w: t
 ivec2 gListTileOrigin;  // the tile's first texel: the group's first pixel - (1, 1)
 
 void loadListTile() {
   gListTileOrigin = uTestOrigin + ivec2(gl_WorkGroupID.xy) * ivec2(LOCAL_SIZE_X, LOCAL_SIZE_Y) - 1;
-  for (uint k = gl_LocalInvocationIndex; k < uint(LIST_TILE_X * LIST_TILE_Y); k += GROUP_INVOCATIONS)
-    sListTile[k] = imageLoad(uPrimary, gListTileOrigin + ivec2(int(k) % LIST_TILE_X, int(k) / LIST_TILE_X));
+  for (uint k = gl_LocalInvocationIndex; k < uint(LIST_TILE_X * LIST_TILE_Y); k += GROUP_INVOCATIONS) {
+    uvec4 texel = imageLoad(uPrimary, gListTileOrigin + ivec2(int(k) % LIST_TILE_X, int(k) / LIST_TILE_X));
+    sListColor[k] = vec4(unpackRgb9e5(texel.w), uintBitsToFloat(texel.y));
+    sListSurface[k] = vec4(fromOctahedral(unpackSnorm2x16(texel.z)), uintBitsToFloat(texel.x));
+  }
 }
 
-uvec4 listSample(ivec2 pixel) {
+int listSlot(ivec2 pixel) {
   ivec2 q = pixel - gListTileOrigin;
-  return sListTile[q.y * LIST_TILE_X + q.x];
+  return q.y * LIST_TILE_X + q.x;
 }
 
 // Refine list: does this pixel's primary sample differ from a neighbour's (in the region's
@@ -1390,31 +1396,30 @@ uvec4 listSample(ivec2 pixel) {
 // it (a step, not the steady growth of a tilted plane), or is its pattern minified (object id
 // stored negative)? Then it gets the 2x2 grid. From the group's tile (loadListTile).
 bool isEdge(ivec2 pixel) {
-  uvec4 mine = listSample(pixel);
-  float id = uintBitsToFloat(mine.y), t = uintBitsToFloat(mine.x);
-  if (id < 0.0) return true;
-  vec3 color = unpackRgb9e5(mine.w), normal = fromOctahedral(unpackSnorm2x16(mine.z));
+  vec4 mine = sListColor[listSlot(pixel)], surface = sListSurface[listSlot(pixel)];
+  if (mine.a < 0.0) return true;
   const ivec2 around[4] = ivec2[4](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1));
-  float ts[4];
+  float t[4];
   bool inside[4];
   for (int k = 0; k < 4; ++k) {
     ivec2 q = pixel + around[k];
     inside[k] = q.x >= uRegionOrigin.x && q.y >= 0 && all(lessThan(q, uRegionEnd));
-    ts[k] = t;
+    t[k] = surface.w;
     if (!inside[k]) continue;
-    uvec4 other = listSample(q);
-    ts[k] = uintBitsToFloat(other.x);
-    if (uintBitsToFloat(other.y) != id) return true;
-    if (other.w != mine.w && any(greaterThan(abs(unpackRgb9e5(other.w) - color), vec3(0.1)))) return true;
-    if (t >= 0.0 && other.z != mine.z && dot(fromOctahedral(unpackSnorm2x16(other.z)), normal) < 0.95) return true;
+    vec4 other = sListColor[listSlot(q)], s = sListSurface[listSlot(q)];
+    t[k] = s.w;
+    if (other.a != mine.a) return true;
+    if (any(greaterThan(abs(other.rgb - mine.rgb), vec3(0.1)))) return true;
+    if (surface.w >= 0.0 && dot(s.xyz, surface.xyz) < 0.95) return true;
   }
-  if (t < 0.0) return false;
+  if (surface.w < 0.0) return false;
   // Second differences of depth across the pixel, horizontal and vertical (where both
   // neighbours are there: at the image's border one side would make it a first difference,
   // which a tilted plane's steady growth passes).
-  return (inside[0] && inside[1] && abs(ts[0] + ts[1] - 2.0 * t) > 0.01 * t) ||
-         (inside[2] && inside[3] && abs(ts[2] + ts[3] - 2.0 * t) > 0.01 * t);
+  return (inside[0] && inside[1] && abs(t[0] + t[1] - 2.0 * surface.w) > 0.01 * surface.w) ||
+         (inside[2] && inside[3] && abs(t[2] + t[3] - 2.0 * surface.w) > 0.01 * surface.w);
 }
+#endif
 
 #ifdef SDF_RESIDENCY
 // RAYMARCH_RESIDENCY=on (a probe, where the driver has GL_NV_shader_thread_group): per pass
@@ -1431,13 +1436,16 @@ shared uint sPad[SDF_SHARED_PAD];
 #endif
 
 void main() {
-  if (gl_LocalInvocationIndex == 0u)
-    for (int i = 0; i < 8; ++i) sGroupCounters[i] = 0u;
+  // The refine list's pass counts nothing: none of the group's counters, nor their barriers.
+  if (PASS != 4) {
+    if (gl_LocalInvocationIndex == 0u)
+      for (int i = 0; i < 8; ++i) sGroupCounters[i] = 0u;
 #ifdef SDF_SHARED_PAD
-  if (uResolution.x < 0) sGroupCounters[7] = sPad[gl_LocalInvocationIndex % uint(SDF_SHARED_PAD)];
+    if (uResolution.x < 0) sGroupCounters[7] = sPad[gl_LocalInvocationIndex % uint(SDF_SHARED_PAD)];
 #endif
-  memoryBarrierShared();
-  barrier();
+    memoryBarrierShared();
+    barrier();
+  }
 #if defined(SDF_RESIDENCY) && defined(GL_NV_shader_thread_group)
   uint residencySlot = uint(PASS) * 2048u + min(gl_SMIDNV, 1023u);
   if (gl_LocalInvocationIndex == 0u) atomicMax(residency[residencySlot + 1024u], atomicAdd(residency[residencySlot], 1u) + 1u);
@@ -1447,6 +1455,7 @@ void main() {
   // NOTE: no early return: every invocation of the group must reach the barriers.
   if (PASS == 4) {
     // The refine list: the pixels whose primary sample differs from a neighbour's.
+#if !defined(PASS_ONLY) || PASS_ONLY == 4
     loadListTile();
     memoryBarrierShared();
     barrier();
@@ -1458,6 +1467,7 @@ void main() {
       atomicMax(refineGroups[0], min(groups, uMaxGroupsX));
       if (groups > uMaxGroupsX) atomicMax(refineGroups[1], (groups + uMaxGroupsX - 1u) / uMaxGroupsX);
     }
+#endif
   } else if (PASS == 3) {
     // One invocation a tile of the image, from the one holding the region's first pixel.
     gEvaluations = 0u;
@@ -1554,6 +1564,13 @@ void main() {
     addToGroup(6, cut ? 1u : 0u);
   }
 
+  if (PASS == 4) {
+#if defined(SDF_RESIDENCY) && defined(GL_NV_shader_thread_group)
+    barrier();
+    if (gl_LocalInvocationIndex == 0u) atomicAdd(residency[residencySlot], 0xffffffffu);
+#endif
+    return;
+  }
   memoryBarrierShared();
   barrier();
   if (gl_LocalInvocationIndex == 0u) {
