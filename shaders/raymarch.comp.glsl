@@ -483,7 +483,7 @@ vec3 demodulated(vec3 shaded, uint demod) {
 }
 
 // The primary sample in one texel of uPrimary, so that the refine list reads 16 bytes a tap
-// (two RGBA32F images before: 0.23 ms of the 3840x2160 reference frame on an H100):
+// (two RGBA32F images before):
 // x the ray distance t's float bits (-1: a miss), y the object id + 1's float bits (0: a
 // miss; negative where the surface pattern is minified), z the normal in octahedral
 // coordinates (two snorm16: within 1e-4 of the surface image's, against the list's 0.95), w the
@@ -1367,8 +1367,11 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
 }
 
 // The refine list's work group's primary samples and the ring of their neighbours, loaded
-// and decoded once into shared memory: (LOCAL_SIZE_X + 2) x (LOCAL_SIZE_Y + 2) texels (1.9 a
-// pixel with 8x4 groups, against 5 each pixel of its own; the pass's time is its instructions).
+// and decoded once into shared memory: (LOCAL_SIZE_X + 2) x (LOCAL_SIZE_Y + 2) texels, 1.9
+// loads a pixel with 8x4 groups against 5 each pixel of its own. On an H100 (2026-12-25,
+// bench/gpu_primary_texel.sh) the pass at 3840x2160 took 0.226 ms with two RGBA32F images,
+// 0.184 with the one texel, 0.175 to 0.178 with this tile; several pixels an invocation, or
+// one atomicAdd a group, were slower or the same (docs/performance.md).
 // NOTE: only in the programs that run pass 4 (not the other passes' own, PASS_ONLY).
 #if !defined(PASS_ONLY) || PASS_ONLY == 4
 const int LIST_TILE_X = LOCAL_SIZE_X + 2, LIST_TILE_Y = LOCAL_SIZE_Y + 2;
