@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "render/camera.h"
@@ -115,6 +116,39 @@ TEST(Renderer, WorkGroupShrinksForSmallLimits) {
   setenv("RAYMARCH_WORK_GROUP", "64x64", 1);
   EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(8, 4));
   unsetenv("RAYMARCH_WORK_GROUP");
+}
+
+// llvmpipe's groups are whole rows of its 8 lanes: a requested width that is not a multiple
+// gives way to the default. With a 4x8 request the renderer's naive frame of the reference scene
+// (AA, 2 bounces) is the default renderer's, to the bit; before the rule llvmpipe's came out
+// with a black sky (the step vote; RAYMARCH_STEP_VOTE=off gave the right image).
+TEST(Renderer, NarrowWorkGroupsKeepTheImage) {
+  gpu::ComputeLimits limits;
+  limits.maxWorkGroupInvocations = 1024;
+  limits.maxWorkGroupSize[0] = limits.maxWorkGroupSize[1] = 1024;
+  setenv("RAYMARCH_WORK_GROUP", "4x8", 1);
+  EXPECT_EQ(render::chooseWorkGroupSize(limits, render::kLlvmpipeRowLanes), glm::ivec2(8, 4));
+  EXPECT_EQ(render::chooseWorkGroupSize(limits), glm::ivec2(4, 8));
+  setenv("RAYMARCH_WORK_GROUP", "16x2", 1);
+  EXPECT_EQ(render::chooseWorkGroupSize(limits, render::kLlvmpipeRowLanes), glm::ivec2(16, 2));
+  unsetenv("RAYMARCH_WORK_GROUP");
+
+  const scene::Scene s = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  render::RenderSettings settings = s.settings;
+  settings.supersample = true;
+  settings.bounces = 2;
+  auto frame = [&](render::Renderer& r) {
+    r.setAccelerated(false);
+    r.resize(48, 40);
+    r.uploadScene(s, 1.0);
+    r.render({s.camera, s.sky, settings});
+    return r.readColor();
+  };
+  const auto narrow = test::rendererWith({{"RAYMARCH_WORK_GROUP", "4x8"}});
+  const bool llvmpipe = test::glContext().info().renderer.find("llvmpipe") != std::string::npos;
+  EXPECT_EQ(narrow->workGroupSize(), llvmpipe ? glm::ivec2(8, 4) : glm::ivec2(4, 8));
+  render::Renderer standard(test::glContext().info());
+  EXPECT_EQ(frame(*narrow), frame(standard));
 }
 
 TEST(Renderer, RejectsSizesOutOfRange) {

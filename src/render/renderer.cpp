@@ -55,14 +55,15 @@ void uploadBuffer(unsigned buffer, const std::vector<T, Allocator>& records) {
 }  // namespace
 
 // 8x4 (one NVIDIA warp), or RAYMARCH_WORK_GROUP=WxH (for measurements) where the device
-// takes it and it holds a multiple of 4 invocations (the refine pass's four a pixel).
+// takes it, it holds a multiple of 4 invocations (the refine pass's four a pixel) and its rows
+// a multiple of rowLanes (kLlvmpipeRowLanes on llvmpipe).
 // NOTE: measured on an NVIDIA H100 (2026-12-16, docs/performance.md): against 8x8, 8x4 took
 // the 10 000-primitive frame from 257.0 to 185.0 ms, 1 000 from 145.9 to 141.3 ms and the
 // reference frame from 5.36 to 4.97 ms; 4x8 about the same as 8x4, 16x8, 16x16 and 32x2
 // slower. llvmpipe shows no difference beyond its noise.
-glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits) {
+glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits, int rowLanes) {
   auto fits = [&](int w, int h) {
-    return w >= 1 && h >= 1 && w * h % 4 == 0 && w * h <= limits.maxWorkGroupInvocations &&
+    return w >= 1 && h >= 1 && w * h % 4 == 0 && w % rowLanes == 0 && w * h <= limits.maxWorkGroupInvocations &&
            w <= limits.maxWorkGroupSize[0] && h <= limits.maxWorkGroupSize[1];
   };
   if (const char* text = std::getenv("RAYMARCH_WORK_GROUP")) {
@@ -105,7 +106,7 @@ DriverDefaults driverDefaults(bool llvmpipe) {
 }
 
 Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
-  workGroup_ = chooseWorkGroupSize(info.limits);
+  workGroup_ = chooseWorkGroupSize(info.limits, info.renderer.find("llvmpipe") != std::string::npos ? kLlvmpipeRowLanes : 1);
   std::string defines = "#define LOCAL_SIZE_X " + std::to_string(workGroup_.x) +
                         "\n#define LOCAL_SIZE_Y " + std::to_string(workGroup_.y) + "\n";
   // The interpreter's stack (sdf.lib.glsl) in shared memory (8 bytes an entry and

@@ -404,7 +404,14 @@ class Renderer {
 
 // Picks the compute work-group size from the driver's limits: 8x4 (one NVIDIA warp; the
 // fastest measured), else 4x4 or 2x2, whichever first fits GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS
-// and _SIZE; RAYMARCH_WORK_GROUP=WxH overrides it for measurements.
-glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits);
+// and _SIZE and whose width is a multiple of `rowLanes`; RAYMARCH_WORK_GROUP=WxH overrides it
+// for measurements where it fits the same. `rowLanes` is kLlvmpipeRowLanes on llvmpipe.
+glm::ivec2 chooseWorkGroupSize(const gpu::ComputeLimits& limits, int rowLanes = 1);
+
+// llvmpipe's groups must be this many invocations wide (its SIMD width of 32-bit lanes with
+// AVX2): with narrower rows (4x8, 4x4, 6x4, 12x4) the naive reference scene came out wrong on
+// Mesa's llvmpipe (LLVM 15; the sky black but for streaks), with the step vote on
+// (RAYMARCH_STEP_VOTE=off gave the right image), and the adaptive AA test's images too.
+inline constexpr int kLlvmpipeRowLanes = 8;
 
 }  // namespace raymarch::render
