@@ -94,11 +94,22 @@ layout(std430, binding = 3) buffer FrameCounters { uint frameCounters[8]; };
 // count, which the renderer dispatches indirectly (refineGroups: x, y, z; uMaxGroupsX). Pass 2 then traces
 // one sample an invocation, four neighbouring invocations a pixel, so that a SIMD group holds
 // only pixels that refine, and those coherently.
+// With the costliest first (uRefineHeavy > 0, render::Acceleration::refineCostliestFirst): a
+// pixel whose primary chain, or a neighbour's, cost within uRefineHeavy eighths of an octave
+// of the frame's costliest (refineMaxCost, from pass 1's cost codes, primaryCost) goes to the
+// list's end, the others to its start, and the refine pass takes the end's first: the longest
+// chains start in the pass's first wave, and share SIMD groups with each other.
 layout(std430, binding = 12) buffer RefineList {
-  uint refineCount;
+  uint refineCount;      // the list's pixels (what the indirect group count covers)
   uint refineGroups[3];
+  uint refineLight;      // costliest first: those at the start, refinePixels[0 ..]
+  uint refineHeavy;      // costliest first: those at the end, refinePixels[uRefineCapacity - 1 ..]
+  uint refineMaxCost;    // costliest first: the frame's largest cost code (pass 1)
+  uint refineUnused;
   uint refinePixels[];
 };
+uniform int uRefineHeavy;        // 0: the list in the order found; else the span above
+uniform uint uRefineCapacity;    // refinePixels' length
 const uint GROUP_INVOCATIONS = uint(LOCAL_SIZE_X * LOCAL_SIZE_Y);
 // The bounce queue (render::Acceleration::bounceQueue, cleared before pass 0 or 1): a camera
 // ray of pass 0 or 1 whose first hit reflects ends there and appends its reflection, which
@@ -111,6 +122,7 @@ struct BounceRay {
   vec4 dir;     // xyz: its direction; w: the chain's weight (the first hit's reflectivity)
   vec3 lit;     // the first hit's colour (radiance's `color` and `previous` there)
   uint pixel;   // x | y << 16
+  uint skip;    // the member the reflection leaves (the source skip: gSkipMember; none: 0xffffffff)
 };
 layout(std430, binding = 13) buffer BounceQueue {
   uint bounceCount;
@@ -158,7 +170,7 @@ ivec2 gPixel = ivec2(0);     // the queue's pixel that the chain traces now
 uint gQueuedSteps = 0u;      // the camera-ray steps of this invocation's queued pixels
 int gQueuedPixels = 0;
 int gQueueSamples = 1;       // chains a queued pixel (4 in the refine pass)
-BounceRay gResume = BounceRay(vec3(0.0), 0u, vec4(0.0), vec3(0.0), 0u);  // pass 5: the queue's reflection
+BounceRay gResume = BounceRay(vec3(0.0), 0u, vec4(0.0), vec3(0.0), 0u, 0xffffffffu);  // pass 5: the queue's reflection
 int gSample = 0;             // the one traced now
 vec3 gSampleSum = vec3(0.0);
 
@@ -206,8 +218,10 @@ uniform float uRefinedAlpha;
 uniform float uStepsFullScale;   // steps the Steps heat map shows as red
 uniform float uCostFullScale;    // scene evaluations the Cost heat map shows as red
 
-// Scene evaluations (sceneDistance calls) of this invocation's pixel so far.
+// Scene evaluations (sceneDistance calls) of this invocation's pixel so far (with the pixel
+// queue, of its pixels so far: the current one's from gPixelEvaluations on).
 uint gEvaluations = 0u;
+uint gPixelEvaluations = 0u;
 // Whether a camera ray's chain left radiance's loop without an end: only where the driver
 // cut the loop short (llvmpipe ends every loop of an invocation after 65 535 iterations in
 // all, LP_MAX_TGSI_LOOP_ITERATIONS); the pixel's colour is then wrong.
@@ -524,9 +538,15 @@ vec3 unpackRgb9e5(uint v) {
   return vec3(uvec3(v, v >> 9, v >> 18) & 511u) * exp2(float(int(v >> 27) - 24));
 }
 
-uvec4 packPrimary(vec3 compared, float id, vec4 surface) {
-  return uvec4(floatBitsToUint(surface.w), floatBitsToUint(id), packSnorm2x16(octahedral(surface.xyz)),
-               packRgb9e5(compared));
+// A chain's cost code: 8 log2(1 + its scene evaluations), eighths of an octave, 0 to 127.
+uint costCode(uint evaluations) { return min(127u, uint(8.0 * log2(1.0 + float(evaluations)))); }
+
+// The texel: t's bits; the object word (bits 0-23 the object id + 1, 0 a miss, at most
+// 2^24 - 1; 24-30 the chain's cost code; 31 the pattern minified); the normal in octahedral
+// coordinates, two snorm16; the compared colour, RGB9E5.
+uvec4 packPrimary(vec3 compared, uint id, bool minified, uint cost, vec4 surface) {
+  uint word = min(id, 0xffffffu) | (cost << 24) | (minified ? 0x80000000u : 0u);
+  return uvec4(floatBitsToUint(surface.w), word, packSnorm2x16(octahedral(surface.xyz)), packRgb9e5(compared));
 }
 
 // The camera ray's tile list (sdf.lib.glsl's per-tile culling; 0: none), set per pixel.
@@ -740,6 +760,12 @@ const int PHASE_LIGHT_END = 8;
 const int PHASE_SHADE_END = 9;
 const int PHASE_CHAIN_END = 10;  // `chainColor` is the pixel's (or the queued chain's) colour
 
+// The source skip (render::Acceleration::sourceSkip): 1 where reflections from a convex
+// member march without it; only those whose direction leaves the surface by more than this
+// cosine with its normal (the normal's central differences, at the hit or its footprint gap).
+uniform int uSourceSkip;
+const float SOURCE_SKIP_MIN_COSINE = 1.0e-3;
+
 // One camera ray with its reflection chain; `first` gets what its first hit tells.
 // The chain of a bounce: sphere tracing from origin along dir (a hit where d < e t, e the
 // march's tolerance marchEpsilon, a miss past the distance or step limit); at the hit the
@@ -767,7 +793,8 @@ bool planeTestDue(int phase, float t, float shadowT, float planeRetry, float sha
 #endif
 }
 
-vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, float weight0, out FirstHit first) {
+vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, float weight0, uint skip0,
+              out FirstHit first) {
   first.shadow = 1.0;
   first.cell = 0.0;
   first.demod = 0u;
@@ -781,6 +808,10 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   // the bounce index), weighted by the product of the reflectivities so far (1 there).
   float weight = resumed ? weight0 : 1.0;
   int bounce = startBounce;
+  // The source skip: the convex member that the reflection now marching leaves (outwards),
+  // which it cannot meet again, so its march leaves it out (walkConvexMember; normals and
+  // shadow rays see the whole scene).
+  uint reflectionSkip = resumed ? skip0 : WALK_NO_MEMBER;
   int phase = PHASE_MARCH_BEGIN;
   // Sphere tracing: the ray distance, steps taken, their limits, what the last step found.
   float t = 0.0;
@@ -821,6 +852,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       previous = next ? gResume.lit : vec3(1.0);
       weight = next ? gResume.dir.w : 1.0;
       bounce = next ? 1 : 0;
+      reflectionSkip = next ? gResume.skip : WALK_NO_MEMBER;
       phase = PHASE_MARCH_BEGIN;
     }
     // The steps that evaluate nothing, until the next evaluation or the chain's end.
@@ -946,11 +978,12 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       }
       dir = reflect(dir, n);
       origin = p + n * uShadowOffset;
+      reflectionSkip = uSourceSkip == 1 && dot(dir, n) > SOURCE_SKIP_MIN_COSINE ? walkConvexMember(object) : WALK_NO_MEMBER;
       ++bounce;
       if (bounce == 1 && gDeferBounce) {
         uint entry = atomicAdd(bounceCount, 1u);
         if (entry < uBounceCapacity) {
-          bounceRays[entry] = BounceRay(origin, first.demod, vec4(dir, weight), color, gPixelWord);
+          bounceRays[entry] = BounceRay(origin, first.demod, vec4(dir, weight), color, gPixelWord, reflectionSkip);
           uint groups = entry / GROUP_INVOCATIONS + 1u;
           atomicMax(bounceGroups[0], min(groups, uMaxGroupsX));
           if (groups > uMaxGroupsX) atomicMax(bounceGroups[1], (groups + uMaxGroupsX - 1u) / uMaxGroupsX);
@@ -1041,7 +1074,9 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       gMarchAlong = phase == PHASE_MARCH || (phase == PHASE_SHADOW && uSoftShadows == 0);
       gMarchDirection = phase == PHASE_SHADOW ? shadowDir : dir;
 #endif
+      gSkipMember = phase == PHASE_MARCH && bounce > 0 ? reflectionSkip : WALK_NO_MEMBER;
       float d = sceneDistance(q, sampleMaterial, sampleObject);
+      gSkipMember = WALK_NO_MEMBER;
       gMarchAlong = false;
       gGuardMinimum = 0.0;
       gCullCount = 0;
@@ -1139,6 +1174,8 @@ vec3 debugColor(FirstHit first, float meanSteps, float evaluations) {
 
 // This work group's counters, as frameCounters: summed here, added to the frame's once.
 shared uint sGroupCounters[8];
+// Pass 1 with the costliest first: the group's largest cost code, for refineMaxCost.
+shared uint sGroupMaxCost;
 // Pass 2: each invocation's sample colour and whether its chain was cut, summed per pixel.
 shared vec3 sRefineColor[GROUP_INVOCATIONS];
 shared bool sRefineCut[GROUP_INVOCATIONS];
@@ -1213,7 +1250,7 @@ vec3 pixelColor(ivec2 pixel, int samples, int gridSample, BounceRay resume, out 
     bool resumed = PASS == 5;
     vec3 origin = resumed ? resume.origin : uCameraPosition;
     vec3 dir = resumed ? resume.dir.xyz : cameraRay(vec2(pixel) + offset);
-    color += radiance(origin, dir, tStart, resumed ? 1 : 0, resume.lit, resume.dir.w, sampleHit);
+    color += radiance(origin, dir, tStart, resumed ? 1 : 0, resume.lit, resume.dir.w, resume.skip, sampleHit);
     steps += uint(sampleHit.steps);
     if (s == 0) first = sampleHit;
   }
@@ -1288,10 +1325,19 @@ void storePixel(ivec2 pixel, vec3 color, FirstHit first) {
   imageStore(uColor, pixel, vec4(color, 1.0));
   imageStore(uSurface, pixel, first.surface);
   if (PASS == 1) {
-    float id = first.surface.w < 0.0 ? 0.0 : float(first.object + 1u);
+    uint id = first.surface.w < 0.0 ? 0u : first.object + 1u;
     vec3 compared = uDebugView == VIEW_SHADED ? demodulated(color, first.demod) : color;
-    imageStore(uPrimary, pixel, packPrimary(compared, patternMinified(pixel, first) ? -id : id, first.surface));
+    uint cost = costCode(gEvaluations - gPixelEvaluations);
+    if (uRefineHeavy > 0) atomicMax(sGroupMaxCost, cost);
+    imageStore(uPrimary, pixel, packPrimary(compared, id, patternMinified(pixel, first), cost, first.surface));
   }
+}
+
+// The refine list's index-th pixel's slot in refinePixels: with the costliest first, the end's
+// pixels (refineHeavy of them, the last first) before the start's.
+uint refineSlot(uint index) {
+  uint heavy = refineHeavy;
+  return index < heavy ? uRefineCapacity - 1u - index : index - heavy;
 }
 
 // The queue's next pixel (gPixel, its first camera ray and start): of the region in passes 0
@@ -1319,7 +1365,7 @@ bool nextQueuedPixel(out vec3 dir, out float tStart) {
       return true;
     }
     if (PASS == 2) {
-      uint word = refinePixels[index];
+      uint word = refinePixels[refineSlot(index)];
       pixel = ivec2(word & 0xffffu, word >> 16);
     } else {
       int b = int(index / GROUP_INVOCATIONS), within = int(index % GROUP_INVOCATIONS);
@@ -1328,6 +1374,7 @@ bool nextQueuedPixel(out vec3 dir, out float tStart) {
     }
     gPixel = pixel;
     gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
+    gPixelEvaluations = gEvaluations;
     gSample = 0;
     gSampleSum = vec3(0.0);
     selectTileCulls(pixel);
@@ -1341,7 +1388,7 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
   // NOTE: written on every path, so that no reflection's state stays live across radiance's
   // loop (pass 5 reads it right after this call).
   uint resumeDemod = gResume.demod;
-  gResume = BounceRay(vec3(0.0), 0u, vec4(0.0), vec3(0.0), 0u);
+  gResume = BounceRay(vec3(0.0), 0u, vec4(0.0), vec3(0.0), 0u, 0xffffffffu);
   gQueuedSteps += uint(first.steps);
   gSampleSum += color;
   if (++gSample < gQueueSamples) {  // the pixel's next sample
@@ -1377,13 +1424,17 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
 const int LIST_TILE_X = LOCAL_SIZE_X + 2, LIST_TILE_Y = LOCAL_SIZE_Y + 2;
 shared vec4 sListColor[LIST_TILE_X * LIST_TILE_Y];    // rgb: the colour compared, a: the id
 shared vec4 sListSurface[LIST_TILE_X * LIST_TILE_Y];  // xyz: the normal, w: t
+shared uint sListCost[LIST_TILE_X * LIST_TILE_Y];     // the cost code (costliest first)
 ivec2 gListTileOrigin;  // the tile's first texel: the group's first pixel - (1, 1)
 
 void loadListTile() {
   gListTileOrigin = uTestOrigin + ivec2(gl_WorkGroupID.xy) * ivec2(LOCAL_SIZE_X, LOCAL_SIZE_Y) - 1;
   for (uint k = gl_LocalInvocationIndex; k < uint(LIST_TILE_X * LIST_TILE_Y); k += GROUP_INVOCATIONS) {
     uvec4 texel = imageLoad(uPrimary, gListTileOrigin + ivec2(int(k) % LIST_TILE_X, int(k) / LIST_TILE_X));
-    sListColor[k] = vec4(unpackRgb9e5(texel.w), uintBitsToFloat(texel.y));
+    // The id as a float, negative where the pattern is minified (-0.0 for a miss: a miss).
+    float id = float(texel.y & 0xffffffu);
+    sListColor[k] = vec4(unpackRgb9e5(texel.w), (texel.y & 0x80000000u) != 0u ? -id : id);
+    if (uRefineHeavy > 0) sListCost[k] = (texel.y >> 24) & 127u;
     sListSurface[k] = vec4(fromOctahedral(unpackSnorm2x16(texel.z)), uintBitsToFloat(texel.x));
   }
 }
@@ -1391,6 +1442,14 @@ void loadListTile() {
 int listSlot(ivec2 pixel) {
   ivec2 q = pixel - gListTileOrigin;
   return q.y * LIST_TILE_X + q.x;
+}
+
+// The largest cost code of the pixel's primary chain and its four neighbours': the refine
+// pass's samples meet their surfaces.
+uint listCost(ivec2 pixel) {
+  int k = listSlot(pixel);
+  return max(max(sListCost[k], max(sListCost[k - 1], sListCost[k + 1])),
+             max(sListCost[k - LIST_TILE_X], sListCost[k + LIST_TILE_X]));
 }
 
 // Refine list: does this pixel's primary sample differ from a neighbour's (in the region's
@@ -1441,8 +1500,10 @@ shared uint sPad[SDF_SHARED_PAD];
 void main() {
   // The refine list's pass counts nothing: none of the group's counters, nor their barriers.
   if (PASS != 4) {
-    if (gl_LocalInvocationIndex == 0u)
+    if (gl_LocalInvocationIndex == 0u) {
       for (int i = 0; i < 8; ++i) sGroupCounters[i] = 0u;
+      sGroupMaxCost = 0u;
+    }
 #ifdef SDF_SHARED_PAD
     if (uResolution.x < 0) sGroupCounters[7] = sPad[gl_LocalInvocationIndex % uint(SDF_SHARED_PAD)];
 #endif
@@ -1465,7 +1526,14 @@ void main() {
     pixel = ivec2(gl_GlobalInvocationID.xy) + uTestOrigin;
     if (pixel.x < uTestEnd.x && pixel.y < uTestEnd.y && isEdge(pixel)) {
       uint entry = atomicAdd(refineCount, 1u);
-      refinePixels[entry] = uint(pixel.x) | (uint(pixel.y) << 16);
+      uint word = uint(pixel.x) | (uint(pixel.y) << 16);
+      if (uRefineHeavy == 0) {
+        refinePixels[entry] = word;
+      } else if (listCost(pixel) + uint(uRefineHeavy) >= refineMaxCost) {
+        refinePixels[uRefineCapacity - 1u - atomicAdd(refineHeavy, 1u)] = word;
+      } else {
+        refinePixels[atomicAdd(refineLight, 1u)] = word;
+      }
       uint groups = (entry * 4u) / GROUP_INVOCATIONS + 1u;
       atomicMax(refineGroups[0], min(groups, uMaxGroupsX));
       if (groups > uMaxGroupsX) atomicMax(refineGroups[1], (groups + uMaxGroupsX - 1u) / uMaxGroupsX);
@@ -1488,11 +1556,11 @@ void main() {
     uint index = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * GROUP_INVOCATIONS + gl_LocalInvocationIndex;
     int gridSample = -1;
     bool traced = pixel.x < uRegionEnd.x && pixel.y < uRegionEnd.y;
-    BounceRay resume = BounceRay(vec3(0.0), 0u, vec4(0.0), vec3(0.0), 0u);
+    BounceRay resume = BounceRay(vec3(0.0), 0u, vec4(0.0), vec3(0.0), 0u, 0xffffffffu);
     if (PASS == 2) {
       traced = index / 4u < refineCount;
       gridSample = int(index & 3u);
-      uint word = traced ? refinePixels[index / 4u] : 0u;
+      uint word = traced ? refinePixels[refineSlot(index / 4u)] : 0u;
       pixel = ivec2(word & 0xffffu, word >> 16);
     } else if (PASS == 5) {
       traced = index < min(bounceCount, uBounceCapacity);
@@ -1581,6 +1649,7 @@ void main() {
     addGroupToFrame(2);
     addGroupToFrame(4);
     addGroupToFrame(6);
+    if (PASS == 1 && uRefineHeavy > 0) atomicMax(refineMaxCost, sGroupMaxCost);
 #if defined(SDF_RESIDENCY) && defined(GL_NV_shader_thread_group)
     atomicAdd(residency[residencySlot], 0xffffffffu);  // this group ends (the barrier above)
 #endif

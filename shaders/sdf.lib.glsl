@@ -89,6 +89,11 @@ const uint GUARD_CULLABLE = 1u;
 const int CULL_CAPACITY = 96;
 const int TILE_SLOT = CULL_CAPACITY + 2;
 const float CULLED_DISTANCE = 1.0e30;
+// The compiled walk's source skip: the convex member (its first record) that the walk leaves
+// out, CULLED_DISTANCE, where a reflection from it marches (render::convexMembers);
+// WALK_NO_MEMBER: none.
+const uint WALK_NO_MEMBER = 0xffffffffu;
+uint gSkipMember = WALK_NO_MEMBER;
 layout(std430, binding = 7) buffer TileCulls { uint tileCulls[]; };
 int gCullCount = 0;
 uint gCullBase = 0u;
@@ -749,6 +754,10 @@ void walkCombine(uint op, float r, uint own, inout float a, inout uint ma, float
 // The scene walk: the shipped interpreter of the records, or where the program defines
 // WALK_COMPILED, the scene's own straight-line walk (render::compiledWalkCode), included here.
 #include "scene_walk.lib.glsl"
+#ifndef WALK_COMPILED
+// No source skip in the interpreter: no member is convex for it.
+uint walkConvexMember(uint object) { return WALK_NO_MEMBER; }
+#endif
 
 #ifndef WALK_COMPILED
 // The interpreter: records [begin, end) from an empty stack at the world point; returns the

@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "render/renderer.h"
 #include "scene/generate.h"
 #include "scene/json.h"
 #include "support/gl_test.h"
@@ -182,6 +183,8 @@ TEST(Cli, BenchReportsBothModesAsJson) {
     ASSERT_TRUE(top.find(key) && top.find(key)->isBool()) << key;
   EXPECT_TRUE(top.find("light_exit_with_block")->boolean);
   EXPECT_FALSE(top.find("pass_programs")->boolean);
+  ASSERT_TRUE(top.find("refine_heavy_span") && top.find("refine_heavy_span")->isNumber());
+  EXPECT_EQ(top.find("refine_heavy_span")->number, render::Acceleration{}.refineHeavySpan);
   EXPECT_EQ(top.find("warm_up_seconds")->number, 0.0);
   EXPECT_NE(r.out.find("after one warm-up frame each"), std::string::npos) << r.out;
   EXPECT_TRUE(top.find("bounce_queue")->boolean);
@@ -212,13 +215,13 @@ TEST(Cli, BenchReportsBothModesAsJson) {
   }
   // --parts: guards alone, then the cone start, adaptive AA (off here: the same as the row
   // before), the compiled walk, the soft shadows' umbra exit, the bounce queue, the pixel
-  // queue, the grid of large scenes, the plane march (with the light exit), each with its own
-  // results; the footprint hit's row is the accelerated one; then beside it the members' grid
-  // at any size and the opt-in tile culling.
+  // queue, the grid of large scenes, the plane march (with the light exit), the source skip,
+  // each with its own results; the footprint hit's row is the accelerated one; then beside it
+  // the members' grid at any size and the opt-in tile culling.
   for (const json::Value& s : top.find("scenes")->items) {
     const json::Value* parts = s.find("parts");
     ASSERT_NE(parts, nullptr);
-    ASSERT_EQ(parts->items.size(), 11u);
+    ASSERT_EQ(parts->items.size(), 12u);
     EXPECT_EQ(parts->items[0].find("name")->string, "+guards");
     EXPECT_EQ(parts->items[1].find("name")->string, "+cone start");
     EXPECT_EQ(parts->items[2].find("name")->string, "+adaptive AA");
@@ -228,8 +231,9 @@ TEST(Cli, BenchReportsBothModesAsJson) {
     EXPECT_EQ(parts->items[6].find("name")->string, "+pixel queue");
     EXPECT_EQ(parts->items[7].find("name")->string, "+grid, large");
     EXPECT_EQ(parts->items[8].find("name")->string, "+plane march");
-    EXPECT_EQ(parts->items[9].find("name")->string, "members' grid");
-    EXPECT_EQ(parts->items[10].find("name")->string, "+tile culling");
+    EXPECT_EQ(parts->items[9].find("name")->string, "+source skip");
+    EXPECT_EQ(parts->items[10].find("name")->string, "members' grid");
+    EXPECT_EQ(parts->items[11].find("name")->string, "+tile culling");
     for (const json::Value& part : parts->items) EXPECT_GT(part.find("result")->find("median_ms")->number, 0.0);
   }
   EXPECT_NE(r.out.find("+cone start"), std::string::npos) << r.out;

@@ -71,6 +71,8 @@ Rendered render(const scene::Scene& s, bool compiledWalk, int w, int h) {
   acceleration.gridLarge = false;
   // The same march for both: the tree walk's hierarchy finds no ground plane.
   acceleration.planeMarch = false;
+  // The same records for every ray: the interpreter has no source skip.
+  acceleration.sourceSkip = false;
   r.setAcceleration(acceleration);
   r.resize(w, h);
   r.uploadScene(s, 0.0);
@@ -151,6 +153,51 @@ TEST(Walk, LargeScenesAreInterpreted) {
   r.setAccelerated(true);
   r.uploadScene(s, 0.0);
   EXPECT_FALSE(r.walkCompiled());
+}
+
+// The top-level union's convex members (render::convexMembers, the source skip): of the scene
+// with every kind of record, the rounded intersection of a box and a sphere and the morph of
+// the two, nothing else (not the plane, the subtraction, the smooth union, the onion, the
+// twisted box or the repeated blend); each with its primitives' records, and in the compiled
+// code a skip of each and the lookup of each primitive's member.
+TEST(Walk, ConvexMembersAreTheTopLevelUnionsConvexShapes) {
+  const scene::Scene s = scene::parseScene(kEveryRecord, "every.json");
+  render::FlattenOptions options;
+  options.guards = true;
+  options.hierarchy = false;
+  const render::GpuScene gpu = render::flattenScene(s, 0.0, options);
+  const std::vector<render::ConvexMember> members = render::convexMembers(gpu);
+  ASSERT_EQ(members.size(), 2u);
+  std::vector<std::uint32_t> lastOps;
+  for (const render::ConvexMember& m : members) {
+    EXPECT_LE(m.first, m.last);
+    ASSERT_EQ(m.primitives.size(), 2u);
+    std::vector<std::uint32_t> ops;
+    for (std::size_t i : m.primitives) {
+      EXPECT_GE(i, m.first);
+      EXPECT_LE(i, m.last);
+      ops.push_back(gpu.nodes[i].header.x);
+    }
+    EXPECT_EQ(ops, (std::vector<std::uint32_t>{render::kOpBox, render::kOpSphere}));
+    lastOps.push_back(gpu.nodes[m.last].header.x);
+  }
+  EXPECT_EQ(lastOps, (std::vector<std::uint32_t>{render::kOpRound, render::kOpMorph}));
+  const std::string code = render::compiledWalkCode(gpu);
+  for (const render::ConvexMember& m : members) {
+    const std::string first = std::to_string(m.first) + "u";
+    EXPECT_NE(code.find("gSkipMember == " + first), std::string::npos) << code;
+    for (std::size_t i : m.primitives)
+      EXPECT_NE(code.find("case " + std::to_string(i) + "u:"), std::string::npos) << code;
+    EXPECT_NE(code.find(" return " + first + ";"), std::string::npos) << code;
+  }
+  // A union of a torus and a smooth union of spheres: nothing convex, nothing skipped.
+  const scene::Scene none = scene::parseScene(R"({"scene": {"type": "union", "children": [
+      {"type": "torus", "majorRadius": 0.5, "minorRadius": 0.1},
+      {"type": "smoothUnion", "radius": 0.2, "children": [{"type": "sphere", "radius": 0.3},
+        {"type": "sphere", "radius": 0.3, "translate": [0.4, 0, 0]}]}]}})", "none.json");
+  const render::GpuScene noneGpu = render::flattenScene(none, 0.0, options);
+  EXPECT_TRUE(render::convexMembers(noneGpu).empty());
+  EXPECT_EQ(render::compiledWalkCode(noneGpu).find("gSkipMember"), std::string::npos);
 }
 
 // The code is the structure's: two scenes with other numbers everywhere (sizes, positions,

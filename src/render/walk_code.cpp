@@ -4,6 +4,7 @@
 #include <initializer_list>
 #include <set>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace raymarch::render {
@@ -19,7 +20,89 @@ std::string objectWord(std::size_t i) {
   return "WALK_RECORD(" + n(i) + ").header.y | " + n((static_cast<std::uint32_t>(i) & 0xffffu) << 16) + "u";
 }
 
+bool isConvexPrimitive(std::uint32_t op) {
+  switch (op) {
+    case kOpSphere: case kOpBox: case kOpCapsule: case kOpRoundedBox: case kOpCylinder: case kOpCappedCylinder:
+    case kOpRoundedCylinder: case kOpCappedCone: case kOpRoundCone: case kOpEllipsoid: case kOpOctahedron:
+    case kOpPyramid: case kOpTriangularPrism: case kOpHexagonalPrism: case kOpTriangle: case kOpQuad:
+      return true;
+    default:
+      return false;  // the plane (the plane march's), the tori, frames, links, fractals, custom
+  }
+}
+
 }  // namespace
+
+std::vector<ConvexMember> convexMembers(const GpuScene& gpu) {
+  struct Node {
+    std::size_t first, last;
+    bool convex, unionNode;
+    std::vector<int> children;  // a union's operands (indices into nodes)
+    std::vector<std::size_t> primitives;
+  };
+  std::vector<Node> nodes;
+  std::vector<int> stack;
+  std::vector<std::pair<std::size_t, std::size_t>> guards;  // (guard record, end)
+  std::vector<std::size_t> domains;
+  auto pop = [&]() {
+    if (stack.empty()) throw std::logic_error("convexMembers: the records pop an empty stack");
+    const int top = stack.back();
+    stack.pop_back();
+    return top;
+  };
+  for (std::size_t i = 0; i <= gpu.nodes.size(); ++i) {
+    while (!guards.empty() && guards.back().second == i) {
+      if (stack.empty()) throw std::logic_error("convexMembers: an empty guarded subtree");
+      nodes[stack.back()].first = guards.back().first;
+      guards.pop_back();
+    }
+    if (i == gpu.nodes.size()) break;
+    const std::uint32_t op = gpu.nodes[i].header.x;
+    if (isPrimitiveOp(op)) {
+      nodes.push_back({i, i, isConvexPrimitive(op), false, {}, {i}});
+      stack.push_back(static_cast<int>(nodes.size()) - 1);
+    } else if (op == kOpGuard) {
+      guards.push_back({i, gpu.nodes[i].header.z});
+    } else if (op == kOpDomainBegin) {
+      domains.push_back(i);
+    } else if (op == kOpDomainEnd) {
+      if (domains.empty()) throw std::logic_error("convexMembers: a domain end without its begin");
+      Node& top = nodes[stack.empty() ? throw std::logic_error("convexMembers: an empty domain") : stack.back()];
+      top.first = domains.back();
+      top.last = i;
+      top.convex = false;
+      top.unionNode = false;
+      domains.pop_back();
+    } else if (isUnaryOp(op)) {
+      Node& top = nodes[stack.empty() ? throw std::logic_error("convexMembers: an empty operand") : stack.back()];
+      top.last = i;
+      top.convex = top.convex && op == kOpRound;
+      top.unionNode = false;
+    } else {
+      const int b = pop(), a = pop();
+      Node node{nodes[a].first, i, false, op == kOpUnion, {}, nodes[a].primitives};
+      node.primitives.insert(node.primitives.end(), nodes[b].primitives.begin(), nodes[b].primitives.end());
+      node.convex = (op == kOpIntersection || op == kOpMorph) && nodes[a].convex && nodes[b].convex;
+      if (node.unionNode) node.children = {a, b};
+      nodes.push_back(std::move(node));
+      stack.push_back(static_cast<int>(nodes.size()) - 1);
+    }
+  }
+  std::vector<ConvexMember> members;
+  if (stack.size() != 1) return members;
+  std::vector<int> open = {stack.back()};
+  while (!open.empty()) {
+    const Node& node = nodes[open.back()];
+    open.pop_back();
+    if (node.unionNode) {
+      open.insert(open.end(), node.children.rbegin(), node.children.rend());
+    } else if (node.convex) {
+      members.push_back({node.first, node.last, node.primitives});
+    }
+  }
+  std::sort(members.begin(), members.end(), [](const ConvexMember& x, const ConvexMember& y) { return x.first < y.first; });
+  return members;
+}
 
 std::string walkOpDefines(const GpuScene& gpu) {
   std::set<std::uint32_t> ops, domains;
@@ -48,6 +131,16 @@ std::string compiledWalkCode(const GpuScene& gpu) {
     for (const std::string& piece : pieces) body += piece;
     body += '\n';
   };
+  // The source skip (convexMembers): a convex member's guard, or else each of its primitives,
+  // gives CULLED_DISTANCE while the ray marching is a reflection from it (gSkipMember).
+  std::vector<long> skipGuard(gpu.nodes.size(), -1), skipPrimitive(gpu.nodes.size(), -1);
+  const std::vector<ConvexMember> convex = convexMembers(gpu);
+  for (const ConvexMember& member : convex) {
+    if (gpu.nodes[member.first].header.x == kOpGuard)
+      skipGuard[member.first] = static_cast<long>(member.first);
+    else
+      for (std::size_t i : member.primitives) skipPrimitive[i] = static_cast<long>(member.first);
+  }
   auto d = [](int k) { return std::to_string(k).insert(0, 1, 'd'); };
   auto m = [](int k) { return std::to_string(k).insert(0, 1, 'm'); };
   auto need = [&](int entries) {
@@ -66,11 +159,19 @@ std::string compiledWalkCode(const GpuScene& gpu) {
     const std::uint32_t op = record.header.x;
     const std::string at = "WALK_RECORD(" + n(i) + ")";
     if (isPrimitiveOp(op)) {
+      const bool skippable = skipPrimitive[i] >= 0;
       line({"{  // record ", n(i), ": primitive ", n(op)});
-      line({"  vec3 q = walkPoint(", n(i), ", p);"});
-      line({"  vec4 a = ", at, ".p0, b = ", at, ".p1;"});
-      line({"  ++gPrimitiveEvaluations;"});
-      line({"  ", d(depth), " = PRIM_", n(op), "(q, a, b, ", at, ".header.z) * ", at, ".extra.x;"});
+      if (skippable) {
+        line({"  if (gSkipMember == ", n(static_cast<std::size_t>(skipPrimitive[i])), "u) {  // a reflection from it"});
+        line({"    ", d(depth), " = CULLED_DISTANCE;"});
+        line({"  } else {"});
+      }
+      const std::string inner = skippable ? "    " : "  ";
+      line({inner, "vec3 q = walkPoint(", n(i), ", p);"});
+      line({inner, "vec4 a = ", at, ".p0, b = ", at, ".p1;"});
+      line({inner, "++gPrimitiveEvaluations;"});
+      line({inner, d(depth), " = PRIM_", n(op), "(q, a, b, ", at, ".header.z) * ", at, ".extra.x;"});
+      if (skippable) line({"  }"});
       line({"  ", m(depth), " = ", objectWord(i), ";"});
       line({"}"});
       deepest = std::max(deepest, ++depth);
@@ -78,7 +179,10 @@ std::string compiledWalkCode(const GpuScene& gpu) {
       if (record.header.z <= i || record.header.z > gpu.nodes.size())
         throw std::logic_error("compiledWalkCode: a guard must jump forwards");
       line({"// record ", n(i), ": guard of records ", n(i + 1), " to ", n(record.header.z - 1)});
-      line({"if (walkCulled(", n(i), ", ", at, ".header.w, cullCursor)) {"});
+      if (skipGuard[i] >= 0)
+        line({"if (walkCulled(", n(i), ", ", at, ".header.w, cullCursor) || gSkipMember == ", n(i), "u) {"});
+      else
+        line({"if (walkCulled(", n(i), ", ", at, ".header.w, cullCursor)) {"});
       line({"  ", d(depth), " = CULLED_DISTANCE;"});
       line({"  ", m(depth), " = ", objectWord(i), ";"});
       line({"} else { float skip = walkGuardSkip(", n(i), ", p); if (skip >= 0.0) {"});
@@ -132,6 +236,20 @@ std::string compiledWalkCode(const GpuScene& gpu) {
   for (int k = 0; k < deepest; ++k) code += "  float " + d(k) + " = 0.0;\n  uint " + m(k) + " = 0u;\n";
   code += body;
   code += "  material = m0 & MATERIAL_MASK;\n  object = m0 >> OBJECT_SHIFT;\n  return d0;\n}\n";
+  code +=
+      "// The convex member (its first record) that a hit on `object` (a primitive's record) lies\n"
+      "// on, for the source skip; WALK_NO_MEMBER where it lies on none.\n"
+      "uint walkConvexMember(uint object) {\n";
+  if (!convex.empty()) {
+    code += "  switch (object) {\n";
+    for (const ConvexMember& member : convex) {
+      code += "   ";
+      for (std::size_t i : member.primitives) code += " case " + n(i) + "u:";
+      code += " return " + n(member.first) + "u;\n";
+    }
+    code += "  }\n";
+  }
+  code += "  return WALK_NO_MEMBER;\n}\n";
   return code;
 }
 

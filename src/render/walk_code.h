@@ -11,7 +11,9 @@
 // keeps the structure uploads buffers and compiles nothing.
 #pragma once
 
+#include <cstddef>
 #include <string>
+#include <vector>
 
 #include "render/gpu_scene.h"
 
@@ -26,6 +28,20 @@ std::string walkOpDefines(const GpuScene& gpu);
 // if/else around its subtree, every primitive a direct call of its distance function. The
 // same distances, materials, objects and work counts as the interpreter.
 std::string compiledWalkCode(const GpuScene& gpu);
+
+// The members of the scene's top-level union (through unions, guards and all: every subtree
+// that is not a plain union under the root's unions) whose shape is convex: a convex
+// primitive's (not the plane: the plane march's), or an intersection, morph or rounding of
+// convex ones (no domain, onion, smooth or subtracting operation). A ray that leaves such a
+// member's surface outwards never meets it again, so a reflection from it marches without it
+// (the compiled walk's source skip, gSkipMember in the shaders). Each: its records
+// [first, last] (first its guard's where it has one) and its primitives' records, the objects
+// that a hit on it reports.
+struct ConvexMember {
+  std::size_t first = 0, last = 0;
+  std::vector<std::size_t> primitives;
+};
+std::vector<ConvexMember> convexMembers(const GpuScene& gpu);
 
 // The largest scene (in primitives) the renderer compiles into its walk: above it the
 // program would grow with the scene and its compile take too long, and the interpreter with

@@ -208,6 +208,7 @@ void Viewer::State::drawPanel() {
                                  &parts.lightExit);
       ImGui::EndDisabled();
       changed |= ImGui::Checkbox("footprint hit (a hit within its share of the pixel)", &parts.footprintHit);
+      changed |= ImGui::Checkbox("source skip (a reflection marches without the convex shape it leaves)", &parts.sourceSkip);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
       bool gridChanged = ImGui::Checkbox("members' grid (the default's sizes)", &parts.gridLarge);
