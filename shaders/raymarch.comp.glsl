@@ -94,22 +94,11 @@ layout(std430, binding = 3) buffer FrameCounters { uint frameCounters[8]; };
 // count, which the renderer dispatches indirectly (refineGroups: x, y, z; uMaxGroupsX). Pass 2 then traces
 // one sample an invocation, four neighbouring invocations a pixel, so that a SIMD group holds
 // only pixels that refine, and those coherently.
-// With the costliest first (uRefineHeavy > 0, render::Acceleration::refineCostliestFirst): a
-// pixel whose primary chain, or a neighbour's, cost within uRefineHeavy eighths of an octave
-// of the frame's costliest (refineMaxCost, from pass 1's cost codes, primaryCost) goes to the
-// list's end, the others to its start, and the refine pass takes the end's first: the longest
-// chains start in the pass's first wave, and share SIMD groups with each other.
 layout(std430, binding = 12) buffer RefineList {
-  uint refineCount;      // the list's pixels (what the indirect group count covers)
+  uint refineCount;
   uint refineGroups[3];
-  uint refineLight;      // costliest first: those at the start, refinePixels[0 ..]
-  uint refineHeavy;      // costliest first: those at the end, refinePixels[uRefineCapacity - 1 ..]
-  uint refineMaxCost;    // costliest first: the frame's largest cost code (pass 1)
-  uint refineUnused;
   uint refinePixels[];
 };
-uniform int uRefineHeavy;        // 0: the list in the order found; else the span above
-uniform uint uRefineCapacity;    // refinePixels' length
 const uint GROUP_INVOCATIONS = uint(LOCAL_SIZE_X * LOCAL_SIZE_Y);
 // The bounce queue (render::Acceleration::bounceQueue, cleared before pass 0 or 1): a camera
 // ray of pass 0 or 1 whose first hit reflects ends there and appends its reflection, which
@@ -218,10 +207,8 @@ uniform float uRefinedAlpha;
 uniform float uStepsFullScale;   // steps the Steps heat map shows as red
 uniform float uCostFullScale;    // scene evaluations the Cost heat map shows as red
 
-// Scene evaluations (sceneDistance calls) of this invocation's pixel so far (with the pixel
-// queue, of its pixels so far: the current one's from gPixelEvaluations on).
+// Scene evaluations (sceneDistance calls) of this invocation's pixel so far.
 uint gEvaluations = 0u;
-uint gPixelEvaluations = 0u;
 // Whether a camera ray's chain left radiance's loop without an end: only where the driver
 // cut the loop short (llvmpipe ends every loop of an invocation after 65 535 iterations in
 // all, LP_MAX_TGSI_LOOP_ITERATIONS); the pixel's colour is then wrong.
@@ -538,15 +525,9 @@ vec3 unpackRgb9e5(uint v) {
   return vec3(uvec3(v, v >> 9, v >> 18) & 511u) * exp2(float(int(v >> 27) - 24));
 }
 
-// A chain's cost code: 8 log2(1 + its scene evaluations), eighths of an octave, 0 to 127.
-uint costCode(uint evaluations) { return min(127u, uint(8.0 * log2(1.0 + float(evaluations)))); }
-
-// The texel: t's bits; the object word (bits 0-23 the object id + 1, 0 a miss, at most
-// 2^24 - 1; 24-30 the chain's cost code; 31 the pattern minified); the normal in octahedral
-// coordinates, two snorm16; the compared colour, RGB9E5.
-uvec4 packPrimary(vec3 compared, uint id, bool minified, uint cost, vec4 surface) {
-  uint word = min(id, 0xffffffu) | (cost << 24) | (minified ? 0x80000000u : 0u);
-  return uvec4(floatBitsToUint(surface.w), word, packSnorm2x16(octahedral(surface.xyz)), packRgb9e5(compared));
+uvec4 packPrimary(vec3 compared, float id, vec4 surface) {
+  return uvec4(floatBitsToUint(surface.w), floatBitsToUint(id), packSnorm2x16(octahedral(surface.xyz)),
+               packRgb9e5(compared));
 }
 
 // The camera ray's tile list (sdf.lib.glsl's per-tile culling; 0: none), set per pixel.
@@ -1174,8 +1155,6 @@ vec3 debugColor(FirstHit first, float meanSteps, float evaluations) {
 
 // This work group's counters, as frameCounters: summed here, added to the frame's once.
 shared uint sGroupCounters[8];
-// Pass 1 with the costliest first: the group's largest cost code, for refineMaxCost.
-shared uint sGroupMaxCost;
 // Pass 2: each invocation's sample colour and whether its chain was cut, summed per pixel.
 shared vec3 sRefineColor[GROUP_INVOCATIONS];
 shared bool sRefineCut[GROUP_INVOCATIONS];
@@ -1325,19 +1304,10 @@ void storePixel(ivec2 pixel, vec3 color, FirstHit first) {
   imageStore(uColor, pixel, vec4(color, 1.0));
   imageStore(uSurface, pixel, first.surface);
   if (PASS == 1) {
-    uint id = first.surface.w < 0.0 ? 0u : first.object + 1u;
+    float id = first.surface.w < 0.0 ? 0.0 : float(first.object + 1u);
     vec3 compared = uDebugView == VIEW_SHADED ? demodulated(color, first.demod) : color;
-    uint cost = costCode(gEvaluations - gPixelEvaluations);
-    if (uRefineHeavy > 0) atomicMax(sGroupMaxCost, cost);
-    imageStore(uPrimary, pixel, packPrimary(compared, id, patternMinified(pixel, first), cost, first.surface));
+    imageStore(uPrimary, pixel, packPrimary(compared, patternMinified(pixel, first) ? -id : id, first.surface));
   }
-}
-
-// The refine list's index-th pixel's slot in refinePixels: with the costliest first, the end's
-// pixels (refineHeavy of them, the last first) before the start's.
-uint refineSlot(uint index) {
-  uint heavy = refineHeavy;
-  return index < heavy ? uRefineCapacity - 1u - index : index - heavy;
 }
 
 // The queue's next pixel (gPixel, its first camera ray and start): of the region in passes 0
@@ -1365,7 +1335,7 @@ bool nextQueuedPixel(out vec3 dir, out float tStart) {
       return true;
     }
     if (PASS == 2) {
-      uint word = refinePixels[refineSlot(index)];
+      uint word = refinePixels[index];
       pixel = ivec2(word & 0xffffu, word >> 16);
     } else {
       int b = int(index / GROUP_INVOCATIONS), within = int(index % GROUP_INVOCATIONS);
@@ -1374,7 +1344,6 @@ bool nextQueuedPixel(out vec3 dir, out float tStart) {
     }
     gPixel = pixel;
     gPixelWord = uint(pixel.x) | (uint(pixel.y) << 16);
-    gPixelEvaluations = gEvaluations;
     gSample = 0;
     gSampleSum = vec3(0.0);
     selectTileCulls(pixel);
@@ -1424,17 +1393,13 @@ bool nextQueuedChain(vec3 color, FirstHit first, out vec3 dir, out float tStart)
 const int LIST_TILE_X = LOCAL_SIZE_X + 2, LIST_TILE_Y = LOCAL_SIZE_Y + 2;
 shared vec4 sListColor[LIST_TILE_X * LIST_TILE_Y];    // rgb: the colour compared, a: the id
 shared vec4 sListSurface[LIST_TILE_X * LIST_TILE_Y];  // xyz: the normal, w: t
-shared uint sListCost[LIST_TILE_X * LIST_TILE_Y];     // the cost code (costliest first)
 ivec2 gListTileOrigin;  // the tile's first texel: the group's first pixel - (1, 1)
 
 void loadListTile() {
   gListTileOrigin = uTestOrigin + ivec2(gl_WorkGroupID.xy) * ivec2(LOCAL_SIZE_X, LOCAL_SIZE_Y) - 1;
   for (uint k = gl_LocalInvocationIndex; k < uint(LIST_TILE_X * LIST_TILE_Y); k += GROUP_INVOCATIONS) {
     uvec4 texel = imageLoad(uPrimary, gListTileOrigin + ivec2(int(k) % LIST_TILE_X, int(k) / LIST_TILE_X));
-    // The id as a float, negative where the pattern is minified (-0.0 for a miss: a miss).
-    float id = float(texel.y & 0xffffffu);
-    sListColor[k] = vec4(unpackRgb9e5(texel.w), (texel.y & 0x80000000u) != 0u ? -id : id);
-    if (uRefineHeavy > 0) sListCost[k] = (texel.y >> 24) & 127u;
+    sListColor[k] = vec4(unpackRgb9e5(texel.w), uintBitsToFloat(texel.y));
     sListSurface[k] = vec4(fromOctahedral(unpackSnorm2x16(texel.z)), uintBitsToFloat(texel.x));
   }
 }
@@ -1442,14 +1407,6 @@ void loadListTile() {
 int listSlot(ivec2 pixel) {
   ivec2 q = pixel - gListTileOrigin;
   return q.y * LIST_TILE_X + q.x;
-}
-
-// The largest cost code of the pixel's primary chain and its four neighbours': the refine
-// pass's samples meet their surfaces.
-uint listCost(ivec2 pixel) {
-  int k = listSlot(pixel);
-  return max(max(sListCost[k], max(sListCost[k - 1], sListCost[k + 1])),
-             max(sListCost[k - LIST_TILE_X], sListCost[k + LIST_TILE_X]));
 }
 
 // Refine list: does this pixel's primary sample differ from a neighbour's (in the region's
@@ -1500,10 +1457,8 @@ shared uint sPad[SDF_SHARED_PAD];
 void main() {
   // The refine list's pass counts nothing: none of the group's counters, nor their barriers.
   if (PASS != 4) {
-    if (gl_LocalInvocationIndex == 0u) {
+    if (gl_LocalInvocationIndex == 0u)
       for (int i = 0; i < 8; ++i) sGroupCounters[i] = 0u;
-      sGroupMaxCost = 0u;
-    }
 #ifdef SDF_SHARED_PAD
     if (uResolution.x < 0) sGroupCounters[7] = sPad[gl_LocalInvocationIndex % uint(SDF_SHARED_PAD)];
 #endif
@@ -1526,14 +1481,7 @@ void main() {
     pixel = ivec2(gl_GlobalInvocationID.xy) + uTestOrigin;
     if (pixel.x < uTestEnd.x && pixel.y < uTestEnd.y && isEdge(pixel)) {
       uint entry = atomicAdd(refineCount, 1u);
-      uint word = uint(pixel.x) | (uint(pixel.y) << 16);
-      if (uRefineHeavy == 0) {
-        refinePixels[entry] = word;
-      } else if (listCost(pixel) + uint(uRefineHeavy) >= refineMaxCost) {
-        refinePixels[uRefineCapacity - 1u - atomicAdd(refineHeavy, 1u)] = word;
-      } else {
-        refinePixels[atomicAdd(refineLight, 1u)] = word;
-      }
+      refinePixels[entry] = uint(pixel.x) | (uint(pixel.y) << 16);
       uint groups = (entry * 4u) / GROUP_INVOCATIONS + 1u;
       atomicMax(refineGroups[0], min(groups, uMaxGroupsX));
       if (groups > uMaxGroupsX) atomicMax(refineGroups[1], (groups + uMaxGroupsX - 1u) / uMaxGroupsX);
@@ -1560,7 +1508,7 @@ void main() {
     if (PASS == 2) {
       traced = index / 4u < refineCount;
       gridSample = int(index & 3u);
-      uint word = traced ? refinePixels[refineSlot(index / 4u)] : 0u;
+      uint word = traced ? refinePixels[index / 4u] : 0u;
       pixel = ivec2(word & 0xffffu, word >> 16);
     } else if (PASS == 5) {
       traced = index < min(bounceCount, uBounceCapacity);
@@ -1649,7 +1597,6 @@ void main() {
     addGroupToFrame(2);
     addGroupToFrame(4);
     addGroupToFrame(6);
-    if (PASS == 1 && uRefineHeavy > 0) atomicMax(refineMaxCost, sGroupMaxCost);
 #if defined(SDF_RESIDENCY) && defined(GL_NV_shader_thread_group)
     atomicAdd(residency[residencySlot], 0xffffffffu);  // this group ends (the barrier above)
 #endif

@@ -28,7 +28,6 @@
 #include "render/point_evaluator.h"
 #include "render/renderer.h"
 #include "render/scene_grid.h"
-#include "render/walk_code.h"
 #include "scene/generate.h"
 #include "scene/scene.h"
 #include "sdf/evaluate.h"
@@ -500,85 +499,6 @@ TEST(Acceleration, ThePrimarySampleTexelHoldsWhatTheRefineListCompares) {
   EXPECT_GT(edges, 50);
   EXPECT_GT(kept, w * h / 2);
   EXPECT_LE(changed, 2);
-}
-
-// The refine pass's costliest pixels first (Acceleration::refineHeavySpan): the same image to
-// the bit and the same list of pixels as in the order found, the ones put first exactly those
-// whose own or a neighbour's cost code is within the span of the frame's largest, which is the
-// largest of the primary samples'. And each pixel's cost code is its chain's: the same whether
-// the primary pass took its pixels one an invocation or from the pixel queue.
-TEST(Acceleration, TheRefinePassTakesTheCostliestPixelsFirst) {
-  scene::Scene s = scene::loadScene(test::sourcePath("scenes/thesis.json"));
-  render::RenderSettings settings = s.settings;
-  settings.supersample = true;
-  settings.bounces = 2;
-  render::Renderer& r = test::renderer();
-  const int w = 96, h = 54;
-  struct Frame {
-    std::vector<float> color;
-    std::vector<render::Renderer::PrimarySample> primary;
-    render::Renderer::RefineList list;
-  };
-  auto frame = [&](int span, bool pixelQueue, bool queueRefine) {
-    render::Acceleration a = test::exact();
-    a.refineHeavySpan = span;
-    a.pixelQueue = pixelQueue;
-    r.setAcceleration(a);
-    r.resize(w, h);
-    if (queueRefine) r.queueTheRefinePass();
-    r.uploadScene(s, 1.0);
-    r.render({s.camera, s.sky, settings});
-    Frame f{r.readColor(), r.readPrimary(), r.readRefineList()};
-    r.setAccelerated(true);
-    return f;
-  };
-  const int span = 8;  // within a factor of 2 of the costliest
-  const Frame found = frame(0, true, false), costliest = frame(span, true, false);
-  const Frame unqueued = frame(span, false, false), queuedRefine = frame(span, true, true);
-  ASSERT_EQ(costliest.primary.size(), static_cast<size_t>(w) * h);
-  EXPECT_EQ(found.list.costliest, 0);
-  EXPECT_EQ(found.color, costliest.color);
-  EXPECT_EQ(found.color, unqueued.color);
-  EXPECT_EQ(found.color, queuedRefine.color);
-  auto asSet = [](const std::vector<glm::ivec2>& pixels) {
-    std::set<std::pair<int, int>> set;
-    for (const glm::ivec2& p : pixels) set.insert({p.x, p.y});
-    return set;
-  };
-  ASSERT_EQ(found.list.pixels.size(), costliest.list.pixels.size());
-  EXPECT_EQ(asSet(found.list.pixels), asSet(costliest.list.pixels));
-  EXPECT_EQ(asSet(costliest.list.pixels), asSet(queuedRefine.list.pixels));
-  EXPECT_EQ(costliest.list.costliest, queuedRefine.list.costliest);
-  // Cost codes: the chain's, whichever way the primary pass took its pixels.
-  int largest = 0, differing = 0;
-  std::set<int> codes;
-  for (size_t i = 0; i < costliest.primary.size(); ++i) {
-    const int cost = costliest.primary[i].cost;
-    EXPECT_GE(cost, 0);
-    EXPECT_LE(cost, 127);
-    largest = std::max(largest, cost);
-    codes.insert(cost);
-    differing += cost != unqueued.primary[i].cost;
-  }
-  EXPECT_EQ(differing, 0);
-  EXPECT_GT(codes.size(), 8u);
-  EXPECT_EQ(costliest.list.maxCost, largest);
-  EXPECT_EQ(unqueued.list.maxCost, largest);
-  // The list's order: the pixels within the span of the largest first.
-  auto costAt = [&](int x, int y) {
-    return x < 0 || y < 0 || x >= w || y >= h ? 0 : costliest.primary[static_cast<size_t>(y) * w + x].cost;
-  };
-  const int count = static_cast<int>(costliest.list.pixels.size());
-  for (int i = 0; i < count; ++i) {
-    const glm::ivec2 p = costliest.list.pixels[i];
-    const int cost = std::max({costAt(p.x, p.y), costAt(p.x - 1, p.y), costAt(p.x + 1, p.y), costAt(p.x, p.y - 1),
-                               costAt(p.x, p.y + 1)});
-    EXPECT_EQ(cost + span >= largest, i < costliest.list.costliest) << "entry " << i << " at " << p.x << ", " << p.y;
-  }
-  std::printf("%d refine pixels, the %d costliest first (codes %d to %d)\n", count, costliest.list.costliest,
-              largest - span, largest);
-  EXPECT_GT(costliest.list.costliest, 0);
-  EXPECT_LT(costliest.list.costliest, count);
 }
 
 // The source skip (Acceleration::sourceSkip): reflections from the reference scene's convex
@@ -1861,3 +1781,4 @@ TEST(Acceleration, TheFootprintHitKeepsEveryShippedSceneCloseToTheNaiveOne) {
 
 }  // namespace
 }  // namespace raymarch
+

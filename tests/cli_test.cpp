@@ -12,7 +12,6 @@
 #include <set>
 #include <sstream>
 
-#include "render/renderer.h"
 #include "scene/generate.h"
 #include "scene/json.h"
 #include "support/gl_test.h"
@@ -183,8 +182,6 @@ TEST(Cli, BenchReportsBothModesAsJson) {
     ASSERT_TRUE(top.find(key) && top.find(key)->isBool()) << key;
   EXPECT_TRUE(top.find("light_exit_with_block")->boolean);
   EXPECT_FALSE(top.find("pass_programs")->boolean);
-  ASSERT_TRUE(top.find("refine_heavy_span") && top.find("refine_heavy_span")->isNumber());
-  EXPECT_EQ(top.find("refine_heavy_span")->number, render::Acceleration{}.refineHeavySpan);
   EXPECT_EQ(top.find("warm_up_seconds")->number, 0.0);
   EXPECT_NE(r.out.find("after one warm-up frame each"), std::string::npos) << r.out;
   EXPECT_TRUE(top.find("bounce_queue")->boolean);

@@ -5,6 +5,7 @@
 // keeps the scene walk's copies few (each is the whole walk in the compiled program).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -17,6 +18,7 @@
 #include "render/gpu_scene.h"
 #include "render/renderer.h"
 #include "render/walk_code.h"
+#include "scene/generate.h"
 #include "scene/scene.h"
 #include "support/gl_test.h"
 
@@ -198,6 +200,18 @@ TEST(Walk, ConvexMembersAreTheTopLevelUnionsConvexShapes) {
   const render::GpuScene noneGpu = render::flattenScene(none, 0.0, options);
   EXPECT_TRUE(render::convexMembers(noneGpu).empty());
   EXPECT_EQ(render::compiledWalkCode(noneGpu).find("gSkipMember"), std::string::npos);
+  // Not into a guarded group: the generated scene of 10 (a plane and one guarded cluster of
+  // convex and other primitives) has no member to skip; the reference scene has its four
+  // convex shapes (the two spheres, the morph, the capsule; not its torus or its plane).
+  const render::GpuScene generated = render::flattenScene(scene::parseScene(scene::generateScene(10), "g10.json"), 0.0, options);
+  ASSERT_TRUE(std::any_of(generated.nodes.begin(), generated.nodes.end(),
+                          [](const render::GpuNode& node) { return node.header.x == render::kOpGuard; }));
+  EXPECT_TRUE(render::convexMembers(generated).empty());
+  EXPECT_EQ(render::compiledWalkCode(generated).find("gSkipMember"), std::string::npos);
+  const render::GpuScene thesis = render::flattenScene(scene::parseScene(file("scenes/thesis.json"), "thesis.json"), 1.0, options);
+  std::vector<std::uint32_t> ops;
+  for (const render::ConvexMember& m : render::convexMembers(thesis)) ops.push_back(thesis.nodes[m.last].header.x);
+  EXPECT_EQ(ops, (std::vector<std::uint32_t>{render::kOpSphere, render::kOpSphere, render::kOpMorph, render::kOpCapsule}));
 }
 
 // The code is the structure's: two scenes with other numbers everywhere (sizes, positions,

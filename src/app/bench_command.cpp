@@ -235,16 +235,16 @@ struct Part {
 // Each lists every part (render::Acceleration's members in order; the light exit comes with
 // the plane march, which it needs), so that none is on by its default.
 const Part kParts[] = {
-    {"+guards", {true, false, false, false, false, false, false, false, false, false, false, false, false, 0, false}},
-    {"+cone start", {true, true, false, false, false, false, false, false, false, false, false, false, false, 0, false}},
-    {"+adaptive AA", {true, true, false, true, false, false, false, false, false, false, false, false, false, 0, false}},
-    {"+compiled walk", {true, true, false, true, true, false, false, false, false, false, false, false, false, 0, false}},
-    {"+umbra exit", {true, true, false, true, true, false, false, true, false, false, false, false, false, 0, false}},
-    {"+bounce queue", {true, true, false, true, true, false, false, true, true, false, false, false, false, 0, false}},
-    {"+pixel queue", {true, true, false, true, true, false, false, true, true, true, false, false, false, 0, false}},
-    {"+grid, large", {true, true, false, true, true, false, true, true, true, true, false, false, false, 0, false}},
-    {"+plane march", {true, true, false, true, true, false, true, true, true, true, true, true, false, 0, false}},
-    {"+source skip", {true, true, false, true, true, false, true, true, true, true, true, true, false, 0, true}},
+    {"+guards", {true, false, false, false, false, false, false, false, false, false, false, false, false, false}},
+    {"+cone start", {true, true, false, false, false, false, false, false, false, false, false, false, false, false}},
+    {"+adaptive AA", {true, true, false, true, false, false, false, false, false, false, false, false, false, false}},
+    {"+compiled walk", {true, true, false, true, true, false, false, false, false, false, false, false, false, false}},
+    {"+umbra exit", {true, true, false, true, true, false, false, true, false, false, false, false, false, false}},
+    {"+bounce queue", {true, true, false, true, true, false, false, true, true, false, false, false, false, false}},
+    {"+pixel queue", {true, true, false, true, true, false, false, true, true, true, false, false, false, false}},
+    {"+grid, large", {true, true, false, true, true, false, true, true, true, true, false, false, false, false}},
+    {"+plane march", {true, true, false, true, true, false, true, true, true, true, true, true, false, false}},
+    {"+source skip", {true, true, false, true, true, false, true, true, true, true, true, true, false, true}},
     {"+footprint hit", render::Acceleration{}},  // the rest: the accelerated mode itself
 };
 // Measured beside the parts: the accelerated mode with the members' grid at any size
@@ -375,10 +375,9 @@ int benchCommand(const BenchOptions& options) {
   renderer.resize(options.width, options.height);
   // The driver's defaults (render::driverDefaults), so that a log says what it measured.
   std::printf("programs: %s; bounce queue %s, pixel queue %s; light exit %s with the walk's records in a uniform block"
-              " (this driver's defaults); the refine pass's costliest first within %d eighths of an octave (0: off)\n",
+              " (this driver's defaults)\n",
               renderer.passPrograms() ? "one a pass" : "one for all passes", renderer.bounceQueueAvailable() ? "on" : "off",
-              renderer.pixelQueueAvailable() ? "on" : "off", renderer.lightExitWithBlock() ? "on" : "off",
-              renderer.acceleratedRefineHeavySpan());
+              renderer.pixelQueueAvailable() ? "on" : "off", renderer.lightExitWithBlock() ? "on" : "off");
   std::printf("%-28s %-13s %11s %12s %8s %10s %12s\n", "scene", "mode", "ms", "rays/s", "steps", "SDF evals",
               "primitives");
   std::string json = "{\"renderer\": " + jsonString(info.renderer) +
@@ -386,7 +385,6 @@ int benchCommand(const BenchOptions& options) {
                      ", \"bounce_queue\": " + (renderer.bounceQueueAvailable() ? "true" : "false") +
                      ", \"pixel_queue\": " + (renderer.pixelQueueAvailable() ? "true" : "false") +
                      ", \"light_exit_with_block\": " + (renderer.lightExitWithBlock() ? "true" : "false") +
-                     ", \"refine_heavy_span\": " + std::to_string(renderer.acceleratedRefineHeavySpan()) +
                      ", \"width\": " + std::to_string(options.width) +
                      ", \"height\": " + std::to_string(options.height) + ", \"frames\": " + std::to_string(options.frames) +
                      ", \"naive_frames\": " + std::to_string(options.naiveFrames.value_or(options.frames)) +

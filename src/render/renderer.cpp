@@ -30,11 +30,8 @@ constexpr const char* kShaderName = "raymarch.comp.glsl";
 constexpr GLuint kBufferCount = 5;
 constexpr GLuint kCountersBuffer = 3;
 constexpr GLuint kVariablesBuffer = 4;  // bound at 6, as in scene.lib.glsl
-// RefineList (raymarch.comp.glsl): the count, the refine pass's three group counts, the
-// costliest-first order's two counts and the frame's largest cost code, a word unused.
-constexpr GLsizeiptr kRefineHeaderWords = 8;
-// BounceQueue (raymarch.comp.glsl): the count and pass 5's three group counts.
-constexpr GLsizeiptr kBounceHeaderWords = 4;
+// RefineList (raymarch.comp.glsl): the count and the refine pass's three group counts.
+constexpr GLsizeiptr kRefineHeaderWords = 4;
 constexpr long long kBounceRayBytes = 64;  // BounceRay (std430: 52 bytes, aligned to 16)
 // Four 64-bit (low, high) pairs: camera-ray steps, scene evaluations, primitive evaluations,
 // pixels cut short.
@@ -166,9 +163,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
     if (end != text && parsed >= 0.0f && parsed <= 4.0f) footprintShare_ = parsed;
   }
   footprintBounces_ = !envIs("RAYMARCH_FOOTPRINT_BOUNCES", "off");
-  // RAYMARCH_REFINE_HEAVY=N: the refine pass's costliest first within N eighths of an octave
-  // (0: off), in place of Acceleration::refineHeavySpan, for A/B measurements.
-  if (const char* text = std::getenv("RAYMARCH_REFINE_HEAVY"); text && *text) refineHeavyEnv_ = std::clamp(std::atoi(text), 0, 127);
+  // RAYMARCH_SOURCE_SKIP=off: reflections march through the whole scene (an A/B measurement).
   sourceSkipOff_ = envIs("RAYMARCH_SOURCE_SKIP", "off");
   // The most bytes of a compiled walk's records read from a uniform block: kWalkRecordsMaxBytes
   // or RAYMARCH_WALK_RECORDS_MAX=BYTES (for measurements), within the driver's largest block;
@@ -271,7 +266,7 @@ void Renderer::resize(int width, int height) {
   glCreateBuffers(1, &bounceBuffer_);
   const long long blockLimit = std::max((static_cast<long long>(info_.limits.maxStorageBlockBytes) - 16) / kBounceRayBytes, 0LL);
   bounceCapacity_ = static_cast<unsigned>(std::min(static_cast<long long>(width) * height, blockLimit));
-  glNamedBufferData(bounceBuffer_, kBounceHeaderWords * sizeof(GLuint) + static_cast<GLsizeiptr>(bounceCapacity_) * kBounceRayBytes,
+  glNamedBufferData(bounceBuffer_, kRefineHeaderWords * sizeof(GLuint) + static_cast<GLsizeiptr>(bounceCapacity_) * kBounceRayBytes,
                     nullptr, GL_DYNAMIC_COPY);
   bounceLimit_ = bounceCapacity_;
   groupsXLimit_ = static_cast<unsigned>(std::max(info_.limits.maxWorkGroupCount[0], 1));
@@ -557,9 +552,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUniform1i(u("uPixelQueueCap"), llvmpipe_ ? 4 : 0);
     // (With the compiled walk a scene evaluation is one turn of radiance's loop: far from it.)
     glUniform1i(u("uQueueRefine"), !llvmpipe_ || compiledWalk_ || queueRefine_ ? 1 : 0);
-    glUniform1i(u("uRefineHeavy"), adaptive ? refineHeavySpan() : 0);
     glUniform1i(u("uSourceSkip"), acceleration_.sourceSkip && !sourceSkipOff_ ? 1 : 0);
-    glUniform1ui(u("uRefineCapacity"), static_cast<GLuint>(width_) * static_cast<GLuint>(height_));
     glUniform2i(u("uResolution"), width_, height_);
     glUniform2i(u("uRegionOrigin"), origin.x, origin.y);
     glUniform2i(u("uRegionEnd"), end.x, end.y);
@@ -666,12 +659,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   };
   // A list that a pass fills and the next dispatches indirectly (the refine list, the bounce
   // queue) made empty: no entry, and a dispatch of (0, 1, 1) work groups.
-  // (The refine list's further words: no pixel at its start or end, no cost.)
-  auto emptyList = [](unsigned buffer, GLsizeiptr words) {
-    const GLuint header[kRefineHeaderWords] = {0, 0, 1, 1, 0, 0, 0, 0};
-    glNamedBufferSubData(buffer, 0, words * sizeof(GLuint), header);
+  auto emptyList = [](unsigned buffer) {
+    const GLuint header[kRefineHeaderWords] = {0, 0, 1, 1};
+    glNamedBufferSubData(buffer, 0, sizeof header, header);
   };
-  if (adaptive) emptyList(refineBuffer_, kRefineHeaderWords);
+  if (adaptive) emptyList(refineBuffer_);
   statsAdaptive_ = adaptive;
   renderStartSeconds_ = nowSeconds();
   if (timer_) timer_->begin();
@@ -688,7 +680,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
   }
   if (passMarks_) passMarks_->mark(1);
-  if (bounceQueue) emptyList(bounceBuffer_, kBounceHeaderWords);
+  if (bounceQueue) emptyList(bounceBuffer_);
   if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   usePass(adaptive ? 1 : 0);
   dispatchPixels(origin, end);
@@ -855,9 +847,7 @@ std::vector<Renderer::PrimarySample> Renderer::readPrimary() const {
     const std::uint32_t* texel = &texels[i * 4];
     PrimarySample& s = samples[i];
     s.t = std::bit_cast<float>(texel[0]);
-    const float id = static_cast<float>(texel[1] & 0xffffffu);
-    s.id = (texel[1] & 0x80000000u) != 0 ? -id : id;
-    s.cost = static_cast<int>((texel[1] >> 24) & 127u);
+    s.id = std::bit_cast<float>(texel[1]);
     const glm::vec2 e(snorm(texel[2] & 0xffffu), snorm(texel[2] >> 16));
     glm::vec3 n(e, 1.0f - std::abs(e.x) - std::abs(e.y));
     if (n.z < 0.0f) n = glm::vec3((1.0f - glm::abs(glm::vec2(n.y, n.x))) * sides(e.x, e.y), n.z);
@@ -866,25 +856,6 @@ std::vector<Renderer::PrimarySample> Renderer::readPrimary() const {
     s.color = glm::vec3(texel[3] & 511u, (texel[3] >> 9) & 511u, (texel[3] >> 18) & 511u) * unit;
   }
   return samples;
-}
-
-Renderer::RefineList Renderer::readRefineList() const {
-  RefineList list;
-  GLuint header[kRefineHeaderWords] = {};
-  glGetNamedBufferSubData(refineBuffer_, 0, sizeof header, header);
-  const GLuint capacity = static_cast<GLuint>(width_) * static_cast<GLuint>(height_);
-  const GLuint count = std::min(header[0], capacity), heavy = std::min(header[5], count);
-  std::vector<GLuint> words(capacity);
-  if (capacity > 0)
-    glGetNamedBufferSubData(refineBuffer_, kRefineHeaderWords * sizeof(GLuint), capacity * sizeof(GLuint), words.data());
-  gpu::checkGlError("glGetNamedBufferSubData", __FILE__, __LINE__);
-  for (GLuint i = 0; i < count; ++i) {  // as the shader's refineSlot
-    const GLuint word = words[i < heavy ? capacity - 1 - i : i - heavy];
-    list.pixels.emplace_back(static_cast<int>(word & 0xffffu), static_cast<int>(word >> 16));
-  }
-  list.costliest = static_cast<int>(heavy);
-  list.maxCost = static_cast<int>(header[6]);
-  return list;
 }
 
 void Renderer::fillOutputs(float value) {

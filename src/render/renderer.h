@@ -150,12 +150,6 @@ struct Acceleration {
   // reflection's cone leaves a flat or convex mirror at least as wide as the camera ray's);
   // shadow rays keep hitEpsilon.
   bool footprintHit = true;
-  // Edge-adaptive AA's refine pass takes its costliest pixels first: those whose primary
-  // chain, or a neighbour's, cost (scene evaluations) within this many eighths of an octave of
-  // the frame's costliest (0: the list in the order its pass found them). The longest
-  // chains then start in the pass's first wave of work groups and share their SIMD groups.
-  // The same image (the same samples, in another order); RAYMARCH_REFINE_HEAVY=N overrides.
-  int refineHeavySpan = 0;
   // With the compiled walk: a reflection from a convex member of the top-level union
   // (render::convexMembers) that leaves its surface outwards marches without that member,
   // which it cannot meet again: no steps spent creeping away from its own surface. Normals
@@ -164,7 +158,7 @@ struct Acceleration {
   // RAYMARCH_SOURCE_SKIP=off turns it off.
   bool sourceSkip = true;
   static Acceleration none() {
-    return {false, false, false, false, false, false, false, false, false, false, false, false, false, 0, false};
+    return {false, false, false, false, false, false, false, false, false, false, false, false, false, false};
   }
   static Acceleration withGrid() {
     Acceleration a;
@@ -173,7 +167,7 @@ struct Acceleration {
   }
   bool any() const {
     return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit ||
-           bounceQueue || pixelQueue || planeMarch || lightExit || footprintHit || refineHeavySpan > 0 || sourceSkip;
+           bounceQueue || pixelQueue || planeMarch || lightExit || footprintHit || sourceSkip;
   }
 };
 
@@ -281,9 +275,6 @@ class Renderer {
   bool bounceQueueAvailable() const { return !bounceQueueOff_; }
   bool pixelQueueAvailable() const { return !pixelQueueOff_; }
   bool lightExitWithBlock() const { return lightExitWithBlock_; }  // DriverDefaults::lightExitWithBlock
-  // The refine pass's costliest-first span in accelerated frames: RAYMARCH_REFINE_HEAVY's, or
-  // Acceleration's default.
-  int acceleratedRefineHeavySpan() const { return refineHeavyEnv_ >= 0 ? refineHeavyEnv_ : Acceleration{}.refineHeavySpan; }
   // The pass programs the last uploadScene's frames have used so far (0 without them).
   int passProgramsUsed() const {
     return static_cast<int>(std::count_if(std::begin(passPrograms_), std::end(passPrograms_), [](auto* p) { return p != nullptr; }));
@@ -335,18 +326,8 @@ class Renderer {
     float id = 0.0f;     // the object id + 1 (0: a miss), negative where the pattern is minified
     glm::vec3 normal{};  // octahedral, two snorm16
     glm::vec3 color{};   // the colour compared (gamma-encoded or demodulated), RGB9E5
-    int cost = 0;        // the chain's cost code: 8 log2(1 + its scene evaluations), 0 to 127
   };
   std::vector<PrimarySample> readPrimary() const;
-  // The last accelerated render's refine list: its pixels (x, y from the bottom) in the order
-  // the refine pass takes them, how many of them (the first) the costliest-first order put
-  // first, and the frame's largest cost code (with Acceleration::refineHeavySpan > 0).
-  struct RefineList {
-    std::vector<glm::ivec2> pixels;
-    int costliest = 0;
-    int maxCost = 0;
-  };
-  RefineList readRefineList() const;
   // The last accelerated render's cone start distances: one per kConeTile-pixel tile of the
   // image, rows bottom to top, ceil(width / kConeTile) a row (kConeAllMiss: every ray
   // misses); tiles outside the last render's region keep older values.
@@ -415,8 +396,6 @@ class Renderer {
   float footprintShare_ = -1.0f;   // RAYMARCH_FOOTPRINT=SHARE (-1: the settings' hitFootprint)
   bool footprintBounces_ = true;   // reflections' too; RAYMARCH_FOOTPRINT_BOUNCES=off: not
   bool sourceSkipOff_ = false;     // RAYMARCH_SOURCE_SKIP=off
-  int refineHeavyEnv_ = -1;        // RAYMARCH_REFINE_HEAVY=N (-1: Acceleration::refineHeavySpan)
-  int refineHeavySpan() const { return refineHeavyEnv_ >= 0 ? refineHeavyEnv_ : acceleration_.refineHeavySpan; }
   bool residencyOn_ = false;     // RAYMARCH_RESIDENCY=on
   unsigned residencyBuffer_ = 0;  // the probe's counts (Residency in the shader)
   unsigned residencyReadBuffer_ = 0;  // their copy, which residency() reads

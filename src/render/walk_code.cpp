@@ -39,6 +39,7 @@ std::vector<ConvexMember> convexMembers(const GpuScene& gpu) {
     bool convex, unionNode;
     std::vector<int> children;  // a union's operands (indices into nodes)
     std::vector<std::size_t> primitives;
+    bool guarded = false;
   };
   std::vector<Node> nodes;
   std::vector<int> stack;
@@ -54,6 +55,7 @@ std::vector<ConvexMember> convexMembers(const GpuScene& gpu) {
     while (!guards.empty() && guards.back().second == i) {
       if (stack.empty()) throw std::logic_error("convexMembers: an empty guarded subtree");
       nodes[stack.back()].first = guards.back().first;
+      nodes[stack.back()].guarded = true;
       guards.pop_back();
     }
     if (i == gpu.nodes.size()) break;
@@ -90,11 +92,14 @@ std::vector<ConvexMember> convexMembers(const GpuScene& gpu) {
   }
   std::vector<ConvexMember> members;
   if (stack.size() != 1) return members;
+  // Through the root's chain of unions, not into a guarded union (a group of the scene's own:
+  // the members are the root union's, as the plane march's and the members' grid's).
   std::vector<int> open = {stack.back()};
   while (!open.empty()) {
     const Node& node = nodes[open.back()];
+    const bool root = open.back() == stack.back();
     open.pop_back();
-    if (node.unionNode) {
+    if (node.unionNode && (root || !node.guarded)) {
       open.insert(open.end(), node.children.rbegin(), node.children.rend());
     } else if (node.convex) {
       members.push_back({node.first, node.last, node.primitives});
@@ -159,19 +164,16 @@ std::string compiledWalkCode(const GpuScene& gpu) {
     const std::uint32_t op = record.header.x;
     const std::string at = "WALK_RECORD(" + n(i) + ")";
     if (isPrimitiveOp(op)) {
-      const bool skippable = skipPrimitive[i] >= 0;
       line({"{  // record ", n(i), ": primitive ", n(op)});
-      if (skippable) {
-        line({"  if (gSkipMember == ", n(static_cast<std::size_t>(skipPrimitive[i])), "u) {  // a reflection from it"});
-        line({"    ", d(depth), " = CULLED_DISTANCE;"});
-        line({"  } else {"});
-      }
-      const std::string inner = skippable ? "    " : "  ";
-      line({inner, "vec3 q = walkPoint(", n(i), ", p);"});
-      line({inner, "vec4 a = ", at, ".p0, b = ", at, ".p1;"});
-      line({inner, "++gPrimitiveEvaluations;"});
-      line({inner, d(depth), " = PRIM_", n(op), "(q, a, b, ", at, ".header.z) * ", at, ".extra.x;"});
-      if (skippable) line({"  }"});
+      line({"  vec3 q = walkPoint(", n(i), ", p);"});
+      line({"  vec4 a = ", at, ".p0, b = ", at, ".p1;"});
+      line({"  ++gPrimitiveEvaluations;"});
+      line({"  ", d(depth), " = PRIM_", n(op), "(q, a, b, ", at, ".header.z) * ", at, ".extra.x;"});
+      // NOTE: a select, not a branch around the primitive: on an NVIDIA H100 (2026-12-25) the
+      // branches took the gallery's primary pass from 16 to 12 work groups an SM, 33% slower.
+      if (skipPrimitive[i] >= 0)
+        line({"  ", d(depth), " = gSkipMember == ", n(static_cast<std::size_t>(skipPrimitive[i])), "u ? CULLED_DISTANCE : ",
+              d(depth), ";  // a reflection from its member"});
       line({"  ", m(depth), " = ", objectWord(i), ";"});
       line({"}"});
       deepest = std::max(deepest, ++depth);

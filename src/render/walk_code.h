@@ -29,14 +29,17 @@ std::string walkOpDefines(const GpuScene& gpu);
 // same distances, materials, objects and work counts as the interpreter.
 std::string compiledWalkCode(const GpuScene& gpu);
 
-// The members of the scene's top-level union (through unions, guards and all: every subtree
-// that is not a plain union under the root's unions) whose shape is convex: a convex
-// primitive's (not the plane: the plane march's), or an intersection, morph or rounding of
-// convex ones (no domain, onion, smooth or subtracting operation). A ray that leaves such a
-// member's surface outwards never meets it again, so a reflection from it marches without it
-// (the compiled walk's source skip, gSkipMember in the shaders). Each: its records
-// [first, last] (first its guard's where it has one) and its primitives' records, the objects
-// that a hit on it reports.
+// The members of the scene's top-level union whose shape is convex (the source skip): through
+// the root's chain of union records but not into a guarded group (the members are the root
+// union's, as the plane march's and the members' grid's); convex: a convex primitive (not the
+// plane: the plane march's), or an intersection, morph or rounding of convex ones (no domain,
+// onion, smooth or subtracting operation). A ray that leaves such a member's surface outwards
+// never meets it again, so a reflection from it marches without it (gSkipMember in the
+// shaders). Each: its records [first, last] (first its guard's where it has one) and its
+// primitives' records, the objects that a hit on it reports.
+// NOTE: not into groups: on an NVIDIA H100 (2026-12-25) the skip's selects in the 10 generated
+// primitives (a guarded group) took that frame from 0.80 to 1.02 ms without a reflection that
+// left one of them.
 struct ConvexMember {
   std::size_t first = 0, last = 0;
   std::vector<std::size_t> primitives;
