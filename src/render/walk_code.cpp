@@ -45,17 +45,20 @@ std::vector<ConvexMember> convexMembers(const GpuScene& gpu) {
   std::vector<int> stack;
   std::vector<std::pair<std::size_t, std::size_t>> guards;  // (guard record, end)
   std::vector<std::size_t> domains;
-  auto pop = [&]() {
+  auto top = [&]() -> Node& {
     if (stack.empty()) throw std::logic_error("convexMembers: the records pop an empty stack");
-    const int top = stack.back();
+    return nodes[stack.back()];
+  };
+  auto pop = [&]() {
+    top();
+    const int index = stack.back();
     stack.pop_back();
-    return top;
+    return index;
   };
   for (std::size_t i = 0; i <= gpu.nodes.size(); ++i) {
     while (!guards.empty() && guards.back().second == i) {
-      if (stack.empty()) throw std::logic_error("convexMembers: an empty guarded subtree");
-      nodes[stack.back()].first = guards.back().first;
-      nodes[stack.back()].guarded = true;
+      top().first = guards.back().first;
+      top().guarded = true;
       guards.pop_back();
     }
     if (i == gpu.nodes.size()) break;
@@ -69,17 +72,17 @@ std::vector<ConvexMember> convexMembers(const GpuScene& gpu) {
       domains.push_back(i);
     } else if (op == kOpDomainEnd) {
       if (domains.empty()) throw std::logic_error("convexMembers: a domain end without its begin");
-      Node& top = nodes[stack.empty() ? throw std::logic_error("convexMembers: an empty domain") : stack.back()];
-      top.first = domains.back();
-      top.last = i;
-      top.convex = false;
-      top.unionNode = false;
+      Node& warped = top();
+      warped.first = domains.back();
+      warped.last = i;
+      warped.convex = false;
+      warped.unionNode = false;
       domains.pop_back();
     } else if (isUnaryOp(op)) {
-      Node& top = nodes[stack.empty() ? throw std::logic_error("convexMembers: an empty operand") : stack.back()];
-      top.last = i;
-      top.convex = top.convex && op == kOpRound;
-      top.unionNode = false;
+      Node& operand = top();
+      operand.last = i;
+      operand.convex = operand.convex && op == kOpRound;
+      operand.unionNode = false;
     } else {
       const int b = pop(), a = pop();
       Node node{nodes[a].first, i, false, op == kOpUnion, {}, nodes[a].primitives};
