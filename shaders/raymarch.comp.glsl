@@ -143,7 +143,7 @@ uint gPixelWord = 0u;
 layout(std430, binding = 14) buffer PixelQueue { uint pixelNext; };
 uniform int uPixelQueue;
 // Pixels one invocation takes at most (0: no limit). NOTE: llvmpipe ends an invocation's
-// loops after 65 535 iterations in all (gChainCut); the renderer sets 4 there.
+// loops after 65 535 iterations in all (gChainCut); the renderer sets 2 there.
 uniform int uPixelQueueCap;
 // 1: the refine pass takes the queue too. NOTE: 0 on llvmpipe (its loop limit): a refine
 // pixel's four samples, two bounces each, in one invocation cut 8 to 11 pixels of the

@@ -901,6 +901,17 @@ uniform int uGridGlobals;
 // The flag of an entry's y (render::kGridEntryHead): the member [x, y & ~GRID_ENTRY_HEAD) is
 // a chain of primitives and binary operators, which the list loop takes itself.
 const uint GRID_ENTRY_HEAD = 0x80000000u;
+// With it, a chain of one reach walked nearest first (render::kGridEntryMasked; why that is
+// exact: the top of src/render/scene_grid.h): x its first record, y's low 30 bits the mask of
+// its primitives to walk, bit m its m-th primitive (the first, or 2m - 1 records after it).
+// SDF_GRID_NO_MASKED: the scene has no such chain, and the program no code for them.
+const uint GRID_ENTRY_MASKED = 0x40000000u;
+const uint GRID_CHAIN_MASK = 0x3fffffffu;
+// The nearest-first walk reads the world balls (RAYMARCH_GRID_PROBE=off, or
+// RAYMARCH_GRID_BALLS=off: the masked chain in its order).
+#if defined(SDF_GRID_NO_BALLS) && !defined(SDF_GRID_NO_PROBE)
+#define SDF_GRID_NO_PROBE
+#endif
 
 #ifndef SDF_GRID_NO_WALK
 // A member of more than one record that is not a chain: left out (CULLED_DISTANCE) where its
@@ -998,6 +1009,27 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   const int start = 0;
 #endif
   int place = -1, memberPlace = -1, bestPlace = -1;
+#if defined(SDF_GRID_LIST_PROBE) && !defined(SDF_GRID_NO_BALLS) && !defined(SDF_GRID_HINT) && !defined(SDF_GRID_PREFETCH)
+  // RAYMARCH_GRID_LIST_PROBE=on (a probe): the cell's ball-nearest one-record member taken
+  // first, so that the nearest so far is near from the start; then the list in its order
+  // without it. The same minimum (an exact tie may take the other member's material).
+  int listProbe = -1, pre = -1;
+  {
+    float nearestA = 3.0e38;
+    for (int j = 0; j < count; ++j) {
+      uvec2 e = gridEntries[offset + uint(j)];
+      if ((e.y & GRID_ENTRY_HEAD) != 0u || e.y != e.x + 1u) continue;
+      vec4 ball = gridBalls[e.x];
+      float a = length(pWorld - ball.xyz) - ball.w;
+      if (a < nearestA) {
+        nearestA = a;
+        listProbe = uGridGlobals + j;
+      }
+    }
+    pre = listProbe;
+  }
+#define GRID_LIST_PROBE
+#endif
   bool bvh = false;
   int top = 0;
   uint leaf = 0u, leafEnd = 0u;
@@ -1011,6 +1043,14 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   float value = CULLED_DISTANCE;
   uint valueWord = NO_MATERIAL;
   int chainStart = 0, chainNext = 0, chainEnd = 0;
+  uint chainMask = 0u;  // a masked chain's primitives still to walk (GRID_ENTRY_MASKED)
+#if !defined(SDF_GRID_NO_MASKED) && !defined(SDF_GRID_NO_PROBE)
+  // The nearest-first walk: the ball-nearest primitive chainProbe evaluated first, then
+  // chainRest (the chain's mask) decides: the primitives after the probe, or all of them.
+  uint chainRest = 0u;
+  int chainProbe = 0;
+  float chainPrefix = 0.0;  // the least ball bound (|p - c| - w) of the primitives before it
+#endif
 #ifdef SDF_GRID_PREFETCH
   // RAYMARCH_GRID_PREFETCH=on: the list's next entry loaded as the one before it is taken, so
   // that its load overlaps that member's evaluation instead of coming before its record's.
@@ -1018,12 +1058,44 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
 #endif
   for (;;) {
     uvec2 range;
-    bool link = chainNext < chainEnd;
+#if !defined(SDF_GRID_NO_MASKED) && !defined(SDF_GRID_NO_PROBE)
+    if (chainMask == 0u && chainRest != 0u) {
+      // The probe's value d is in. Each primitive i before it has d_i >= A_i + k (A_i its ball
+      // bound |p - c| - w, k the chain's one reach; the first's ball holds it too), and their
+      // fold lies less than k below their least d_i (scene_grid.h): where A_i >= d + k for all
+      // of them, the fold meets the probe more than k above d, so that it is d there, and the
+      // walk goes on after the probe. Else from the chain's start (the probe again in turn).
+      // NOTE: the slack covers the floats' rounding of the balls and of the fold.
+      float k = nodes[chainStart + 2 * chainProbe - 1].extra.y;
+      bool prefixOut = chainPrefix >= value + k + 1e-5 * (abs(value) + k + abs(chainPrefix)) + 1e-6;
+      chainMask = prefixOut ? chainRest & ~((2u << uint(chainProbe)) - 1u) : chainRest;
+      if (!prefixOut) {
+        value = CULLED_DISTANCE;
+        valueWord = NO_MATERIAL;
+      }
+      chainRest = 0u;
+    }
+#endif
+    bool link = chainMask != 0u || chainNext < chainEnd;
     if (link) {
       // After the chain's first primitive the next; after any other, its operator between.
-      range = uvec2(chainNext);
-      chainNext += chainNext == chainStart ? 1 : 2;
-    } else if (k < listed) {
+      // A masked chain's m-th primitive: its first, or 2m - 1 records after it. (With
+      // SDF_GRID_NO_MASKED chainMask stays 0, and the compiler folds it away.)
+      int m = findLSB(chainMask);
+      range = uvec2(chainMask != 0u ? chainStart + max(2 * m - 1, 0) : chainNext);
+      chainNext += chainMask != 0u ? 0 : (chainNext == chainStart ? 1 : 2);
+      chainMask &= chainMask - 1u;
+    }
+#ifdef GRID_LIST_PROBE
+    else if (pre >= 0 || k < listed) {
+      if (pre < 0 && k == listProbe) ++k;  // taken first
+      place = pre >= 0 ? pre : k;
+      if (pre >= 0) pre = -1; else ++k;
+      if (place >= listed) continue;  // the probe was the list's last: on to its end
+      range = gridEntries[place < uGridGlobals ? uint(place) : offset + uint(place - uGridGlobals)];
+    }
+#endif
+    else if (k < listed) {
 #ifdef SDF_GRID_PREFETCH
       range = nextEntry;
       ++k;
@@ -1105,7 +1177,38 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
         }
       }
       chainNext = chainStart;
+#ifndef SDF_GRID_NO_MASKED
+      bool masked = (range.y & GRID_ENTRY_MASKED) != 0u;
+      chainMask = walk && masked ? range.y & GRID_CHAIN_MASK : 0u;
+      chainEnd = walk && !masked ? int(range.y & ~GRID_ENTRY_HEAD) : chainStart;
+#ifndef SDF_GRID_NO_PROBE
+      // The balls of the primitives it walks: the nearest, A = |p - c| - w least, is its probe
+      // (chainRest above) where it is not the first walked anyway.
+      float nearest = 3.0e38, before = 3.0e38;
+      int probe = 0;
+      for (uint bits = chainMask; bits != 0u; bits &= bits - 1u) {
+        int m = findLSB(bits);
+        vec4 ball = gridBalls[chainStart + max(2 * m - 1, 0)];
+        float a = length(pWorld - ball.xyz) - ball.w;
+        if (a < nearest) {
+          before = nearest;  // the least A of those before it
+          nearest = a;
+          probe = m;
+        }
+      }
+      // The fold lies above the least A (each d_i >= A_i + k, the fold less than k below the
+      // least d_i): where that reaches the nearest so far, the chain cannot lower it.
+      if (nearest >= best) chainMask = 0u;
+      if (chainMask != 0u && probe != findLSB(chainMask)) {
+        chainRest = chainMask;
+        chainProbe = probe;
+        chainPrefix = before;
+        chainMask = 1u << uint(probe);
+      }
+#endif
+#else
       chainEnd = walk ? int(range.y & ~GRID_ENTRY_HEAD) : chainStart;
+#endif
     } else if (link || range.y == range.x + 1u) {
       // A primitive: a one-record member (left out where its operand bound reaches no nearer
       // than the nearest so far), or a chain's (combined into the chain's value as the

@@ -570,6 +570,107 @@ TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
   }
 }
 
+// Smooth clusters of one reach walked nearest first (SceneGrid's comment): the same frame to
+// the bit as in their order (RAYMARCH_GRID_NEAREST_FIRST=off), soft and hard shadows, in a
+// fifth fewer primitive evaluations at least (about a third fewer at 1 000).
+TEST(Grid, SmoothClustersNearestFirstKeepTheImageInFewerEvaluations) {
+  for (const int primitives : {300, 1000, -1000}) {
+    SCOPED_TRACE(primitives);
+    const scene::Scene s = membersOrGenerated(primitives);
+    const render::PreparedScene prepared = render::prepareScene(s, 0.0, withGrid());
+    ASSERT_TRUE(prepared.grid.usable());
+    EXPECT_GT(prepared.grid.nearestChains, 0u);
+    EXPECT_EQ(prepared.grid.nearestChains, prepared.grid.maskableChains);  // one radius a cluster
+    const auto [inOrder, nearest] = renderOffAndOn(s, withGrid(), "RAYMARCH_GRID_NEAREST_FIRST");
+    expectSameFrame(inOrder, nearest);
+    EXPECT_LT(nearest.stats.meanPrimitivesPerPixel, 0.8 * inOrder.stats.meanPrimitivesPerPixel);
+    std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel\n", primitives,
+                inOrder.stats.meanPrimitivesPerPixel, nearest.stats.meanPrimitivesPerPixel);
+  }
+}
+
+// Clusters whose primitives blend into each other far more than the generated ones (radius 0.9
+// at spacings of 0.6: the primitives before the nearest often reach the fold, and the walk goes
+// back to the chain's start; 11.32 -> 11.37 primitive evaluations a pixel), one of mixed radii (a smooth union of a smooth union: walked in
+// its order, and counted by the program's choice all the same), beside single primitives: the
+// same frame to the bit either way, in the grid's lists and through the soft shadows' BVH.
+TEST(Grid, TheNearestFirstWalkKeepsBlendedClustersExact) {
+  std::string spheres, boxes;
+  for (int i = 0; i < 7; ++i) {
+    spheres += std::string(i ? ", " : "") + R"({"type": "sphere", "radius": 0.35, "translate": [)" +
+               std::to_string(-1.8 + 0.6 * i) + ", " + std::to_string(0.2 * (i % 3)) + R"(, 0]})";
+    boxes += std::string(i ? ", " : "") + R"({"type": "roundedBox", "halfSize": [0.25, 0.3, 0.2], "radius": 0.05, "rotate": [0, )" +
+             std::to_string(25 * i) + R"(, 10], "translate": [)" + std::to_string(0.3 * (i % 4)) + ", " +
+             std::to_string(0.5 * i) + R"(, -1.5]})";
+  }
+  const scene::Scene s = scene::parseScene(std::string(R"({
+    "camera": {"position": [0.5, 3, 7], "lookAt": [0, 0.8, -0.5]},
+    "lights": [{"position": [2, 7, 4], "attenuation": [1, 0, 0]}],
+    "scene": {"type": "union", "children": [
+      {"type": "plane", "offset": -1},
+      {"type": "smoothUnion", "radius": 0.9, "children": [)") + spheres + R"(]},
+      {"type": "smoothUnion", "radius": 0.6, "translate": [0.3, -0.6, 0], "children": [)" + boxes + R"(]},
+      {"type": "smoothUnion", "radius": 0.5, "translate": [2.2, 0, 1], "children": [
+        {"type": "smoothUnion", "radius": 0.2, "children": [
+          {"type": "sphere", "radius": 0.4}, {"type": "box", "halfSize": [0.3, 0.3, 0.3], "translate": [0.5, 0.2, 0]}]},
+        {"type": "torus", "majorRadius": 0.4, "minorRadius": 0.1, "translate": [0, 0.6, 0]},
+        {"type": "capsule", "a": [0, 0, 0], "b": [0.6, 0.6, 0], "radius": 0.12, "translate": [-0.6, 0, 0.3]}]},
+      {"type": "sphere", "radius": 0.3, "translate": [-2.5, 0, 1]}, {"type": "box", "halfSize": [0.2, 0.4, 0.2], "translate": [-2.5, 0, -1]},
+      {"type": "torus", "majorRadius": 0.3, "minorRadius": 0.08, "translate": [2.5, -0.5, -1.5]},
+      {"type": "octahedron", "size": 0.35, "translate": [-1, -0.5, 1.5]}, {"type": "sphere", "radius": 0.2, "translate": [1, -0.7, 1.8]},
+      {"type": "capsule", "a": [0, 0, 0], "b": [0, 1, 0], "radius": 0.1, "translate": [0, -0.9, 2]}
+    ]}})",
+                                           "blends.json");
+  const render::PreparedScene prepared = render::prepareScene(s, 0.0, withGrid());
+  ASSERT_TRUE(prepared.grid.usable());
+  EXPECT_EQ(prepared.grid.maskableChains, 3u);
+  EXPECT_EQ(prepared.grid.nearestChains, 2u);
+  const auto [inOrder, nearest] = renderOffAndOn(s, withGrid(), "RAYMARCH_GRID_NEAREST_FIRST", "off", 128, 72);
+  expectSameFrame(inOrder, nearest);
+  // Here the walk goes back to the start often, the probe then evaluated twice: a few more.
+  EXPECT_LT(nearest.stats.meanPrimitivesPerPixel, 1.1 * inOrder.stats.meanPrimitivesPerPixel);
+  std::printf("blends: %.2f -> %.2f primitive evaluations a pixel\n", inOrder.stats.meanPrimitivesPerPixel,
+              nearest.stats.meanPrimitivesPerPixel);
+  // The naive walk within SameImageAsNaive's tolerance (the grid's bounds step differently).
+  const Rendered naive = renderWith(s, render::Acceleration::none(), 128, 72);
+  EXPECT_LE(differingShare(naive.color, nearest.color), 0.015);
+}
+
+// The fact the nearest-first walk rests on: a fold of the quadratic smooth min of one radius k
+// lies below the least of its operands by less than k (and by at most k / 4 a step), however
+// many there are and in whatever order; 0 where they lie k apart.
+TEST(Grid, ASmoothFoldLiesLessThanItsRadiusBelowItsLeastOperand) {
+  auto smin = [](float a, float b, float k) {
+    const float h = std::max(k - std::abs(a - b), 0.0f);
+    return std::min(a, b) - h * h * 0.25f / std::max(k, 1e-30f);
+  };
+  std::mt19937 random(11);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  float deepest = 0.0f;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const float k = 0.05f + unit(random);
+    const int n = 2 + static_cast<int>(unit(random) * 30.0f);
+    const float spread = trial % 2 == 0 ? 0.2f * k : 3.0f * k;  // many within reach, or few
+    float fold = 0.0f, least = 0.0f;
+    for (int i = 0; i < n; ++i) {
+      const float d = spread * unit(random) - 0.5f * k;
+      fold = i == 0 ? d : smin(fold, d, k);
+      least = i == 0 ? d : std::min(least, d);
+    }
+    ASSERT_LT(least - fold, k);
+    ASSERT_LE(least - fold, 0.25f * k * static_cast<float>(n - 1) + 1e-6f);
+    deepest = std::max(deepest, (least - fold) / k);
+  }
+  // Equal operands: the worst case, which approaches k.
+  float fold = 0.0f;
+  for (int i = 1; i < 1000; ++i) fold = smin(fold, 0.0f, 1.0f);
+  EXPECT_LT(-fold, 1.0f);
+  EXPECT_GT(-fold, 0.9f);
+  EXPECT_GT(deepest, 0.5f);
+  // An operand k or more above the fold so far leaves it as it is, to the bit.
+  EXPECT_EQ(smin(0.25f, 1.25f, 1.0f), 0.25f);
+}
+
 // A primitive's world ball (render::gridBall): its operand ball's centre and world radius,
 // plus its reach, so that |p - centre| - w + reach never exceeds the object-space bound
 // (|q| - z) x the shader tested before, and is within rounding of it. None for a custom
@@ -624,7 +725,11 @@ TEST(Grid, TheWorldBallIsTheOperandBallInWorldTerms) {
 TEST(Grid, WorldBallsKeepTheImage) {
   for (const int primitives : {0, 1000}) {  // 0: the members' scene
     SCOPED_TRACE(primitives);
+    // NOTE: the nearest-first walk of smooth clusters reads the balls, so both frames walk
+    // them in their order (RAYMARCH_GRID_PROBE=off; without balls it is off anyway).
+    setenv("RAYMARCH_GRID_PROBE", "off", 1);
     const auto [records, balls] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_BALLS");
+    unsetenv("RAYMARCH_GRID_PROBE");
     ASSERT_TRUE(balls.grid);
     expectSameFrame(records, balls);
     EXPECT_NEAR(balls.stats.meanPrimitivesPerPixel, records.stats.meanPrimitivesPerPixel,
@@ -661,13 +766,18 @@ TEST(Grid, ChainsGiveTheInterpretersImage) {
   EXPECT_EQ(grid.chains, 2u);
   EXPECT_EQ(grid.chainOperators, 1u);
   EXPECT_EQ(grid.walked, 1u);
+  // The smooth cluster (one radius) walked nearest first: flagged with the mask of its two
+  // primitives; the subtraction with its end.
+  EXPECT_EQ(grid.maskableChains, 1u);
+  EXPECT_EQ(grid.nearestChains, 1u);
   std::vector<size_t> flagged;
   for (const glm::uvec2& e : grid.bvhMembers) {
     if (!(e.y & render::kGridEntryHead)) continue;
-    for (size_t k : {size_t{6}, size_t{7}})
-      if (e.x == ranges[k].begin && (e.y & ~render::kGridEntryHead) == ranges[k].end) flagged.push_back(k);
+    if (e.x == ranges[6].begin && e.y == (render::kGridEntryHead | render::kGridEntryMasked | 0x3u)) flagged.push_back(6);
+    if (e.x == ranges[7].begin && (e.y & ~render::kGridEntryHead) == ranges[7].end) flagged.push_back(7);
   }
-  EXPECT_EQ(flagged.size(), 2u);
+  std::sort(flagged.begin(), flagged.end());  // the BVH's order
+  EXPECT_EQ(flagged, (std::vector<size_t>{6, 7}));
   options.walkedMembers = false;  // members for the interpreter: no grid, as the default asks below 1 000
   EXPECT_FALSE(render::buildSceneGrid(gpu, options).usable());
   options.walkedMembers = true;

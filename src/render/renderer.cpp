@@ -315,7 +315,8 @@ gpu::Program& Renderer::passProgram(int pass) {
 
 namespace {
 
-// RAYMARCH_GRID_CELLS, RAYMARCH_GRID_MARGIN and RAYMARCH_GRID_CHAINS (GridOptions), for measurements.
+// RAYMARCH_GRID_CELLS, RAYMARCH_GRID_MARGIN, RAYMARCH_GRID_CHAINS and
+// RAYMARCH_GRID_NEAREST_FIRST (GridOptions), for measurements.
 GridOptions gridOptions() {
   GridOptions options;
   auto read = [](const char* name, float& value) {
@@ -328,6 +329,7 @@ GridOptions gridOptions() {
   read("RAYMARCH_GRID_CELLS", options.cellsPerMember);
   read("RAYMARCH_GRID_MARGIN", options.marginShare);
   options.chains = !envIs("RAYMARCH_GRID_CHAINS", "off");
+  options.nearestFirst = !envIs("RAYMARCH_GRID_NEAREST_FIRST", "off");
   return options;
 }
 
@@ -437,6 +439,10 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // RAYMARCH_GRID_BALLS=off: a primitive's operand ball tested in its own frame, from its
   // record, not from its world ball (SceneGrid::balls; an A/B measurement, the same image).
   const bool noBalls = envIs("RAYMARCH_GRID_BALLS", "off");
+  // RAYMARCH_GRID_PROBE=off: a chain of one reach (SceneGrid's comment) walked by its mask in
+  // its order, without its balls read first: the mask's code alone, beside
+  // RAYMARCH_GRID_NEAREST_FIRST=off (the program without it). A/B measurements, the same image.
+  const bool noProbe = envIs("RAYMARCH_GRID_PROBE", "off");
   // The cone pre-pass's march at most kConeMaxSteps steps a tile, or RAYMARCH_CONE_STEPS=N
   // (0: up to the scene's maxSteps; the starts it gives are safe at any N).
   int coneSteps = kConeMaxSteps;
@@ -450,6 +456,9 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
                         (grid && gridPrefetch ? "#define SDF_GRID_PREFETCH\n" : "") +
                         (grid && prepared_.grid.walked == 0 ? "#define SDF_GRID_NO_WALK\n" : "") +
                         (grid && prepared_.grid.chainOperators > 0 ? "#define SDF_GRID_CHAIN_OPERATORS\n" : "") +
+                        (grid && prepared_.grid.maskableChains == 0 ? "#define SDF_GRID_NO_MASKED\n" : "") +
+                        (grid && noProbe ? "#define SDF_GRID_NO_PROBE\n" : "") +
+                        (grid && envIs("RAYMARCH_GRID_LIST_PROBE", "on") ? "#define SDF_GRID_LIST_PROBE\n" : "") +
                         (prepared_.groundPlane.found ? "#define SDF_PLANE_MARCH\n" : "") +
                         (compiled || allOps ? "" : walkOpDefines(gpu));
   // The compiled walk reads its records from a uniform block (SDF_WALK_RECORDS, the same
@@ -525,9 +534,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   const bool queueable = shadedFrame && (adaptive || !s.supersample) && (compiledWalk_ || grid);
   const bool bounceQueue = acceleration_.bounceQueue && !bounceQueueOff_ && s.bounces > 0 && queueable;
   // The pixel queue, on the same conditions. NOTE: llvmpipe ends an invocation's loops after
-  // 65 535 iterations in all; 4 pixels an invocation stay below that (at 8, 3 pixels of 5 184
-  // of the 100 000-primitive generated scene at 96x54 were cut short), and its refine pass
-  // takes no queue (uQueueRefine in the shader).
+  // 65 535 iterations in all, and 2 pixels an invocation stay below that: at 8, 3 pixels of
+  // 5 184 of the 100 000-primitive generated scene at 96x54 were cut short; at 4, once the
+  // smooth clusters were walked nearest first (the balls' loop, 2026-12-25), 0 to 13 of it with
+  // hard shadows and exact hits, a different few from run to run; at 3, 0 to 3 of the 1 000.
+  // Its refine pass takes no queue (uQueueRefine in the shader).
   const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff_ && queueable;
   // The refine list's decisions (pass 4) compare a pixel with its neighbours, so in a frame
   // rendered in bands (in order from the bottom) a band's top row waits for the next band,
@@ -549,7 +560,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUniform1ui(u("uBounceCapacity"), bounceLimit_);
     glUniform1ui(u("uMaxGroupsX"), groupsXLimit_);
     glUniform1i(u("uPixelQueue"), pixelQueue ? 1 : 0);
-    glUniform1i(u("uPixelQueueCap"), llvmpipe_ ? 4 : 0);
+    glUniform1i(u("uPixelQueueCap"), llvmpipe_ ? 2 : 0);
     // (With the compiled walk a scene evaluation is one turn of radiance's loop: far from it.)
     glUniform1i(u("uQueueRefine"), !llvmpipe_ || compiledWalk_ || queueRefine_ ? 1 : 0);
     glUniform1i(u("uSourceSkip"), acceleration_.sourceSkip && !sourceSkipOff_ ? 1 : 0);

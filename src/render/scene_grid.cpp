@@ -1,6 +1,7 @@
 #include "render/scene_grid.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <thread>
@@ -129,7 +130,9 @@ struct GridScratch {
   std::vector<Box> found, boxes;
   std::vector<bool> finite;
   std::vector<std::uint32_t> counts, order;
-  std::vector<std::uint32_t> heads;  // per bounded member: kGridEntryHead for a chain, else 0
+  // Per bounded member: its entry's y flags (kGridEntryHead for a chain, else 0), with
+  // kGridEntryMasked and the mask of its primitives for a chain walked nearest first.
+  std::vector<std::uint32_t> heads;
   std::vector<std::uint64_t> keys;
   std::vector<glm::ivec3> ranges;
 };
@@ -337,20 +340,36 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   std::vector<std::uint32_t>& heads = scratch.heads;
   heads.resize(bounded.size());
   for (const glm::uvec2& g : globals) grid.walked += g.y - g.x > 1 ? 1 : 0;
-  std::vector<glm::uvec3> tallies(static_cast<size_t>(memberThreads), glm::uvec3(0));  // chains, with other operators, walked
+  // Per thread: chains, with other operators, walked, maskable, nearest first.
+  std::vector<std::array<std::size_t, 5>> tallies(static_cast<size_t>(memberThreads), std::array<std::size_t, 5>{});
   util::inParallel(memberThreads, [&](int c) {
-    glm::uvec3& tally = tallies[static_cast<size_t>(c)];
+    std::array<std::size_t, 5>& tally = tallies[static_cast<size_t>(c)];
     for (size_t m = run(c).first; m < run(c).second; ++m) {
       bool others = false;
-      const bool chain = options.chains && chainLength(gpu, bounded[m], &others) > 0;
+      const std::uint32_t length = options.chains ? chainLength(gpu, bounded[m], &others) : 0;
+      const bool chain = length > 0;
       heads[m] = chain ? kGridEntryHead : 0u;
-      tally += glm::uvec3(chain ? 1 : 0, chain && others ? 1 : 0, !chain && bounded[m].end - bounded[m].begin > 1 ? 1 : 0);
+      tally[0] += chain ? 1 : 0;
+      tally[1] += chain && others ? 1 : 0;
+      tally[2] += !chain && bounded[m].end - bounded[m].begin > 1 ? 1 : 0;
+      if (!chain || others || length > kGridChainMaskBits || !options.nearestFirst) continue;
+      ++tally[3];
+      // One reach: the second primitive's (each further one is its operator's right operand).
+      const std::uint32_t first = bounded[m].begin + (gpu.nodes[bounded[m].begin].header.x == kOpGuard ? 1u : 0u);
+      const float reach = gpu.nodes[first + 1].extra.y;
+      bool one = true;
+      for (std::uint32_t j = 2; j < length; ++j) one = one && gpu.nodes[first + 2 * j - 1].extra.y == reach;
+      if (!one) continue;
+      ++tally[4];
+      heads[m] = kGridEntryHead | kGridEntryMasked | ((1u << length) - 1u);
     }
   });
-  for (const glm::uvec3& tally : tallies) {
-    grid.chains += tally.x;
-    grid.chainOperators += tally.y;
-    grid.walked += tally.z;
+  for (const std::array<std::size_t, 5>& tally : tallies) {
+    grid.chains += tally[0];
+    grid.chainOperators += tally[1];
+    grid.walked += tally[2];
+    grid.maskableChains += tally[3];
+    grid.nearestChains += tally[4];
   }
   if (grid.walked > 0 && !options.walkedMembers) return;
 
@@ -415,7 +434,8 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   buildBvh(boxes, order, 0, order.size(), grid.bvh, 0, split, past);
   grid.bvhMembers.resize(order.size());
   for (size_t i = 0; i < order.size(); ++i)
-    grid.bvhMembers[i] = {bounded[order[i]].begin, bounded[order[i]].end | heads[order[i]]};
+    grid.bvhMembers[i] = {bounded[order[i]].begin, (heads[order[i]] & kGridEntryMasked) != 0u ? heads[order[i]]
+                                                                                                : bounded[order[i]].end | heads[order[i]]};
 
   const size_t cellCount = static_cast<size_t>(dims.x) * dims.y * dims.z;
   auto cellRange = [&](const Box& box, float grow, glm::ivec3& lo, glm::ivec3& hi) {
@@ -470,6 +490,17 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
     for (size_t r = records * static_cast<size_t>(z0) / static_cast<size_t>(dims.z); r < r1; ++r)
       grid.balls[r] = gridBall(gpu.nodes[r]);
   });
+  // The first primitive's ball of a chain walked nearest first grows by the chain's reach
+  // (see the top of scene_grid.h); its own ball test, where the walk starts from it, only
+  // errs to the safe side.
+  if (grid.nearestChains > 0) {
+    for (size_t m = 0; m < bounded.size(); ++m) {
+      if ((heads[m] & kGridEntryMasked) == 0u) continue;
+      const std::uint32_t first = bounded[m].begin + (gpu.nodes[bounded[m].begin].header.x == kOpGuard ? 1u : 0u);
+      glm::vec4& ball = grid.balls[first];
+      if (ball.w < kGridNoBall) ball.w += std::max(gpu.nodes[first + 1].extra.y, 0.0f);
+    }
+  }
   grid.cells.resize(cellCount);
   std::uint32_t offset = grid.globals;
   for (size_t i = 0; i < cellCount; ++i) {
@@ -481,7 +512,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   inSlabs([&](int z0, int z1) {
     for (size_t m = 0; m < boxes.size(); ++m) {
       const glm::ivec3 lo = ranges[2 * m], hi = ranges[2 * m + 1];
-      const glm::uvec2 entry(bounded[m].begin, bounded[m].end | heads[m]);
+      const glm::uvec2 entry(bounded[m].begin, (heads[m] & kGridEntryMasked) != 0u ? heads[m] : bounded[m].end | heads[m]);
       for (int z = std::max(lo.z, z0); z <= std::min(hi.z, z1 - 1); ++z)
         for (int y = lo.y; y <= hi.y; ++y)
           for (int x = lo.x; x <= hi.x; ++x) {

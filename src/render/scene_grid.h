@@ -36,6 +36,23 @@
 // (the same operations in the same order), so that a SIMD group whose invocations sit in
 // different cells runs one loop body a primitive instead of the interpreter's loop inside the
 // list's.
+//
+// A chain of one reach (a smooth union's children: every operator a smooth union of one k, or
+// every one a union) of at most kGridChainMaskBits primitives is walked nearest first
+// (kGridEntryMasked): the shader reads the balls of its primitives (gridBall), evaluates the
+// nearest first, and where every primitive before it lies k beyond that value by its ball, the
+// fold is that value there and the walk goes on from it; else from the chain's start. Where
+// even the nearest ball lies no nearer than the nearest member so far, the chain is left out.
+// Both are exact: the chain's value where the walk takes it is the fold of all of it, in its
+// order. The reasons, from the fold v_j = smin(v_{j-1}, d_j, k) (min for k = 0), which equals
+// v_{j-1} wherever d_j >= v_{j-1} + k, and lies below the least d_i so far by less than k
+// (where it is e below, a step lowers it by at most (k - e)^2 / 4k more, which stays below
+// k - e), with d_i >= |p - c_i| - w_i + k (w_i the ball's radius with its reach; the chain's
+// first primitive, which has none of its own, gets k added here):
+// - the fold exceeds min_i (|p - c_i| - w_i), so where that reaches the nearest so far the
+//   chain cannot lower it;
+// - where the primitives before the nearest one n have |p - c_i| - w_i >= d_n + k, their fold
+//   lies more than k above d_n, so v_n = d_n.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -53,6 +70,12 @@ namespace raymarch::render {
 // The flag of an entry's y (SceneGrid::entries, bvhMembers; GRID_ENTRY_HEAD in
 // shaders/sdf.lib.glsl): the member [x, y & ~kGridEntryHead) is a chain (see above).
 constexpr std::uint32_t kGridEntryHead = 1u << 31;
+// With kGridEntryHead, the flag of a chain walked nearest first (see above; GRID_ENTRY_MASKED):
+// x its first record (its guard, if it has one), y's low kGridChainMaskBits bits the mask of
+// its primitives to walk, bit m the chain's m-th primitive (the first, or 2m - 1 records
+// after it: each further one follows its operator), all of them in the lists built here.
+constexpr std::uint32_t kGridEntryMasked = 1u << 30;
+constexpr std::uint32_t kGridChainMaskBits = 30;
 
 // One record range [begin, end) of GpuScene::nodes: a member the interpreter walks alone.
 struct RecordRange {
@@ -96,6 +119,9 @@ struct GridOptions {
   // Chains of primitives flagged (see above); false: every member of more than one
   // record is the interpreter's (RAYMARCH_GRID_CHAINS=off, for A/B measurements).
   bool chains = true;
+  // The chains of one reach walked nearest first (see above); false: in their order
+  // (RAYMARCH_GRID_NEAREST_FIRST=off, for A/B measurements).
+  bool nearestFirst = true;
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
   // found before the cells are built.
   bool walkedMembers = true;
@@ -138,6 +164,13 @@ struct SceneGrid {
   // Of those, chains with other operators than one-step unions: with none, the shader leaves
   // their code out (SDF_GRID_CHAIN_OPERATORS).
   std::size_t chainOperators = 0;
+  // Of those, chains of unions and smooth unions alone, of at most kGridChainMaskBits
+  // primitives (GridOptions::nearestFirst): with none, the shader leaves the nearest-first
+  // walk out (SDF_GRID_NO_MASKED). A count from the tree's structure alone, whatever the
+  // reaches, so that no parameter edit changes the program. `nearestChains` of them have one
+  // reach, and are walked nearest first.
+  std::size_t maskableChains = 0;
+  std::size_t nearestChains = 0;
   // Members the interpreter walks (ranges of more than one record that are not chains,
   // unbounded ones too): with none, the shader leaves the interpreter out (SDF_GRID_NO_WALK).
   std::size_t walked = 0;

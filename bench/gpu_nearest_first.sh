@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The nearest-first walk of a smooth cluster (2026-12-25, twenty-seventh session): a chain of
+# one reach in the members' grid reads its primitives' balls, evaluates the nearest first, and
+# goes on after it where the ones before it cannot reach the fold (render::SceneGrid's
+# comment). This build (nearest) with its default, with RAYMARCH_GRID_PROBE=off (the mask's
+# code alone), RAYMARCH_GRID_NEAREST_FIRST=off (the program without it) and
+# RAYMARCH_GRID_LIST_PROBE=on (an opt-in probe: each cell's ball-nearest one-record member
+# evaluated first, then the list in its order without it), beside the last
+# session's build (prev: 13b710c's), each case its own process (bench/device_cases.sh), two
+# rounds: generated 100 to 100 000 primitives (1920x1080, AA off). Then the generated 10 and
+# the gallery of prev beside the build the source skip was measured with (skip: it descended
+# into guarded groups), the residency (RAYMARCH_RESIDENCY=on) of both builds on 10 000, and
+# the rebuild of 100 000 (bench's line). Packs into $1/res.tgz.
+#
+#   bash bench/gpu_nearest_first.sh "$OUT" [.gpu/raymarch_]   # PREFIX{nearest,prev,skip}
+set -uo pipefail
+out="${1:-nearest-first-out}"
+prefix="${2:-.gpu/raymarch_}"
+bin="${prefix}nearest"
+frames="${FRAMES:-9}"
+warm="${WARM_UP:-1}"
+rounds="${ROUNDS:-2}"
+work=/tmp/nearest_first_res
+source "$(dirname "$0")/device_cases.sh"
+sizes="generated_100 generated_1000 generated_10000 generated_100000"
+for round in $(seq "$rounds"); do
+  bin="${prefix}prev"
+  for s in $sizes; do scene_bench "$s" "prev_$round" X=1; done
+  bin="${prefix}nearest"
+  for s in $sizes; do scene_bench "$s" "nearest_$round" X=1; done
+  for s in generated_10000 generated_100000; do scene_bench "$s" "noprobe_$round" RAYMARCH_GRID_PROBE=off; done
+  for s in generated_10000 generated_100000; do scene_bench "$s" "off_$round" RAYMARCH_GRID_NEAREST_FIRST=off; done
+  for s in $sizes; do scene_bench "$s" "listprobe_$round" RAYMARCH_GRID_LIST_PROBE=on; done
+done
+for b in skip prev; do
+  bin="${prefix}$b"
+  for s in generated_10 gallery; do scene_bench "$s" "$b" X=1; done
+done
+for b in prev nearest; do
+  bin="${prefix}$b"
+  scene_bench generated_10000 "residency_$b" RAYMARCH_RESIDENCY=on
+done
