@@ -589,6 +589,20 @@ TEST(Grid, SmoothClustersNearestFirstKeepTheImageInFewerEvaluations) {
   }
 }
 
+// The opt-in list probe (RAYMARCH_GRID_LIST_PROBE=on): each cell's ball-nearest one-record
+// member evaluated before the rest of its list. The same frames (the minimum does not depend on
+// the order; only an exact tie could take the other member's material), fewer evaluations.
+TEST(Grid, TheListProbeKeepsTheImageInFewerEvaluations) {
+  for (const int primitives : {300, 1000, -1000}) {
+    SCOPED_TRACE(primitives);
+    const auto [probed, inOrder] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_LIST_PROBE", "on");
+    expectSameFrame(inOrder, probed);
+    EXPECT_LT(probed.stats.meanPrimitivesPerPixel, 0.95 * inOrder.stats.meanPrimitivesPerPixel);
+    std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel\n", primitives,
+                inOrder.stats.meanPrimitivesPerPixel, probed.stats.meanPrimitivesPerPixel);
+  }
+}
+
 // Clusters whose primitives blend into each other far more than the generated ones (radius 0.9
 // at spacings of 0.6: the primitives before the nearest often reach the fold, and the walk goes
 // back to the chain's start; 11.32 -> 11.37 primitive evaluations a pixel), one of mixed radii (a smooth union of a smooth union: walked in
