@@ -7,10 +7,11 @@
 # RAYMARCH_GRID_LIST_PROBE=on (an opt-in probe: each cell's ball-nearest one-record member
 # evaluated first, then the list in its order without it), beside the last
 # session's build (prev: 13b710c's), each case its own process (bench/device_cases.sh), two
-# rounds: generated 100 to 100 000 primitives (1920x1080, AA off). Then the generated 10 and
-# the gallery of prev beside the build the source skip was measured with (skip: it descended
-# into guarded groups), the residency (RAYMARCH_RESIDENCY=on) of both builds on 10 000, and
-# the rebuild of 100 000 (bench's line). Packs into $1/res.tgz.
+# rounds of prev, nearest and the list probe on generated 100 to 100 000 primitives
+# (1920x1080, AA off); between them the generated 10 and the gallery of prev beside the build
+# the source skip was measured with (skip: it descended into guarded groups); after them the
+# probe and nearest-first switches on 10 000 and 100 000 and the residency
+# (RAYMARCH_RESIDENCY=on) of both builds on 10 000. Packs into $1/res.tgz.
 #
 #   bash bench/gpu_nearest_first.sh "$OUT" [.gpu/raymarch_]   # PREFIX{nearest,prev,skip}
 set -uo pipefail
@@ -23,19 +24,23 @@ rounds="${ROUNDS:-2}"
 work=/tmp/nearest_first_res
 source "$(dirname "$0")/device_cases.sh"
 sizes="generated_100 generated_1000 generated_10000 generated_100000"
-for round in $(seq "$rounds"); do
+ab_round() {  # ROUND
   bin="${prefix}prev"
-  for s in $sizes; do scene_bench "$s" "prev_$round" X=1; done
+  for s in $sizes; do scene_bench "$s" "prev_$1" X=1; done
   bin="${prefix}nearest"
-  for s in $sizes; do scene_bench "$s" "nearest_$round" X=1; done
-  for s in generated_10000 generated_100000; do scene_bench "$s" "noprobe_$round" RAYMARCH_GRID_PROBE=off; done
-  for s in generated_10000 generated_100000; do scene_bench "$s" "off_$round" RAYMARCH_GRID_NEAREST_FIRST=off; done
-  for s in $sizes; do scene_bench "$s" "listprobe_$round" RAYMARCH_GRID_LIST_PROBE=on; done
-done
+  for s in $sizes; do scene_bench "$s" "nearest_$1" X=1; done
+  for s in $sizes; do scene_bench "$s" "listprobe_$1" RAYMARCH_GRID_LIST_PROBE=on; done
+}
+ab_round 1
+# The source skip's confirmation (the last session's open point), between the rounds.
 for b in skip prev; do
   bin="${prefix}$b"
   for s in generated_10 gallery; do scene_bench "$s" "$b" X=1; done
 done
+for round in $(seq 2 "$rounds"); do ab_round "$round"; done
+bin="${prefix}nearest"
+for s in generated_10000 generated_100000; do scene_bench "$s" noprobe RAYMARCH_GRID_PROBE=off; done
+for s in generated_10000 generated_100000; do scene_bench "$s" off RAYMARCH_GRID_NEAREST_FIRST=off; done
 for b in prev nearest; do
   bin="${prefix}$b"
   scene_bench generated_10000 "residency_$b" RAYMARCH_RESIDENCY=on
