@@ -570,18 +570,21 @@ TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
   }
 }
 
-// Smooth clusters of one reach walked nearest first (SceneGrid's comment): the same frame to
-// the bit as in their order (RAYMARCH_GRID_NEAREST_FIRST=off), soft and hard shadows, in a
-// fifth fewer primitive evaluations at least (about a third fewer at 1 000).
+// Smooth clusters of one reach walked nearest first (SceneGrid's comment; opt-in,
+// RAYMARCH_GRID_NEAREST_FIRST=on): the same frame to the bit as in their order, soft and hard
+// shadows, in a fifth fewer primitive evaluations at least (about a third fewer at 1 000).
 TEST(Grid, SmoothClustersNearestFirstKeepTheImageInFewerEvaluations) {
   for (const int primitives : {300, 1000, -1000}) {
     SCOPED_TRACE(primitives);
     const scene::Scene s = membersOrGenerated(primitives);
+    EXPECT_EQ(render::prepareScene(s, 0.0, withGrid()).grid.maskableChains, 0u);  // the default
+    setenv("RAYMARCH_GRID_NEAREST_FIRST", "on", 1);
     const render::PreparedScene prepared = render::prepareScene(s, 0.0, withGrid());
+    unsetenv("RAYMARCH_GRID_NEAREST_FIRST");
     ASSERT_TRUE(prepared.grid.usable());
     EXPECT_GT(prepared.grid.nearestChains, 0u);
     EXPECT_EQ(prepared.grid.nearestChains, prepared.grid.maskableChains);  // one radius a cluster
-    const auto [inOrder, nearest] = renderOffAndOn(s, withGrid(), "RAYMARCH_GRID_NEAREST_FIRST");
+    const auto [nearest, inOrder] = renderOffAndOn(s, withGrid(), "RAYMARCH_GRID_NEAREST_FIRST", "on");
     expectSameFrame(inOrder, nearest);
     EXPECT_LT(nearest.stats.meanPrimitivesPerPixel, 0.8 * inOrder.stats.meanPrimitivesPerPixel);
     std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel\n", primitives,
@@ -635,11 +638,13 @@ TEST(Grid, TheNearestFirstWalkKeepsBlendedClustersExact) {
       {"type": "capsule", "a": [0, 0, 0], "b": [0, 1, 0], "radius": 0.1, "translate": [0, -0.9, 2]}
     ]}})",
                                            "blends.json");
+  setenv("RAYMARCH_GRID_NEAREST_FIRST", "on", 1);
   const render::PreparedScene prepared = render::prepareScene(s, 0.0, withGrid());
+  unsetenv("RAYMARCH_GRID_NEAREST_FIRST");
   ASSERT_TRUE(prepared.grid.usable());
   EXPECT_EQ(prepared.grid.maskableChains, 3u);
   EXPECT_EQ(prepared.grid.nearestChains, 2u);
-  const auto [inOrder, nearest] = renderOffAndOn(s, withGrid(), "RAYMARCH_GRID_NEAREST_FIRST", "off", 128, 72);
+  const auto [nearest, inOrder] = renderOffAndOn(s, withGrid(), "RAYMARCH_GRID_NEAREST_FIRST", "on", 128, 72);
   expectSameFrame(inOrder, nearest);
   // Here the walk goes back to the start often, the probe then evaluated twice: a few more.
   EXPECT_LT(nearest.stats.meanPrimitivesPerPixel, 1.1 * inOrder.stats.meanPrimitivesPerPixel);
@@ -739,11 +744,7 @@ TEST(Grid, TheWorldBallIsTheOperandBallInWorldTerms) {
 TEST(Grid, WorldBallsKeepTheImage) {
   for (const int primitives : {0, 1000}) {  // 0: the members' scene
     SCOPED_TRACE(primitives);
-    // NOTE: the nearest-first walk of smooth clusters reads the balls, so both frames walk
-    // them in their order (RAYMARCH_GRID_PROBE=off; without balls it is off anyway).
-    setenv("RAYMARCH_GRID_PROBE", "off", 1);
     const auto [records, balls] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_BALLS");
-    unsetenv("RAYMARCH_GRID_PROBE");
     ASSERT_TRUE(balls.grid);
     expectSameFrame(records, balls);
     EXPECT_NEAR(balls.stats.meanPrimitivesPerPixel, records.stats.meanPrimitivesPerPixel,
@@ -775,6 +776,7 @@ TEST(Grid, ChainsGiveTheInterpretersImage) {
   EXPECT_EQ(others, (std::vector<bool>{false, false, false, false, false, false, false, true, false}));
   render::GridOptions options;
   options.minMembers = 4;
+  options.nearestFirst = true;  // (opt-in) the smooth cluster's entry checked below
   const render::SceneGrid grid = render::buildSceneGrid(gpu, options);
   ASSERT_TRUE(grid.usable());
   EXPECT_EQ(grid.chains, 2u);

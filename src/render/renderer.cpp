@@ -329,7 +329,7 @@ GridOptions gridOptions() {
   read("RAYMARCH_GRID_CELLS", options.cellsPerMember);
   read("RAYMARCH_GRID_MARGIN", options.marginShare);
   options.chains = !envIs("RAYMARCH_GRID_CHAINS", "off");
-  options.nearestFirst = !envIs("RAYMARCH_GRID_NEAREST_FIRST", "off");
+  options.nearestFirst = envIs("RAYMARCH_GRID_NEAREST_FIRST", "on");
   return options;
 }
 
@@ -439,9 +439,9 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // RAYMARCH_GRID_BALLS=off: a primitive's operand ball tested in its own frame, from its
   // record, not from its world ball (SceneGrid::balls; an A/B measurement, the same image).
   const bool noBalls = envIs("RAYMARCH_GRID_BALLS", "off");
-  // RAYMARCH_GRID_PROBE=off: a chain of one reach (SceneGrid's comment) walked by its mask in
-  // its order, without its balls read first: the mask's code alone, beside
-  // RAYMARCH_GRID_NEAREST_FIRST=off (the program without it). A/B measurements, the same image.
+  // RAYMARCH_GRID_PROBE=off: with RAYMARCH_GRID_NEAREST_FIRST=on, a chain of one reach
+  // (SceneGrid's comment) walked by its mask in its order, without its balls read first: the
+  // mask's code alone. A/B measurements, the same image.
   const bool noProbe = envIs("RAYMARCH_GRID_PROBE", "off");
   // The cone pre-pass's march at most kConeMaxSteps steps a tile, or RAYMARCH_CONE_STEPS=N
   // (0: up to the scene's maxSteps; the starts it gives are safe at any N).

@@ -119,9 +119,10 @@ struct GridOptions {
   // Chains of primitives flagged (see above); false: every member of more than one
   // record is the interpreter's (RAYMARCH_GRID_CHAINS=off, for A/B measurements).
   bool chains = true;
-  // The chains of one reach walked nearest first (see above); false: in their order
-  // (RAYMARCH_GRID_NEAREST_FIRST=off, for A/B measurements).
-  bool nearestFirst = true;
+  // The chains of one reach walked nearest first (see above; RAYMARCH_GRID_NEAREST_FIRST=on).
+  // NOTE: off by default: on an NVIDIA H100 (2026-12-25) the generated 100, 10 000 and 100 000
+  // primitives took 10% to 12% longer with it, in 35% fewer primitive evaluations.
+  bool nearestFirst = false;
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
   // found before the cells are built.
   bool walkedMembers = true;
