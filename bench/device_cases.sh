@@ -19,7 +19,7 @@ bench() {  # LABEL ENV ARGS...
   shift 2
   echo "== $label"
   timeout 150 env "$environment" "$bin" bench "$@" --json "$work/$label.json" 2>&1 |
-    grep -E "accelerated|passes|pass [0-9]:|rebuild|error" | grep -v "^wrote"
+    grep -E "accelerated|passes|pass [0-9]:|grid:|rebuild|error" | grep -v "^wrote"
   tar czf "$out/res.tgz" -C "$work" .
 }
 scene_bench() {  # SCENE TAG ENV

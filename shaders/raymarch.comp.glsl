@@ -1443,8 +1443,14 @@ bool isEdge(ivec2 pixel) {
 #ifdef SDF_RESIDENCY
 // RAYMARCH_RESIDENCY=on (a probe, where the driver has GL_NV_shader_thread_group): per pass
 // and SM (gl_SMIDNV) the work groups running on it now (residency[pass * 2048 + sm]) and the
-// most at once (residency[pass * 2048 + 1024 + sm]), which render::Renderer::residency reads.
+// most at once (residency[pass * 2048 + 1024 + sm]), which render::Renderer::residency reads;
+// after them (RESIDENCY_SIMD) the grid's SIMD counts (gGridSimd) as 64-bit pairs, which
+// render::Renderer::gridSimd reads.
 layout(std430, binding = 16) buffer Residency { uint residency[]; };
+const uint RESIDENCY_SIMD = 6u * 2048u;
+#ifdef GRID_SIMD_COUNTS
+shared uint sGridSimd[14];
+#endif
 #endif
 
 #ifdef SDF_SHARED_PAD
@@ -1459,6 +1465,10 @@ void main() {
   if (PASS != 4) {
     if (gl_LocalInvocationIndex == 0u)
       for (int i = 0; i < 8; ++i) sGroupCounters[i] = 0u;
+#ifdef GRID_SIMD_COUNTS
+    if (gl_LocalInvocationIndex == 0u)
+      for (int i = 0; i < 14; ++i) sGridSimd[i] = 0u;
+#endif
 #ifdef SDF_SHARED_PAD
     if (uResolution.x < 0) sGroupCounters[7] = sPad[gl_LocalInvocationIndex % uint(SDF_SHARED_PAD)];
 #endif
@@ -1581,6 +1591,12 @@ void main() {
     addToGroup(2, gEvaluations);
     addToGroup(4, gPrimitiveEvaluations);
     addToGroup(6, cut ? 1u : 0u);
+#ifdef GRID_SIMD_COUNTS
+    for (int i = 0; i < 7; ++i) {
+      uint before = atomicAdd(sGridSimd[2 * i], gGridSimd[i]);
+      if (before > 0xffffffffu - gGridSimd[i]) atomicAdd(sGridSimd[2 * i + 1], 1u);
+    }
+#endif
   }
 
   if (PASS == 4) {
@@ -1599,6 +1615,14 @@ void main() {
     addGroupToFrame(6);
 #if defined(SDF_RESIDENCY) && defined(GL_NV_shader_thread_group)
     atomicAdd(residency[residencySlot], 0xffffffffu);  // this group ends (the barrier above)
+#endif
+#ifdef GRID_SIMD_COUNTS
+    for (uint i = 0u; i < 7u; ++i) {
+      uint value = sGridSimd[2u * i];
+      uint before = atomicAdd(residency[RESIDENCY_SIMD + 2u * i], value);
+      uint carry = sGridSimd[2u * i + 1u] + (before > 0xffffffffu - value ? 1u : 0u);
+      if (carry != 0u) atomicAdd(residency[RESIDENCY_SIMD + 2u * i + 1u], carry);
+    }
 #endif
   }
 }

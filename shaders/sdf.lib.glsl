@@ -123,6 +123,15 @@ int gGridHintCell = -1;
 #endif
 // Primitive distance evaluations so far (the renderer's work counter; the caller resets it).
 uint gPrimitiveEvaluations = 0u;
+#if defined(SDF_GRID) && defined(SDF_RESIDENCY) && defined(GL_NV_shader_thread_group)
+// The members' grid's SIMD counts (RAYMARCH_RESIDENCY=on, with the residency probe; what
+// render::Renderer::gridSimd reads): this invocation's grid evaluations, its list loop's
+// turns, those in the BVH (soft-shadow rays); and as the first active invocation of its SIMD
+// group: the group's evaluations, those where all its active invocations look up the same
+// cell, their active invocations, the group's turns of the loop.
+#define GRID_SIMD_COUNTS
+uint gGridSimd[7] = uint[7](0u, 0u, 0u, 0u, 0u, 0u, 0u);
+#endif
 // header.z of domain records (render::DomainKind).
 const uint DOMAIN_ELONGATE = 0u;
 const uint DOMAIN_REPEAT = 1u;
@@ -892,6 +901,12 @@ layout(std430, binding = 11) readonly buffer GridBvhMembers { uvec2 gridBvhMembe
 // Per record: a primitive's ball in world space, xyz its centre, w its radius plus its reach
 // (render::gridBall; w 3e38 where none).
 layout(std430, binding = 15) readonly buffer GridBalls { vec4 gridBalls[]; };
+// Per entry of a cell's list, nearest first (render::SceneGrid::entryBounds): every point of
+// the cell lies at least that far from the member's box, more and more along the list.
+#if defined(SDF_GRID_LIST_BOUNDS) && !defined(SDF_GRID_HINT) && !defined(SDF_GRID_PREFETCH) && !defined(SDF_GRID_LIST_PROBE)
+#define GRID_LIST_BOUNDS
+layout(std430, binding = 17) readonly buffer GridEntryBounds { float gridEntryBounds[]; };
+#endif
 uniform vec3 uGridOrigin;
 uniform float uGridCell;
 uniform ivec3 uGridDims;
@@ -1030,6 +1045,24 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   }
 #define GRID_LIST_PROBE
 #endif
+#ifdef GRID_SIMD_COUNTS
+  {
+    // The same cell for all: the low 8 bits of its index alike (the group votes compare
+    // booleans alone; cells that differ only above them are rare among neighbours).
+    bool sameCell = true;
+    for (int b = 0; b < 8; ++b) {
+      bool same = allInvocationsEqualARB(((cellIndex >> b) & 1) != 0);
+      sameCell = sameCell && same;
+    }
+    uint lanes = activeThreadsNV();
+    ++gGridSimd[0];
+    if (gl_ThreadInWarpNV == uint(findLSB(lanes))) {
+      ++gGridSimd[4];
+      gGridSimd[5] += uint(bitCount(lanes));
+      if (sameCell) ++gGridSimd[1];
+    }
+  }
+#endif
   bool bvh = false;
   int top = 0;
   uint leaf = 0u, leafEnd = 0u;
@@ -1058,6 +1091,14 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
 #endif
   for (;;) {
     uvec2 range;
+#ifdef GRID_SIMD_COUNTS
+    {
+      uint lanes = activeThreadsNV();
+      ++gGridSimd[2];
+      if (gl_ThreadInWarpNV == uint(findLSB(lanes))) ++gGridSimd[6];
+      if (bvh) ++gGridSimd[3];
+    }
+#endif
 #if !defined(SDF_GRID_NO_MASKED) && !defined(SDF_GRID_NO_PROBE)
     if (chainMask == 0u && chainRest != 0u) {
       // The probe's value d is in. Each primitive i before it has d_i >= A_i + k (A_i its ball
@@ -1077,6 +1118,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     }
 #endif
     bool link = chainMask != 0u || chainNext < chainEnd;
+    bool inOrder = link && chainMask == 0u;  // a chain's link walked in its order
     if (link) {
       // After the chain's first primitive the next; after any other, its operator between.
       // A masked chain's m-th primitive: its first, or 2m - 1 records after it. (With
@@ -1095,7 +1137,13 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       range = gridEntries[place < uGridGlobals ? uint(place) : offset + uint(place - uGridGlobals)];
     }
 #endif
+#ifdef GRID_LIST_BOUNDS
+    // The list ends where its bound reaches the nearest so far (the last member's value
+    // included): no member after it can lower that.
+    else if (k < listed && (k < uGridGlobals || gridEntryBounds[offset + uint(k - uGridGlobals)] < min(best, value))) {
+#else
     else if (k < listed) {
+#endif
 #ifdef SDF_GRID_PREFETCH
       range = nextEntry;
       ++k;
@@ -1107,6 +1155,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
 #endif
     } else {
       if (!bvh) {
+        k = listed;  // (where its bounds ended the list, the BVH's turns come here again)
         // NOTE: the list's last value folded here, before the BVH's test reads `best` (a
         // value is otherwise taken when the next member begins).
         if (value < best) {
@@ -1237,6 +1286,17 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       near = !primitiveBeyond(header.x, extra, q, ceiling);
 #else
       near = length(pWorld - ball.xyz) - ball.w < ceiling;
+#endif
+#if defined(SDF_GRID_CHAIN_EXIT) && !defined(SDF_GRID_NO_BALLS)
+      // The chain's exit (render::GridOptions::chainExits): from its third primitive on, the
+      // ball of the balls of those still to come, in the slot of the operator before it. Where
+      // that lies no nearer than the ceiling, so does each of their balls: each would be left
+      // out in turn, the value unchanged, so the chain ends here. (Where this primitive is
+      // near, so is that ball, which holds its own.)
+      if (!near && inOrder && i >= chainStart + 3) {
+        vec4 rest = gridBalls[i - 1];
+        if (length(pWorld - rest.xyz) - rest.w >= ceiling) chainNext = chainEnd;
+      }
 #endif
       if (near) {
 #ifndef SDF_GRID_NO_BALLS

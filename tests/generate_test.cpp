@@ -210,7 +210,10 @@ TEST(Generate, HundredThousandPrimitivesFlattenWithinTheShaderStack) {
               guarded.nodes.size() - gpu.nodes.size(), gridMs, guarded.maxStackDepth);
   EXPECT_LT(rebuildMs, 3.0 * plainMs);
   EXPECT_TRUE(prepared.grid.usable());
-  EXPECT_LT(gridMs, 4.0 * plainMs);
+  // NOTE: 5x since 2026-12-25 (4x before): the cells' lists sorted nearest first with their
+  // bounds (GridOptions::sortedLists) took the grid's build on the 2-core development machine
+  // from about 42 to 54-62 ms here (the flatten alone 16-17 ms).
+  EXPECT_LT(gridMs, 5.0 * plainMs);
   EXPECT_LE(guarded.maxStackDepth, 10);
   EXPECT_EQ(censusOf(scene).primitives, scene::kGenerateMaxPrimitives);
   EXPECT_LE(gpu.maxStackDepth, 10);

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -556,7 +557,10 @@ TEST(Grid, StepsAlongTheRayKeepTheImageWithFewerEvaluations) {
 // are evaluated or passed over by their bound, so the distance, and the image, are the same
 // to the bit (the default against RAYMARCH_GRID_HINT=on), with fewer primitive evaluations.
 // The members' scene holds a chain with a subtraction and a member for the interpreter.
+// (Both with the lists in record order, RAYMARCH_GRID_SORT=off: the hint's gain is over that
+// order; the lists nearest first leave it about 4%.)
 TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
+  setenv("RAYMARCH_GRID_SORT", "off", 1);
   for (const int primitives : {0, 300, 1000, -1000}) {  // 0: the members' scene; -: hard shadows
     SCOPED_TRACE(primitives);
     const auto [hinted, listOrder] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_HINT", "on");
@@ -568,6 +572,7 @@ TEST(Grid, TheHintKeepsTheImageWithFewerPrimitiveEvaluations) {
     std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel\n", primitives,
                 listOrder.stats.meanPrimitivesPerPixel, hinted.stats.meanPrimitivesPerPixel);
   }
+  unsetenv("RAYMARCH_GRID_SORT");
 }
 
 // Smooth clusters of one reach walked nearest first (SceneGrid's comment; opt-in,
@@ -592,10 +597,117 @@ TEST(Grid, SmoothClustersNearestFirstKeepTheImageInFewerEvaluations) {
   }
 }
 
+// Each cell's list nearest first (GridOptions::sortedLists, the default): the same members a
+// cell as in record order, the nearer to the cell before the farther (seen through the
+// one-record members' world balls), and the same frames as the lists in record order in fewer
+// primitive evaluations.
+TEST(Grid, ListsNearestFirstKeepTheImageInFewerEvaluations) {
+  const scene::Scene s = scene::parseScene(scene::generateScene(3000, 4), "generated.json");
+  const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
+  render::GridOptions options;
+  options.sortedLists = false;
+  const render::SceneGrid inOrder = render::buildSceneGrid(gpu, options);
+  options.sortedLists = true;
+  const render::SceneGrid sorted = render::buildSceneGrid(gpu, options);
+  ASSERT_TRUE(sorted.usable());
+  ASSERT_EQ(sorted.cells.size(), inOrder.cells.size());
+  auto key = [](glm::uvec2 e) { return (static_cast<std::uint64_t>(e.x) << 32) | e.y; };
+  size_t reordered = 0, listed = 0;
+  double ballFalls = 0.0;
+  for (size_t i = 0; i < sorted.cells.size(); ++i) {
+    const render::GpuGridCell& a = inOrder.cells[i];
+    const render::GpuGridCell& b = sorted.cells[i];
+    ASSERT_EQ(a.offset, b.offset);
+    ASSERT_EQ(a.count, b.count);
+    std::vector<std::uint64_t> x, y;
+    for (std::uint32_t j = 0; j < a.count; ++j) {
+      x.push_back(key(inOrder.entries[a.offset + j]));
+      y.push_back(key(sorted.entries[b.offset + j]));
+    }
+    listed += a.count;
+    if (x != y) ++reordered;
+    std::sort(x.begin(), x.end());
+    std::sort(y.begin(), y.end());
+    ASSERT_EQ(x, y) << "cell " << i;
+    // Along the sorted list the one-record members' balls lie farther and farther from the
+    // cell's centre (less their radius), but for what a box's shape takes back (the balls are
+    // not the boxes): here by at most 1.44 cells, against 2.11 in record order.
+    const glm::ivec3 c(static_cast<int>(i % sorted.dims.x), static_cast<int>(i / sorted.dims.x % sorted.dims.y),
+                       static_cast<int>(i / sorted.dims.x / sorted.dims.y));
+    const glm::vec3 centre = sorted.origin + (glm::vec3(c) + 0.5f) * sorted.cellSize;
+    float previous = -3.0e38f;
+    for (std::uint32_t j = 0; j < b.count; ++j) {
+      const glm::uvec2 e = sorted.entries[b.offset + j];
+      if ((e.y & render::kGridEntryHead) != 0u || e.y != e.x + 1u) continue;
+      const glm::vec4 ball = sorted.balls[e.x];
+      if (ball.w >= render::kGridNoBall) continue;
+      const float near = std::max(glm::length(centre - glm::vec3(ball)) - ball.w, 0.0f);
+      ballFalls = std::max(ballFalls, static_cast<double>(previous - near));
+      previous = std::max(previous, near);
+    }
+  }
+  EXPECT_GT(reordered, sorted.cells.size() / 10) << listed << " entries";
+  EXPECT_LT(ballFalls, 1.75 * sorted.cellSize);
+  std::printf("the balls fall back by at most %.2f cells\n", ballFalls / sorted.cellSize);
+  for (const int primitives : {1000, -1000}) {
+    SCOPED_TRACE(primitives);
+    const auto [recordOrder, nearestFirst] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_SORT");
+    expectSameFrame(recordOrder, nearestFirst);
+    EXPECT_LT(nearestFirst.stats.meanPrimitivesPerPixel, 0.97 * recordOrder.stats.meanPrimitivesPerPixel);
+    std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel\n", primitives,
+                recordOrder.stats.meanPrimitivesPerPixel, nearestFirst.stats.meanPrimitivesPerPixel);
+  }
+}
+
+// A chain's exits (GridOptions::chainExits, the default): in the slot of the operator before
+// each primitive from the third on, a ball that holds the balls of it and of every primitive
+// after it; the shader ends the chain where that lies no nearer than the chain's value so far,
+// where each of them would be left out in turn: the same frames, and the same primitive
+// evaluations to the last one, as the chains walked to their ends.
+TEST(Grid, ChainExitsHoldTheRestOfTheChainAndKeepTheImage) {
+  const scene::Scene s = scene::parseScene(scene::generateScene(2000, 6), "generated.json");
+  const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
+  const render::SceneGrid grid = render::buildSceneGrid(gpu);
+  ASSERT_TRUE(grid.usable());
+  std::set<std::uint32_t> seen;
+  int exits = 0;
+  for (const glm::uvec2& e : grid.entries) {
+    if ((e.y & render::kGridEntryHead) == 0u || !seen.insert(e.x).second) continue;
+    const render::RecordRange member{e.x, e.y & ~render::kGridEntryHead};
+    bool others = false;
+    const std::uint32_t length = render::chainLength(gpu, member, &others);
+    ASSERT_GE(length, 2u);
+    const std::uint32_t first = e.x + (gpu.nodes[e.x].header.x == render::kOpGuard ? 1u : 0u);
+    for (std::uint32_t m = 2; m < length; ++m) {
+      const glm::vec4 rest = grid.balls[first + 2 * m - 2];
+      if (others) {
+        EXPECT_EQ(rest.w, render::kGridNoBall);
+        continue;
+      }
+      ASSERT_LT(rest.w, render::kGridNoBall);
+      ++exits;
+      for (std::uint32_t j = m; j < length; ++j) {
+        const glm::vec4 ball = grid.balls[first + 2 * j - 1];
+        EXPECT_LE(glm::length(glm::vec3(ball) - glm::vec3(rest)) + ball.w, rest.w * (1.0f + 1e-6f))
+            << "chain at " << e.x << ", exit " << m << ", primitive " << j;
+      }
+    }
+  }
+  EXPECT_GT(exits, 300);
+  for (const int primitives : {1000, -1000}) {
+    SCOPED_TRACE(primitives);
+    const auto [walked, exited] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_CHAIN_EXIT");
+    expectSameFrame(walked, exited);
+    EXPECT_EQ(exited.stats.meanPrimitivesPerPixel, walked.stats.meanPrimitivesPerPixel);
+  }
+}
+
 // The opt-in list probe (RAYMARCH_GRID_LIST_PROBE=on): each cell's ball-nearest one-record
 // member evaluated before the rest of its list. The same frames (the minimum does not depend on
-// the order; only an exact tie could take the other member's material), fewer evaluations.
+// the order; only an exact tie could take the other member's material), fewer evaluations
+// than the lists in record order (RAYMARCH_GRID_SORT=off; nearest first they leave it 1%).
 TEST(Grid, TheListProbeKeepsTheImageInFewerEvaluations) {
+  setenv("RAYMARCH_GRID_SORT", "off", 1);
   for (const int primitives : {300, 1000, -1000}) {
     SCOPED_TRACE(primitives);
     const auto [probed, inOrder] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_LIST_PROBE", "on");
@@ -604,6 +716,7 @@ TEST(Grid, TheListProbeKeepsTheImageInFewerEvaluations) {
     std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel\n", primitives,
                 inOrder.stats.meanPrimitivesPerPixel, probed.stats.meanPrimitivesPerPixel);
   }
+  unsetenv("RAYMARCH_GRID_SORT");
 }
 
 // Clusters whose primitives blend into each other far more than the generated ones (radius 0.9

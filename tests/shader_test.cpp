@@ -1,8 +1,12 @@
 // Every shader under shaders/ passes glslangValidator, and a compile error names the line.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
+#include <vector>
 
 #include "gpu/embedded_shaders.h"
 #include "gpu/program.h"
@@ -57,6 +61,66 @@ TEST(Shaders, EveryShaderPassesGlslangValidator) {
   }
   EXPECT_GE(checked, 4);
   EXPECT_GE(libraries, 1);
+}
+
+// The words GLSL 4.50 reserves for future use (its section 3.6): a shader that names a variable
+// or function by one does not compile on NVIDIA's driver, though glslangValidator and Mesa take
+// it (a local `active` in the grid's probe code, 2026-12-25), so only a device run would find it.
+const std::set<std::string>& reservedWords() {
+  static const std::set<std::string> words = {
+      "common", "partition", "active", "asm", "class", "union", "enum", "typedef", "template", "this",
+      "resource", "goto", "inline", "noinline", "public", "static", "extern", "external", "interface",
+      "long", "short", "half", "fixed", "unsigned", "superp", "input", "output", "hvec2", "hvec3", "hvec4",
+      "fvec2", "fvec3", "fvec4", "sampler3DRect", "filter", "sizeof", "cast", "namespace", "using"};
+  return words;
+}
+
+// "line N: WORD" for each reserved word used as a token of `source`, comments left out.
+std::vector<std::string> reservedWordsIn(const std::string& source) {
+  std::vector<std::string> found;
+  int line = 1;
+  for (size_t i = 0; i < source.size();) {
+    const char c = source[i];
+    if (c == '\n') {
+      ++line;
+      ++i;
+    } else if (source.compare(i, 2, "//") == 0) {
+      i = source.find('\n', i);
+      if (i == std::string::npos) break;
+    } else if (source.compare(i, 2, "/*") == 0) {
+      const size_t end = source.find("*/", i + 2);
+      for (size_t j = i; j < std::min(end, source.size()); ++j) line += source[j] == '\n' ? 1 : 0;
+      i = end == std::string::npos ? source.size() : end + 2;
+    } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+      size_t j = i;
+      while (j < source.size() && (std::isalnum(static_cast<unsigned char>(source[j])) || source[j] == '_')) ++j;
+      const std::string word = source.substr(i, j - i);
+      if (reservedWords().count(word)) found.push_back("line " + std::to_string(line) + ": " + word);
+      i = j;
+    } else if (std::isdigit(static_cast<unsigned char>(c))) {
+      while (i < source.size() && (std::isalnum(static_cast<unsigned char>(source[i])) || source[i] == '.')) ++i;
+    } else {
+      ++i;
+    }
+  }
+  return found;
+}
+
+TEST(Shaders, ReservedWordsAreFoundOutsideComments) {
+  const std::string source = "// the active lanes\nuint active = 0u; /* a union\nof */ float filter_ = 1.0;\nint union;";
+  EXPECT_EQ(reservedWordsIn(source), (std::vector<std::string>{"line 2: active", "line 4: union"}));
+}
+
+TEST(Shaders, NoShaderNamesAnythingByAReservedWord) {
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(test::sourcePath("shaders"))) {
+    if (entry.path().extension() != ".glsl") continue;
+    std::ostringstream found;
+    for (const std::string& where : reservedWordsIn(readFile(entry.path()))) found << "\n  " << where;
+    EXPECT_TRUE(found.str().empty()) << entry.path() << " uses GLSL's reserved words:" << found.str();
+    ++checked;
+  }
+  EXPECT_GE(checked, 5);
 }
 
 TEST(Shaders, TheSdfLibraryIsIncludedByBothComputePrograms) {

@@ -34,6 +34,7 @@ struct ModeResult {
   // RAYMARCH_RESIDENCY=on: per pass that ran, the most work groups an SM ran at once
   // (render::Renderer::residency), over the SMs: least, median, most, and the SMs.
   std::vector<std::array<int, 5>> residency;  // pass, least, median, most, SMs
+  std::array<double, 7> gridSimd{};  // with it, on the members' grid (render::Renderer::gridSimd)
 };
 
 double median(std::vector<double> values) {
@@ -159,6 +160,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
     std::sort(most.begin(), most.end());
     out.residency.push_back({pass, most.front(), most[most.size() / 2], most.back(), static_cast<int>(most.size())});
   }
+  out.gridSimd = renderer.gridSimd();
   return out;
 }
 
@@ -306,6 +308,13 @@ std::string modeJson(const ModeResult& m) {
                      ", \"sms\": " + std::to_string(sms) + "}";
            return list;
          }() + "]") +
+         (m.gridSimd[0] > 0.0 ? ", \"grid_simd\": {\"evaluations\": " + jsonNumber(m.gridSimd[0]) +
+                                    ", \"group_one_cell\": " + jsonNumber(m.gridSimd[1]) + ", \"turns\": " +
+                                    jsonNumber(m.gridSimd[2]) + ", \"bvh_turns\": " + jsonNumber(m.gridSimd[3]) +
+                                    ", \"group_evaluations\": " + jsonNumber(m.gridSimd[4]) +
+                                    ", \"group_lanes\": " + jsonNumber(m.gridSimd[5]) +
+                                    ", \"group_turns\": " + jsonNumber(m.gridSimd[6]) + "}"
+                              : "") +
          ", \"frame_ms\": [" + [&] {
            std::string list;
            for (double ms : m.frameMs) list += (list.empty() ? "" : ", ") + jsonNumber(ms);
@@ -414,6 +423,10 @@ int benchCommand(const BenchOptions& options) {
       for (const auto& [pass, least, middle, most, sms] : m.residency)
         std::printf("%-28s %-13s pass %d: at most %d to %d work groups at once an SM (median %d, %d SMs)\n", "", "",
                     pass, least, most, middle, sms);
+      if (const std::array<double, 7>& g = m.gridSimd; g[0] > 0.0 && g[4] > 0.0 && g[6] > 0.0)
+        std::printf("%-28s %-13s grid: SIMD groups %.1f active at an evaluation, all in one cell at %.1f%% of them; "
+                    "%.1f turns an evaluation (%.1f%% in the BVH), %.1f active a turn\n",
+                    "", "", g[5] / g[4], 100.0 * g[1] / g[4], g[2] / g[0], 100.0 * g[3] / g[2], g[2] / g[6]);
       if (m.stats.refinedPixels > 0.0)
         std::printf("%-28s %-13s edge-adaptive AA refined %.0f pixels (%.1f%%)\n", "", "", m.stats.refinedPixels,
                     100.0 * m.stats.refinedPixels / (static_cast<double>(options.width) * options.height));

@@ -195,7 +195,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   glCreateBuffers(kBufferCount, buffers_);
   glCreateBuffers(1, &pixelQueueBuffer_);
   glNamedBufferData(pixelQueueBuffer_, sizeof(GLuint), nullptr, GL_DYNAMIC_COPY);
-  glCreateBuffers(5, gridBuffers_);
+  glCreateBuffers(6, gridBuffers_);
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_COPY);
   // The frame's counters and refine count are copied here for lastStats(), which reads this
@@ -214,7 +214,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
 
 Renderer::~Renderer() {
   glDeleteBuffers(kBufferCount, buffers_);
-  glDeleteBuffers(5, gridBuffers_);
+  glDeleteBuffers(6, gridBuffers_);
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
   if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
@@ -330,6 +330,8 @@ GridOptions gridOptions() {
   read("RAYMARCH_GRID_MARGIN", options.marginShare);
   options.chains = !envIs("RAYMARCH_GRID_CHAINS", "off");
   options.nearestFirst = envIs("RAYMARCH_GRID_NEAREST_FIRST", "on");
+  options.sortedLists = !envIs("RAYMARCH_GRID_SORT", "off");
+  options.chainExits = !envIs("RAYMARCH_GRID_CHAIN_EXIT", "off");
   return options;
 }
 
@@ -443,6 +445,14 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // (SceneGrid's comment) walked by its mask in its order, without its balls read first: the
   // mask's code alone. A/B measurements, the same image.
   const bool noProbe = envIs("RAYMARCH_GRID_PROBE", "off");
+  // The sorted lists' bounds (SceneGrid::entryBounds): each list ends where they reach the
+  // nearest value so far; RAYMARCH_GRID_LIST_BOUNDS=off walks it to its end (an A/B
+  // measurement, the same image). Structural: they come with the sorted lists, whatever the
+  // parameters.
+  const bool listBounds = grid && !prepared_.grid.entryBounds.empty() && !envIs("RAYMARCH_GRID_LIST_BOUNDS", "off");
+  // The chains' exits (GridOptions::chainExits), where some chain is of unions and smooth
+  // unions alone (the count from the tree's structure).
+  const bool chainExits = gridOptions().chainExits && prepared_.grid.chains > prepared_.grid.chainOperators;
   // The cone pre-pass's march at most kConeMaxSteps steps a tile, or RAYMARCH_CONE_STEPS=N
   // (0: up to the scene's maxSteps; the starts it gives are safe at any N).
   int coneSteps = kConeMaxSteps;
@@ -459,6 +469,8 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
                         (grid && prepared_.grid.maskableChains == 0 ? "#define SDF_GRID_NO_MASKED\n" : "") +
                         (grid && noProbe ? "#define SDF_GRID_NO_PROBE\n" : "") +
                         (grid && envIs("RAYMARCH_GRID_LIST_PROBE", "on") ? "#define SDF_GRID_LIST_PROBE\n" : "") +
+                        (listBounds ? "#define SDF_GRID_LIST_BOUNDS\n" : "") +
+                        (grid && chainExits ? "#define SDF_GRID_CHAIN_EXIT\n" : "") +
                         (prepared_.groundPlane.found ? "#define SDF_PLANE_MARCH\n" : "") +
                         (compiled || allOps ? "" : walkOpDefines(gpu));
   // The compiled walk reads its records from a uniform block (SDF_WALK_RECORDS, the same
@@ -490,6 +502,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
     uploadBuffer(gridBuffers_[2], prepared_.grid.bvh);
     uploadBuffer(gridBuffers_[3], prepared_.grid.bvhMembers);
     uploadBuffer(gridBuffers_[4], prepared_.grid.balls);
+    if (listBounds) uploadBuffer(gridBuffers_[5], prepared_.grid.entryBounds);
     if (glGetError() == GL_OUT_OF_MEMORY) throw std::runtime_error("not enough GPU memory for the scene's grid");
   }
   const std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
@@ -659,6 +672,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, gridBuffers_[2]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, gridBuffers_[3]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, gridBuffers_[4]);
+    if (!prepared_.grid.entryBounds.empty()) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, gridBuffers_[5]);
   }
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2
@@ -787,6 +801,9 @@ std::vector<std::vector<int>> Renderer::residency() {
     for (int sm = 0; sm < kResidencySms; ++sm)
       if (const GLuint w = words[static_cast<size_t>((pass * 2 + 1) * kResidencySms + sm)]; w > 0)
         most[static_cast<size_t>(pass)].push_back(static_cast<int>(w));
+  const size_t simd = static_cast<size_t>(kResidencyWords - kResidencySimdWords);
+  for (size_t i = 0; i < gridSimd_.size(); ++i)
+    gridSimd_[i] = words[simd + 2 * i] + words[simd + 2 * i + 1] * 4294967296.0;
   const GLuint zero = 0;
   glClearNamedBufferData(residencyBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   return most;

@@ -13,6 +13,7 @@
 #include <glm/glm.hpp>
 
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -310,6 +311,13 @@ class Renderer {
   // ran some of its work groups, the most that ran on it at once, since the last call, which
   // starts the count again. Empty lists without the probe or the extension.
   std::vector<std::vector<int>> residency();
+  // With the probe, on the members' grid (GRID_SIMD_COUNTS in sdf.lib.glsl), what the last
+  // residency() call read beside the residency, summed over the frames it counted: the grid's
+  // evaluations (each invocation's), the SIMD groups' evaluations whose active invocations all
+  // looked up one cell, the list loop's turns (each invocation's), those in the members' BVH;
+  // the SIMD groups' evaluations, their active invocations (lanes / groups: the mean active),
+  // the groups' turns of the loop. All 0 without.
+  const std::array<double, 7>& gridSimd() const { return gridSimd_; }
 
   unsigned colorTexture() const { return colorTexture_; }
   // RGBA32F, gamma-encoded, rows bottom to top.
@@ -369,7 +377,7 @@ class Renderer {
   long walkRecordBytes_ = 0;
   long walkRecordsMax_ = 0;  // the most bytes that may (the constructor's switches)
   PreparedScene prepared_;  // the last upload's records and grid, kept for their memory
-  unsigned gridBuffers_[5] = {0, 0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members, balls
+  unsigned gridBuffers_[6] = {0, 0, 0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members, balls, entry bounds
   glm::ivec2 workGroup_{8, 4};
   int width_ = 0;
   int height_ = 0;
@@ -400,7 +408,9 @@ class Renderer {
   unsigned residencyBuffer_ = 0;  // the probe's counts (Residency in the shader)
   unsigned residencyReadBuffer_ = 0;  // their copy, which residency() reads
   static constexpr int kResidencyPasses = 6, kResidencySms = 1024;
-  static constexpr int kResidencyWords = kResidencyPasses * 2 * kResidencySms;
+  static constexpr int kResidencySimdWords = 14;  // gridSimd_'s 7 counts as 64-bit pairs
+  static constexpr int kResidencyWords = kResidencyPasses * 2 * kResidencySms + kResidencySimdWords;
+  std::array<double, 7> gridSimd_{};
   bool llvmpipe_ = false;        // the pixel queue's cap (its loop limit)
   unsigned buffers_[5] = {0, 0, 0, 0, 0};  // nodes, materials, lights, frame counters, variables
   std::string defines_;

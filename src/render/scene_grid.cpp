@@ -273,17 +273,20 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   auto keptBvh = std::move(grid.bvh);
   auto keptBvhMembers = std::move(grid.bvhMembers);
   auto keptBalls = std::move(grid.balls);
+  auto keptBounds = std::move(grid.entryBounds);
   grid = SceneGrid{};
   grid.cells = std::move(keptCells);
   grid.entries = std::move(keptEntries);
   grid.bvh = std::move(keptBvh);
   grid.bvhMembers = std::move(keptBvhMembers);
   grid.balls = std::move(keptBalls);
+  grid.entryBounds = std::move(keptBounds);
   grid.cells.clear();
   grid.entries.clear();
   grid.bvh.clear();
   grid.bvhMembers.clear();
   grid.balls.clear();
+  grid.entryBounds.clear();
   // NOTE: references, so that the worker threads below use these lists, not their own.
   GridScratch& scratch = gridScratch;
   std::vector<RecordRange>& bounded = scratch.bounded;
@@ -444,7 +447,8 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   };
   auto index = [&](int x, int y, int z) { return (static_cast<size_t>(z) * dims.y + y) * dims.x + x; };
 
-  // Lists: counted, then filled (each cell's members in record order), each pass in slabs of
+  // Lists: counted, then filled (each cell's members in record order, then nearest first:
+  // GridOptions::sortedLists), each pass in slabs of
   // z on a few threads (a slab's cells are its own). Blocks of kBlock^3 cells a box touches
   // (ungrown) give the empty cells' clearance.
   constexpr int kBlock = 4;
@@ -501,6 +505,43 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
       if (ball.w < kGridNoBall) ball.w += std::max(gpu.nodes[first + 1].extra.y, 0.0f);
     }
   }
+  // Each chain's exits (GridOptions::chainExits): the ball of its primitives m to its end in
+  // the slot of primitive m's left neighbour's operator (m >= 2), from the end backwards.
+  if (options.chainExits) {
+    util::inParallel(memberThreads, [&](int c) {
+      for (size_t m = run(c).first; m < run(c).second; ++m) {
+        if ((heads[m] & kGridEntryHead) == 0u || (heads[m] & kGridEntryMasked) != 0u) continue;
+        bool others = false;
+        const std::uint32_t length = chainLength(gpu, bounded[m], &others);
+        if (length < 3 || others) continue;
+        const std::uint32_t first = bounded[m].begin + (gpu.nodes[bounded[m].begin].header.x == kOpGuard ? 1u : 0u);
+        glm::dvec3 centre(0.0);
+        double radius = -1.0;  // none yet
+        bool none = false;     // some primitive from here on has no ball
+        for (std::uint32_t j = length - 1; j >= 2; --j) {
+          const glm::vec4 ball = grid.balls[first + 2 * j - 1];
+          none = none || !(ball.w < kGridNoBall);
+          if (!none) {
+            const glm::dvec3 c2(ball);
+            const double r2 = ball.w;
+            const double d = glm::length(c2 - centre);
+            if (radius < 0.0 || d + radius <= r2) {
+              centre = c2;
+              radius = r2;
+            } else if (d + r2 > radius) {
+              const double r = 0.5 * (d + radius + r2);
+              centre += (c2 - centre) * ((r - radius) / d);
+              radius = r;
+            }
+          }
+          // (Grown by the floats' rounding of the centre and the radius.)
+          const double grow = 1e-6 * (glm::length(centre) + std::abs(radius)) + 1e-6;
+          grid.balls[first + 2 * j - 2] =
+              none ? glm::vec4(0.0f, 0.0f, 0.0f, kGridNoBall) : glm::vec4(glm::vec3(centre), static_cast<float>(radius + grow));
+        }
+      }
+    });
+  }
   grid.cells.resize(cellCount);
   std::uint32_t offset = grid.globals;
   for (size_t i = 0; i < cellCount; ++i) {
@@ -509,16 +550,62 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   }
   grid.entries.resize(offset);
   std::copy(globals.begin(), globals.end(), grid.entries.begin());
+  // (The squared gaps first, the sort's keys, then the distances.)
+  auto& entryKeys = grid.entryBounds;
+  if (options.sortedLists) {
+    entryKeys.resize(offset);
+    std::fill(entryKeys.begin(), entryKeys.begin() + grid.globals, 0.0f);
+  }
   inSlabs([&](int z0, int z1) {
     for (size_t m = 0; m < boxes.size(); ++m) {
       const glm::ivec3 lo = ranges[2 * m], hi = ranges[2 * m + 1];
       const glm::uvec2 entry(bounded[m].begin, (heads[m] & kGridEntryMasked) != 0u ? heads[m] : bounded[m].end | heads[m]);
-      for (int z = std::max(lo.z, z0); z <= std::min(hi.z, z1 - 1); ++z)
-        for (int y = lo.y; y <= hi.y; ++y)
+      const Box& box = boxes[m];
+      for (int z = std::max(lo.z, z0); z <= std::min(hi.z, z1 - 1); ++z) {
+        // The box's gap from the cell's box on each axis (0 where they overlap on it).
+        const float cz = grid.origin.z + static_cast<float>(z) * cell;
+        const float gz = std::max(std::max(box.lo.z - (cz + cell), cz - box.hi.z), 0.0f);
+        for (int y = lo.y; y <= hi.y; ++y) {
+          const float cy = grid.origin.y + static_cast<float>(y) * cell;
+          const float gy = std::max(std::max(box.lo.y - (cy + cell), cy - box.hi.y), 0.0f);
           for (int x = lo.x; x <= hi.x; ++x) {
             GpuGridCell& c = grid.cells[index(x, y, z)];
+            if (options.sortedLists) {
+              const float cx = grid.origin.x + static_cast<float>(x) * cell;
+              const float gx = std::max(std::max(box.lo.x - (cx + cell), cx - box.hi.x), 0.0f);
+              entryKeys[c.offset + c.count] = gx * gx + gy * gy + gz * gz;
+            }
             grid.entries[c.offset + c.count++] = entry;
           }
+        }
+      }
+    }
+    // Each list nearest first (GridOptions::sortedLists): by its members' squared box gap
+    // from the cell, ties in record order (a stable insertion sort: the lists are short); then
+    // each entry's bound (SceneGrid::entryBounds): the gap, less a slack for p's cell found in
+    // floats (p may lie a rounding outside it).
+    if (options.sortedLists) {
+      const float slack = 1e-3f * cell;
+      const size_t end = index(0, 0, z1), begin = index(0, 0, z0);
+      for (size_t ci = begin; ci < end; ++ci) {
+        const GpuGridCell& c = grid.cells[ci];
+        if (c.count == 0) continue;
+        float* key = entryKeys.data() + c.offset;
+        glm::uvec2* list = grid.entries.data() + c.offset;
+        for (std::uint32_t j = 1; j < c.count; ++j) {
+          const float k = key[j];
+          if (!(key[j - 1] > k)) continue;
+          const glm::uvec2 e = list[j];
+          std::uint32_t i = j;
+          for (; i > 0 && key[i - 1] > k; --i) {
+            key[i] = key[i - 1];
+            list[i] = list[i - 1];
+          }
+          key[i] = k;
+          list[i] = e;
+        }
+        for (std::uint32_t j = 0; j < c.count; ++j) key[j] = key[j] > 0.0f ? std::max(std::sqrt(key[j]) - slack, 0.0f) : 0.0f;
+      }
     }
     // Clearances: margin where members are listed; in an empty cell of a block kb blocks (on
     // some axis) from the nearest touched one, every box is also at least exit(p) +

@@ -8,7 +8,8 @@
 // The root union, with the plain unions under it (in the world frame, no domain between),
 // is the min of its members: the largest subtrees that reach the root through unions alone,
 // each a range of the flattened records that the interpreter walks on its own. Each cell of
-// the grid lists the members whose boxes (sdf::Bounds) come within `margin` of it. At a point
+// the grid lists the members whose boxes (sdf::Bounds) come within `margin` of it, nearest to
+// the cell first (GridOptions::sortedLists). At a point
 // p of a cell the scene's distance is then the min of the listed members' distances and of
 // a bound for all the others: their boxes lie farther than margin outside the cell, so they
 // are at least exit(p) + margin away (exit: p's distance to the cell's nearest face), which
@@ -123,6 +124,21 @@ struct GridOptions {
   // NOTE: off by default: on an NVIDIA H100 (2026-12-25) the generated 100, 10 000 and 100 000
   // primitives took 10% to 12% longer with it, in 35% fewer primitive evaluations.
   bool nearestFirst = false;
+  // Each cell's list in the order of its members' box distances from the cell, nearest first
+  // (ties in record order), so that the nearest value so far falls sooner and more members
+  // after it are left out by their balls and guards, the list's order the same for every
+  // invocation of a SIMD group in the cell (RAYMARCH_GRID_SORT=off: in record order). The same
+  // values: a member is left out only where it cannot lower the nearest so far.
+  // NOTE: on an NVIDIA H100 (2026-12-25) the generated 100, 1 000, 10 000 and 100 000
+  // primitives took 5.8%, 4.5%, 4.5% and 4.3% less time (8% fewer primitive evaluations); the
+  // 100 000-primitive rebuild 27-28 -> 32-34 ms on that machine's 16 threads.
+  bool sortedLists = true;
+  // A chain of unions and smooth unions (no other operator) ends early where the ball of its
+  // primitives still to come (from its third on; SceneGrid::balls, in the slot of the
+  // operator before each) lies no nearer than its value so far: each of them would be left out
+  // by its own ball, and none then changes the value (RAYMARCH_GRID_CHAIN_EXIT=off: walked to
+  // its end).
+  bool chainExits = true;
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
   // found before the cells are built.
   bool walkedMembers = true;
@@ -187,8 +203,15 @@ struct SceneGrid {
   std::vector<GpuGridBvhNode> bvh;
   std::vector<glm::uvec2> bvhMembers;  // record ranges as in a cell's list, in leaf order
   // Per record of the scene (GpuScene::nodes): a primitive's ball in world space (gridBall),
-  // which the shader tests before it reads the record.
+  // which the shader tests before it reads the record; in the slot of a chain's operator before
+  // its m-th primitive (m >= 2), the ball of the balls of its primitives from m on
+  // (GridOptions::chainExits; kGridNoBall where one of them has none).
   std::vector<glm::vec4, UninitialisedAllocator<glm::vec4>> balls;
+  // With GridOptions::sortedLists, per entry (0 for the unbounded members): a distance that
+  // every point of the cell lies from the member's box, which grows along each cell's list, so
+  // that the shader ends the list where it reaches the nearest value so far (every member
+  // after it lies at least that far). Empty without.
+  std::vector<float, UninitialisedAllocator<float>> entryBounds;
   bool usable() const { return cellSize > 0.0f; }  // cells may be dropped after upload
 };
 
