@@ -902,7 +902,8 @@ layout(std430, binding = 11) readonly buffer GridBvhMembers { uvec2 gridBvhMembe
 // (render::gridBall; w 3e38 where none).
 layout(std430, binding = 15) readonly buffer GridBalls { vec4 gridBalls[]; };
 // Per entry of a cell's list, nearest first (render::SceneGrid::entryBounds): every point of
-// the cell lies at least that far from the member's box, more and more along the list.
+// the cell lies at least that far from the member's box, more and more along the list
+// (RAYMARCH_GRID_LIST_BOUNDS=on, opt-in until a GPU has timed it).
 #if defined(SDF_GRID_LIST_BOUNDS) && !defined(SDF_GRID_HINT) && !defined(SDF_GRID_PREFETCH) && !defined(SDF_GRID_LIST_PROBE)
 #define GRID_LIST_BOUNDS
 layout(std430, binding = 17) readonly buffer GridEntryBounds { float gridEntryBounds[]; };
@@ -1288,7 +1289,8 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       near = length(pWorld - ball.xyz) - ball.w < ceiling;
 #endif
 #if defined(SDF_GRID_CHAIN_EXIT) && !defined(SDF_GRID_NO_BALLS)
-      // The chain's exit (render::GridOptions::chainExits): from its third primitive on, the
+      // The chain's exit (render::GridOptions::chainExits, RAYMARCH_GRID_CHAIN_EXIT=on; opt-in
+      // until a GPU has timed it): from its third primitive on, the
       // ball of the balls of those still to come, in the slot of the operator before it. Where
       // that lies no nearer than the ceiling, so does each of their balls: each would be left
       // out in turn, the value unchanged, so the chain ends here. (Where this primitive is

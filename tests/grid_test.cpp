@@ -651,15 +651,22 @@ TEST(Grid, ListsNearestFirstKeepTheImageInFewerEvaluations) {
   std::printf("the balls fall back by at most %.2f cells\n", ballFalls / sorted.cellSize);
   for (const int primitives : {1000, -1000}) {
     SCOPED_TRACE(primitives);
-    const auto [recordOrder, nearestFirst] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_SORT");
+    const scene::Scene generated = membersOrGenerated(primitives);
+    const auto [recordOrder, nearestFirst] = renderOffAndOn(generated, withGrid(), "RAYMARCH_GRID_SORT");
     expectSameFrame(recordOrder, nearestFirst);
     EXPECT_LT(nearestFirst.stats.meanPrimitivesPerPixel, 0.97 * recordOrder.stats.meanPrimitivesPerPixel);
     std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel\n", primitives,
                 recordOrder.stats.meanPrimitivesPerPixel, nearestFirst.stats.meanPrimitivesPerPixel);
+    // The lists ended by their bounds (opt-in): only members that lie no nearer than the
+    // nearest so far by their boxes are passed over (a few more than their balls leave out:
+    // 106.13 -> 106.07 evaluations a pixel at 1 000), so the frames are the same.
+    const auto [bounded, walkedToTheEnd] = renderOffAndOn(generated, withGrid(), "RAYMARCH_GRID_LIST_BOUNDS", "on");
+    expectSameFrame(walkedToTheEnd, bounded);
+    EXPECT_LE(bounded.stats.meanPrimitivesPerPixel, walkedToTheEnd.stats.meanPrimitivesPerPixel);
   }
 }
 
-// A chain's exits (GridOptions::chainExits, the default): in the slot of the operator before
+// A chain's exits (GridOptions::chainExits, opt-in): in the slot of the operator before
 // each primitive from the third on, a ball that holds the balls of it and of every primitive
 // after it; the shader ends the chain where that lies no nearer than the chain's value so far,
 // where each of them would be left out in turn: the same frames, and the same primitive
@@ -667,7 +674,10 @@ TEST(Grid, ListsNearestFirstKeepTheImageInFewerEvaluations) {
 TEST(Grid, ChainExitsHoldTheRestOfTheChainAndKeepTheImage) {
   const scene::Scene s = scene::parseScene(scene::generateScene(2000, 6), "generated.json");
   const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
-  const render::SceneGrid grid = render::buildSceneGrid(gpu);
+  EXPECT_FALSE(render::GridOptions{}.chainExits);  // opt-in
+  render::GridOptions options;
+  options.chainExits = true;
+  const render::SceneGrid grid = render::buildSceneGrid(gpu, options);
   ASSERT_TRUE(grid.usable());
   std::set<std::uint32_t> seen;
   int exits = 0;
@@ -696,7 +706,7 @@ TEST(Grid, ChainExitsHoldTheRestOfTheChainAndKeepTheImage) {
   EXPECT_GT(exits, 300);
   for (const int primitives : {1000, -1000}) {
     SCOPED_TRACE(primitives);
-    const auto [walked, exited] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_CHAIN_EXIT");
+    const auto [exited, walked] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_CHAIN_EXIT", "on");
     expectSameFrame(walked, exited);
     EXPECT_EQ(exited.stats.meanPrimitivesPerPixel, walked.stats.meanPrimitivesPerPixel);
   }

@@ -331,7 +331,7 @@ GridOptions gridOptions() {
   options.chains = !envIs("RAYMARCH_GRID_CHAINS", "off");
   options.nearestFirst = envIs("RAYMARCH_GRID_NEAREST_FIRST", "on");
   options.sortedLists = !envIs("RAYMARCH_GRID_SORT", "off");
-  options.chainExits = !envIs("RAYMARCH_GRID_CHAIN_EXIT", "off");
+  options.chainExits = envIs("RAYMARCH_GRID_CHAIN_EXIT", "on");
   return options;
 }
 
@@ -445,11 +445,10 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // (SceneGrid's comment) walked by its mask in its order, without its balls read first: the
   // mask's code alone. A/B measurements, the same image.
   const bool noProbe = envIs("RAYMARCH_GRID_PROBE", "off");
-  // The sorted lists' bounds (SceneGrid::entryBounds): each list ends where they reach the
-  // nearest value so far; RAYMARCH_GRID_LIST_BOUNDS=off walks it to its end (an A/B
-  // measurement, the same image). Structural: they come with the sorted lists, whatever the
-  // parameters.
-  const bool listBounds = grid && !prepared_.grid.entryBounds.empty() && !envIs("RAYMARCH_GRID_LIST_BOUNDS", "off");
+  // RAYMARCH_GRID_LIST_BOUNDS=on (opt-in: not yet timed on a GPU): the sorted lists' bounds
+  // (SceneGrid::entryBounds) end each list where they reach the nearest value so far (the
+  // same image). Structural: they come with the sorted lists, whatever the parameters.
+  const bool listBounds = grid && !prepared_.grid.entryBounds.empty() && envIs("RAYMARCH_GRID_LIST_BOUNDS", "on");
   // The chains' exits (GridOptions::chainExits), where some chain is of unions and smooth
   // unions alone (the count from the tree's structure).
   const bool chainExits = gridOptions().chainExits && prepared_.grid.chains > prepared_.grid.chainOperators;

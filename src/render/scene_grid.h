@@ -136,9 +136,10 @@ struct GridOptions {
   // A chain of unions and smooth unions (no other operator) ends early where the ball of its
   // primitives still to come (from its third on; SceneGrid::balls, in the slot of the
   // operator before each) lies no nearer than its value so far: each of them would be left out
-  // by its own ball, and none then changes the value (RAYMARCH_GRID_CHAIN_EXIT=off: walked to
-  // its end).
-  bool chainExits = true;
+  // by its own ball, and none then changes the value (RAYMARCH_GRID_CHAIN_EXIT=on).
+  // NOTE: opt-in: 6% fewer turns of the list loop on llvmpipe (10 000 generated primitives),
+  // not yet timed on a GPU (2026-12-25: the session's device time ran out first).
+  bool chainExits = false;
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
   // found before the cells are built.
   bool walkedMembers = true;
@@ -209,8 +210,9 @@ struct SceneGrid {
   std::vector<glm::vec4, UninitialisedAllocator<glm::vec4>> balls;
   // With GridOptions::sortedLists, per entry (0 for the unbounded members): a distance that
   // every point of the cell lies from the member's box, which grows along each cell's list, so
-  // that the shader ends the list where it reaches the nearest value so far (every member
-  // after it lies at least that far). Empty without.
+  // that the shader can end the list where it reaches the nearest value so far (every member
+  // after it lies at least that far; opt-in, RAYMARCH_GRID_LIST_BOUNDS=on: not yet timed on a
+  // GPU). Empty without.
   std::vector<float, UninitialisedAllocator<float>> entryBounds;
   bool usable() const { return cellSize > 0.0f; }  // cells may be dropped after upload
 };
