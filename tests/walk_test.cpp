@@ -313,15 +313,18 @@ TEST(Walk, GeneratedProgramsPassGlslangValidator) {
     }
   }
   // The members' grid's program of a generated scene, with and without the nearest-first
-  // walk of its smooth clusters (SDF_GRID_NO_MASKED: a scene with none).
+  // walk of its smooth clusters (SDF_GRID_NO_MASKED: a scene with none), and with the opt-in
+  // lists' bounds and chains' exits.
   const scene::Scene generated = scene::parseScene(scene::generateScene(300, 3), "generated.json");
   const render::GpuScene gpu = render::flattenScene(generated, 0.0, {.guards = true, .hierarchy = false});
-  for (const char* masked : {"", "#define SDF_GRID_NO_MASKED\n"}) {
+  for (const char* masked : {"", "#define SDF_GRID_NO_MASKED\n", "#define SDF_GRID_LIST_BOUNDS\n#define SDF_GRID_CHAIN_EXIT\n"}) {
     const std::string source = gpu::injectDefines(
         render::programSourceWithSceneCode("raymarch.comp.glsl", gpu.shaderCode, ""),
         std::string("#define LOCAL_SIZE_X 8\n#define LOCAL_SIZE_Y 4\n#define SDF_GRID\n#define SDF_GRID_NO_WALK\n") + masked +
             render::walkOpDefines(gpu));
-    const std::string path = test::outputPath(std::string("walk_grid") + (*masked ? "_unmasked" : "") + ".comp.glsl");
+    const std::string path = test::outputPath(std::string("walk_grid") +
+                                              (*masked ? (std::string(masked).find("BOUNDS") != std::string::npos ? "_bounds" : "_unmasked") : "") +
+                                              ".comp.glsl");
     std::ofstream(path) << source;
     const std::string log = test::outputPath("walk_glslang.txt");
     EXPECT_EQ(std::system(("glslangValidator -S comp " + path + " >" + log + " 2>&1").c_str()), 0)
