@@ -9,7 +9,10 @@
 # SCENE_TAG ($frames frames after a warm-up of $warm s, the naive mode left out):
 # thesis_1080 and thesis_4k (the reference scene at t=1, AA, 2 bounces, 1920x1080 or
 # 3840x2160), gallery, showcase, csg (AA), mandelbulb (its own AA), generated_N (AA off; made in
-# $scenes where missing), all 1920x1080 but thesis_4k.
+# $scenes where missing), all 1920x1080 but thesis_4k;
+# frame_variants SCENE: beside $scenes/SCENE.json (a generated scene), its variants of the frame
+# split (bench/gpu_frame_split.sh): SCENE_hard (hard shadows), SCENE_b0 (no reflection),
+# SCENE_s1 (shadow rays of one step), SCENE_b0s1 (both).
 scenes="${work}_scenes"
 mkdir -p "$out" "$work" "$scenes"
 nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader 2>/dev/null | tee "$work/gpu.txt"
@@ -36,4 +39,14 @@ scene_bench() {  # SCENE TAG ENV
     *) echo "scene_bench: no scene named $name" >&2; return 1 ;;
   esac
   bench "${name}_$tag" "$environment" "${args[@]}" --frames "$frames" --naive-frames 0 --warm-up "$warm"
+}
+frame_variants() {  # SCENE
+  local file="$scenes/$1.json"
+  local hard='/"render"/s/"shadows": "soft"/"shadows": "hard"/'
+  local b0='/"render"/s/"bounces": 1/"bounces": 0/'
+  local s1='/"render"/s/"shadowMaxSteps": 128/"shadowMaxSteps": 1/'
+  sed -e "$hard" "$file" >"$scenes/$1_hard.json"
+  sed -e "$b0" "$file" >"$scenes/$1_b0.json"
+  sed -e "$s1" "$file" >"$scenes/$1_s1.json"
+  sed -e "$b0" -e "$s1" "$file" >"$scenes/$1_b0s1.json"
 }

@@ -16,18 +16,7 @@ frames="${FRAMES:-7}"
 warm="${WARM_UP:-0.5}"
 work=/tmp/frame_split_res
 source "$(dirname "$0")/device_cases.sh"
-variant() {  # SCENE NAME SED...
-  local scene=$1 name=$2
-  shift 2
-  sed "$@" "$scenes/$scene.json" >"$scenes/${scene}_$name.json"
-}
-for n in ${SIZES:-100 10000 100000}; do
-  s=generated_$n
-  variant $s hard -e '/"render"/s/"shadows": "soft"/"shadows": "hard"/'
-  variant $s b0 -e '/"render"/s/"bounces": 1/"bounces": 0/'
-  variant $s s1 -e '/"render"/s/"shadowMaxSteps": 128/"shadowMaxSteps": 1/'
-  variant $s b0s1 -e '/"render"/s/"bounces": 1/"bounces": 0/' -e '/"render"/s/"shadowMaxSteps": 128/"shadowMaxSteps": 1/'
-done
+for n in ${SIZES:-100 10000 100000}; do frame_variants generated_$n; done
 split_case() {  # SCENE VARIANT
   local file="$scenes/$1${2:+_$2}.json"
   bench "$1_${2:-default}" X=1 "$file" --size "${SIZE:-1920x1080}" --aa off --frames "$frames" --naive-frames 0 --warm-up "$warm"

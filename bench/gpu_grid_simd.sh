@@ -16,20 +16,13 @@ frames="${FRAMES:-5}"
 warm="${WARM_UP:-0.5}"
 work=/tmp/grid_simd_res
 source "$(dirname "$0")/device_cases.sh"
-variant() {  # SCENE NAME SED...
-  local scene=$1 name=$2
-  shift 2
-  sed "$@" "$scenes/$scene.json" >"$scenes/${scene}_$name.json"
-}
 probe_case() {  # SCENE VARIANT ENV
   local file="$scenes/$1${2:+_$2}.json"
   bench "$1_${2:-default}_${3%%=*}" "$3" "$file" --size 1920x1080 --aa off --frames "$frames" --naive-frames 0 --warm-up "$warm"
 }
 for n in 100 1000 10000 100000; do
   s=generated_$n
-  variant $s b0 -e '/"render"/s/"bounces": 1/"bounces": 0/'
-  variant $s s1 -e '/"render"/s/"shadowMaxSteps": 128/"shadowMaxSteps": 1/'
-  variant $s b0s1 -e '/"render"/s/"bounces": 1/"bounces": 0/' -e '/"render"/s/"shadowMaxSteps": 128/"shadowMaxSteps": 1/'
+  frame_variants $s
   for v in "" b0s1 b0 s1; do probe_case $s "$v" RAYMARCH_RESIDENCY=on; done
 done
 for round in $(seq 1 "${ROUNDS:-2}"); do
