@@ -501,6 +501,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
     uploadBuffer(gridBuffers_[2], prepared_.grid.bvh);
     uploadBuffer(gridBuffers_[3], prepared_.grid.bvhMembers);
     uploadBuffer(gridBuffers_[4], prepared_.grid.balls);
+    gridListBounds_ = listBounds;
     if (listBounds) uploadBuffer(gridBuffers_[5], prepared_.grid.entryBounds);
     if (glGetError() == GL_OUT_OF_MEMORY) throw std::runtime_error("not enough GPU memory for the scene's grid");
   }
@@ -671,7 +672,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, gridBuffers_[2]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, gridBuffers_[3]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, gridBuffers_[4]);
-    if (!prepared_.grid.entryBounds.empty()) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, gridBuffers_[5]);
+    if (gridListBounds_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, gridBuffers_[5]);
   }
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2

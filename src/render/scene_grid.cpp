@@ -448,9 +448,8 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   auto index = [&](int x, int y, int z) { return (static_cast<size_t>(z) * dims.y + y) * dims.x + x; };
 
   // Lists: counted, then filled (each cell's members in record order, then nearest first:
-  // GridOptions::sortedLists), each pass in slabs of
-  // z on a few threads (a slab's cells are its own). Blocks of kBlock^3 cells a box touches
-  // (ungrown) give the empty cells' clearance.
+  // GridOptions::sortedLists), each pass in slabs of z on a few threads (a slab's cells are
+  // its own). Blocks of kBlock^3 cells a box touches (ungrown) give the empty cells' clearance.
   constexpr int kBlock = 4;
   const glm::ivec3 blockDims = (dims + kBlock - 1) / kBlock;
   std::vector<std::uint8_t> touched(static_cast<size_t>(blockDims.x) * blockDims.y * blockDims.z, 0);
