@@ -332,6 +332,7 @@ GridOptions gridOptions() {
   options.nearestFirst = envIs("RAYMARCH_GRID_NEAREST_FIRST", "on");
   options.sortedLists = !envIs("RAYMARCH_GRID_SORT", "off");
   options.chainExits = envIs("RAYMARCH_GRID_CHAIN_EXIT", "on");
+  options.listBounds = envIs("RAYMARCH_GRID_LIST_BOUNDS", "on");
   return options;
 }
 
@@ -447,11 +448,12 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   const bool noProbe = envIs("RAYMARCH_GRID_PROBE", "off");
   // RAYMARCH_GRID_LIST_BOUNDS=on (opt-in: not yet timed on a GPU): the sorted lists' bounds
   // (SceneGrid::entryBounds) end each list where they reach the nearest value so far (the
-  // same image). Structural: they come with the sorted lists, whatever the parameters.
-  const bool listBounds = grid && !prepared_.grid.entryBounds.empty() && envIs("RAYMARCH_GRID_LIST_BOUNDS", "on");
+  // same image; GridOptions::listBounds keeps them). Structural: they come with the sorted
+  // lists, whatever the parameters.
+  const bool listBounds = grid && !prepared_.grid.entryBounds.empty();
   // The chains' exits (GridOptions::chainExits), where some chain is of unions and smooth
   // unions alone (the count from the tree's structure).
-  const bool chainExits = gridOptions().chainExits && prepared_.grid.chains > prepared_.grid.chainOperators;
+  const bool chainExits = prepared_.grid.chainExits && prepared_.grid.chains > prepared_.grid.chainOperators;
   // The cone pre-pass's march at most kConeMaxSteps steps a tile, or RAYMARCH_CONE_STEPS=N
   // (0: up to the scene's maxSteps; the starts it gives are safe at any N).
   int coneSteps = kConeMaxSteps;

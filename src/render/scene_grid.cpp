@@ -506,6 +506,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   }
   // Each chain's exits (GridOptions::chainExits): the ball of its primitives m to its end in
   // the slot of primitive m's left neighbour's operator (m >= 2), from the end backwards.
+  grid.chainExits = options.chainExits;
   if (options.chainExits) {
     util::inParallel(memberThreads, [&](int c) {
       for (size_t m = run(c).first; m < run(c).second; ++m) {
@@ -603,7 +604,8 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
           key[i] = k;
           list[i] = e;
         }
-        for (std::uint32_t j = 0; j < c.count; ++j) key[j] = key[j] > 0.0f ? std::max(std::sqrt(key[j]) - slack, 0.0f) : 0.0f;
+        if (options.listBounds)
+          for (std::uint32_t j = 0; j < c.count; ++j) key[j] = key[j] > 0.0f ? std::max(std::sqrt(key[j]) - slack, 0.0f) : 0.0f;
       }
     }
     // Clearances: margin where members are listed; in an empty cell of a block kb blocks (on
@@ -617,6 +619,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
           if (c.count == 0 && k > 1) c.clearance = std::max(margin, static_cast<float>((k - 1) * kBlock) * cell);
         }
   });
+  if (!options.listBounds) grid.entryBounds.clear();  // (the sort's keys alone)
 }
 
 }  // namespace raymarch::render

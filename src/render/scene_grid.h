@@ -140,6 +140,9 @@ struct GridOptions {
   // NOTE: opt-in: 6% fewer turns of the list loop on llvmpipe (10 000 generated primitives),
   // not yet timed on a GPU (2026-12-25: the session's device time ran out first).
   bool chainExits = false;
+  // With sortedLists, each entry's bound kept (SceneGrid::entryBounds; RAYMARCH_GRID_LIST_BOUNDS=on,
+  // opt-in: not yet timed on a GPU); else the sort's keys are dropped.
+  bool listBounds = false;
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
   // found before the cells are built.
   bool walkedMembers = true;
@@ -208,12 +211,13 @@ struct SceneGrid {
   // its m-th primitive (m >= 2), the ball of the balls of its primitives from m on
   // (GridOptions::chainExits; kGridNoBall where one of them has none).
   std::vector<glm::vec4, UninitialisedAllocator<glm::vec4>> balls;
-  // With GridOptions::sortedLists, per entry (0 for the unbounded members): a distance that
+  // With GridOptions::sortedLists and listBounds, per entry (0 for the unbounded members): a distance that
   // every point of the cell lies from the member's box, which grows along each cell's list, so
   // that the shader can end the list where it reaches the nearest value so far (every member
   // after it lies at least that far; opt-in, RAYMARCH_GRID_LIST_BOUNDS=on: not yet timed on a
   // GPU). Empty without.
   std::vector<float, UninitialisedAllocator<float>> entryBounds;
+  bool chainExits = false;  // the balls hold the chains' exits (GridOptions::chainExits)
   bool usable() const { return cellSize > 0.0f; }  // cells may be dropped after upload
 };
 
