@@ -9,7 +9,8 @@
 # and 100 000 with both. Packs into $1/res.tgz.
 # NOTE: the session's one run of it (bench/results/h100-2026-12-25-grid-sort) had the sorted
 # lists opt-in (RAYMARCH_GRID_SORT=on) and neither of the others: its rows "lists" (record
-# order) and "sorted". The bounds and the exits have not run on a GPU yet.
+# order) and "sorted". Its second run (h200-2026-12-25-grid-bounds-exits, this form) timed the
+# bounds and the exits: both slower, both stay off.
 #
 #   bash bench/gpu_grid_sort.sh "$OUT" [.gpu/raymarch]
 set -uo pipefail

@@ -41,7 +41,8 @@ uniform int uUseConeStart;  // 1: camera rays start at their tile's distance
 uniform int uUseTileCulls;  // 1: the pre-pass lists culled subtrees, camera rays skip them
 uniform int uPrePass;       // 1: the pre-pass ran for this frame
 // 0: the whole image as set (the naive path), 1: primary, 2: refine (the list's samples),
-// 3: cone, 4: the refine list (the pixels that get the 2x2 grid), 5: the bounce queue's rays
+// 3: cone, 4: the refine list (the pixels that get the 2x2 grid), 5: the bounce queue's rays,
+// 6: the camera rays' march alone (the camera pass, before pass 0 or 1: CameraHits below)
 uniform int uPass;
 // PASS_ONLY (render::Renderer's pass programs, RAYMARCH_PASS_PROGRAMS=on): a program of that
 // pass alone, the others' branches folded away, so that its registers are its own pass's.
@@ -49,6 +50,13 @@ uniform int uPass;
 #define PASS PASS_ONLY
 #else
 #define PASS uPass
+#endif
+// The camera pass's own program: the march alone (MARCH_ONLY below), whose rays all but never
+// take the members' BVH (soft shadows' rays do), so its stack there is a local array, not
+// shared memory (a group's 3.5 KiB of it held the generated scenes' image pass to 12 groups an
+// SM, docs/performance.md).
+#if defined(PASS_ONLY) && PASS_ONLY == 6
+#define SDF_LOCAL_BVH_STACK
 #endif
 const int CONE_TILE = 8;
 // A tile whose cone reaches uMaxDistance without touching a surface: its rays all miss.
@@ -741,6 +749,52 @@ const int PHASE_LIGHT_END = 8;
 const int PHASE_SHADE_END = 9;
 const int PHASE_CHAIN_END = 10;  // `chainColor` is the pixel's (or the queued chain's) colour
 
+// MARCH_ONLY: each chain ends at its camera ray's hit or miss. In the camera pass (6) that
+// writes the ray's record (storeCameraHit) for pass 0 or 1 to go on from; its own program
+// (PASS_ONLY 6) has the rest of the chain compiled out (MARCH_ONLY_CODE), so that its loop
+// holds only the march's state. RAYMARCH_MARCH_ONLY, a probe (bench/gpu_march_only.sh): every
+// pass ends its chains so, each with the hit's distance as its colour; =uniform: the rest of
+// the chain stays in the program behind a test the compiler cannot fold; =define: compiled out.
+#if defined(SDF_MARCH_ONLY_CODE) || (defined(PASS_ONLY) && PASS_ONLY == 6)
+#define MARCH_ONLY_CODE
+#define MARCH_ONLY true
+#elif defined(SDF_MARCH_ONLY)
+#define MARCH_ONLY (uResolution.x > 0)
+#else
+#define MARCH_ONLY (PASS == 6)
+#endif
+#if defined(SDF_MARCH_ONLY_CODE) || defined(SDF_MARCH_ONLY)
+#define MARCH_PROBE
+#endif
+
+// The camera pass's record of a pixel's camera ray (render::Acceleration::cameraPass): where
+// its march ended (state CAMERA_HIT, CAMERA_MISS, or CAMERA_CUT where the driver cut the loop
+// short), the ray distance t, the hit's gap to the surface (a footprint hit's), its material
+// and object, the march's steps and scene evaluations (the Cost view's; the frame's counters
+// have them from the camera pass). With uCameraHits 1, pass 0 or 1 takes its camera ray's
+// march from it and goes on at the hit: the same chain, from the same values.
+struct CameraHit {
+  float t;
+  float gap;
+  uint material;
+  uint object;
+  int steps;
+  uint state;
+  uint evaluations;
+  uint unused;
+};
+layout(std430, binding = 18) buffer CameraHits { CameraHit cameraHits[]; };
+uniform int uCameraHits;
+const uint CAMERA_MISS = 0u, CAMERA_HIT = 1u, CAMERA_CUT = 2u;
+uint gCameraEvaluations = 0u;  // the camera pass's evaluations of this pixel (the Cost view)
+
+// The pixel's record (gPixelWord, row by row over the image).
+uint cameraHitIndex() { return (gPixelWord >> 16) * uint(uResolution.x) + (gPixelWord & 0xffffu); }
+
+void storeCameraHit(uint state, float t, float gap, uint material, uint object, int steps) {
+  cameraHits[cameraHitIndex()] = CameraHit(t, gap, material, object, steps, state, gEvaluations, 0u);
+}
+
 // The source skip (render::Acceleration::sourceSkip): 1 where reflections from a convex
 // member march without it; only those whose direction leaves the surface by more than this
 // cosine with its normal (the normal's central differences, at the hit or its footprint gap).
@@ -852,12 +906,29 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       gGridHintCell = -1;
 #endif
       phase = t > maxDistance || maxSteps <= 0 ? PHASE_MISS : PHASE_MARCH;
+#ifndef MARCH_ONLY_CODE
+      // The camera pass marched this ray: on from where its march ended.
+      if (camera && uCameraHits == 1 && PASS != 6) {
+        CameraHit hit = cameraHits[cameraHitIndex()];
+        if (hit.state == CAMERA_CUT) return color;
+        t = hit.t;
+        steps = hit.steps;
+        matIndex = hit.material;
+        object = hit.object;
+        shadowT = hit.gap;
+        gCameraEvaluations = hit.evaluations;
+        phase = hit.state == CAMERA_HIT ? PHASE_HIT : PHASE_MISS;
+      }
+#endif
     }
     if (phase == PHASE_MISS) {
       if (bounce == 0) {
         first.object = object;
         first.steps = steps;
         chainColor = sky(dir);
+#ifndef MARCH_PROBE
+        if (MARCH_ONLY) storeCameraHit(CAMERA_MISS, t, 0.0, matIndex, object, steps);
+#endif
       } else {
         // NOTE: a miss ends the chain with the sky; the origin never moves backwards.
         chainColor = color + weight * sky(dir) * previous / float(bounce);
@@ -870,6 +941,17 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         first.object = object;
         first.steps = steps;
       }
+      if (MARCH_ONLY) {
+#ifdef MARCH_PROBE
+        first.surface = vec4(0.0, 0.0, 1.0, t);
+        chainColor = vec3(fract(0.05 * t));
+#else
+        storeCameraHit(CAMERA_HIT, t, shadowT, matIndex, object, steps);
+#endif
+        phase = PHASE_CHAIN_END;
+        continue;
+      }
+#ifndef MARCH_ONLY_CODE
       p = origin + dir * t;
       gradient = vec3(0.0);
       k = 0;
@@ -887,7 +969,9 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         }
       }
 #endif
+#endif
     }
+#ifndef MARCH_ONLY_CODE
     if (phase == PHASE_SHADE_BEGIN) {
       n = normalize(gradient);
       // A footprint hit (marchEpsilon) lies up to its share of the pixel off the surface: the
@@ -976,12 +1060,14 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       phase = PHASE_MARCH_BEGIN;
       continue;
     }
+#endif
 
     // Before each step (so that where the march's end is found in closed form depends on the
     // ray alone, not on the steps its group takes together): the plane march's test, where
     // the ray has come to it (the steps below stop for it).
 #ifdef SDF_PLANE_MARCH
     // The light exit's test first (exitRetry is 3e38 without it), then the plane march's.
+#ifndef MARCH_ONLY_CODE
     if (phase == PHASE_SHADOW && shadowT >= exitRetry) {
       float retry;
       if (lightInTheClear(p + n * uShadowOffset, shadowDir, shadowT, lightDistance, res, retry)) {
@@ -991,6 +1077,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       }
       exitRetry = retry;
     }
+#endif
     if (planeTestDue(phase, t, shadowT, planeRetry, shadowRetry, 3.0e38)) {
       bool marching = phase == PHASE_MARCH;
       // One call for both rays (one copy of it in the program).
@@ -1030,12 +1117,15 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       vec3 q;
       if (phase == PHASE_MARCH) {
         q = origin + dir * t;
-      } else if (phase == PHASE_NORMAL) {
+      }
+#ifndef MARCH_ONLY_CODE
+      else if (phase == PHASE_NORMAL) {
         vec3 axis = vec3(k / 2 == 0 ? 1.0 : 0.0, k / 2 == 1 ? 1.0 : 0.0, k / 2 == 2 ? 1.0 : 0.0);
         q = (p - dir * (2.0 * uNormalEpsilon)) + axis * ((k & 1) == 0 ? uNormalEpsilon : -uNormalEpsilon);
       } else {
         q = (p + n * uShadowOffset) + shadowDir * shadowT;
       }
+#endif
       // Only the camera ray itself stays in its tile's cone: normals, shadows and reflections
       // see the whole scene. Guards (and the members' grid) may give a shadow ray a lower bound
       // instead of the distance only where k h / t >= res: there the sample cannot lower the
@@ -1075,7 +1165,9 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
           t += d;
           if (t > maxDistance || steps >= maxSteps) phase = PHASE_MISS;
         }
-      } else if (phase == PHASE_NORMAL) {
+      }
+#ifndef MARCH_ONLY_CODE
+      else if (phase == PHASE_NORMAL) {
         vec3 axis = vec3(k / 2 == 0 ? 1.0 : 0.0, k / 2 == 1 ? 1.0 : 0.0, k / 2 == 2 ? 1.0 : 0.0);
         gradient += axis * ((k & 1) == 0 ? d : -d);
         if (++k == 6) phase = PHASE_SHADE_BEGIN;
@@ -1110,9 +1202,13 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
           phase = PHASE_LIGHT_END;
         }
       }
+#endif
     } while (STEP_AGAIN((phase == PHASE_MARCH || phase == PHASE_NORMAL || phase == PHASE_SHADOW) && !planeTestDue(phase, t, shadowT, planeRetry, shadowRetry, exitRetry)));
   }
   gChainCut = true;  // the loop above ends by a return, unless the driver cut it short
+#ifndef MARCH_PROBE
+  if (MARCH_ONLY) storeCameraHit(CAMERA_CUT, t, 0.0, matIndex, object, steps);
+#endif
   return color;
 }
 
@@ -1447,7 +1543,7 @@ bool isEdge(ivec2 pixel) {
 // after them (RESIDENCY_SIMD) the grid's SIMD counts (gGridSimd) as 64-bit pairs, which
 // render::Renderer::gridSimd reads.
 layout(std430, binding = 16) buffer Residency { uint residency[]; };
-const uint RESIDENCY_SIMD = 6u * 2048u;
+const uint RESIDENCY_SIMD = 7u * 2048u;
 #ifdef GRID_SIMD_COUNTS
 shared uint sGridSimd[14];
 #endif
@@ -1580,14 +1676,16 @@ void main() {
         primary.w = packRgb9e5(demodulated(shaded, resume.demod));
         imageStore(uPrimary, pixel, primary);
       }
-    } else if (traced) {
+    } else if (traced && PASS != 6) {  // (the camera pass writes its records alone)
       if (uDebugView == VIEW_SHADED)
         color = pow(max(color, vec3(0.0)), vec3(uInvGamma));
       else
-        color = debugColor(first, float(cameraSteps) / float(samples), float(gEvaluations) + tileEvaluationShare(pixel));
+        color = debugColor(first, float(cameraSteps) / float(samples),
+                           float(gEvaluations + gCameraEvaluations) + tileEvaluationShare(pixel));
       storePixel(pixel, color, first);
     }
-    addToGroup(0, cameraSteps);
+    // (Where the camera pass marched, its counters have the camera rays' steps.)
+    if (uCameraHits == 0 || PASS == 6) addToGroup(0, cameraSteps);
     addToGroup(2, gEvaluations);
     addToGroup(4, gPrimitiveEvaluations);
     addToGroup(6, cut ? 1u : 0u);

@@ -903,7 +903,7 @@ layout(std430, binding = 11) readonly buffer GridBvhMembers { uvec2 gridBvhMembe
 layout(std430, binding = 15) readonly buffer GridBalls { vec4 gridBalls[]; };
 // Per entry of a cell's list, nearest first (render::SceneGrid::entryBounds): every point of
 // the cell lies at least that far from the member's box, more and more along the list
-// (RAYMARCH_GRID_LIST_BOUNDS=on, opt-in until a GPU has timed it).
+// (RAYMARCH_GRID_LIST_BOUNDS=on, opt-in: measured slower on a GPU, render::GridOptions::listBounds).
 #if defined(SDF_GRID_LIST_BOUNDS) && !defined(SDF_GRID_HINT) && !defined(SDF_GRID_PREFETCH) && !defined(SDF_GRID_LIST_PROBE)
 #define GRID_LIST_BOUNDS
 layout(std430, binding = 17) readonly buffer GridEntryBounds { float gridEntryBounds[]; };
@@ -953,8 +953,9 @@ float memberDistance(uvec2 range, vec3 pWorld, float ceiling, out uint word) {
 #define GRID_BVH_STACK 28
 #endif
 // The BVH's node stack: in shared memory beside the scene walk's (SDF_SHARED_STACK, the same
-// layout), else a per-invocation array.
-#ifdef SDF_SHARED_STACK
+// layout), else a per-invocation array; that too with SDF_LOCAL_BVH_STACK (the camera pass's
+// program, whose rays all but never take the BVH: no shared memory that limits its groups).
+#if defined(SDF_SHARED_STACK) && !defined(SDF_LOCAL_BVH_STACK)
 shared uint gridBvhStack[GRID_BVH_STACK * SDF_SHARED_STACK];
 #define BVH_STACK(k) gridBvhStack[(k) * SDF_SHARED_STACK + int(gl_LocalInvocationIndex)]
 #else
@@ -1068,7 +1069,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
   int top = 0;
   uint leaf = 0u, leafEnd = 0u;
   float lower = CULLED_DISTANCE;
-#ifndef SDF_SHARED_STACK
+#if !defined(SDF_SHARED_STACK) || defined(SDF_LOCAL_BVH_STACK)
   uint bvhStack[GRID_BVH_STACK];
 #endif
   // The running value of the member being evaluated, taken into `best` when the next member
@@ -1289,8 +1290,8 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       near = length(pWorld - ball.xyz) - ball.w < ceiling;
 #endif
 #if defined(SDF_GRID_CHAIN_EXIT) && !defined(SDF_GRID_NO_BALLS)
-      // The chain's exit (render::GridOptions::chainExits, RAYMARCH_GRID_CHAIN_EXIT=on; opt-in
-      // until a GPU has timed it): from its third primitive on, the
+      // The chain's exit (render::GridOptions::chainExits, RAYMARCH_GRID_CHAIN_EXIT=on; opt-in:
+      // measured slower on a GPU): from its third primitive on, the
       // ball of the balls of those still to come, in the slot of the operator before it. Where
       // that lies no nearer than the ceiling, so does each of their balls: each would be left
       // out in turn, the value unchanged, so the chain ends here. (Where this primitive is

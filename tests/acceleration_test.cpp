@@ -41,6 +41,7 @@ struct Rendered {
   std::vector<float> surface;
   render::FrameStats stats;
   int programs = 0;  // Renderer::passProgramsUsed
+  bool cameraPass = false;  // Renderer::lastFrameCameraPass
 };
 
 Rendered renderWith(const scene::Scene& s, const render::Acceleration& acceleration, int w, int h, double t = 0.0) {
@@ -752,6 +753,9 @@ struct QueuedFrame {
   unsigned groupsX = ~0u;
   bool queueRefine = true;
   bool passPrograms = false;
+  bool cameraPass = true;
+  bool cameraPassAtAnySize = false;  // Renderer::takeTheCameraPassAtAnySize
+  const char* view = nullptr;  // a debug view's name (render::parseDebugView), else the scene's
 };
 
 Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
@@ -760,6 +764,7 @@ Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
   render::Acceleration a;
   a.bounceQueue = q.bounces;
   a.pixelQueue = q.pixels;
+  a.cameraPass = q.cameraPass;
   r.setAcceleration(a);
   r.resize(w, h);
   const bool passPrograms = r.passPrograms();
@@ -769,9 +774,13 @@ Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
   r.limitBounceQueue(q.bounceLimit);
   r.limitGroupsX(q.groupsX);
   if (q.queueRefine) r.queueTheRefinePass();
+  r.takeTheCameraPassAtAnySize(q.cameraPassAtAnySize);
+  render::RenderSettings settings = s.settings;
+  if (q.view) settings.view = render::parseDebugView(q.view).value();
   for (int b = 0; b < q.bands; ++b)
-    r.render({s.camera, s.sky, s.settings}, glm::ivec4(0, h * b / q.bands, w, h * (b + 1) / q.bands - h * b / q.bands));
-  Rendered out{r.readColor(), r.readSurface(), r.lastStats(), r.passProgramsUsed()};
+    r.render({s.camera, s.sky, settings}, glm::ivec4(0, h * b / q.bands, w, h * (b + 1) / q.bands - h * b / q.bands));
+  Rendered out{r.readColor(), r.readSurface(), r.lastStats(), r.passProgramsUsed(), r.lastFrameCameraPass()};
+  r.takeTheCameraPassAtAnySize(false);
   r.resize(w + 1, h);  // the limits back to the driver's and the image's
   r.setAccelerated(true);
   return out;
@@ -820,6 +829,84 @@ TEST(Acceleration, TheQueuesKeepTheImage) {
     EXPECT_EQ(without->readColor(), inPlace.color) << "the queues' code left out";
     EXPECT_EQ(without->lastStats().meanEvaluationsPerPixel, inPlace.stats.meanEvaluationsPerPixel);
   }
+}
+
+// The camera pass (Acceleration::cameraPass: the camera rays' march in a pass of its own, the
+// image pass on from its records) gives the image, surface and work counters of the frame
+// without it: the compiled walk (48 generated primitives) and the members' grid (300) with AA
+// off, the reference scene with adaptive AA's primary pass and two bounces, the bounce queue
+// on and off, in one dispatch and in bands, from one program and from pass programs (its own
+// with the rest of the chain compiled out), and in the debug views that read the march (the
+// steps and the cost heat maps, depth, object ids), all at any size
+// (Renderer::takeTheCameraPassAtAnySize). It runs where the pixel queue is off and the camera
+// rays are one a pixel: not with the pixel queue, nor with AA in a debug view (the 2x2 grid in
+// the image pass); and by default from kCameraPassMinPrimitives primitives (or
+// kCameraPassMinPixels pixels) only.
+TEST(Acceleration, TheCameraPassKeepsTheImage) {
+  const bool llvmpipe = test::glContext().info().renderer.find("llvmpipe") != std::string::npos;
+  scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
+  scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
+  small.settings.supersample = false;
+  large.settings.supersample = false;
+  scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
+  thesis.settings.bounces = 2;
+  thesis.settings.supersample = true;
+  for (const scene::Scene* s : {&small, &large, &thesis}) {
+    for (const bool passPrograms : {false, true}) {
+      for (const bool bounces : {false, true}) {
+        const QueuedFrame fused{.bounces = bounces, .pixels = false, .passPrograms = passPrograms, .cameraPass = false};
+        const Rendered without = renderQueued(*s, fused);
+        EXPECT_FALSE(without.cameraPass);
+        EXPECT_EQ(without.stats.cutPixels, 0.0);
+        QueuedFrame split = fused;
+        split.cameraPass = true;
+        split.cameraPassAtAnySize = true;
+        const Rendered with = renderQueued(*s, split);
+        ASSERT_TRUE(with.cameraPass) << "the camera pass ran";
+        const std::string what = std::to_string(passPrograms) + std::to_string(bounces);
+        if (llvmpipe) {
+          EXPECT_EQ(with.color, without.color) << what;
+          EXPECT_EQ(with.surface, without.surface) << what;
+        } else {  // (each program its own rounding, as PassProgramsKeepTheImage)
+          EXPECT_LE(differingShare(with.color, without.color), 0.001) << what;
+        }
+        EXPECT_EQ(with.stats.meanStepsPerPixel, without.stats.meanStepsPerPixel) << what;
+        EXPECT_EQ(with.stats.meanEvaluationsPerPixel, without.stats.meanEvaluationsPerPixel) << what;
+        EXPECT_EQ(with.stats.meanPrimitivesPerPixel, without.stats.meanPrimitivesPerPixel) << what;
+        EXPECT_EQ(with.stats.refinedPixels, without.stats.refinedPixels) << what;
+        split.bands = 3;
+        if (llvmpipe) {
+          EXPECT_EQ(renderQueued(*s, split).color, without.color) << what << " in bands";
+        }
+      }
+    }
+  }
+  // The debug views, AA off (the small scene, one program).
+  for (const char* view : {"steps", "cost", "depth", "object-id", "normals", "shadow"}) {
+    const Rendered without = renderQueued(small, {.pixels = false, .cameraPass = false, .view = view});
+    const Rendered with = renderQueued(small, {.pixels = false, .cameraPassAtAnySize = true, .view = view});
+    ASSERT_TRUE(with.cameraPass) << view;
+    if (llvmpipe) {
+      EXPECT_EQ(with.color, without.color) << view;
+    }
+  }
+  // Not with the pixel queue (where the driver has it), nor where AA's grid is the image pass's.
+  if (test::renderer().pixelQueueAvailable()) {
+    EXPECT_FALSE(renderQueued(small, {.cameraPassAtAnySize = true}).cameraPass);
+  }
+  EXPECT_FALSE(renderQueued(thesis, {.pixels = false, .cameraPassAtAnySize = true, .view = "steps"}).cameraPass);
+  // By default: not at 48 or 300 primitives in a small image, from 1 000 primitives on.
+  EXPECT_FALSE(renderQueued(small, {.pixels = false}).cameraPass);
+  EXPECT_FALSE(renderQueued(large, {.pixels = false}).cameraPass);
+  scene::Scene thousand = scene::parseScene(scene::generateScene(render::kCameraPassMinPrimitives, 5), "generated.json");
+  thousand.settings.supersample = false;
+  const Rendered taken = renderQueued(thousand, {.pixels = false});
+  EXPECT_TRUE(taken.cameraPass);
+  const Rendered fused = renderQueued(thousand, {.pixels = false, .cameraPass = false});
+  if (llvmpipe) {
+    EXPECT_EQ(taken.color, fused.color);
+  }
+  EXPECT_EQ(taken.stats.meanEvaluationsPerPixel, fused.stats.meanEvaluationsPerPixel);
 }
 
 // On llvmpipe (whose loops end after 65 535 iterations an invocation) the pixel queue cuts no
@@ -1433,7 +1520,7 @@ TEST(Acceleration, PassProgramsKeepTheImage) {
       // Pass 0's at the upload; then the cone pre-pass, the image (pass 1 with AA) and the
       // bounce queue's pass, with AA the refine list's and the refine pass.
       const int bouncePass = test::renderer().bounceQueueAvailable() ? 1 : 0;
-      EXPECT_EQ(passes.programs, (s == &small ? 2 : 5) + bouncePass) << bands;
+      EXPECT_EQ(passes.programs, (s == &small ? 2 : 5) + bouncePass + (passes.cameraPass ? 1 : 0)) << bands;
       EXPECT_EQ(one.programs, 0);
       if (llvmpipe) {
         EXPECT_EQ(passes.color, one.color) << bands;

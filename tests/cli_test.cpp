@@ -213,12 +213,12 @@ TEST(Cli, BenchReportsBothModesAsJson) {
   // --parts: guards alone, then the cone start, adaptive AA (off here: the same as the row
   // before), the compiled walk, the soft shadows' umbra exit, the bounce queue, the pixel
   // queue, the grid of large scenes, the plane march (with the light exit), the source skip,
-  // each with its own results; the footprint hit's row is the accelerated one; then beside it
+  // the camera pass, each with its own results; the footprint hit's row is the accelerated one; then beside it
   // the members' grid at any size and the opt-in tile culling.
   for (const json::Value& s : top.find("scenes")->items) {
     const json::Value* parts = s.find("parts");
     ASSERT_NE(parts, nullptr);
-    ASSERT_EQ(parts->items.size(), 12u);
+    ASSERT_EQ(parts->items.size(), 13u);
     EXPECT_EQ(parts->items[0].find("name")->string, "+guards");
     EXPECT_EQ(parts->items[1].find("name")->string, "+cone start");
     EXPECT_EQ(parts->items[2].find("name")->string, "+adaptive AA");
@@ -229,8 +229,9 @@ TEST(Cli, BenchReportsBothModesAsJson) {
     EXPECT_EQ(parts->items[7].find("name")->string, "+grid, large");
     EXPECT_EQ(parts->items[8].find("name")->string, "+plane march");
     EXPECT_EQ(parts->items[9].find("name")->string, "+source skip");
-    EXPECT_EQ(parts->items[10].find("name")->string, "members' grid");
-    EXPECT_EQ(parts->items[11].find("name")->string, "+tile culling");
+    EXPECT_EQ(parts->items[10].find("name")->string, "+camera pass");
+    EXPECT_EQ(parts->items[11].find("name")->string, "members' grid");
+    EXPECT_EQ(parts->items[12].find("name")->string, "+tile culling");
     for (const json::Value& part : parts->items) EXPECT_GT(part.find("result")->find("median_ms")->number, 0.0);
   }
   EXPECT_NE(r.out.find("+cone start"), std::string::npos) << r.out;

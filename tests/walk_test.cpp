@@ -313,18 +313,24 @@ TEST(Walk, GeneratedProgramsPassGlslangValidator) {
     }
   }
   // The members' grid's program of a generated scene, with and without the nearest-first
-  // walk of its smooth clusters (SDF_GRID_NO_MASKED: a scene with none), and with the opt-in
-  // lists' bounds and chains' exits.
+  // walk of its smooth clusters (SDF_GRID_NO_MASKED: a scene with none), with the opt-in
+  // lists' bounds and chains' exits, and as the pass programs of the camera pass (PASS_ONLY 6:
+  // the march alone, the BVH's stack a local array) and of the image pass after it.
   const scene::Scene generated = scene::parseScene(scene::generateScene(300, 3), "generated.json");
   const render::GpuScene gpu = render::flattenScene(generated, 0.0, {.guards = true, .hierarchy = false});
-  for (const char* masked : {"", "#define SDF_GRID_NO_MASKED\n", "#define SDF_GRID_LIST_BOUNDS\n#define SDF_GRID_CHAIN_EXIT\n"}) {
+  const std::pair<const char*, const char*> variants[] = {
+      {"", ""},
+      {"_unmasked", "#define SDF_GRID_NO_MASKED\n"},
+      {"_bounds", "#define SDF_GRID_LIST_BOUNDS\n#define SDF_GRID_CHAIN_EXIT\n"},
+      {"_camera_pass", "#define PASS_ONLY 6\n#define SDF_SHARED_STACK 32\n"},
+      {"_image_pass", "#define PASS_ONLY 0\n#define SDF_SHARED_STACK 32\n"},
+  };
+  for (const auto& [suffix, defines] : variants) {
     const std::string source = gpu::injectDefines(
         render::programSourceWithSceneCode("raymarch.comp.glsl", gpu.shaderCode, ""),
-        std::string("#define LOCAL_SIZE_X 8\n#define LOCAL_SIZE_Y 4\n#define SDF_GRID\n#define SDF_GRID_NO_WALK\n") + masked +
+        std::string("#define LOCAL_SIZE_X 8\n#define LOCAL_SIZE_Y 4\n#define SDF_GRID\n#define SDF_GRID_NO_WALK\n") + defines +
             render::walkOpDefines(gpu));
-    const std::string path = test::outputPath(std::string("walk_grid") +
-                                              (*masked ? (std::string(masked).find("BOUNDS") != std::string::npos ? "_bounds" : "_unmasked") : "") +
-                                              ".comp.glsl");
+    const std::string path = test::outputPath(std::string("walk_grid") + suffix + ".comp.glsl");
     std::ofstream(path) << source;
     const std::string log = test::outputPath("walk_glslang.txt");
     EXPECT_EQ(std::system(("glslangValidator -S comp " + path + " >" + log + " 2>&1").c_str()), 0)

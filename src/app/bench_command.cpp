@@ -59,7 +59,7 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
   using Clock = std::chrono::steady_clock;
   const Clock::time_point start = Clock::now();
   Frame out;
-  out.passes = {0.0, 0.0, 0.0, 0.0};
+  out.passes = {0.0, 0.0, 0.0, 0.0, 0.0};
   const int w = renderer.width(), h = renderer.height();
   // Band borders on tile rows, so that the cone pre-pass runs once a tile.
   const int tileRows = (h + render::kConeTile - 1) / render::kConeTile;
@@ -78,6 +78,7 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
     out.passes.image += passes.image;
     out.passes.refine += passes.refine;
     out.passes.refineList += passes.refineList;
+    out.passes.camera += passes.camera;
     const render::FrameStats band = renderer.lastStats();
     const double share = static_cast<double>(y1 - y0) / h;
     out.stats.meanStepsPerPixel += band.meanStepsPerPixel * share;
@@ -128,7 +129,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
     warmUpWall.push_back(frame.wallMs);
   } while (!frameFailed(frame) && out.warmUpFrames < kMaxWarmUpFrames &&
            std::chrono::duration<double, std::milli>(Clock::now() - warmUpStart).count() < warmUpMs);
-  std::vector<double> gpuMs, wallMs, coneMs, imageMs, refineMs, refineListMs;
+  std::vector<double> gpuMs, wallMs, coneMs, imageMs, refineMs, refineListMs, cameraMs;
   renderer.residency();  // counted from the measured frames on
   for (int i = 0; i < frames && !frameFailed(frame); ++i) {
     frame = renderFrame(renderer, input, options.bands);
@@ -138,6 +139,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
     imageMs.push_back(frame.passes.image);
     refineMs.push_back(frame.passes.refine);
     refineListMs.push_back(frame.passes.refineList);
+    cameraMs.push_back(frame.passes.camera);
   }
   renderer.setAccelerated(true);
   if (frameFailed(frame)) {
@@ -149,7 +151,8 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   out.frameMs = out.timerQuery ? gpuMs : wallMs;
   out.warmUpMs = out.timerQuery ? warmUpGpu : warmUpWall;
   out.medianMs = median(out.frameMs);
-  if (out.timerQuery) out.passes = {median(coneMs), median(imageMs), median(refineMs), median(refineListMs)};
+  if (out.timerQuery)
+    out.passes = {median(coneMs), median(imageMs), median(refineMs), median(refineListMs), median(cameraMs)};
   const double cameraRays = static_cast<double>(options.width) * options.height * (settings.supersample ? 4.0 : 1.0);
   out.raysPerSecond = cameraRays / (out.medianMs / 1000.0);
   out.stats = frame.stats;
@@ -237,16 +240,17 @@ struct Part {
 // Each lists every part (render::Acceleration's members in order; the light exit comes with
 // the plane march, which it needs), so that none is on by its default.
 const Part kParts[] = {
-    {"+guards", {true, false, false, false, false, false, false, false, false, false, false, false, false, false}},
-    {"+cone start", {true, true, false, false, false, false, false, false, false, false, false, false, false, false}},
-    {"+adaptive AA", {true, true, false, true, false, false, false, false, false, false, false, false, false, false}},
-    {"+compiled walk", {true, true, false, true, true, false, false, false, false, false, false, false, false, false}},
-    {"+umbra exit", {true, true, false, true, true, false, false, true, false, false, false, false, false, false}},
-    {"+bounce queue", {true, true, false, true, true, false, false, true, true, false, false, false, false, false}},
-    {"+pixel queue", {true, true, false, true, true, false, false, true, true, true, false, false, false, false}},
-    {"+grid, large", {true, true, false, true, true, false, true, true, true, true, false, false, false, false}},
-    {"+plane march", {true, true, false, true, true, false, true, true, true, true, true, true, false, false}},
-    {"+source skip", {true, true, false, true, true, false, true, true, true, true, true, true, false, true}},
+    {"+guards", {true, false, false, false, false, false, false, false, false, false, false, false, false, false, false}},
+    {"+cone start", {true, true, false, false, false, false, false, false, false, false, false, false, false, false, false}},
+    {"+adaptive AA", {true, true, false, true, false, false, false, false, false, false, false, false, false, false, false}},
+    {"+compiled walk", {true, true, false, true, true, false, false, false, false, false, false, false, false, false, false}},
+    {"+umbra exit", {true, true, false, true, true, false, false, true, false, false, false, false, false, false, false}},
+    {"+bounce queue", {true, true, false, true, true, false, false, true, true, false, false, false, false, false, false}},
+    {"+pixel queue", {true, true, false, true, true, false, false, true, true, true, false, false, false, false, false}},
+    {"+grid, large", {true, true, false, true, true, false, true, true, true, true, false, false, false, false, false}},
+    {"+plane march", {true, true, false, true, true, false, true, true, true, true, true, true, false, false, false}},
+    {"+source skip", {true, true, false, true, true, false, true, true, true, true, true, true, false, true, false}},
+    {"+camera pass", {true, true, false, true, true, false, true, true, true, true, true, true, false, true, true}},
     {"+footprint hit", render::Acceleration{}},  // the rest: the accelerated mode itself
 };
 // Measured beside the parts: the accelerated mode with the members' grid at any size
@@ -297,7 +301,8 @@ std::string modeJson(const ModeResult& m) {
          (m.timerQuery ? ", \"pass_ms\": {\"cone_pre_pass\": " + jsonNumber(m.passes.conePrePass) +
                              ", \"image\": " + jsonNumber(m.passes.image) +
                              ", \"refine\": " + jsonNumber(m.passes.refine) +
-                             ", \"refine_list\": " + jsonNumber(m.passes.refineList) + "}"
+                             ", \"refine_list\": " + jsonNumber(m.passes.refineList) +
+                             ", \"camera_pass\": " + jsonNumber(m.passes.camera) + "}"
                        : "") +
          (m.residency.empty() ? "" : ", \"residency\": [" + [&] {
            std::string list;
@@ -418,8 +423,9 @@ int benchCommand(const BenchOptions& options) {
                   m.raysPerSecond, m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel,
                   m.stats.meanPrimitivesPerPixel);
       if (m.timerQuery)
-        std::printf("%-28s %-13s passes: cone pre-pass %.3f ms, image %.3f ms, refine %.3f ms (its list %.3f ms)\n", "",
-                    "", m.passes.conePrePass, m.passes.image, m.passes.refine, m.passes.refineList);
+        std::printf("%-28s %-13s passes: cone pre-pass %.3f ms, image %.3f ms (its camera pass %.3f ms), refine %.3f ms "
+                    "(its list %.3f ms)\n",
+                    "", "", m.passes.conePrePass, m.passes.image, m.passes.camera, m.passes.refine, m.passes.refineList);
       for (const auto& [pass, least, middle, most, sms] : m.residency)
         std::printf("%-28s %-13s pass %d: at most %d to %d work groups at once an SM (median %d, %d SMs)\n", "", "",
                     pass, least, most, middle, sms);

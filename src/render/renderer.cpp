@@ -36,7 +36,7 @@ constexpr long long kBounceRayBytes = 64;  // BounceRay (std430: 52 bytes, align
 // Four 64-bit (low, high) pairs: camera-ray steps, scene evaluations, primitive evaluations,
 // pixels cut short.
 constexpr int kCounterWords = 8;
-constexpr int kPassMarks = 5;  // Renderer::passMarks_
+constexpr int kPassMarks = 6;  // Renderer::passMarks_
 
 // Whether the environment variable `name` (a measurement switch, RAYMARCH_...) is `value`.
 bool envIs(const char* name, const char* value) {
@@ -145,6 +145,11 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // driver has GL_NV_shader_thread_group), so that residency() reads how many ran at once.
   residencyOn_ = envIs("RAYMARCH_RESIDENCY", "on");
   if (residencyOn_) defines += "#define SDF_RESIDENCY\n";
+  // RAYMARCH_MARCH_ONLY=uniform|define: a probe (raymarch.comp.glsl's MARCH_ONLY), every chain
+  // ends at its camera ray's hit, the rest of the chain left in the program (uniform) or
+  // compiled out (define): what the loop's registers cost the same march.
+  if (envIs("RAYMARCH_MARCH_ONLY", "uniform")) defines += "#define SDF_MARCH_ONLY\n";
+  if (envIs("RAYMARCH_MARCH_ONLY", "define")) defines += "#define SDF_MARCH_ONLY_CODE\n";
   // RAYMARCH_SHARED_PAD=BYTES: an occupancy probe, that much more shared memory a work group
   // (fewer groups an SM); the frame's time against the pad tells how many fit without it.
   if (const char* text = std::getenv("RAYMARCH_SHARED_PAD"); text && std::atoi(text) >= 4)
@@ -165,6 +170,11 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   footprintBounces_ = !envIs("RAYMARCH_FOOTPRINT_BOUNCES", "off");
   // RAYMARCH_SOURCE_SKIP=off: reflections march through the whole scene (an A/B measurement).
   sourceSkipOff_ = envIs("RAYMARCH_SOURCE_SKIP", "off");
+  // RAYMARCH_CAMERA_PASS=off: the camera rays' march in the image pass; =on: the camera pass
+  // at any scene and image size (A/B measurements).
+  cameraPassOff_ = envIs("RAYMARCH_CAMERA_PASS", "off");
+  cameraPassAlwaysByEnv_ = envIs("RAYMARCH_CAMERA_PASS", "on");
+  cameraPassAlways_ = cameraPassAlwaysByEnv_;
   // The most bytes of a compiled walk's records read from a uniform block: kWalkRecordsMaxBytes
   // or RAYMARCH_WALK_RECORDS_MAX=BYTES (for measurements), within the driver's largest block;
   // RAYMARCH_WALK_RECORDS=storage: none, the storage buffer's (an A/B measurement).
@@ -196,6 +206,10 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   glCreateBuffers(1, &pixelQueueBuffer_);
   glNamedBufferData(pixelQueueBuffer_, sizeof(GLuint), nullptr, GL_DYNAMIC_COPY);
   glCreateBuffers(6, gridBuffers_);
+  // (Bound in every frame, sized for the image where the camera pass runs.)
+  glCreateBuffers(1, &cameraHitBuffer_);
+  glNamedBufferData(cameraHitBuffer_, kCameraHitBytes, nullptr, GL_DYNAMIC_COPY);
+  cameraHitBytes_ = kCameraHitBytes;
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_COPY);
   // The frame's counters and refine count are copied here for lastStats(), which reads this
@@ -226,6 +240,7 @@ Renderer::~Renderer() {
   if (statsBuffer_) glDeleteBuffers(1, &statsBuffer_);
   if (residencyBuffer_) glDeleteBuffers(1, &residencyBuffer_);
   if (residencyReadBuffer_) glDeleteBuffers(1, &residencyReadBuffer_);
+  if (cameraHitBuffer_) glDeleteBuffers(1, &cameraHitBuffer_);
 }
 
 void Renderer::resize(int width, int height) {
@@ -446,7 +461,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // (SceneGrid's comment) walked by its mask in its order, without its balls read first: the
   // mask's code alone. A/B measurements, the same image.
   const bool noProbe = envIs("RAYMARCH_GRID_PROBE", "off");
-  // RAYMARCH_GRID_LIST_BOUNDS=on (opt-in: not yet timed on a GPU): the sorted lists' bounds
+  // RAYMARCH_GRID_LIST_BOUNDS=on (opt-in: measured slower on a GPU): the sorted lists' bounds
   // (SceneGrid::entryBounds) end each list where they reach the nearest value so far (the
   // same image; GridOptions::listBounds keeps them). Structural: they come with the sorted
   // lists, whatever the parameters.
@@ -513,6 +528,8 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   uploadBuffer(buffers_[1], gpu.materials);
   uploadBuffer(buffers_[2], gpu.lights);
   nodeCount_ = static_cast<int>(gpu.nodes.size());
+  primitiveCount_ = static_cast<int>(std::count_if(gpu.nodes.begin(), gpu.nodes.end(),
+                                                   [](const GpuNode& n) { return n.header.x < kOpUnion; }));
   lightCount_ = static_cast<int>(gpu.lights.size());
 }
 
@@ -555,6 +572,18 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   // hard shadows and exact hits, a different few from run to run; at 3, 0 to 3 of the 1 000.
   // Its refine pass takes no queue (uQueueRefine in the shader).
   const bool pixelQueue = acceleration_.pixelQueue && !pixelQueueOff_ && queueable;
+  // The camera pass where the camera rays are one a pixel and each invocation's pixel is its
+  // own (not the pixel queue's), with a buffer the driver allows for the image's records.
+  const long long cameraHitBytes = static_cast<long long>(width_) * height_ * kCameraHitBytes;
+  // NOTE: by default only where it was measured to gain (NVIDIA H100, 2026-12-25,
+  // bench/gpu_camera_pass.sh): generated 1 000, 10 000 and 100 000 primitives 6.3%, 6.3% and
+  // 3.0% faster, the reference scene at 3840x2160 2.4%; but the generated 100 2% slower and the
+  // reference scene at 1920x1080 2.5% (its extra pass costs more than its march's registers).
+  const bool cameraPassWanted = cameraPassAlways_ || primitiveCount_ >= kCameraPassMinPrimitives ||
+                                static_cast<long long>(width_) * height_ >= kCameraPassMinPixels;
+  const bool cameraPass = acceleration_.cameraPass && !cameraPassOff_ && cameraPassWanted && !pixelQueue &&
+                          (adaptive || !s.supersample) && cameraHitBytes <= info_.limits.maxStorageBlockBytes;
+  lastCameraPass_ = cameraPass;
   // The refine list's decisions (pass 4) compare a pixel with its neighbours, so in a frame
   // rendered in bands (in order from the bottom) a band's top row waits for the next band,
   // and each band decides the row below it: the decisions, and the image, are those of one
@@ -566,6 +595,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUseProgram(program.id());
     auto u = [&](const char* name) { return program.uniform(name); };
     glUniform1i(u("uPass"), pass);
+    glUniform1i(u("uCameraHits"), cameraPass && (pass == 0 || pass == 1) ? 1 : 0);
     glUniform1i(u("uUseConeStart"), pass != 3 && prePass && acceleration_.coneStart ? 1 : 0);
     // NOTE: not with the grid: its members are never cullable guards, and the pre-pass would
     // scan every record of the scene for them at every tile.
@@ -660,6 +690,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, refineBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, bounceBuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, pixelQueueBuffer_);
+  if (cameraPass && cameraHitBytes_ < cameraHitBytes) {
+    glNamedBufferData(cameraHitBuffer_, static_cast<GLsizeiptr>(cameraHitBytes), nullptr, GL_DYNAMIC_COPY);
+    cameraHitBytes_ = cameraHitBytes;
+  }
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, cameraHitBuffer_);
   if (residencyOn_) {
     if (!residencyBuffer_) {
       glCreateBuffers(1, &residencyBuffer_);
@@ -709,6 +744,12 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   if (passMarks_) passMarks_->mark(1);
   if (bounceQueue) emptyList(bounceBuffer_);
   if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  if (cameraPass) {
+    usePass(6);
+    dispatchPixels(origin, end);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  }
+  if (passMarks_) passMarks_->mark(2);
   usePass(adaptive ? 1 : 0);
   dispatchPixels(origin, end);
   if (bounceQueue) {
@@ -721,7 +762,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glDispatchComputeIndirect(sizeof(GLuint));
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
   }
-  if (passMarks_) passMarks_->mark(2);
+  if (passMarks_) passMarks_->mark(3);
   if (adaptive) {
     // The pixels that differ from a neighbour into the refine list (pass 4), then their 2x2
     // grids, four invocations a pixel (pass 2), as many work groups as the list filled.
@@ -731,7 +772,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     usePass(4);
     dispatchPixels(testOrigin, testEnd);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    if (passMarks_) passMarks_->mark(3);
+    if (passMarks_) passMarks_->mark(4);
     // The pixel queue again, over the refine list's pixels, each with its four samples.
     if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     usePass(2);
@@ -740,8 +781,8 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
   }
   if (passMarks_) {
-    if (!adaptive) passMarks_->mark(3);
-    passMarks_->mark(4);
+    if (!adaptive) passMarks_->mark(4);
+    passMarks_->mark(5);
   }
   if (timer_) timer_->end();
   timed_ = timer_ != nullptr;
@@ -816,7 +857,8 @@ double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; 
 PassTimes Renderer::lastPassTimes() const {
   if (!timed_) return {};
   const std::vector<double> ms = passMarks_->intervalsMs();
-  return {ms[0], ms[1], ms[2] + ms[3], ms[2]};
+  // Marks: start, cone pre-pass, camera pass, image pass, refine list, refine pass.
+  return {ms[0], ms[1] + ms[2], ms[3] + ms[4], ms[3], ms[1]};
 }
 
 double Renderer::finishMs() const {

@@ -59,11 +59,18 @@ struct PassTimes {
   double image = -1.0;
   double refine = -1.0;      // the refine list and the refine pass together
   double refineList = -1.0;  // of which the refine list's pass (pass 4, over the whole image)
+  double camera = -1.0;      // of the image's, the camera pass's (Acceleration::cameraPass; 0 without)
 };
 
 // The accelerated renderer's cone pre-pass works on tiles of this many pixels a side (keep in
 // sync with CONE_TILE in shaders/raymarch.comp.glsl).
 inline constexpr int kConeTile = 8;
+// The camera pass's record a pixel (CameraHit in shaders/raymarch.comp.glsl, 8 words).
+inline constexpr long long kCameraHitBytes = 32;
+// Acceleration::cameraPass takes effect from this many primitives, or from this many pixels
+// a frame (3840x2160), where it was measured to gain (RAYMARCH_CAMERA_PASS=on: at any size).
+inline constexpr int kCameraPassMinPrimitives = 1000;
+inline constexpr long long kCameraPassMinPixels = 3840LL * 2160;
 // The cone pre-pass marches a tile at most this many steps: the t it reached is a safe start at
 // any step, and tiles whose cone grazes a surface (the far floor, a silhouette) otherwise took up
 // to the scene's maxSteps, the pass's slowest invocations. On an NVIDIA H100 (2026-12-24,
@@ -158,8 +165,17 @@ struct Acceleration {
   // that one ran out of steps leaving the surface, or met it again by rounding.
   // RAYMARCH_SOURCE_SKIP=off turns it off.
   bool sourceSkip = true;
+  // Where camera rays are one a pixel (AA off, or adaptive AA's primary pass) and the pixel
+  // queue is off: the camera rays' march in a pass of its own (pass 6), whose program holds
+  // the march alone, then the image pass on from each ray's hit or miss (its record, in a
+  // buffer of 32 bytes a pixel). The same chains from the same values: the same image. The
+  // march's program holds fewer registers and no shared memory for the soft shadows' BVH, so
+  // that an SM runs more of its work groups at once. It takes effect from
+  // kCameraPassMinPrimitives primitives or kCameraPassMinPixels pixels (where it was measured
+  // to gain); RAYMARCH_CAMERA_PASS=on takes it at any size, =off nowhere.
+  bool cameraPass = true;
   static Acceleration none() {
-    return {false, false, false, false, false, false, false, false, false, false, false, false, false, false};
+    return {false, false, false, false, false, false, false, false, false, false, false, false, false, false, false};
   }
   static Acceleration withGrid() {
     Acceleration a;
@@ -168,7 +184,7 @@ struct Acceleration {
   }
   bool any() const {
     return guards || coneStart || tileCulling || adaptiveAA || compiledWalk || grid || gridLarge || umbraExit ||
-           bounceQueue || pixelQueue || planeMarch || lightExit || footprintHit || sourceSkip;
+           bounceQueue || pixelQueue || planeMarch || lightExit || footprintHit || sourceSkip || cameraPass;
   }
 };
 
@@ -276,6 +292,12 @@ class Renderer {
   bool bounceQueueAvailable() const { return !bounceQueueOff_; }
   bool pixelQueueAvailable() const { return !pixelQueueOff_; }
   bool lightExitWithBlock() const { return lightExitWithBlock_; }  // DriverDefaults::lightExitWithBlock
+  // The camera pass (Acceleration::cameraPass) at any scene and image size, not only from
+  // kCameraPassMinPrimitives or kCameraPassMinPixels (as RAYMARCH_CAMERA_PASS=on; for tests).
+  void takeTheCameraPassAtAnySize(bool on) { cameraPassAlways_ = on || cameraPassAlwaysByEnv_; }
+  // Whether the last render() marched its camera rays in the camera pass
+  // (Acceleration::cameraPass, where it applies).
+  bool lastFrameCameraPass() const { return lastCameraPass_; }
   // The pass programs the last uploadScene's frames have used so far (0 without them).
   int passProgramsUsed() const {
     return static_cast<int>(std::count_if(std::begin(passPrograms_), std::end(passPrograms_), [](auto* p) { return p != nullptr; }));
@@ -307,7 +329,7 @@ class Renderer {
   // began: the frame time as the CPU sees it, valid on every driver.
   double finishMs() const;
   // With RAYMARCH_RESIDENCY=on (a probe; NVIDIA's GL_NV_shader_thread_group): per pass (0
-  // image, 1 primary, 2 refine, 3 cone pre-pass, 4 refine list, 5 bounce queue), per SM that
+  // image, 1 primary, 2 refine, 3 cone pre-pass, 4 refine list, 5 bounce queue, 6 camera), per SM that
   // ran some of its work groups, the most that ran on it at once, since the last call, which
   // starts the count again. Empty lists without the probe or the extension.
   std::vector<std::vector<int>> residency();
@@ -368,7 +390,7 @@ class Renderer {
   std::unique_ptr<gpu::Program> refineViewProgram_;  // DebugView::Refine's pass, made at its first frame
   // The last uploadScene's program parts, and its pass programs where it took them.
   std::string programDefines_, programScene_, programWalk_;
-  gpu::Program* passPrograms_[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+  gpu::Program* passPrograms_[7] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
   bool scenePassPrograms_ = false;
   bool passProgramsOn_ = false;  // on a GPU, RAYMARCH_PASS_PROGRAMS, usePassPrograms
   bool compiledWalk_ = false;
@@ -405,10 +427,17 @@ class Renderer {
   float footprintShare_ = -1.0f;   // RAYMARCH_FOOTPRINT=SHARE (-1: the settings' hitFootprint)
   bool footprintBounces_ = true;   // reflections' too; RAYMARCH_FOOTPRINT_BOUNCES=off: not
   bool sourceSkipOff_ = false;     // RAYMARCH_SOURCE_SKIP=off
+  bool cameraPassOff_ = false;     // RAYMARCH_CAMERA_PASS=off
+  bool cameraPassAlways_ = false;  // RAYMARCH_CAMERA_PASS=on, or takeTheCameraPassAtAnySize
+  bool cameraPassAlwaysByEnv_ = false;  // RAYMARCH_CAMERA_PASS=on
+  int primitiveCount_ = 0;         // the last upload's primitive records
+  bool lastCameraPass_ = false;    // lastFrameCameraPass
+  unsigned cameraHitBuffer_ = 0;   // the camera pass's records (CameraHits in the shader)
+  long long cameraHitBytes_ = 0;   // their buffer's size
   bool residencyOn_ = false;     // RAYMARCH_RESIDENCY=on
   unsigned residencyBuffer_ = 0;  // the probe's counts (Residency in the shader)
   unsigned residencyReadBuffer_ = 0;  // their copy, which residency() reads
-  static constexpr int kResidencyPasses = 6, kResidencySms = 1024;
+  static constexpr int kResidencyPasses = 7, kResidencySms = 1024;
   static constexpr int kResidencySimdWords = 14;  // gridSimd_'s 7 counts as 64-bit pairs
   static constexpr int kResidencyWords = kResidencyPasses * 2 * kResidencySms + kResidencySimdWords;
   std::array<double, 7> gridSimd_{};

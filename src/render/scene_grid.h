@@ -138,10 +138,12 @@ struct GridOptions {
   // operator before each) lies no nearer than its value so far: each of them would be left out
   // by its own ball, and none then changes the value (RAYMARCH_GRID_CHAIN_EXIT=on).
   // NOTE: opt-in: 6% fewer turns of the list loop on llvmpipe (10 000 generated primitives),
-  // not yet timed on a GPU (2026-12-25: the session's device time ran out first).
+  // but on an NVIDIA H200 (2026-12-25, bench/gpu_grid_sort.sh) 7% to 11% slower at 100 to
+  // 100 000 generated primitives (its ball test at every primitive costs more than it saves).
   bool chainExits = false;
   // With sortedLists, each entry's bound kept (SceneGrid::entryBounds; RAYMARCH_GRID_LIST_BOUNDS=on,
-  // opt-in: not yet timed on a GPU); else the sort's keys are dropped.
+  // opt-in: on an NVIDIA H200, 2026-12-25, 0.6% to 1.8% slower at 1 000 to 100 000 generated
+  // primitives); else the sort's keys are dropped.
   bool listBounds = false;
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
   // found before the cells are built.
@@ -214,8 +216,8 @@ struct SceneGrid {
   // With GridOptions::sortedLists and listBounds, per entry (0 for the unbounded members): a distance that
   // every point of the cell lies from the member's box, which grows along each cell's list, so
   // that the shader can end the list where it reaches the nearest value so far (every member
-  // after it lies at least that far; opt-in, RAYMARCH_GRID_LIST_BOUNDS=on: not yet timed on a
-  // GPU). Empty without.
+  // after it lies at least that far; opt-in, RAYMARCH_GRID_LIST_BOUNDS=on: measured slower on a
+  // GPU, GridOptions::listBounds). Empty without.
   std::vector<float, UninitialisedAllocator<float>> entryBounds;
   bool chainExits = false;  // the balls hold the chains' exits (GridOptions::chainExits)
   bool usable() const { return cellSize > 0.0f; }  // cells may be dropped after upload

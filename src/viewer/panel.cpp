@@ -209,6 +209,8 @@ void Viewer::State::drawPanel() {
       ImGui::EndDisabled();
       changed |= ImGui::Checkbox("footprint hit (a hit within its share of the pixel)", &parts.footprintHit);
       changed |= ImGui::Checkbox("source skip (a reflection marches without the convex shape it leaves)", &parts.sourceSkip);
+      // Where the pixel queue runs (llvmpipe's default) the camera pass does not.
+      changed |= ImGui::Checkbox("camera pass (camera rays marched in a pass of their own)", &parts.cameraPass);
       const bool walkChanged = ImGui::Checkbox("compiled walk (small scenes)", &parts.compiledWalk);
       changed |= walkChanged;
       bool gridChanged = ImGui::Checkbox("members' grid (the default's sizes)", &parts.gridLarge);
