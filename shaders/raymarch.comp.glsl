@@ -55,7 +55,7 @@ uniform int uPass;
 // take the members' BVH (soft shadows' rays do), so its stack there is a local array, not
 // shared memory (a group's 3.5 KiB of it held the generated scenes' image pass to 12 groups an
 // SM, docs/performance.md).
-#if defined(PASS_ONLY) && PASS_ONLY == 6
+#if defined(PASS_ONLY) && PASS_ONLY == 6 && !defined(SDF_LOCAL_BVH_STACK)
 #define SDF_LOCAL_BVH_STACK
 #endif
 const int CONE_TILE = 8;

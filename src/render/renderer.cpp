@@ -141,6 +141,9 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // shared memory a group; a ray that would go deeper takes the box's bound, safe).
   if (const char* text = std::getenv("RAYMARCH_GRID_BVH_STACK"); text && std::atoi(text) >= 4 && std::atoi(text) <= 64)
     defines += "#define GRID_BVH_STACK " + std::to_string(std::atoi(text)) + "\n";
+  // RAYMARCH_GRID_BVH_LOCAL=on: the members' BVH stack a local array in every pass's program,
+  // not shared memory (as the camera pass's own; a probe of the image pass's groups an SM).
+  if (envIs("RAYMARCH_GRID_BVH_LOCAL", "on")) defines += "#define SDF_LOCAL_BVH_STACK\n";
   // RAYMARCH_RESIDENCY=on: each work group counts itself on its SM while it runs (where the
   // driver has GL_NV_shader_thread_group), so that residency() reads how many ran at once.
   residencyOn_ = envIs("RAYMARCH_RESIDENCY", "on");

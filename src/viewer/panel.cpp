@@ -150,8 +150,8 @@ void Viewer::State::drawPanel() {
     ImGui::Text("primitive evaluations / pixel %.1f", stats.meanPrimitivesPerPixel);
     // NOTE: llvmpipe's timer queries skip compute dispatches (about 0 ms): shown where they read.
     if (passes.conePrePass + passes.image + passes.refine > 0.001)
-      ImGui::Text("GPU ms: cone pre-pass %.2f, image %.2f, refine %.2f (list %.2f)", passes.conePrePass, passes.image,
-                  passes.refine, passes.refineList);
+      ImGui::Text("GPU ms: cone pre-pass %.2f, image %.2f (camera pass %.2f), refine %.2f (list %.2f)",
+                  passes.conePrePass, passes.image, passes.camera, passes.refine, passes.refineList);
   }
 
   render::RenderSettings& r = settings;
