@@ -786,6 +786,24 @@ Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
   return out;
 }
 
+// The queue and camera pass tests' scenes: the compiled walk (48 generated primitives) and the
+// members' grid (300) with AA off, the reference scene with AA (adaptive AA's primary pass)
+// and two bounces.
+struct QueueScenes {
+  scene::Scene small, large, thesis;
+};
+
+QueueScenes queueScenes() {
+  QueueScenes s{scene::parseScene(scene::generateScene(48, 3), "generated.json"),
+                scene::parseScene(scene::generateScene(300, 4), "generated.json"),
+                scene::loadScene(test::sourcePath("scenes/thesis.json"))};
+  s.small.settings.supersample = false;
+  s.large.settings.supersample = false;
+  s.thesis.settings.bounces = 2;
+  s.thesis.settings.supersample = true;
+  return s;
+}
+
 // The bounce queue (Acceleration::bounceQueue) traces the camera rays' first reflections in a
 // pass of their own, and the pixel queue (Acceleration::pixelQueue) lets an invocation go on
 // to the next pixel as soon as a chain ends: each alone and both give the image, surface and
@@ -795,13 +813,8 @@ Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
 // the bounce queue is full (the rest in place). The refine pass queued as on a GPU
 // (Renderer::queueTheRefinePass), and not, as on llvmpipe.
 TEST(Acceleration, TheQueuesKeepTheImage) {
-  scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
-  scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
-  small.settings.supersample = false;
-  large.settings.supersample = false;
-  scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
-  thesis.settings.bounces = 2;
-  thesis.settings.supersample = true;
+  const QueueScenes scenes = queueScenes();
+  const scene::Scene &small = scenes.small, &large = scenes.large, &thesis = scenes.thesis;
   // Both queues off by their switches, as a GPU's defaults: their code is not in this
   // renderer's programs (SDF_NO_BOUNCE_QUEUE, SDF_NO_PIXEL_QUEUE).
   const auto without = test::rendererWith({{"RAYMARCH_BOUNCE_QUEUE", "off"}, {"RAYMARCH_PIXEL_QUEUE", "off"}});
@@ -844,13 +857,8 @@ TEST(Acceleration, TheQueuesKeepTheImage) {
 // kCameraPassMinPixels pixels) only.
 TEST(Acceleration, TheCameraPassKeepsTheImage) {
   const bool llvmpipe = test::glContext().info().renderer.find("llvmpipe") != std::string::npos;
-  scene::Scene small = scene::parseScene(scene::generateScene(48, 3), "generated.json");
-  scene::Scene large = scene::parseScene(scene::generateScene(300, 4), "generated.json");
-  small.settings.supersample = false;
-  large.settings.supersample = false;
-  scene::Scene thesis = scene::loadScene(test::sourcePath("scenes/thesis.json"));
-  thesis.settings.bounces = 2;
-  thesis.settings.supersample = true;
+  const QueueScenes scenes = queueScenes();
+  const scene::Scene &small = scenes.small, &large = scenes.large, &thesis = scenes.thesis;
   for (const scene::Scene* s : {&small, &large, &thesis}) {
     for (const bool passPrograms : {false, true}) {
       for (const bool bounces : {false, true}) {
