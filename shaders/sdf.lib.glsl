@@ -901,13 +901,6 @@ layout(std430, binding = 11) readonly buffer GridBvhMembers { uvec2 gridBvhMembe
 // Per record: a primitive's ball in world space, xyz its centre, w its radius plus its reach
 // (render::gridBall; w 3e38 where none).
 layout(std430, binding = 15) readonly buffer GridBalls { vec4 gridBalls[]; };
-// Per entry of a cell's list, nearest first (render::SceneGrid::entryBounds): every point of
-// the cell lies at least that far from the member's box, more and more along the list
-// (RAYMARCH_GRID_LIST_BOUNDS=on, opt-in: measured slower on a GPU, render::GridOptions::listBounds).
-#if defined(SDF_GRID_LIST_BOUNDS) && !defined(SDF_GRID_HINT) && !defined(SDF_GRID_PREFETCH) && !defined(SDF_GRID_LIST_PROBE)
-#define GRID_LIST_BOUNDS
-layout(std430, binding = 17) readonly buffer GridEntryBounds { float gridEntryBounds[]; };
-#endif
 uniform vec3 uGridOrigin;
 uniform float uGridCell;
 uniform ivec3 uGridDims;
@@ -1120,7 +1113,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
     }
 #endif
     bool link = chainMask != 0u || chainNext < chainEnd;
-    bool inOrder = link && chainMask == 0u;  // a chain's link walked in its order
     if (link) {
       // After the chain's first primitive the next; after any other, its operator between.
       // A masked chain's m-th primitive: its first, or 2m - 1 records after it. (With
@@ -1139,13 +1131,7 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       range = gridEntries[place < uGridGlobals ? uint(place) : offset + uint(place - uGridGlobals)];
     }
 #endif
-#ifdef GRID_LIST_BOUNDS
-    // The list ends where its bound reaches the nearest so far (the last member's value
-    // included): no member after it can lower that.
-    else if (k < listed && (k < uGridGlobals || gridEntryBounds[offset + uint(k - uGridGlobals)] < min(best, value))) {
-#else
     else if (k < listed) {
-#endif
 #ifdef SDF_GRID_PREFETCH
       range = nextEntry;
       ++k;
@@ -1157,7 +1143,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
 #endif
     } else {
       if (!bvh) {
-        k = listed;  // (where its bounds ended the list, the BVH's turns come here again)
         // NOTE: the list's last value folded here, before the BVH's test reads `best` (a
         // value is otherwise taken when the next member begins).
         if (value < best) {
@@ -1288,18 +1273,6 @@ float sdfSceneDistance(vec3 pWorld, out uint material, out uint object) {
       near = !primitiveBeyond(header.x, extra, q, ceiling);
 #else
       near = length(pWorld - ball.xyz) - ball.w < ceiling;
-#endif
-#if defined(SDF_GRID_CHAIN_EXIT) && !defined(SDF_GRID_NO_BALLS)
-      // The chain's exit (render::GridOptions::chainExits, RAYMARCH_GRID_CHAIN_EXIT=on; opt-in:
-      // measured slower on a GPU): from its third primitive on, the
-      // ball of the balls of those still to come, in the slot of the operator before it. Where
-      // that lies no nearer than the ceiling, so does each of their balls: each would be left
-      // out in turn, the value unchanged, so the chain ends here. (Where this primitive is
-      // near, so is that ball, which holds its own.)
-      if (!near && inOrder && i >= chainStart + 3) {
-        vec4 rest = gridBalls[i - 1];
-        if (length(pWorld - rest.xyz) - rest.w >= ceiling) chainNext = chainEnd;
-      }
 #endif
       if (near) {
 #ifndef SDF_GRID_NO_BALLS

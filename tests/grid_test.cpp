@@ -12,7 +12,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <random>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -657,58 +656,6 @@ TEST(Grid, ListsNearestFirstKeepTheImageInFewerEvaluations) {
     EXPECT_LT(nearestFirst.stats.meanPrimitivesPerPixel, 0.97 * recordOrder.stats.meanPrimitivesPerPixel);
     std::printf("%d primitives: %.2f -> %.2f primitive evaluations a pixel\n", primitives,
                 recordOrder.stats.meanPrimitivesPerPixel, nearestFirst.stats.meanPrimitivesPerPixel);
-    // The lists ended by their bounds (opt-in): only members that lie no nearer than the
-    // nearest so far by their boxes are passed over (a few more than their balls leave out:
-    // 106.13 -> 106.07 evaluations a pixel at 1 000), so the frames are the same.
-    const auto [bounded, walkedToTheEnd] = renderOffAndOn(generated, withGrid(), "RAYMARCH_GRID_LIST_BOUNDS", "on");
-    expectSameFrame(walkedToTheEnd, bounded);
-    EXPECT_LE(bounded.stats.meanPrimitivesPerPixel, walkedToTheEnd.stats.meanPrimitivesPerPixel);
-  }
-}
-
-// A chain's exits (GridOptions::chainExits, opt-in): in the slot of the operator before
-// each primitive from the third on, a ball that holds the balls of it and of every primitive
-// after it; the shader ends the chain where that lies no nearer than the chain's value so far,
-// where each of them would be left out in turn: the same frames, and the same primitive
-// evaluations to the last one, as the chains walked to their ends.
-TEST(Grid, ChainExitsHoldTheRestOfTheChainAndKeepTheImage) {
-  const scene::Scene s = scene::parseScene(scene::generateScene(2000, 6), "generated.json");
-  const render::GpuScene gpu = render::flattenScene(s, 0.0, {.guards = true, .hierarchy = false});
-  EXPECT_FALSE(render::GridOptions{}.chainExits);  // opt-in
-  render::GridOptions options;
-  options.chainExits = true;
-  const render::SceneGrid grid = render::buildSceneGrid(gpu, options);
-  ASSERT_TRUE(grid.usable());
-  std::set<std::uint32_t> seen;
-  int exits = 0;
-  for (const glm::uvec2& e : grid.entries) {
-    if ((e.y & render::kGridEntryHead) == 0u || !seen.insert(e.x).second) continue;
-    const render::RecordRange member{e.x, e.y & ~render::kGridEntryHead};
-    bool others = false;
-    const std::uint32_t length = render::chainLength(gpu, member, &others);
-    ASSERT_GE(length, 2u);
-    const std::uint32_t first = e.x + (gpu.nodes[e.x].header.x == render::kOpGuard ? 1u : 0u);
-    for (std::uint32_t m = 2; m < length; ++m) {
-      const glm::vec4 rest = grid.balls[first + 2 * m - 2];
-      if (others) {
-        EXPECT_EQ(rest.w, render::kGridNoBall);
-        continue;
-      }
-      ASSERT_LT(rest.w, render::kGridNoBall);
-      ++exits;
-      for (std::uint32_t j = m; j < length; ++j) {
-        const glm::vec4 ball = grid.balls[first + 2 * j - 1];
-        EXPECT_LE(glm::length(glm::vec3(ball) - glm::vec3(rest)) + ball.w, rest.w * (1.0f + 1e-6f))
-            << "chain at " << e.x << ", exit " << m << ", primitive " << j;
-      }
-    }
-  }
-  EXPECT_GT(exits, 300);
-  for (const int primitives : {1000, -1000}) {
-    SCOPED_TRACE(primitives);
-    const auto [exited, walked] = renderOffAndOn(membersOrGenerated(primitives), withGrid(), "RAYMARCH_GRID_CHAIN_EXIT", "on");
-    expectSameFrame(walked, exited);
-    EXPECT_EQ(exited.stats.meanPrimitivesPerPixel, walked.stats.meanPrimitivesPerPixel);
   }
 }
 

@@ -208,7 +208,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   glCreateBuffers(kBufferCount, buffers_);
   glCreateBuffers(1, &pixelQueueBuffer_);
   glNamedBufferData(pixelQueueBuffer_, sizeof(GLuint), nullptr, GL_DYNAMIC_COPY);
-  glCreateBuffers(6, gridBuffers_);
+  glCreateBuffers(5, gridBuffers_);
   // (Bound in every frame, sized for the image where the camera pass runs.)
   glCreateBuffers(1, &cameraHitBuffer_);
   glNamedBufferData(cameraHitBuffer_, kCameraHitBytes, nullptr, GL_DYNAMIC_COPY);
@@ -231,7 +231,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
 
 Renderer::~Renderer() {
   glDeleteBuffers(kBufferCount, buffers_);
-  glDeleteBuffers(6, gridBuffers_);
+  glDeleteBuffers(5, gridBuffers_);
   if (colorTexture_) glDeleteTextures(1, &colorTexture_);
   if (surfaceTexture_) glDeleteTextures(1, &surfaceTexture_);
   if (primaryTexture_) glDeleteTextures(1, &primaryTexture_);
@@ -349,8 +349,6 @@ GridOptions gridOptions() {
   options.chains = !envIs("RAYMARCH_GRID_CHAINS", "off");
   options.nearestFirst = envIs("RAYMARCH_GRID_NEAREST_FIRST", "on");
   options.sortedLists = !envIs("RAYMARCH_GRID_SORT", "off");
-  options.chainExits = envIs("RAYMARCH_GRID_CHAIN_EXIT", "on");
-  options.listBounds = envIs("RAYMARCH_GRID_LIST_BOUNDS", "on");
   return options;
 }
 
@@ -464,14 +462,6 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   // (SceneGrid's comment) walked by its mask in its order, without its balls read first: the
   // mask's code alone. A/B measurements, the same image.
   const bool noProbe = envIs("RAYMARCH_GRID_PROBE", "off");
-  // RAYMARCH_GRID_LIST_BOUNDS=on (opt-in: measured slower on a GPU): the sorted lists' bounds
-  // (SceneGrid::entryBounds) end each list where they reach the nearest value so far (the
-  // same image; GridOptions::listBounds keeps them). Structural: they come with the sorted
-  // lists, whatever the parameters.
-  const bool listBounds = grid && !prepared_.grid.entryBounds.empty();
-  // The chains' exits (GridOptions::chainExits), where some chain is of unions and smooth
-  // unions alone (the count from the tree's structure).
-  const bool chainExits = prepared_.grid.chainExits && prepared_.grid.chains > prepared_.grid.chainOperators;
   // The cone pre-pass's march at most kConeMaxSteps steps a tile, or RAYMARCH_CONE_STEPS=N
   // (0: up to the scene's maxSteps; the starts it gives are safe at any N).
   int coneSteps = kConeMaxSteps;
@@ -488,8 +478,6 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
                         (grid && prepared_.grid.maskableChains == 0 ? "#define SDF_GRID_NO_MASKED\n" : "") +
                         (grid && noProbe ? "#define SDF_GRID_NO_PROBE\n" : "") +
                         (grid && envIs("RAYMARCH_GRID_LIST_PROBE", "on") ? "#define SDF_GRID_LIST_PROBE\n" : "") +
-                        (listBounds ? "#define SDF_GRID_LIST_BOUNDS\n" : "") +
-                        (grid && chainExits ? "#define SDF_GRID_CHAIN_EXIT\n" : "") +
                         (prepared_.groundPlane.found ? "#define SDF_PLANE_MARCH\n" : "") +
                         (compiled || allOps ? "" : walkOpDefines(gpu));
   // The compiled walk reads its records from a uniform block (SDF_WALK_RECORDS, the same
@@ -521,8 +509,6 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
     uploadBuffer(gridBuffers_[2], prepared_.grid.bvh);
     uploadBuffer(gridBuffers_[3], prepared_.grid.bvhMembers);
     uploadBuffer(gridBuffers_[4], prepared_.grid.balls);
-    gridListBounds_ = listBounds;
-    if (listBounds) uploadBuffer(gridBuffers_[5], prepared_.grid.entryBounds);
     if (glGetError() == GL_OUT_OF_MEMORY) throw std::runtime_error("not enough GPU memory for the scene's grid");
   }
   const std::vector<float> variables(gpu.variables.begin(), gpu.variables.end());
@@ -712,7 +698,6 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, gridBuffers_[2]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, gridBuffers_[3]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, gridBuffers_[4]);
-    if (gridListBounds_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, gridBuffers_[5]);
   }
 
   // Accelerated with AA in the shaded view: edge-adaptive (one ray per pixel, then the 2x2

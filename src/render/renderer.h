@@ -399,8 +399,7 @@ class Renderer {
   long walkRecordBytes_ = 0;
   long walkRecordsMax_ = 0;  // the most bytes that may (the constructor's switches)
   PreparedScene prepared_;  // the last upload's records and grid, kept for their memory
-  unsigned gridBuffers_[6] = {0, 0, 0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members, balls, entry bounds
-  bool gridListBounds_ = false;  // the program reads the entry bounds (SDF_GRID_LIST_BOUNDS)
+  unsigned gridBuffers_[5] = {0, 0, 0, 0, 0};  // cells, entries, BVH nodes, BVH members, balls
   glm::ivec2 workGroup_{8, 4};
   int width_ = 0;
   int height_ = 0;

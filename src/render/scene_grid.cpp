@@ -135,6 +135,7 @@ struct GridScratch {
   std::vector<std::uint32_t> heads;
   std::vector<std::uint64_t> keys;
   std::vector<glm::ivec3> ranges;
+  std::vector<float> entryKeys;  // per entry, the sort's key (GridOptions::sortedLists)
 };
 thread_local GridScratch gridScratch;
 
@@ -273,20 +274,17 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   auto keptBvh = std::move(grid.bvh);
   auto keptBvhMembers = std::move(grid.bvhMembers);
   auto keptBalls = std::move(grid.balls);
-  auto keptBounds = std::move(grid.entryBounds);
   grid = SceneGrid{};
   grid.cells = std::move(keptCells);
   grid.entries = std::move(keptEntries);
   grid.bvh = std::move(keptBvh);
   grid.bvhMembers = std::move(keptBvhMembers);
   grid.balls = std::move(keptBalls);
-  grid.entryBounds = std::move(keptBounds);
   grid.cells.clear();
   grid.entries.clear();
   grid.bvh.clear();
   grid.bvhMembers.clear();
   grid.balls.clear();
-  grid.entryBounds.clear();
   // NOTE: references, so that the worker threads below use these lists, not their own.
   GridScratch& scratch = gridScratch;
   std::vector<RecordRange>& bounded = scratch.bounded;
@@ -504,44 +502,6 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
       if (ball.w < kGridNoBall) ball.w += std::max(gpu.nodes[first + 1].extra.y, 0.0f);
     }
   }
-  // Each chain's exits (GridOptions::chainExits): the ball of its primitives m to its end in
-  // the slot of primitive m's left neighbour's operator (m >= 2), from the end backwards.
-  grid.chainExits = options.chainExits;
-  if (options.chainExits) {
-    util::inParallel(memberThreads, [&](int c) {
-      for (size_t m = run(c).first; m < run(c).second; ++m) {
-        if ((heads[m] & kGridEntryHead) == 0u || (heads[m] & kGridEntryMasked) != 0u) continue;
-        bool others = false;
-        const std::uint32_t length = chainLength(gpu, bounded[m], &others);
-        if (length < 3 || others) continue;
-        const std::uint32_t first = bounded[m].begin + (gpu.nodes[bounded[m].begin].header.x == kOpGuard ? 1u : 0u);
-        glm::dvec3 centre(0.0);
-        double radius = -1.0;  // none yet
-        bool none = false;     // some primitive from here on has no ball
-        for (std::uint32_t j = length - 1; j >= 2; --j) {
-          const glm::vec4 ball = grid.balls[first + 2 * j - 1];
-          none = none || !(ball.w < kGridNoBall);
-          if (!none) {
-            const glm::dvec3 c2(ball);
-            const double r2 = ball.w;
-            const double d = glm::length(c2 - centre);
-            if (radius < 0.0 || d + radius <= r2) {
-              centre = c2;
-              radius = r2;
-            } else if (d + r2 > radius) {
-              const double r = 0.5 * (d + radius + r2);
-              centre += (c2 - centre) * ((r - radius) / d);
-              radius = r;
-            }
-          }
-          // (Grown by the floats' rounding of the centre and the radius.)
-          const double grow = 1e-6 * (glm::length(centre) + std::abs(radius)) + 1e-6;
-          grid.balls[first + 2 * j - 2] =
-              none ? glm::vec4(0.0f, 0.0f, 0.0f, kGridNoBall) : glm::vec4(glm::vec3(centre), static_cast<float>(radius + grow));
-        }
-      }
-    });
-  }
   grid.cells.resize(cellCount);
   std::uint32_t offset = grid.globals;
   for (size_t i = 0; i < cellCount; ++i) {
@@ -550,8 +510,7 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   }
   grid.entries.resize(offset);
   std::copy(globals.begin(), globals.end(), grid.entries.begin());
-  // (The squared gaps first, the sort's keys, then the distances.)
-  auto& entryKeys = grid.entryBounds;
+  std::vector<float>& entryKeys = scratch.entryKeys;
   if (options.sortedLists) {
     entryKeys.resize(offset);
     std::fill(entryKeys.begin(), entryKeys.begin() + grid.globals, 0.0f);
@@ -581,11 +540,8 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
       }
     }
     // Each list nearest first (GridOptions::sortedLists): by its members' squared box gap
-    // from the cell, ties in record order (a stable insertion sort: the lists are short); then
-    // each entry's bound (SceneGrid::entryBounds): the gap, less a slack for p's cell found in
-    // floats (p may lie a rounding outside it).
+    // from the cell, ties in record order (a stable insertion sort: the lists are short).
     if (options.sortedLists) {
-      const float slack = 1e-3f * cell;
       const size_t end = index(0, 0, z1), begin = index(0, 0, z0);
       for (size_t ci = begin; ci < end; ++ci) {
         const GpuGridCell& c = grid.cells[ci];
@@ -604,8 +560,6 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
           key[i] = k;
           list[i] = e;
         }
-        if (options.listBounds)
-          for (std::uint32_t j = 0; j < c.count; ++j) key[j] = key[j] > 0.0f ? std::max(std::sqrt(key[j]) - slack, 0.0f) : 0.0f;
       }
     }
     // Clearances: margin where members are listed; in an empty cell of a block kb blocks (on
@@ -619,7 +573,6 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
           if (c.count == 0 && k > 1) c.clearance = std::max(margin, static_cast<float>((k - 1) * kBlock) * cell);
         }
   });
-  if (!options.listBounds) grid.entryBounds.clear();  // (the sort's keys alone)
 }
 
 }  // namespace raymarch::render

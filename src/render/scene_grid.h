@@ -132,19 +132,11 @@ struct GridOptions {
   // NOTE: on an NVIDIA H100 (2026-12-25) the generated 100, 1 000, 10 000 and 100 000
   // primitives took 5.8%, 4.5%, 4.5% and 4.3% less time (8% fewer primitive evaluations); the
   // 100 000-primitive rebuild 27-28 -> 32-34 ms on that machine's 16 threads.
+  // NOTE: tried and taken out (2026-12-25, docs/performance.md): each sorted entry's bound,
+  // ending the list where it reached the nearest value so far, and a chain's exit, a ball
+  // around its primitives still to come; both the same image in fewer turns of the loop, and
+  // on an NVIDIA H200 0.6% to 1.8% and 7% to 11% slower at 1 000 to 100 000 primitives.
   bool sortedLists = true;
-  // A chain of unions and smooth unions (no other operator) ends early where the ball of its
-  // primitives still to come (from its third on; SceneGrid::balls, in the slot of the
-  // operator before each) lies no nearer than its value so far: each of them would be left out
-  // by its own ball, and none then changes the value (RAYMARCH_GRID_CHAIN_EXIT=on).
-  // NOTE: opt-in: 6% fewer turns of the list loop on llvmpipe (10 000 generated primitives),
-  // but on an NVIDIA H200 (2026-12-25, bench/gpu_grid_sort.sh) 7% to 11% slower at 100 to
-  // 100 000 generated primitives (its ball test at every primitive costs more than it saves).
-  bool chainExits = false;
-  // With sortedLists, each entry's bound kept (SceneGrid::entryBounds; RAYMARCH_GRID_LIST_BOUNDS=on,
-  // opt-in: on an NVIDIA H200, 2026-12-25, 0.6% to 1.8% slower at 1 000 to 100 000 generated
-  // primitives); else the sort's keys are dropped.
-  bool listBounds = false;
   // False: no grid (not usable()) where some member needs the interpreter (SceneGrid::walked),
   // found before the cells are built.
   bool walkedMembers = true;
@@ -209,17 +201,8 @@ struct SceneGrid {
   std::vector<GpuGridBvhNode> bvh;
   std::vector<glm::uvec2> bvhMembers;  // record ranges as in a cell's list, in leaf order
   // Per record of the scene (GpuScene::nodes): a primitive's ball in world space (gridBall),
-  // which the shader tests before it reads the record; in the slot of a chain's operator before
-  // its m-th primitive (m >= 2), the ball of the balls of its primitives from m on
-  // (GridOptions::chainExits; kGridNoBall where one of them has none).
+  // which the shader tests before it reads the record.
   std::vector<glm::vec4, UninitialisedAllocator<glm::vec4>> balls;
-  // With GridOptions::sortedLists and listBounds, per entry (0 for the unbounded members): a distance that
-  // every point of the cell lies from the member's box, which grows along each cell's list, so
-  // that the shader can end the list where it reaches the nearest value so far (every member
-  // after it lies at least that far; opt-in, RAYMARCH_GRID_LIST_BOUNDS=on: measured slower on a
-  // GPU, GridOptions::listBounds). Empty without.
-  std::vector<float, UninitialisedAllocator<float>> entryBounds;
-  bool chainExits = false;  // the balls hold the chains' exits (GridOptions::chainExits)
   bool usable() const { return cellSize > 0.0f; }  // cells may be dropped after upload
 };
 
