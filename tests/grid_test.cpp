@@ -900,7 +900,8 @@ TEST(Grid, ChainsGiveTheInterpretersImage) {
 }
 
 // A parameter slides a row of twelve spheres (twelve members) sideways: the next upload
-// rebuilds the grid, and the image follows the naive one.
+// rebuilds the grid, and the image follows the naive one; with the camera pass too (its
+// records are the frame's own: nothing of the last frame's march is kept).
 TEST(Grid, ParameterEditThatMovesMembersRebuildsTheGrid) {
   std::string text = R"({"parameters": {"shift": {"default": 0, "min": -3, "max": 3}},
       "camera": {"position": [0, 1.5, 6], "lookAt": [0, 0, 0], "fovDegrees": 60},
@@ -910,26 +911,35 @@ TEST(Grid, ParameterEditThatMovesMembersRebuildsTheGrid) {
     text += std::string(i ? ", " : "") + R"({"type": "sphere", "radius": 0.3, "translate": [)" +
             std::to_string(-2.75 + 0.5 * i) + ", 0, " + std::to_string(i % 2 ? 0.4 : -0.4) + "]}";
   text += "]}]}}";
-  scene::Scene moved = scene::parseScene(text, "move.json");
-  render::Renderer& r = test::renderer();
-  r.setAcceleration(withGrid());
-  r.resize(48, 32);
-  render::RenderSettings settings = moved.settings;
-  settings.supersample = false;
-  r.uploadScene(moved, 0.0);
-  ASSERT_TRUE(r.grid().usable());
-  const glm::vec3 originBefore = r.grid().origin;
-  r.render({moved.camera, moved.sky, settings});
-  const std::vector<float> before = r.readSurface();
-  moved.parameters[0].value = 1.5f;
-  r.uploadScene(moved, 0.0);
-  EXPECT_NEAR(r.grid().origin.x, originBefore.x + 1.5f, 1e-3f) << "the grid moved with its members";
-  r.render({moved.camera, moved.sky, settings});
-  const std::vector<float> after = r.readSurface();
-  r.setAccelerated(true);
-  const Rendered naive = renderWith(moved, render::Acceleration::none(), 48, 32);
-  EXPECT_LE(differingShare(after, naive.surface), 0.01);
-  EXPECT_GT(differingShare(after, before), 0.02) << "the row moved";
+  for (const bool cameraPass : {false, true}) {
+    SCOPED_TRACE(cameraPass ? "camera pass" : "camera rays in the image pass");
+    scene::Scene moved = scene::parseScene(text, "move.json");
+    render::Renderer& r = test::renderer();
+    render::Acceleration a = withGrid();
+    a.pixelQueue = !cameraPass;
+    a.cameraPass = cameraPass;
+    r.setAcceleration(a);
+    r.takeTheCameraPassAtAnySize(cameraPass);
+    r.resize(48, 32);
+    render::RenderSettings settings = moved.settings;
+    settings.supersample = false;
+    r.uploadScene(moved, 0.0);
+    ASSERT_TRUE(r.grid().usable());
+    const glm::vec3 originBefore = r.grid().origin;
+    r.render({moved.camera, moved.sky, settings});
+    EXPECT_EQ(r.lastFrameCameraPass(), cameraPass);
+    const std::vector<float> before = r.readSurface();
+    moved.parameters[0].value = 1.5f;
+    r.uploadScene(moved, 0.0);
+    EXPECT_NEAR(r.grid().origin.x, originBefore.x + 1.5f, 1e-3f) << "the grid moved with its members";
+    r.render({moved.camera, moved.sky, settings});
+    const std::vector<float> after = r.readSurface();
+    r.takeTheCameraPassAtAnySize(false);
+    r.setAccelerated(true);
+    const Rendered naive = renderWith(moved, render::Acceleration::none(), 48, 32);
+    EXPECT_LE(differingShare(after, naive.surface), 0.01);
+    EXPECT_GT(differingShare(after, before), 0.02) << "the row moved";
+  }
 }
 
 }  // namespace
