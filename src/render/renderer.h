@@ -283,7 +283,8 @@ class Renderer {
   // Each pass of the frame (the cone pre-pass, the image, the bounce queue's, the refine list's
   // and the refine pass) from a program of its own, the shader with the others' branches
   // folded away (PASS_ONLY), from the next uploadScene on, so that each pass's register count is
-  // its own and not the largest; up to six compiles a scene instead of one. The same image.
+  // its own and not the largest; up to seven compiles a scene instead of one (the camera
+  // pass's too). The same image.
   // On by default on a GPU, off on llvmpipe (RAYMARCH_PASS_PROGRAMS=on or off overrides).
   void usePassPrograms(bool on) { passProgramsOn_ = on; }
   bool passPrograms() const { return passProgramsOn_; }
