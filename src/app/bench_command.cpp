@@ -348,9 +348,7 @@ Rebuild measureRebuild(const scene::Scene& scene, double timeSeconds) {
     const Clock::time_point start = Clock::now();
     render::prepareScene(scene, timeSeconds, render::Acceleration{}, prepared);
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
-    const render::GpuScene& gpu = prepared.gpu;
-    out.primitives = static_cast<size_t>(std::count_if(
-        gpu.nodes.begin(), gpu.nodes.end(), [](const render::GpuNode& n) { return n.header.x < render::kOpUnion; }));
+    out.primitives = render::primitiveRecords(prepared.gpu);
   }
   out.ms = median(ms);
   return out;

@@ -1135,6 +1135,11 @@ GroundPlane findGroundPlane(const GpuScene& gpu) {
   return out;
 }
 
+std::size_t primitiveRecords(const GpuScene& gpu) {
+  return static_cast<std::size_t>(
+      std::count_if(gpu.nodes.begin(), gpu.nodes.end(), [](const GpuNode& n) { return n.header.x < kOpUnion; }));
+}
+
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options) {
   GpuScene out;
   flattenScene(scene, timeSeconds, options, out);

@@ -234,6 +234,10 @@ struct FlattenOptions {
 
 GpuScene flattenScene(const scene::Scene& scene, double timeSeconds, const FlattenOptions& options = {});
 
+// The primitive records among the flattened ones (guards and operators are not primitives):
+// a scene's size, as `bench` reports it and Acceleration::cameraPass's threshold reads it.
+std::size_t primitiveRecords(const GpuScene& gpu);
+
 // A ground plane (Acceleration::planeMarch): the one unbounded member of the top-level union
 // (GpuScene::members: a flattening with guards and no hierarchy) other than infinite
 // cylinders, a plane record, where the scene's distance is the minimum of its members' (every

@@ -517,8 +517,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   uploadBuffer(buffers_[1], gpu.materials);
   uploadBuffer(buffers_[2], gpu.lights);
   nodeCount_ = static_cast<int>(gpu.nodes.size());
-  primitiveCount_ = static_cast<int>(std::count_if(gpu.nodes.begin(), gpu.nodes.end(),
-                                                   [](const GpuNode& n) { return n.header.x < kOpUnion; }));
+  primitiveCount_ = static_cast<int>(primitiveRecords(gpu));
   lightCount_ = static_cast<int>(gpu.lights.size());
 }
 

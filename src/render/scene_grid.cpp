@@ -510,11 +510,8 @@ void buildSceneGrid(const GpuScene& gpu, const GridOptions& options, SceneGrid& 
   }
   grid.entries.resize(offset);
   std::copy(globals.begin(), globals.end(), grid.entries.begin());
-  std::vector<float>& entryKeys = scratch.entryKeys;
-  if (options.sortedLists) {
-    entryKeys.resize(offset);
-    std::fill(entryKeys.begin(), entryKeys.begin() + grid.globals, 0.0f);
-  }
+  std::vector<float>& entryKeys = scratch.entryKeys;  // (the cells' entries' alone are read)
+  if (options.sortedLists) entryKeys.resize(offset);
   inSlabs([&](int z0, int z1) {
     for (size_t m = 0; m < boxes.size(); ++m) {
       const glm::ivec3 lo = ranges[2 * m], hi = ranges[2 * m + 1];
