@@ -42,7 +42,9 @@ uniform int uUseTileCulls;  // 1: the pre-pass lists culled subtrees, camera ray
 uniform int uPrePass;       // 1: the pre-pass ran for this frame
 // 0: the whole image as set (the naive path), 1: primary, 2: refine (the list's samples),
 // 3: cone, 4: the refine list (the pixels that get the 2x2 grid), 5: the bounce queue's rays,
-// 6: the camera rays' march alone (the camera pass, before pass 0 or 1: CameraHits below)
+// 6: the camera rays' march alone (the camera pass, before pass 0 or 1: CameraHits below),
+// 7: the camera hits' normals and first light's shadow rays (the shadow pass, after pass 6:
+// ShadowHits below)
 uniform int uPass;
 // PASS_ONLY (render::Renderer's pass programs, RAYMARCH_PASS_PROGRAMS=on): a program of that
 // pass alone, the others' branches folded away, so that its registers are its own pass's.
@@ -57,6 +59,18 @@ uniform int uPass;
 // SM, docs/performance.md).
 #if defined(PASS_ONLY) && PASS_ONLY == 6 && !defined(SDF_LOCAL_BVH_STACK)
 #define SDF_LOCAL_BVH_STACK
+#endif
+// The shadow pass's own program: the chain from the camera hit to its first light's shadow,
+// the march's steps and the shading after the shadow compiled out.
+// (SDF_SHADOW_PASS_LOCAL_STACK, RAYMARCH_SHADOW_PASS=local: its BVH stack a local array, a probe.)
+#if defined(PASS_ONLY) && PASS_ONLY == 7
+#define SHADOW_ONLY_CODE
+#define MARCH_STEPS false
+#if defined(SDF_SHADOW_PASS_LOCAL_STACK) && !defined(SDF_LOCAL_BVH_STACK)
+#define SDF_LOCAL_BVH_STACK
+#endif
+#else
+#define MARCH_STEPS true
 #endif
 const int CONE_TILE = 8;
 // A tile whose cone reaches uMaxDistance without touching a surface: its rays all miss.
@@ -795,6 +809,18 @@ void storeCameraHit(uint state, float t, float gap, uint material, uint object, 
   cameraHits[cameraHitIndex()] = CameraHit(t, gap, material, object, steps, state, gEvaluations, 0u);
 }
 
+// The shadow pass's record of a camera hit (render::Renderer's shadow pass, RAYMARCH_SHADOW_PASS):
+// the normal's gradient (its six central differences' sum, or the ground plane's normal) and
+// the first light's shadow factor, or -1 where the pass's chain did not get there (the driver
+// cut its loop short): then pass 0 or 1 traces them itself. With uShadowHits 1, pass 7 writes
+// it and pass 0 or 1 goes on from it at the hit's shading: the same chain, from the same values.
+struct ShadowHit {
+  vec3 gradient;
+  float shadow;
+};
+layout(std430, binding = 19) buffer ShadowHits { ShadowHit shadowHits[]; };
+uniform int uShadowHits;
+
 // The source skip (render::Acceleration::sourceSkip): 1 where reflections from a convex
 // member march without it; only those whose direction leaves the surface by more than this
 // cosine with its normal (the normal's central differences, at the hit or its footprint gap).
@@ -869,6 +895,9 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
   float exitRetry = 3.0e38;  // the light exit's next test at shadowT >= exitRetry (lightInTheClear)
   int shadowSteps = 0;
   vec3 chainColor = vec3(0.0);
+  // The shadow pass's record of the camera hit, where pass 0 or 1 takes it (takenShadow >= 0).
+  vec3 takenGradient = vec3(0.0);
+  float takenShadow = -1.0;
   // NOTE: a bound no chain reaches (each turn takes a step), so that the code after the loop
   // stays in the program: a loop without an exit would let the compiler drop it.
   for (int turn = 0; turn < 0x40000000; ++turn) {
@@ -918,6 +947,14 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         shadowT = hit.gap;
         gCameraEvaluations = hit.evaluations;
         phase = hit.state == CAMERA_HIT ? PHASE_HIT : PHASE_MISS;
+        if (PASS == 7 && phase == PHASE_HIT) shadowHits[cameraHitIndex()].shadow = -1.0;
+        if (uShadowHits == 1 && PASS != 7 && phase == PHASE_HIT) {
+          ShadowHit shadowHit = shadowHits[cameraHitIndex()];
+          if (shadowHit.shadow >= 0.0) {
+            takenGradient = shadowHit.gradient;
+            takenShadow = shadowHit.shadow;
+          }
+        }
       }
 #endif
     }
@@ -969,6 +1006,12 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         }
       }
 #endif
+      // The shadow pass took the normal's samples.
+      if (bounce == 0 && takenShadow >= 0.0) {
+        gradient = takenGradient;
+        k = 6;
+        phase = PHASE_SHADE_BEGIN;
+      }
 #endif
     }
 #ifndef MARCH_ONLY_CODE
@@ -984,7 +1027,8 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         bool filtered = bounce == 0 && gSampleSpacing > 0.0;
         vec3 dx = vec3(0.0), dy = vec3(0.0);
         bool bounded = filtered && cameraFootprint(dir, p, n, dx, dy);
-        base = surfaceAlbedo(materials[matIndex], p, n, filtered, bounded, dx, dy);
+        // (The shadow pass ends before the albedo's first use.)
+        if (PASS != 7) base = surfaceAlbedo(materials[matIndex], p, n, filtered, bounded, dx, dy);
       }
       lit = vec3(0.0);
       litOnAlbedo = vec3(0.0);
@@ -994,6 +1038,16 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     // Light by light: its shadow ray (PHASE_SHADOW), then its share of the colour.
     while (phase == PHASE_LIGHT_BEGIN || phase == PHASE_LIGHT_END) {
       if (phase == PHASE_LIGHT_END) {
+        // The shadow pass ends at the camera hit's first light's shadow (its only chains' end
+        // after a hit), and adds its evaluations to the Cost view's.
+        if (PASS == 7) {
+          uint index = cameraHitIndex();
+          shadowHits[index] = ShadowHit(gradient, lightShadow);
+          cameraHits[index].evaluations = gCameraEvaluations + gEvaluations;
+          chainColor = vec3(0.0);
+          phase = PHASE_CHAIN_END;
+          break;
+        }
         if (light == 0 && bounce == 0) first.shadow = lightShadow;
         lit += lightShare(lights[light], p, n, dir, materials[matIndex], base, lightShadow, litOnAlbedo);
         ++light;
@@ -1007,7 +1061,10 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       res = 1.0;
       shadowT = 0.0;
       shadowSteps = 0;
-      if (uShadowMaxSteps > 0 && lightDistance > 0.0 && !(uUmbraExit == 1 && uDebugView != VIEW_SHADOW && lightUnseen(lights[light], n, shadowDir, dir, materials[matIndex]))) {
+      if (light == 0 && bounce == 0 && takenShadow >= 0.0) {  // the shadow pass traced it
+        lightShadow = takenShadow;
+        phase = PHASE_LIGHT_END;
+      } else if (uShadowMaxSteps > 0 && lightDistance > 0.0 && !(uUmbraExit == 1 && uDebugView != VIEW_SHADOW && lightUnseen(lights[light], n, shadowDir, dir, materials[matIndex]))) {
         phase = PHASE_SHADOW;
         shadowRetry = -1.0;
         exitRetry = uLightExit == 1 ? -1.0 : 3.0e38;
@@ -1016,6 +1073,12 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         phase = PHASE_LIGHT_END;
       }
     }
+    // (A scene of no lights has no shadow pass; its chains would end here.)
+    if (PASS == 7 && (phase == PHASE_CHAIN_END || phase == PHASE_SHADE_END)) {
+      phase = PHASE_CHAIN_END;
+      continue;
+    }
+#ifndef SHADOW_ONLY_CODE
     if (phase == PHASE_SHADE_END) {
       Material m = materials[matIndex];
       if (bounce == 0) {
@@ -1060,6 +1123,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       phase = PHASE_MARCH_BEGIN;
       continue;
     }
+#endif
 #endif
 
     // Before each step (so that where the march's end is found in closed form depends on the
@@ -1115,7 +1179,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
     // reached a step above (STEP_AGAIN), which then all take together.
     do {
       vec3 q;
-      if (phase == PHASE_MARCH) {
+      if (MARCH_STEPS && phase == PHASE_MARCH) {
         q = origin + dir * t;
       }
 #ifndef MARCH_ONLY_CODE
@@ -1152,7 +1216,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       gGuardMinimum = 0.0;
       gCullCount = 0;
 
-      if (phase == PHASE_MARCH) {
+      if (MARCH_STEPS && phase == PHASE_MARCH) {
         matIndex = sampleMaterial;
         object = sampleObject;
         ++steps;
@@ -1543,7 +1607,7 @@ bool isEdge(ivec2 pixel) {
 // after them (RESIDENCY_SIMD) the grid's SIMD counts (gGridSimd) as 64-bit pairs, which
 // render::Renderer::gridSimd reads.
 layout(std430, binding = 16) buffer Residency { uint residency[]; };
-const uint RESIDENCY_SIMD = 7u * 2048u;
+const uint RESIDENCY_SIMD = 8u * 2048u;
 #ifdef GRID_SIMD_COUNTS
 shared uint sGridSimd[14];
 #endif
@@ -1676,7 +1740,7 @@ void main() {
         primary.w = packRgb9e5(demodulated(shaded, resume.demod));
         imageStore(uPrimary, pixel, primary);
       }
-    } else if (traced && PASS != 6) {  // (the camera pass writes its records alone)
+    } else if (traced && PASS != 6 && PASS != 7) {  // (the camera and shadow passes write their records alone)
       if (uDebugView == VIEW_SHADED)
         color = pow(max(color, vec3(0.0)), vec3(uInvGamma));
       else
@@ -1688,7 +1752,8 @@ void main() {
     if (uCameraHits == 0 || PASS == 6) addToGroup(0, cameraSteps);
     addToGroup(2, gEvaluations);
     addToGroup(4, gPrimitiveEvaluations);
-    addToGroup(6, cut ? 1u : 0u);
+    // (Pass 0 or 1 traces again what the shadow pass's cut chains left.)
+    addToGroup(6, cut && PASS != 7 ? 1u : 0u);
 #ifdef GRID_SIMD_COUNTS
     for (int i = 0; i < 7; ++i) {
       uint before = atomicAdd(sGridSimd[2 * i], gGridSimd[i]);

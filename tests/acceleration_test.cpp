@@ -42,6 +42,7 @@ struct Rendered {
   render::FrameStats stats;
   int programs = 0;  // Renderer::passProgramsUsed
   bool cameraPass = false;  // Renderer::lastFrameCameraPass
+  bool shadowPass = false;  // Renderer::lastFrameShadowPass
 };
 
 Rendered renderWith(const scene::Scene& s, const render::Acceleration& acceleration, int w, int h, double t = 0.0) {
@@ -755,6 +756,7 @@ struct QueuedFrame {
   bool passPrograms = false;
   bool cameraPass = true;
   bool cameraPassAtAnySize = false;  // Renderer::takeTheCameraPassAtAnySize
+  bool shadowPass = false;           // Renderer::useTheShadowPass
   const char* view = nullptr;  // a debug view's name (render::parseDebugView), else the scene's
 };
 
@@ -775,12 +777,15 @@ Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
   r.limitGroupsX(q.groupsX);
   if (q.queueRefine) r.queueTheRefinePass();
   r.takeTheCameraPassAtAnySize(q.cameraPassAtAnySize);
+  r.useTheShadowPass(q.shadowPass);
   render::RenderSettings settings = s.settings;
   if (q.view) settings.view = render::parseDebugView(q.view).value();
   for (int b = 0; b < q.bands; ++b)
     r.render({s.camera, s.sky, settings}, glm::ivec4(0, h * b / q.bands, w, h * (b + 1) / q.bands - h * b / q.bands));
-  Rendered out{r.readColor(), r.readSurface(), r.lastStats(), r.passProgramsUsed(), r.lastFrameCameraPass()};
+  Rendered out{r.readColor(), r.readSurface(), r.lastStats(), r.passProgramsUsed(), r.lastFrameCameraPass(),
+               r.lastFrameShadowPass()};
   r.takeTheCameraPassAtAnySize(false);
+  r.useTheShadowPass(false);
   r.resize(w + 1, h);  // the limits back to the driver's and the image's
   r.setAccelerated(true);
   return out;
@@ -915,6 +920,61 @@ TEST(Acceleration, TheCameraPassKeepsTheImage) {
     EXPECT_EQ(taken.color, fused.color);
   }
   EXPECT_EQ(taken.stats.meanEvaluationsPerPixel, fused.stats.meanEvaluationsPerPixel);
+}
+
+// The shadow pass (Renderer::useTheShadowPass, after the camera pass) traces each camera hit's
+// normal and first light's shadow ray, and the image pass goes on from them at the shading:
+// the same image, surface and counters as the camera pass alone (compiled walk, grid and
+// reference scene; one program and pass programs; bounce queue on and off; in bands; the debug
+// views), and no shadow pass without the camera pass.
+TEST(Acceleration, TheShadowPassKeepsTheImage) {
+  const bool llvmpipe = test::glContext().info().renderer.find("llvmpipe") != std::string::npos;
+  const QueueScenes scenes = queueScenes();
+  const scene::Scene &small = scenes.small, &large = scenes.large, &thesis = scenes.thesis;
+  for (const scene::Scene* s : {&small, &large, &thesis}) {
+    for (const bool passPrograms : {false, true}) {
+      for (const bool bounces : {false, true}) {
+        const QueuedFrame camera{.bounces = bounces, .pixels = false, .passPrograms = passPrograms, .cameraPassAtAnySize = true};
+        const Rendered without = renderQueued(*s, camera);
+        ASSERT_TRUE(without.cameraPass);
+        EXPECT_FALSE(without.shadowPass);
+        EXPECT_EQ(without.stats.cutPixels, 0.0);
+        QueuedFrame split = camera;
+        split.shadowPass = true;
+        const Rendered with = renderQueued(*s, split);
+        ASSERT_TRUE(with.shadowPass) << "the shadow pass ran";
+        const std::string what = std::to_string(passPrograms) + std::to_string(bounces);
+        if (llvmpipe) {
+          EXPECT_EQ(with.color, without.color) << what;
+          EXPECT_EQ(with.surface, without.surface) << what;
+        } else {  // (each program its own rounding, as PassProgramsKeepTheImage)
+          EXPECT_LE(differingShare(with.color, without.color), 0.001) << what;
+        }
+        EXPECT_EQ(with.stats.meanStepsPerPixel, without.stats.meanStepsPerPixel) << what;
+        EXPECT_EQ(with.stats.meanEvaluationsPerPixel, without.stats.meanEvaluationsPerPixel) << what;
+        EXPECT_EQ(with.stats.meanPrimitivesPerPixel, without.stats.meanPrimitivesPerPixel) << what;
+        EXPECT_EQ(with.stats.refinedPixels, without.stats.refinedPixels) << what;
+        EXPECT_EQ(with.stats.cutPixels, 0.0) << what;
+        split.bands = 3;
+        if (llvmpipe) {
+          EXPECT_EQ(renderQueued(*s, split).color, without.color) << what << " in bands";
+        }
+      }
+    }
+  }
+  // The debug views, AA off (the small scene, one program); the Cost view counts the shadow
+  // pass's evaluations in its pixels.
+  for (const char* view : {"steps", "cost", "depth", "object-id", "normals", "shadow"}) {
+    const Rendered without = renderQueued(small, {.pixels = false, .cameraPassAtAnySize = true, .view = view});
+    const Rendered with = renderQueued(small, {.pixels = false, .cameraPassAtAnySize = true, .shadowPass = true, .view = view});
+    ASSERT_TRUE(with.shadowPass) << view;
+    if (llvmpipe) {
+      EXPECT_EQ(with.color, without.color) << view;
+    }
+  }
+  // Not without the camera pass.
+  EXPECT_FALSE(renderQueued(small, {.pixels = false, .cameraPass = false, .shadowPass = true}).shadowPass);
+  EXPECT_FALSE(renderQueued(small, {.pixels = false, .shadowPass = true}).shadowPass);
 }
 
 // On llvmpipe (whose loops end after 65 535 iterations an invocation) the pixel queue cuts no

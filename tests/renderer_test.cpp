@@ -292,7 +292,7 @@ TEST(Renderer, TheOccupancyProbesKeepTheFrame) {
   r.uploadScene(thesis, 1.0);
   r.render({thesis.camera, thesis.sky, thesis.settings});
   const std::vector<std::vector<int>> passes = r.residency();
-  ASSERT_EQ(passes.size(), 7u);  // passes 0 to 6 (the camera pass)
+  ASSERT_EQ(passes.size(), 8u);  // passes 0 to 7 (the camera pass, the shadow pass)
   size_t counted = 0;
   for (const std::vector<int>& most : passes) {
     counted += most.size();

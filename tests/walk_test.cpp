@@ -315,7 +315,8 @@ TEST(Walk, GeneratedProgramsPassGlslangValidator) {
   // The members' grid's program of a generated scene, with and without the nearest-first
   // walk of its smooth clusters (SDF_GRID_NO_MASKED: a scene with none), and as the pass
   // programs of the camera pass (PASS_ONLY 6: the march alone, the BVH's stack a local array)
-  // and of the image pass after it.
+  // and of the image pass after it, and of the shadow pass (PASS_ONLY 7: the chain to the
+  // camera hit's first shadow ray).
   const scene::Scene generated = scene::parseScene(scene::generateScene(300, 3), "generated.json");
   const render::GpuScene gpu = render::flattenScene(generated, 0.0, {.guards = true, .hierarchy = false});
   const std::pair<const char*, const char*> variants[] = {
@@ -323,6 +324,7 @@ TEST(Walk, GeneratedProgramsPassGlslangValidator) {
       {"_unmasked", "#define SDF_GRID_NO_MASKED\n"},
       {"_camera_pass", "#define PASS_ONLY 6\n#define SDF_SHARED_STACK 32\n"},
       {"_image_pass", "#define PASS_ONLY 0\n#define SDF_SHARED_STACK 32\n"},
+      {"_shadow_pass", "#define PASS_ONLY 7\n#define SDF_SHARED_STACK 32\n"},
   };
   for (const auto& [suffix, defines] : variants) {
     const std::string source = gpu::injectDefines(

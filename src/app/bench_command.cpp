@@ -59,7 +59,7 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
   using Clock = std::chrono::steady_clock;
   const Clock::time_point start = Clock::now();
   Frame out;
-  out.passes = {0.0, 0.0, 0.0, 0.0, 0.0};
+  out.passes = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   const int w = renderer.width(), h = renderer.height();
   // Band borders on tile rows, so that the cone pre-pass runs once a tile.
   const int tileRows = (h + render::kConeTile - 1) / render::kConeTile;
@@ -79,6 +79,7 @@ Frame renderFrame(render::Renderer& renderer, const render::FrameInput& input, i
     out.passes.refine += passes.refine;
     out.passes.refineList += passes.refineList;
     out.passes.camera += passes.camera;
+    out.passes.shadow += passes.shadow;
     const render::FrameStats band = renderer.lastStats();
     const double share = static_cast<double>(y1 - y0) / h;
     out.stats.meanStepsPerPixel += band.meanStepsPerPixel * share;
@@ -129,7 +130,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
     warmUpWall.push_back(frame.wallMs);
   } while (!frameFailed(frame) && out.warmUpFrames < kMaxWarmUpFrames &&
            std::chrono::duration<double, std::milli>(Clock::now() - warmUpStart).count() < warmUpMs);
-  std::vector<double> gpuMs, wallMs, coneMs, imageMs, refineMs, refineListMs, cameraMs;
+  std::vector<double> gpuMs, wallMs, coneMs, imageMs, refineMs, refineListMs, cameraMs, shadowMs;
   renderer.residency();  // counted from the measured frames on
   for (int i = 0; i < frames && !frameFailed(frame); ++i) {
     frame = renderFrame(renderer, input, options.bands);
@@ -140,6 +141,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
     refineMs.push_back(frame.passes.refine);
     refineListMs.push_back(frame.passes.refineList);
     cameraMs.push_back(frame.passes.camera);
+    shadowMs.push_back(frame.passes.shadow);
   }
   renderer.setAccelerated(true);
   if (frameFailed(frame)) {
@@ -152,7 +154,7 @@ ModeResult measure(render::Renderer& renderer, const scene::Scene& scene, const 
   out.warmUpMs = out.timerQuery ? warmUpGpu : warmUpWall;
   out.medianMs = median(out.frameMs);
   if (out.timerQuery)
-    out.passes = {median(coneMs), median(imageMs), median(refineMs), median(refineListMs), median(cameraMs)};
+    out.passes = {median(coneMs), median(imageMs), median(refineMs), median(refineListMs), median(cameraMs), median(shadowMs)};
   const double cameraRays = static_cast<double>(options.width) * options.height * (settings.supersample ? 4.0 : 1.0);
   out.raysPerSecond = cameraRays / (out.medianMs / 1000.0);
   out.stats = frame.stats;
@@ -302,7 +304,8 @@ std::string modeJson(const ModeResult& m) {
                              ", \"image\": " + jsonNumber(m.passes.image) +
                              ", \"refine\": " + jsonNumber(m.passes.refine) +
                              ", \"refine_list\": " + jsonNumber(m.passes.refineList) +
-                             ", \"camera_pass\": " + jsonNumber(m.passes.camera) + "}"
+                             ", \"camera_pass\": " + jsonNumber(m.passes.camera) +
+                             ", \"shadow_pass\": " + jsonNumber(m.passes.shadow) + "}"
                        : "") +
          (m.residency.empty() ? "" : ", \"residency\": [" + [&] {
            std::string list;
@@ -421,9 +424,10 @@ int benchCommand(const BenchOptions& options) {
                   m.raysPerSecond, m.stats.meanStepsPerPixel, m.stats.meanEvaluationsPerPixel,
                   m.stats.meanPrimitivesPerPixel);
       if (m.timerQuery)
-        std::printf("%-28s %-13s passes: cone pre-pass %.3f ms, image %.3f ms (its camera pass %.3f ms), refine %.3f ms "
-                    "(its list %.3f ms)\n",
-                    "", "", m.passes.conePrePass, m.passes.image, m.passes.camera, m.passes.refine, m.passes.refineList);
+        std::printf("%-28s %-13s passes: cone pre-pass %.3f ms, image %.3f ms (its camera pass %.3f ms, shadow pass "
+                    "%.3f ms), refine %.3f ms (its list %.3f ms)\n",
+                    "", "", m.passes.conePrePass, m.passes.image, m.passes.camera, m.passes.shadow, m.passes.refine,
+                    m.passes.refineList);
       for (const auto& [pass, least, middle, most, sms] : m.residency)
         std::printf("%-28s %-13s pass %d: at most %d to %d work groups at once an SM (median %d, %d SMs)\n", "", "",
                     pass, least, most, middle, sms);

@@ -36,7 +36,7 @@ constexpr long long kBounceRayBytes = 64;  // BounceRay (std430: 52 bytes, align
 // Four 64-bit (low, high) pairs: camera-ray steps, scene evaluations, primitive evaluations,
 // pixels cut short.
 constexpr int kCounterWords = 8;
-constexpr int kPassMarks = 6;  // Renderer::passMarks_
+constexpr int kPassMarks = 7;  // Renderer::passMarks_
 
 // Whether the environment variable `name` (a measurement switch, RAYMARCH_...) is `value`.
 bool envIs(const char* name, const char* value) {
@@ -144,6 +144,7 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   // RAYMARCH_GRID_BVH_LOCAL=on: the members' BVH stack a local array in every pass's program,
   // not shared memory (as the camera pass's own; a probe of the image pass's groups an SM).
   if (envIs("RAYMARCH_GRID_BVH_LOCAL", "on")) defines += "#define SDF_LOCAL_BVH_STACK\n";
+  if (envIs("RAYMARCH_SHADOW_PASS", "local")) defines += "#define SDF_SHADOW_PASS_LOCAL_STACK\n";
   // RAYMARCH_RESIDENCY=on: each work group counts itself on its SM while it runs (where the
   // driver has GL_NV_shader_thread_group), so that residency() reads how many ran at once.
   residencyOn_ = envIs("RAYMARCH_RESIDENCY", "on");
@@ -178,6 +179,10 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   cameraPassOff_ = envIs("RAYMARCH_CAMERA_PASS", "off");
   cameraPassAlwaysByEnv_ = envIs("RAYMARCH_CAMERA_PASS", "on");
   cameraPassAlways_ = cameraPassAlwaysByEnv_;
+  // RAYMARCH_SHADOW_PASS=on: the shadow pass after the camera pass (a probe); =local: with its
+  // program's BVH stack a local array (as the camera pass's).
+  shadowPassByEnv_ = envIs("RAYMARCH_SHADOW_PASS", "on") || envIs("RAYMARCH_SHADOW_PASS", "local");
+  shadowPassOn_ = shadowPassByEnv_;
   // The most bytes of a compiled walk's records read from a uniform block: kWalkRecordsMaxBytes
   // or RAYMARCH_WALK_RECORDS_MAX=BYTES (for measurements), within the driver's largest block;
   // RAYMARCH_WALK_RECORDS=storage: none, the storage buffer's (an A/B measurement).
@@ -213,6 +218,9 @@ Renderer::Renderer(const gpu::ContextInfo& info) : info_(info) {
   glCreateBuffers(1, &cameraHitBuffer_);
   glNamedBufferData(cameraHitBuffer_, kCameraHitBytes, nullptr, GL_DYNAMIC_COPY);
   cameraHitBytes_ = kCameraHitBytes;
+  glCreateBuffers(1, &shadowHitBuffer_);
+  glNamedBufferData(shadowHitBuffer_, kShadowHitBytes, nullptr, GL_DYNAMIC_COPY);
+  shadowHitBytes_ = kShadowHitBytes;
   glNamedBufferData(buffers_[kCountersBuffer], kCounterWords * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_COPY);
   // The frame's counters and refine count are copied here for lastStats(), which reads this
@@ -244,6 +252,7 @@ Renderer::~Renderer() {
   if (residencyBuffer_) glDeleteBuffers(1, &residencyBuffer_);
   if (residencyReadBuffer_) glDeleteBuffers(1, &residencyReadBuffer_);
   if (cameraHitBuffer_) glDeleteBuffers(1, &cameraHitBuffer_);
+  if (shadowHitBuffer_) glDeleteBuffers(1, &shadowHitBuffer_);
 }
 
 void Renderer::resize(int width, int height) {
@@ -572,6 +581,9 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
   const bool cameraPass = acceleration_.cameraPass && !cameraPassOff_ && cameraPassWanted && !pixelQueue &&
                           (adaptive || !s.supersample) && cameraHitBytes <= info_.limits.maxStorageBlockBytes;
   lastCameraPass_ = cameraPass;
+  const long long shadowHitBytes = static_cast<long long>(width_) * height_ * kShadowHitBytes;
+  const bool shadowPass = cameraPass && shadowPassOn_ && lightCount_ > 0 && shadowHitBytes <= info_.limits.maxStorageBlockBytes;
+  lastShadowPass_ = shadowPass;
   // The refine list's decisions (pass 4) compare a pixel with its neighbours, so in a frame
   // rendered in bands (in order from the bottom) a band's top row waits for the next band,
   // and each band decides the row below it: the decisions, and the image, are those of one
@@ -583,7 +595,8 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glUseProgram(program.id());
     auto u = [&](const char* name) { return program.uniform(name); };
     glUniform1i(u("uPass"), pass);
-    glUniform1i(u("uCameraHits"), cameraPass && (pass == 0 || pass == 1) ? 1 : 0);
+    glUniform1i(u("uCameraHits"), cameraPass && (pass == 0 || pass == 1 || pass == 7) ? 1 : 0);
+    glUniform1i(u("uShadowHits"), shadowPass && (pass == 0 || pass == 1 || pass == 7) ? 1 : 0);
     glUniform1i(u("uUseConeStart"), pass != 3 && prePass && acceleration_.coneStart ? 1 : 0);
     // NOTE: not with the grid: its members are never cullable guards, and the pre-pass would
     // scan every record of the scene for them at every tile.
@@ -683,6 +696,11 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     cameraHitBytes_ = cameraHitBytes;
   }
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, cameraHitBuffer_);
+  if (shadowPass && shadowHitBytes_ < shadowHitBytes) {
+    glNamedBufferData(shadowHitBuffer_, static_cast<GLsizeiptr>(shadowHitBytes), nullptr, GL_DYNAMIC_COPY);
+    shadowHitBytes_ = shadowHitBytes;
+  }
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, shadowHitBuffer_);
   if (residencyOn_) {
     if (!residencyBuffer_) {
       glCreateBuffers(1, &residencyBuffer_);
@@ -737,6 +755,12 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   }
   if (passMarks_) passMarks_->mark(2);
+  if (shadowPass) {
+    usePass(7);
+    dispatchPixels(origin, end);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  }
+  if (passMarks_) passMarks_->mark(3);
   usePass(adaptive ? 1 : 0);
   dispatchPixels(origin, end);
   if (bounceQueue) {
@@ -749,7 +773,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glDispatchComputeIndirect(sizeof(GLuint));
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
   }
-  if (passMarks_) passMarks_->mark(3);
+  if (passMarks_) passMarks_->mark(4);
   if (adaptive) {
     // The pixels that differ from a neighbour into the refine list (pass 4), then their 2x2
     // grids, four invocations a pixel (pass 2), as many work groups as the list filled.
@@ -759,7 +783,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     usePass(4);
     dispatchPixels(testOrigin, testEnd);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    if (passMarks_) passMarks_->mark(4);
+    if (passMarks_) passMarks_->mark(5);
     // The pixel queue again, over the refine list's pixels, each with its four samples.
     if (pixelQueue) glClearNamedBufferData(pixelQueueBuffer_, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     usePass(2);
@@ -768,8 +792,8 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
   }
   if (passMarks_) {
-    if (!adaptive) passMarks_->mark(4);
-    passMarks_->mark(5);
+    if (!adaptive) passMarks_->mark(5);
+    passMarks_->mark(6);
   }
   if (timer_) timer_->end();
   timed_ = timer_ != nullptr;
@@ -844,8 +868,8 @@ double Renderer::lastGpuMs() const { return timed_ ? timer_->resultMs() : -1.0; 
 PassTimes Renderer::lastPassTimes() const {
   if (!timed_) return {};
   const std::vector<double> ms = passMarks_->intervalsMs();
-  // Marks: start, cone pre-pass, camera pass, image pass, refine list, refine pass.
-  return {ms[0], ms[1] + ms[2], ms[3] + ms[4], ms[3], ms[1]};
+  // Marks: start, cone pre-pass, camera pass, shadow pass, image pass, refine list, refine pass.
+  return {ms[0], ms[1] + ms[2] + ms[3], ms[4] + ms[5], ms[4], ms[1], ms[2]};
 }
 
 double Renderer::finishMs() const {

@@ -60,6 +60,7 @@ struct PassTimes {
   double refine = -1.0;      // the refine list and the refine pass together
   double refineList = -1.0;  // of which the refine list's pass (pass 4, over the whole image)
   double camera = -1.0;      // of the image's, the camera pass's (Acceleration::cameraPass; 0 without)
+  double shadow = -1.0;      // of the image's, the shadow pass's (RAYMARCH_SHADOW_PASS=on; 0 without)
 };
 
 // The accelerated renderer's cone pre-pass works on tiles of this many pixels a side (keep in
@@ -67,6 +68,8 @@ struct PassTimes {
 inline constexpr int kConeTile = 8;
 // The camera pass's record a pixel (CameraHit in shaders/raymarch.comp.glsl, 8 words).
 inline constexpr long long kCameraHitBytes = 32;
+// The shadow pass's record a pixel (ShadowHit in shaders/raymarch.comp.glsl, 4 words).
+inline constexpr long long kShadowHitBytes = 16;
 // Acceleration::cameraPass takes effect from this many primitives, or from this many pixels
 // a frame (3840x2160), where it was measured to gain (RAYMARCH_CAMERA_PASS=on: at any size).
 inline constexpr int kCameraPassMinPrimitives = 1000;
@@ -299,6 +302,11 @@ class Renderer {
   // Whether the last render() marched its camera rays in the camera pass
   // (Acceleration::cameraPass, where it applies).
   bool lastFrameCameraPass() const { return lastCameraPass_; }
+  // The shadow pass (a probe, off by default; RAYMARCH_SHADOW_PASS=on): where the camera pass
+  // runs in a scene with lights, a pass after it traces each camera hit's normal and first
+  // light's shadow ray (pass 7), and the image pass goes on from them. The same image.
+  void useTheShadowPass(bool on) { shadowPassOn_ = on || shadowPassByEnv_; }
+  bool lastFrameShadowPass() const { return lastShadowPass_; }
   // The pass programs the last uploadScene's frames have used so far (0 without them).
   int passProgramsUsed() const {
     return static_cast<int>(std::count_if(std::begin(passPrograms_), std::end(passPrograms_), [](auto* p) { return p != nullptr; }));
@@ -391,7 +399,7 @@ class Renderer {
   std::unique_ptr<gpu::Program> refineViewProgram_;  // DebugView::Refine's pass, made at its first frame
   // The last uploadScene's program parts, and its pass programs where it took them.
   std::string programDefines_, programScene_, programWalk_;
-  gpu::Program* passPrograms_[7] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+  gpu::Program* passPrograms_[8] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
   bool scenePassPrograms_ = false;
   bool passProgramsOn_ = false;  // on a GPU, RAYMARCH_PASS_PROGRAMS, usePassPrograms
   bool compiledWalk_ = false;
@@ -432,12 +440,17 @@ class Renderer {
   bool cameraPassAlwaysByEnv_ = false;  // RAYMARCH_CAMERA_PASS=on
   int primitiveCount_ = 0;         // the last upload's primitive records
   bool lastCameraPass_ = false;    // lastFrameCameraPass
+  bool shadowPassOn_ = false;      // useTheShadowPass, RAYMARCH_SHADOW_PASS=on
+  bool shadowPassByEnv_ = false;   // RAYMARCH_SHADOW_PASS=on
+  bool lastShadowPass_ = false;    // lastFrameShadowPass
+  unsigned shadowHitBuffer_ = 0;   // the shadow pass's records (ShadowHits in the shader)
+  long long shadowHitBytes_ = 0;   // their buffer's size
   unsigned cameraHitBuffer_ = 0;   // the camera pass's records (CameraHits in the shader)
   long long cameraHitBytes_ = 0;   // their buffer's size
   bool residencyOn_ = false;     // RAYMARCH_RESIDENCY=on
   unsigned residencyBuffer_ = 0;  // the probe's counts (Residency in the shader)
   unsigned residencyReadBuffer_ = 0;  // their copy, which residency() reads
-  static constexpr int kResidencyPasses = 7, kResidencySms = 1024;
+  static constexpr int kResidencyPasses = 8, kResidencySms = 1024;
   static constexpr int kResidencySimdWords = 14;  // gridSimd_'s 7 counts as 64-bit pairs
   static constexpr int kResidencyWords = kResidencyPasses * 2 * kResidencySms + kResidencySimdWords;
   std::array<double, 7> gridSimd_{};
