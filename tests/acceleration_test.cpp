@@ -972,6 +972,21 @@ TEST(Acceleration, TheShadowPassKeepsTheImage) {
       EXPECT_EQ(with.color, without.color) << view;
     }
   }
+  // Two lights (the second's shadow rays in the image pass) and none (no shadow pass).
+  scene::Scene lit = small;
+  lit.lights.push_back(lit.lights.front());
+  lit.lights.back().position += glm::vec3(-6.0f, 1.0f, 4.0f);
+  const Rendered two = renderQueued(lit, {.pixels = false, .cameraPassAtAnySize = true, .shadowPass = true});
+  ASSERT_TRUE(two.shadowPass);
+  const Rendered twoWithout = renderQueued(lit, {.pixels = false, .cameraPassAtAnySize = true});
+  if (llvmpipe) {
+    EXPECT_EQ(two.color, twoWithout.color);
+  }
+  EXPECT_EQ(two.stats.meanEvaluationsPerPixel, twoWithout.stats.meanEvaluationsPerPixel);
+  EXPECT_NE(two.color, renderQueued(small, {.pixels = false, .cameraPassAtAnySize = true}).color) << "the second light shows";
+  scene::Scene dark = small;
+  dark.lights.clear();
+  EXPECT_FALSE(renderQueued(dark, {.pixels = false, .cameraPassAtAnySize = true, .shadowPass = true}).shadowPass);
   // Not without the camera pass.
   EXPECT_FALSE(renderQueued(small, {.pixels = false, .cameraPass = false, .shadowPass = true}).shadowPass);
   EXPECT_FALSE(renderQueued(small, {.pixels = false, .shadowPass = true}).shadowPass);
