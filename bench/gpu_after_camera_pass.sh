@@ -9,7 +9,6 @@
 # - the bounce queue (RAYMARCH_BOUNCE_QUEUE=on): the camera hits' reflections in a pass of
 #   their own, after the camera pass and the image pass (measured slower before the camera
 #   pass, 2026-12-25: +0.1% to +2.8%);
-# - both;
 # - the shadow pass (RAYMARCH_SHADOW_PASS=on): the camera hits' normals and first light's
 #   shadow rays in a pass of their own after the camera pass (twenty-ninth session, the next
 #   day), in two rounds beside the defaults; with the bounce queue; with its program's BVH
@@ -25,14 +24,13 @@ warm="${WARM_UP:-0.3}"
 work=/tmp/after_camera_pass_res
 source "$(dirname "$0")/device_cases.sh"
 export RAYMARCH_RESIDENCY=on
-for s in ${SIZES:-thesis_4k generated_1000 generated_10000 generated_100000}; do
+for s in ${SIZES:-generated_10000 generated_100000 generated_1000 thesis_4k}; do
   for round in 1 2; do
     scene_bench "$s" "defaults_r$round" X=1
     scene_bench "$s" "shadow_pass_r$round" RAYMARCH_SHADOW_PASS=on
   done
   scene_bench "$s" bvh_local RAYMARCH_GRID_BVH_LOCAL=on
   scene_bench "$s" bounce_queue RAYMARCH_BOUNCE_QUEUE=on
-  RAYMARCH_GRID_BVH_LOCAL=on scene_bench "$s" both RAYMARCH_BOUNCE_QUEUE=on
   RAYMARCH_SHADOW_PASS=on scene_bench "$s" shadow_pass_bounce_queue RAYMARCH_BOUNCE_QUEUE=on
   scene_bench "$s" shadow_pass_local RAYMARCH_SHADOW_PASS=local
 done
