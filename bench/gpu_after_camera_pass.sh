@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # What to try on from the camera pass (2026-12-25, twenty-ninth session; not yet run on a GPU):
-# the reference scene (1920x1080 and 3840x2160, AA, 2 bounces) and the generated 1 000 to
-# 100 000 (1920x1080, AA off), each case its own process (bench/device_cases.sh), with the
+# the generated 10 000, 100 000 and 1 000 (1920x1080, AA off) and the reference scene (3840x2160,
+# AA, 2 bounces), each case its own process (bench/device_cases.sh), with the
 # residency probe (work groups an SM at once, by pass), as the defaults are (the camera pass
 # from 1 000 primitives or 3840x2160), with
 # - the members' BVH stack a local array in every pass's program (RAYMARCH_GRID_BVH_LOCAL=on),
