@@ -29,8 +29,12 @@ for s in ${SIZES:-generated_10000 generated_100000 generated_1000 thesis_4k}; do
     scene_bench "$s" "defaults_r$round" X=1
     scene_bench "$s" "shadow_pass_r$round" RAYMARCH_SHADOW_PASS=on
   done
+  scene_bench "$s" shadow_pass_local RAYMARCH_SHADOW_PASS=local
+done
+# EXTRAS=0: the shadow pass alone (above).
+[ "${EXTRAS:-1}" = 0 ] && exit 0
+for s in ${SIZES:-generated_10000 generated_100000 generated_1000 thesis_4k}; do
   scene_bench "$s" bvh_local RAYMARCH_GRID_BVH_LOCAL=on
   scene_bench "$s" bounce_queue RAYMARCH_BOUNCE_QUEUE=on
   RAYMARCH_SHADOW_PASS=on scene_bench "$s" shadow_pass_bounce_queue RAYMARCH_BOUNCE_QUEUE=on
-  scene_bench "$s" shadow_pass_local RAYMARCH_SHADOW_PASS=local
 done
