@@ -820,6 +820,16 @@ struct ShadowHit {
 };
 layout(std430, binding = 19) buffer ShadowHits { ShadowHit shadowHits[]; };
 uniform int uShadowHits;
+// SHADOW_PASS: this is pass 7; SHADOW_HITS: pass 7 or the image pass after it. Both false in
+// the programs of a renderer that does not take the shadow pass (no SDF_SHADOW_PASS): its code
+// is not in them.
+#ifdef SDF_SHADOW_PASS
+#define SHADOW_PASS (PASS == 7)
+#define SHADOW_HITS (uShadowHits == 1)
+#else
+#define SHADOW_PASS false
+#define SHADOW_HITS false
+#endif
 
 // The source skip (render::Acceleration::sourceSkip): 1 where reflections from a convex
 // member march without it; only those whose direction leaves the surface by more than this
@@ -947,8 +957,8 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         shadowT = hit.gap;
         gCameraEvaluations = hit.evaluations;
         phase = hit.state == CAMERA_HIT ? PHASE_HIT : PHASE_MISS;
-        if (PASS == 7 && phase == PHASE_HIT) shadowHits[cameraHitIndex()].shadow = -1.0;
-        if (uShadowHits == 1 && PASS != 7 && phase == PHASE_HIT) {
+        if (SHADOW_PASS && phase == PHASE_HIT) shadowHits[cameraHitIndex()].shadow = -1.0;
+        if (SHADOW_HITS && !SHADOW_PASS && phase == PHASE_HIT) {
           ShadowHit shadowHit = shadowHits[cameraHitIndex()];
           if (shadowHit.shadow >= 0.0) {
             takenGradient = shadowHit.gradient;
@@ -1028,7 +1038,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
         vec3 dx = vec3(0.0), dy = vec3(0.0);
         bool bounded = filtered && cameraFootprint(dir, p, n, dx, dy);
         // (The shadow pass ends before the albedo's first use.)
-        if (PASS != 7) base = surfaceAlbedo(materials[matIndex], p, n, filtered, bounded, dx, dy);
+        if (!SHADOW_PASS) base = surfaceAlbedo(materials[matIndex], p, n, filtered, bounded, dx, dy);
       }
       lit = vec3(0.0);
       litOnAlbedo = vec3(0.0);
@@ -1040,7 +1050,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       if (phase == PHASE_LIGHT_END) {
         // The shadow pass ends at the camera hit's first light's shadow (its only chains' end
         // after a hit), and adds its evaluations to the Cost view's.
-        if (PASS == 7) {
+        if (SHADOW_PASS) {
           uint index = cameraHitIndex();
           shadowHits[index] = ShadowHit(gradient, lightShadow);
           cameraHits[index].evaluations = gCameraEvaluations + gEvaluations;
@@ -1074,7 +1084,7 @@ vec3 radiance(vec3 origin, vec3 dir, float tStart, int startBounce, vec3 lit0, f
       }
     }
     // (A scene of no lights has no shadow pass; its chains would end here.)
-    if (PASS == 7 && (phase == PHASE_CHAIN_END || phase == PHASE_SHADE_END)) {
+    if (SHADOW_PASS && (phase == PHASE_CHAIN_END || phase == PHASE_SHADE_END)) {
       phase = PHASE_CHAIN_END;
       continue;
     }
@@ -1740,7 +1750,7 @@ void main() {
         primary.w = packRgb9e5(demodulated(shaded, resume.demod));
         imageStore(uPrimary, pixel, primary);
       }
-    } else if (traced && PASS != 6 && PASS != 7) {  // (the camera and shadow passes write their records alone)
+    } else if (traced && PASS != 6 && !SHADOW_PASS) {  // (the camera and shadow passes write their records alone)
       if (uDebugView == VIEW_SHADED)
         color = pow(max(color, vec3(0.0)), vec3(uInvGamma));
       else
@@ -1753,7 +1763,7 @@ void main() {
     addToGroup(2, gEvaluations);
     addToGroup(4, gPrimitiveEvaluations);
     // (Pass 0 or 1 traces again what the shadow pass's cut chains left.)
-    addToGroup(6, cut && PASS != 7 ? 1u : 0u);
+    addToGroup(6, cut && !SHADOW_PASS ? 1u : 0u);
 #ifdef GRID_SIMD_COUNTS
     for (int i = 0; i < 7; ++i) {
       uint before = atomicAdd(sGridSimd[2 * i], gGridSimd[i]);

@@ -771,13 +771,13 @@ Rendered renderQueued(const scene::Scene& s, const QueuedFrame& q) {
   r.resize(w, h);
   const bool passPrograms = r.passPrograms();
   r.usePassPrograms(q.passPrograms);
+  r.useTheShadowPass(q.shadowPass);
   r.uploadScene(s, 1.0);
   r.usePassPrograms(passPrograms);  // the driver's default from the next upload on
   r.limitBounceQueue(q.bounceLimit);
   r.limitGroupsX(q.groupsX);
   if (q.queueRefine) r.queueTheRefinePass();
   r.takeTheCameraPassAtAnySize(q.cameraPassAtAnySize);
-  r.useTheShadowPass(q.shadowPass);
   render::RenderSettings settings = s.settings;
   if (q.view) settings.view = render::parseDebugView(q.view).value();
   for (int b = 0; b < q.bands; ++b)

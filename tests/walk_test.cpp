@@ -324,7 +324,8 @@ TEST(Walk, GeneratedProgramsPassGlslangValidator) {
       {"_unmasked", "#define SDF_GRID_NO_MASKED\n"},
       {"_camera_pass", "#define PASS_ONLY 6\n#define SDF_SHARED_STACK 32\n"},
       {"_image_pass", "#define PASS_ONLY 0\n#define SDF_SHARED_STACK 32\n"},
-      {"_shadow_pass", "#define PASS_ONLY 7\n#define SDF_SHARED_STACK 32\n"},
+      {"_shadow_pass", "#define PASS_ONLY 7\n#define SDF_SHADOW_PASS\n#define SDF_SHARED_STACK 32\n"},
+      {"_image_pass_after_shadows", "#define PASS_ONLY 0\n#define SDF_SHADOW_PASS\n#define SDF_SHARED_STACK 32\n"},
   };
   for (const auto& [suffix, defines] : variants) {
     const std::string source = gpu::injectDefines(

@@ -488,6 +488,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
                         (grid && noProbe ? "#define SDF_GRID_NO_PROBE\n" : "") +
                         (grid && envIs("RAYMARCH_GRID_LIST_PROBE", "on") ? "#define SDF_GRID_LIST_PROBE\n" : "") +
                         (prepared_.groundPlane.found ? "#define SDF_PLANE_MARCH\n" : "") +
+                        (shadowPassOn_ ? "#define SDF_SHADOW_PASS\n" : "") +
                         (compiled || allOps ? "" : walkOpDefines(gpu));
   // The compiled walk reads its records from a uniform block (SDF_WALK_RECORDS, the same
   // buffer bound as one in render) where they take at most walkRecordsMax_ bytes.
@@ -510,6 +511,7 @@ void Renderer::uploadScene(const scene::Scene& scene, double timeSeconds) {
   programWalk_ = std::move(walk);
   std::fill(std::begin(passPrograms_), std::end(passPrograms_), nullptr);
   scenePassPrograms_ = passProgramsOn_;
+  sceneShadowPass_ = shadowPassOn_;
   if (scenePassPrograms_) passPrograms_[0] = program_;
   compiledWalk_ = compiled;
   if (grid) {
@@ -582,7 +584,7 @@ void Renderer::render(const FrameInput& frame, glm::ivec4 region) {
                           (adaptive || !s.supersample) && cameraHitBytes <= info_.limits.maxStorageBlockBytes;
   lastCameraPass_ = cameraPass;
   const long long shadowHitBytes = static_cast<long long>(width_) * height_ * kShadowHitBytes;
-  const bool shadowPass = cameraPass && shadowPassOn_ && lightCount_ > 0 && shadowHitBytes <= info_.limits.maxStorageBlockBytes;
+  const bool shadowPass = cameraPass && sceneShadowPass_ && shadowPassOn_ && lightCount_ > 0 && shadowHitBytes <= info_.limits.maxStorageBlockBytes;
   lastShadowPass_ = shadowPass;
   // The refine list's decisions (pass 4) compare a pixel with its neighbours, so in a frame
   // rendered in bands (in order from the bottom) a band's top row waits for the next band,

@@ -287,7 +287,7 @@ class Renderer {
   // and the refine pass) from a program of its own, the shader with the others' branches
   // folded away (PASS_ONLY), from the next uploadScene on, so that each pass's register count is
   // its own and not the largest; up to seven compiles a scene instead of one (the camera
-  // pass's too). The same image.
+  // pass's too; eight with the shadow pass's). The same image.
   // On by default on a GPU, off on llvmpipe (RAYMARCH_PASS_PROGRAMS=on or off overrides).
   void usePassPrograms(bool on) { passProgramsOn_ = on; }
   bool passPrograms() const { return passProgramsOn_; }
@@ -304,7 +304,8 @@ class Renderer {
   bool lastFrameCameraPass() const { return lastCameraPass_; }
   // The shadow pass (a probe, off by default; RAYMARCH_SHADOW_PASS=on): where the camera pass
   // runs in a scene with lights, a pass after it traces each camera hit's normal and first
-  // light's shadow ray (pass 7), and the image pass goes on from them. The same image.
+  // light's shadow ray (pass 7), and the image pass goes on from them. The same image. From
+  // the next uploadScene on (its code is in the programs of that renderer alone).
   void useTheShadowPass(bool on) { shadowPassOn_ = on || shadowPassByEnv_; }
   bool lastFrameShadowPass() const { return lastShadowPass_; }
   // The pass programs the last uploadScene's frames have used so far (0 without them).
@@ -442,6 +443,7 @@ class Renderer {
   bool lastCameraPass_ = false;    // lastFrameCameraPass
   bool shadowPassOn_ = false;      // useTheShadowPass, RAYMARCH_SHADOW_PASS=on
   bool shadowPassByEnv_ = false;   // RAYMARCH_SHADOW_PASS=on
+  bool sceneShadowPass_ = false;   // shadowPassOn_ at the last uploadScene (SDF_SHADOW_PASS)
   bool lastShadowPass_ = false;    // lastFrameShadowPass
   unsigned shadowHitBuffer_ = 0;   // the shadow pass's records (ShadowHits in the shader)
   long long shadowHitBytes_ = 0;   // their buffer's size
