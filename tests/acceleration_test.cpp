@@ -849,6 +849,23 @@ TEST(Acceleration, TheQueuesKeepTheImage) {
   }
 }
 
+// `with`, the frame `without` with part of its chain in a pass of its own (the camera pass,
+// the shadow pass): on llvmpipe the same colour and surface to the bit (elsewhere within 0.1%
+// of the pixels: each program its own rounding, as PassProgramsKeepTheImage), and the same
+// steps, evaluations, primitives and refined pixels.
+void expectTheSameFrame(const Rendered& with, const Rendered& without, const std::string& what) {
+  if (test::glContext().info().renderer.find("llvmpipe") != std::string::npos) {
+    EXPECT_EQ(with.color, without.color) << what;
+    EXPECT_EQ(with.surface, without.surface) << what;
+  } else {
+    EXPECT_LE(differingShare(with.color, without.color), 0.001) << what;
+  }
+  EXPECT_EQ(with.stats.meanStepsPerPixel, without.stats.meanStepsPerPixel) << what;
+  EXPECT_EQ(with.stats.meanEvaluationsPerPixel, without.stats.meanEvaluationsPerPixel) << what;
+  EXPECT_EQ(with.stats.meanPrimitivesPerPixel, without.stats.meanPrimitivesPerPixel) << what;
+  EXPECT_EQ(with.stats.refinedPixels, without.stats.refinedPixels) << what;
+}
+
 // The camera pass (Acceleration::cameraPass: the camera rays' march in a pass of its own, the
 // image pass on from its records) gives the image, surface and work counters of the frame
 // without it: the compiled walk (48 generated primitives) and the members' grid (300) with AA
@@ -877,16 +894,7 @@ TEST(Acceleration, TheCameraPassKeepsTheImage) {
         const Rendered with = renderQueued(*s, split);
         ASSERT_TRUE(with.cameraPass) << "the camera pass ran";
         const std::string what = std::to_string(passPrograms) + std::to_string(bounces);
-        if (llvmpipe) {
-          EXPECT_EQ(with.color, without.color) << what;
-          EXPECT_EQ(with.surface, without.surface) << what;
-        } else {  // (each program its own rounding, as PassProgramsKeepTheImage)
-          EXPECT_LE(differingShare(with.color, without.color), 0.001) << what;
-        }
-        EXPECT_EQ(with.stats.meanStepsPerPixel, without.stats.meanStepsPerPixel) << what;
-        EXPECT_EQ(with.stats.meanEvaluationsPerPixel, without.stats.meanEvaluationsPerPixel) << what;
-        EXPECT_EQ(with.stats.meanPrimitivesPerPixel, without.stats.meanPrimitivesPerPixel) << what;
-        EXPECT_EQ(with.stats.refinedPixels, without.stats.refinedPixels) << what;
+        expectTheSameFrame(with, without, what);
         split.bands = 3;
         if (llvmpipe) {
           EXPECT_EQ(renderQueued(*s, split).color, without.color) << what << " in bands";
@@ -944,16 +952,7 @@ TEST(Acceleration, TheShadowPassKeepsTheImage) {
         const Rendered with = renderQueued(*s, split);
         ASSERT_TRUE(with.shadowPass) << "the shadow pass ran";
         const std::string what = std::to_string(passPrograms) + std::to_string(bounces);
-        if (llvmpipe) {
-          EXPECT_EQ(with.color, without.color) << what;
-          EXPECT_EQ(with.surface, without.surface) << what;
-        } else {  // (each program its own rounding, as PassProgramsKeepTheImage)
-          EXPECT_LE(differingShare(with.color, without.color), 0.001) << what;
-        }
-        EXPECT_EQ(with.stats.meanStepsPerPixel, without.stats.meanStepsPerPixel) << what;
-        EXPECT_EQ(with.stats.meanEvaluationsPerPixel, without.stats.meanEvaluationsPerPixel) << what;
-        EXPECT_EQ(with.stats.meanPrimitivesPerPixel, without.stats.meanPrimitivesPerPixel) << what;
-        EXPECT_EQ(with.stats.refinedPixels, without.stats.refinedPixels) << what;
+        expectTheSameFrame(with, without, what);
         EXPECT_EQ(with.stats.cutPixels, 0.0) << what;
         split.bands = 3;
         if (llvmpipe) {
