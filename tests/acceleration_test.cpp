@@ -866,6 +866,27 @@ void expectTheSameFrame(const Rendered& with, const Rendered& without, const std
   EXPECT_EQ(with.stats.refinedPixels, without.stats.refinedPixels) << what;
 }
 
+// `s` rendered as `fused` and as `split`, the same frame with part of its chain in a pass of
+// its own (`ran` reads whether that pass ran): it did in `split` alone, neither cut a pixel
+// short, and both give the same frame (expectTheSameFrame), `split` in 3 bands too (on
+// llvmpipe, to the bit). Returns the `fused` frame.
+Rendered expectTheSplitKeepsTheFrame(const scene::Scene& s, const QueuedFrame& fused, QueuedFrame split,
+                                     bool (*ran)(const Rendered&), const std::string& what) {
+  const Rendered without = renderQueued(s, fused);
+  EXPECT_FALSE(ran(without)) << what;
+  EXPECT_EQ(without.stats.cutPixels, 0.0) << what;
+  const Rendered with = renderQueued(s, split);
+  EXPECT_TRUE(ran(with)) << what << ": the pass ran";
+  if (!ran(with)) return without;
+  expectTheSameFrame(with, without, what);
+  EXPECT_EQ(with.stats.cutPixels, 0.0) << what;
+  split.bands = 3;
+  if (test::glContext().info().renderer.find("llvmpipe") != std::string::npos) {
+    EXPECT_EQ(renderQueued(s, split).color, without.color) << what << " in bands";
+  }
+  return without;
+}
+
 // The camera pass (Acceleration::cameraPass: the camera rays' march in a pass of its own, the
 // image pass on from its records) gives the image, surface and work counters of the frame
 // without it: the compiled walk (48 generated primitives) and the members' grid (300) with AA
@@ -885,20 +906,11 @@ TEST(Acceleration, TheCameraPassKeepsTheImage) {
     for (const bool passPrograms : {false, true}) {
       for (const bool bounces : {false, true}) {
         const QueuedFrame fused{.bounces = bounces, .pixels = false, .passPrograms = passPrograms, .cameraPass = false};
-        const Rendered without = renderQueued(*s, fused);
-        EXPECT_FALSE(without.cameraPass);
-        EXPECT_EQ(without.stats.cutPixels, 0.0);
         QueuedFrame split = fused;
         split.cameraPass = true;
         split.cameraPassAtAnySize = true;
-        const Rendered with = renderQueued(*s, split);
-        ASSERT_TRUE(with.cameraPass) << "the camera pass ran";
-        const std::string what = std::to_string(passPrograms) + std::to_string(bounces);
-        expectTheSameFrame(with, without, what);
-        split.bands = 3;
-        if (llvmpipe) {
-          EXPECT_EQ(renderQueued(*s, split).color, without.color) << what << " in bands";
-        }
+        expectTheSplitKeepsTheFrame(*s, fused, split, [](const Rendered& r) { return r.cameraPass; },
+                                    std::to_string(passPrograms) + std::to_string(bounces));
       }
     }
   }
@@ -943,21 +955,11 @@ TEST(Acceleration, TheShadowPassKeepsTheImage) {
     for (const bool passPrograms : {false, true}) {
       for (const bool bounces : {false, true}) {
         const QueuedFrame camera{.bounces = bounces, .pixels = false, .passPrograms = passPrograms, .cameraPassAtAnySize = true};
-        const Rendered without = renderQueued(*s, camera);
-        ASSERT_TRUE(without.cameraPass);
-        EXPECT_FALSE(without.shadowPass);
-        EXPECT_EQ(without.stats.cutPixels, 0.0);
         QueuedFrame split = camera;
         split.shadowPass = true;
-        const Rendered with = renderQueued(*s, split);
-        ASSERT_TRUE(with.shadowPass) << "the shadow pass ran";
-        const std::string what = std::to_string(passPrograms) + std::to_string(bounces);
-        expectTheSameFrame(with, without, what);
-        EXPECT_EQ(with.stats.cutPixels, 0.0) << what;
-        split.bands = 3;
-        if (llvmpipe) {
-          EXPECT_EQ(renderQueued(*s, split).color, without.color) << what << " in bands";
-        }
+        const Rendered without = expectTheSplitKeepsTheFrame(*s, camera, split, [](const Rendered& r) { return r.shadowPass; },
+                                                             std::to_string(passPrograms) + std::to_string(bounces));
+        EXPECT_TRUE(without.cameraPass);
       }
     }
   }
